@@ -1,0 +1,11 @@
+// Subcommands of the `jetsim` program. Each takes the arguments after its name and returns an exit code.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace jetsim::cli {
+
+int cmdModel(const std::vector<std::string>& args);
+
+}  // namespace jetsim::cli

@@ -1,0 +1,24 @@
+# Unit and integration tests (GoogleTest, discovered by ctest) and the benchmark binary.
+# Tests find the project's files and ../shared through these compile definitions.
+function(jetsim_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} jetsim_test_support GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
+
+add_library(jetsim_test_support STATIC support/test_paths.cpp support/random_state.cpp)
+target_include_directories(jetsim_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(jetsim_test_support PUBLIC jetsim_model jetsim_dynamics GTest::gtest GTest::gmock nlohmann_json::nlohmann_json)
+target_compile_definitions(jetsim_test_support PRIVATE
+  JETSIM_SOURCE_DIR="${JETSIM_SOURCE_DIR}" JETSIM_SHARED_DIR="${JETSIM_SHARED_DIR}"
+  JETSIM_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
+jetsim_test(test_common SOURCES common/test_spatial.cpp LIBS jetsim_common)
+jetsim_test(test_model SOURCES model/test_loader.cpp model/test_bad_input.cpp model/test_cli.cpp LIBS jetsim_model GTest::gmock)
+jetsim_test(test_dynamics
+  SOURCES dynamics/test_jacobians.cpp dynamics/test_centroidal.cpp dynamics/test_mass_bias.cpp
+          dynamics/test_verification.cpp dynamics/test_no_allocation.cpp
+  LIBS jetsim_dynamics)
+
+add_subdirectory(bench)

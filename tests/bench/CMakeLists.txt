@@ -1,0 +1,3 @@
+add_executable(jetsim_bench bench_dynamics.cpp)
+target_link_libraries(jetsim_bench PRIVATE jetsim_test_support jetsim_dynamics benchmark::benchmark)
+set_target_properties(jetsim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,38 @@
+#include <filesystem>
+#include <memory>
+
+#include "jetsim/model/loader.hpp"
+#include "test_support.hpp"
+
+namespace jetsim::test {
+
+std::string sourcePath(const std::string& relative) { return std::string(JETSIM_SOURCE_DIR) + "/" + relative; }
+std::string sharedPath(const std::string& relative) { return std::string(JETSIM_SHARED_DIR) + "/" + relative; }
+std::string binaryPath(const std::string& relative) { return std::string(JETSIM_BINARY_DIR) + "/" + relative; }
+bool sharedExists(const std::string& relative) { return std::filesystem::exists(sharedPath(relative)); }
+
+const model::RobotModel& defaultRobot() {
+  static const model::RobotModel robot = [] {
+    const std::string dir = sourcePath("scenarios/robots/jet-humanoid/");
+    return model::loadRobotModel(dir + "model.urdf", model::readControlledJoints(dir + "joints.json"),
+                                 model::readJets(dir + "jets.json"));
+  }();
+  return robot;
+}
+
+const model::RobotModel* realRobot() {
+  static const std::unique_ptr<model::RobotModel> robot = []() -> std::unique_ptr<model::RobotModel> {
+    if (!sharedExists("models/iRonCub-Mk1_1/model.urdf")) return nullptr;
+    const std::string dir = sourcePath("scenarios/robots/iRonCub-Mk1_1/");
+    return std::make_unique<model::RobotModel>(model::loadRobotModel(
+        sharedPath("models/iRonCub-Mk1_1/model.urdf"), model::readControlledJoints(dir + "joints.json"),
+        model::readJets(dir + "jets.json")));
+  }();
+  return robot.get();
+}
+
+Eigen::VectorXd initialPosture(const model::RobotModel& robot) {
+  return model::readPosture(sourcePath("scenarios/robots/jet-humanoid/initial_posture.json"), robot);
+}
+
+}  // namespace jetsim::test

@@ -1,0 +1,31 @@
+// Shared helpers for the test suites: where files are, the two robots, random states.
+#pragma once
+
+#include <random>
+#include <string>
+
+#include "jetsim/common/configuration.hpp"
+#include "jetsim/model/robot_model.hpp"
+
+namespace jetsim::test {
+
+std::string sourcePath(const std::string& relative);  // inside the project tree
+std::string sharedPath(const std::string& relative);  // inside ../shared (may not exist)
+std::string binaryPath(const std::string& relative);  // inside the build tree
+bool sharedExists(const std::string& relative);
+
+/// The project's default robot (scenarios/robots/jet-humanoid), with jets and controlled joints.
+const model::RobotModel& defaultRobot();
+/// The real iRonCub-Mk1_1 URDF from ../shared with the project's jets/joints files; nullptr if absent.
+const model::RobotModel* realRobot();
+/// Initial posture of controller-spec §1.4 (torso pitch 10°, arms (−10, 25, 40, 15)°).
+Eigen::VectorXd initialPosture(const model::RobotModel& robot);
+
+/// A random configuration: base anywhere within 1 m, random orientation, joints uniform in ±1 rad.
+Configuration randomConfiguration(const model::RobotModel& robot, std::mt19937& rng);
+/// A random velocity ν (mixed), entries in ±1.
+Velocity randomVelocity(const model::RobotModel& robot, std::mt19937& rng);
+/// q ⊕ ε ν: p += ε v_B, R ← exp(ε S(ω_B)) R (ω_B in world axes), s += ε ṡ.
+Configuration integrate(const Configuration& q, const Velocity& nu, double eps);
+
+}  // namespace jetsim::test
