@@ -21,4 +21,7 @@ jetsim_test(test_dynamics
           dynamics/test_verification.cpp dynamics/test_no_allocation.cpp
   LIBS jetsim_dynamics)
 
+file(GLOB sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
+jetsim_test(test_sim SOURCES ${sim_tests} LIBS jetsim_sim)
+
 add_subdirectory(bench)

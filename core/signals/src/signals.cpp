@@ -1,0 +1,1 @@
+// Plain value types crossing modules; see the headers in include/jetsim/signals/.

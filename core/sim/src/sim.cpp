@@ -1,0 +1,1 @@
+// The plant: Bullet world, turbine models, sensors and fault injection; see include/jetsim/sim/.
