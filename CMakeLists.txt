@@ -24,6 +24,7 @@ find_package(Threads REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 
 enable_testing()
 include(GoogleTest)

@@ -24,3 +24,6 @@ jetsim_module(signals
 
 jetsim_module(sim
   PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals jetsim_dynamics PkgConfig::BULLET)
+
+jetsim_module(qp
+  PUBLIC_DEPS jetsim_common)

@@ -4,7 +4,7 @@
 
 JETSIM_PACKAGES=(
   cmake g++ pkg-config
-  libeigen3-dev libbullet-dev liburdfdom-dev nlohmann-json3-dev
+  libeigen3-dev libbullet-dev liburdfdom-dev nlohmann-json3-dev coinor-libipopt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

@@ -24,4 +24,7 @@ jetsim_test(test_dynamics
 file(GLOB sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
 jetsim_test(test_sim SOURCES ${sim_tests} LIBS jetsim_sim)
 
+file(GLOB qp_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/qp/*.cpp)
+jetsim_test(test_qp SOURCES ${qp_tests} LIBS jetsim_qp PkgConfig::IPOPT)
+
 add_subdirectory(bench)

@@ -1,0 +1,1 @@
+// Dense convex QP solver; see include/jetsim/qp/.
