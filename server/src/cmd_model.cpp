@@ -15,7 +15,9 @@ namespace jetsim::cli {
 
 namespace {
 
-nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json vec(const Vec3& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 nlohmann::json mat(const Mat3& M) {
   nlohmann::json rows = nlohmann::json::array();
@@ -23,7 +25,9 @@ nlohmann::json mat(const Mat3& M) {
   return rows;
 }
 
-const char* engineName(model::EngineClass e) { return e == model::EngineClass::Arm ? "arm" : "back"; }
+const char* engineName(model::EngineClass e) {
+  return e == model::EngineClass::Arm ? "arm" : "back";
+}
 
 }  // namespace
 
@@ -36,20 +40,29 @@ int cmdModel(const std::vector<std::string>& args) {
       if (i + 1 >= args.size()) throwInputError("jetsim model", std::string(flag) + " needs a value");
       return args[++i];
     };
-    if (a == "--jets") jets_path = value("--jets");
-    else if (a == "--controlled") controlled_path = value("--controlled");
-    else if (a == "--posture") posture_path = value("--posture");
-    else if (a == "--export-urdf") export_path = value("--export-urdf");
-    else if (a == "--json") as_json = true;
-    else if (!a.empty() && a[0] == '-') throwInputError("jetsim model", "unknown option '" + a + "'");
-    else if (urdf.empty()) urdf = a;
-    else throwInputError("jetsim model", "more than one URDF given ('" + urdf + "', '" + a + "')");
+    if (a == "--jets")
+      jets_path = value("--jets");
+    else if (a == "--controlled")
+      controlled_path = value("--controlled");
+    else if (a == "--posture")
+      posture_path = value("--posture");
+    else if (a == "--export-urdf")
+      export_path = value("--export-urdf");
+    else if (a == "--json")
+      as_json = true;
+    else if (!a.empty() && a[0] == '-')
+      throwInputError("jetsim model", "unknown option '" + a + "'");
+    else if (urdf.empty())
+      urdf = a;
+    else
+      throwInputError("jetsim model", "more than one URDF given ('" + urdf + "', '" + a + "')");
   }
   if (urdf.empty()) throwInputError("jetsim model", "missing URDF path");
 
   const model::ControlledJoints controlled =
       controlled_path.empty() ? model::ControlledJoints{} : model::readControlledJoints(controlled_path);
-  const std::vector<model::JetSpec> jets = jets_path.empty() ? std::vector<model::JetSpec>{} : model::readJets(jets_path);
+  const std::vector<model::JetSpec> jets =
+      jets_path.empty() ? std::vector<model::JetSpec>{} : model::readJets(jets_path);
   const model::RobotModel robot = model::loadRobotModel(urdf, controlled, jets);
 
   Configuration q = Configuration::zero(robot.dofs());
@@ -77,12 +90,13 @@ int cmdModel(const std::vector<std::string>& args) {
     j["joints"] = joints;
     nlohmann::json bodies = nlohmann::json::array();
     for (const model::Body& b : robot.bodies)
-      bodies.push_back({{"name", b.name},
-                        {"parent", b.parent < 0 ? nlohmann::json(nullptr) : nlohmann::json(robot.bodies[b.parent].name)},
-                        {"joint", b.joint < 0 ? nlohmann::json(nullptr) : nlohmann::json(robot.joints[b.joint].name)},
-                        {"mass_kg", b.inertia.mass},
-                        {"com_m", vec(b.inertia.com)},
-                        {"lumped_links", b.links}});
+      bodies.push_back(
+          {{"name", b.name},
+           {"parent", b.parent < 0 ? nlohmann::json(nullptr) : nlohmann::json(robot.bodies[b.parent].name)},
+           {"joint", b.joint < 0 ? nlohmann::json(nullptr) : nlohmann::json(robot.joints[b.joint].name)},
+           {"mass_kg", b.inertia.mass},
+           {"com_m", vec(b.inertia.com)},
+           {"lumped_links", b.links}});
     j["bodies"] = bodies;
     nlohmann::json jj = nlohmann::json::array();
     for (std::size_t k = 0; k < robot.jets.size(); ++k) {

@@ -12,8 +12,8 @@ namespace {
 
 struct Expected {
   Vec3 com{-0.00077, -0.00035, -0.04878};
-  Vec3 jet_origin[4] = {{-0.2136, -0.2459, -0.2237}, {-0.2136, 0.2459, -0.2237}, {0.1143, -0.1700, -0.0124},
-                        {0.1143, 0.1700, -0.0124}};
+  Vec3 jet_origin[4] = {
+      {-0.2136, -0.2459, -0.2237}, {-0.2136, 0.2459, -0.2237}, {0.1143, -0.1700, -0.0124}, {0.1143, 0.1700, -0.0124}};
   Vec3 jet_axis[4] = {{0.3002, 0.1973, 0.9332}, {0.3002, -0.1973, 0.9332}, {-0.1736, 0, 0.9848}, {-0.1736, 0, 0.9848}};
   Mat3 inertia = (Mat3() << 3.3440, 0.0001, -0.1340, 0.0001, 3.0575, 0.0027, -0.1340, 0.0027, 0.9318).finished();
   Vec3 l_sole{0.0073, -0.0702, -0.6194};
@@ -48,7 +48,9 @@ TEST(Verification, RealUrdfReproducesSpecNumbers) {
   checkSpecNumbers(*test::realRobot());
 }
 
-TEST(Verification, DefaultRobotReproducesSpecNumbers) { checkSpecNumbers(test::defaultRobot()); }
+TEST(Verification, DefaultRobotReproducesSpecNumbers) {
+  checkSpecNumbers(test::defaultRobot());
+}
 
 TEST(Verification, DefaultRobotMatchesRealRobotToOnePartPerMillion) {
   if (!test::realRobot()) GTEST_SKIP() << "../shared/models/iRonCub-Mk1_1/model.urdf not present: skipped";
@@ -56,7 +58,8 @@ TEST(Verification, DefaultRobotMatchesRealRobotToOnePartPerMillion) {
   const model::RobotModel& real = *test::realRobot();
   ASSERT_EQ(ours.dofs(), real.dofs());
   for (int i = 0; i < ours.dofs(); ++i) EXPECT_EQ(ours.joints[i].name, real.joints[i].name);
-  for (std::size_t k = 0; k < ours.jets.size(); ++k) EXPECT_EQ(ours.frames[ours.jets[k].frame].name, real.frames[real.jets[k].frame].name);
+  for (std::size_t k = 0; k < ours.jets.size(); ++k)
+    EXPECT_EQ(ours.frames[ours.jets[k].frame].name, real.frames[real.jets[k].frame].name);
   FloatingBaseDynamics a(ours), b(real);
   Configuration q = Configuration::zero(ours.dofs());
   q.s = test::initialPosture(ours);
@@ -66,7 +69,8 @@ TEST(Verification, DefaultRobotMatchesRealRobotToOnePartPerMillion) {
   b.computeCentroidal();
   EXPECT_NEAR(ours.totalMass(), real.totalMass(), 1e-6 * real.totalMass());
   EXPECT_LT((a.com() - b.com()).norm(), 1e-6 * b.com().norm());
-  EXPECT_LT((a.lockedCentroidalInertia() - b.lockedCentroidalInertia()).norm(), 1e-6 * b.lockedCentroidalInertia().norm());
+  EXPECT_LT((a.lockedCentroidalInertia() - b.lockedCentroidalInertia()).norm(),
+            1e-6 * b.lockedCentroidalInertia().norm());
   // and the whole mass matrix at a random posture, which covers every body's inertia and placement
   std::mt19937 rng(5);
   const Configuration qr = test::randomConfiguration(ours, rng);

@@ -13,17 +13,19 @@ using namespace jetsim;
 
 namespace {
 
-std::string link(const std::string& name, const std::string& mass = "1", const std::string& inertia =
-                     "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"") {
+std::string link(const std::string& name, const std::string& mass = "1",
+                 const std::string& inertia = "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"") {
   return "<link name=\"" + name + "\"><inertial><mass value=\"" + mass + "\"/><inertia " + inertia +
          "/></inertial></link>";
 }
 std::string joint(const std::string& name, const std::string& parent, const std::string& child,
                   const std::string& type = "revolute") {
-  return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent + "\"/><child link=\"" +
-         child + "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>";
+  return "<joint name=\"" + name + "\" type=\"" + type + "\"><parent link=\"" + parent + "\"/><child link=\"" + child +
+         "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>";
 }
-std::string robot(const std::string& body) { return "<robot name=\"r\">" + body + "</robot>"; }
+std::string robot(const std::string& body) {
+  return "<robot name=\"r\">" + body + "</robot>";
+}
 
 /// Runs f and returns the InputError message; fails the test if nothing (or something else) is thrown.
 template <class F>
@@ -51,9 +53,8 @@ std::string writeTemp(const std::string& name, const std::string& text) {
 using ::testing::HasSubstr;
 
 TEST(BadInput, NegativeMass) {
-  const std::string msg = errorOf([] {
-    model::buildRobotModel(robot(link("a") + link("b", "-2") + joint("j", "a", "b")), "neg.urdf", {}, {});
-  });
+  const std::string msg = errorOf(
+      [] { model::buildRobotModel(robot(link("a") + link("b", "-2") + joint("j", "a", "b")), "neg.urdf", {}, {}); });
   EXPECT_THAT(msg, HasSubstr("neg.urdf"));
   EXPECT_THAT(msg, HasSubstr("link 'b'"));
   EXPECT_THAT(msg, HasSubstr("negative mass"));
@@ -80,15 +81,16 @@ TEST(BadInput, JointToMissingLink) {
 
 TEST(BadInput, CycleHasNoRoot) {
   const std::string msg = errorOf([] {
-    model::buildRobotModel(robot(link("a") + link("b") + joint("j1", "a", "b") + joint("j2", "b", "a")),
-                           "cycle.urdf", {}, {});
+    model::buildRobotModel(robot(link("a") + link("b") + joint("j1", "a", "b") + joint("j2", "b", "a")), "cycle.urdf",
+                           {}, {});
   });
   EXPECT_THAT(msg, HasSubstr("cycle.urdf"));
   EXPECT_THAT(msg, HasSubstr("cycle"));
 }
 
 TEST(BadInput, MalformedXml) {
-  const std::string msg = errorOf([] { model::buildRobotModel("<robot name=\"r\"><link name=", "broken.urdf", {}, {}); });
+  const std::string msg =
+      errorOf([] { model::buildRobotModel("<robot name=\"r\"><link name=", "broken.urdf", {}, {}); });
   EXPECT_THAT(msg, HasSubstr("broken.urdf"));
   EXPECT_THAT(msg, HasSubstr("not a valid URDF"));
 }
@@ -137,16 +139,19 @@ TEST(BadInput, JetsFileErrors) {
               HasSubstr("jets[0]: 'frame' must be a string"));
   EXPECT_THAT(errorOf([] { model::readJets(writeTemp("j2.json", "{\"jets\": [ {\"frame\": \"f\"} ]}")); }),
               HasSubstr("missing 'max_thrust_n'"));
-  EXPECT_THAT(errorOf([] {
-                model::readJets(writeTemp("j3.json", R"({"jets": [{"frame": "f", "max_thrust_n": 1, "engine": "rocket"}]})"));
-              }),
-              HasSubstr("'engine' must be \"arm\" or \"back\""));
-  EXPECT_THAT(errorOf([] {
-                model::readJets(writeTemp("j4.json", R"({"jets": [{"frame": "f", "max_thrust_n": 1, "axis": [0, 0]}]})"));
-              }),
-              HasSubstr("'axis' must be an array of 3 numbers"));
+  EXPECT_THAT(
+      errorOf([] {
+        model::readJets(writeTemp("j3.json", R"({"jets": [{"frame": "f", "max_thrust_n": 1, "engine": "rocket"}]})"));
+      }),
+      HasSubstr("'engine' must be \"arm\" or \"back\""));
+  EXPECT_THAT(
+      errorOf([] {
+        model::readJets(writeTemp("j4.json", R"({"jets": [{"frame": "f", "max_thrust_n": 1, "axis": [0, 0]}]})"));
+      }),
+      HasSubstr("'axis' must be an array of 3 numbers"));
   EXPECT_THAT(errorOf([] { model::readJets(writeTemp("j5.json", "{\"jets\": [ ")); }), HasSubstr("invalid JSON"));
-  EXPECT_THAT(errorOf([] { model::readJets("/nonexistent/jets.json"); }), HasSubstr("/nonexistent/jets.json: cannot open"));
+  EXPECT_THAT(errorOf([] { model::readJets("/nonexistent/jets.json"); }),
+              HasSubstr("/nonexistent/jets.json: cannot open"));
 }
 
 TEST(BadInput, ControlledJointsFileErrors) {
@@ -163,7 +168,8 @@ TEST(BadInput, MissingUrdfFile) {
 
 TEST(BadInput, PostureWithUnknownJoint) {
   const std::string p = writeTemp("p.json", R"({"joint_positions_deg": {"tail": 3}})");
-  EXPECT_THAT(errorOf([&] { model::readPosture(p, test::defaultRobot()); }), HasSubstr("'tail' is not a controlled joint"));
+  EXPECT_THAT(errorOf([&] { model::readPosture(p, test::defaultRobot()); }),
+              HasSubstr("'tail' is not a controlled joint"));
 }
 
 }  // namespace

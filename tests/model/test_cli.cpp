@@ -47,7 +47,8 @@ void checkSummary(const nlohmann::json& j) {
 
 TEST(Cli, DefaultRobotJson) {
   const std::string dir = test::sourcePath("scenarios/robots/jet-humanoid");
-  const CliRun r = run("model " + robotArgs(dir + "/model.urdf", dir) + " --posture " + dir + "/initial_posture.json --json");
+  const CliRun r =
+      run("model " + robotArgs(dir + "/model.urdf", dir) + " --posture " + dir + "/initial_posture.json --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   checkSummary(j);
@@ -57,8 +58,10 @@ TEST(Cli, DefaultRobotJson) {
 
 TEST(Cli, RealRobotJson) {
   if (!test::sharedExists("models/iRonCub-Mk1_1/model.urdf")) GTEST_SKIP() << "../shared model not present";
-  const CliRun r = run("model " + robotArgs(test::sharedPath("models/iRonCub-Mk1_1/model.urdf"),
-                                         test::sourcePath("scenarios/robots/iRonCub-Mk1_1")) + " --json");
+  const CliRun r = run("model " +
+                       robotArgs(test::sharedPath("models/iRonCub-Mk1_1/model.urdf"),
+                                 test::sourcePath("scenarios/robots/iRonCub-Mk1_1")) +
+                       " --json");
   ASSERT_EQ(r.status, 0) << r.out;
   const auto j = nlohmann::json::parse(r.out);
   checkSummary(j);

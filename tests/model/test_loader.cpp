@@ -82,10 +82,10 @@ TEST(Loader, BaseLinkBelowUrdfRootThroughFixedJoint) {
 TEST(Loader, DefaultRobotHasTheControllerLayout) {
   const model::RobotModel& m = test::defaultRobot();
   const std::vector<std::string> order = {
-      "torso_pitch", "torso_roll", "torso_yaw", "l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw",
-      "l_elbow", "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow", "l_hip_pitch",
-      "l_hip_roll", "l_hip_yaw", "l_knee", "l_ankle_pitch", "l_ankle_roll", "r_hip_pitch", "r_hip_roll",
-      "r_hip_yaw", "r_knee", "r_ankle_pitch", "r_ankle_roll"};
+      "torso_pitch", "torso_roll",       "torso_yaw",       "l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw",
+      "l_elbow",     "r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw",   "r_elbow",         "l_hip_pitch",
+      "l_hip_roll",  "l_hip_yaw",        "l_knee",          "l_ankle_pitch",    "l_ankle_roll",    "r_hip_pitch",
+      "r_hip_roll",  "r_hip_yaw",        "r_knee",          "r_ankle_pitch",    "r_ankle_roll"};
   ASSERT_EQ(m.dofs(), 23);
   for (int i = 0; i < 23; ++i) EXPECT_EQ(m.joints[i].name, order[i]);
   EXPECT_EQ(m.bodies.size(), 24u);

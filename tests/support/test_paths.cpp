@@ -6,10 +6,18 @@
 
 namespace jetsim::test {
 
-std::string sourcePath(const std::string& relative) { return std::string(JETSIM_SOURCE_DIR) + "/" + relative; }
-std::string sharedPath(const std::string& relative) { return std::string(JETSIM_SHARED_DIR) + "/" + relative; }
-std::string binaryPath(const std::string& relative) { return std::string(JETSIM_BINARY_DIR) + "/" + relative; }
-bool sharedExists(const std::string& relative) { return std::filesystem::exists(sharedPath(relative)); }
+std::string sourcePath(const std::string& relative) {
+  return std::string(JETSIM_SOURCE_DIR) + "/" + relative;
+}
+std::string sharedPath(const std::string& relative) {
+  return std::string(JETSIM_SHARED_DIR) + "/" + relative;
+}
+std::string binaryPath(const std::string& relative) {
+  return std::string(JETSIM_BINARY_DIR) + "/" + relative;
+}
+bool sharedExists(const std::string& relative) {
+  return std::filesystem::exists(sharedPath(relative));
+}
 
 const model::RobotModel& defaultRobot() {
   static const model::RobotModel robot = [] {
@@ -24,9 +32,9 @@ const model::RobotModel* realRobot() {
   static const std::unique_ptr<model::RobotModel> robot = []() -> std::unique_ptr<model::RobotModel> {
     if (!sharedExists("models/iRonCub-Mk1_1/model.urdf")) return nullptr;
     const std::string dir = sourcePath("scenarios/robots/iRonCub-Mk1_1/");
-    return std::make_unique<model::RobotModel>(model::loadRobotModel(
-        sharedPath("models/iRonCub-Mk1_1/model.urdf"), model::readControlledJoints(dir + "joints.json"),
-        model::readJets(dir + "jets.json")));
+    return std::make_unique<model::RobotModel>(model::loadRobotModel(sharedPath("models/iRonCub-Mk1_1/model.urdf"),
+                                                                     model::readControlledJoints(dir + "joints.json"),
+                                                                     model::readJets(dir + "jets.json")));
   }();
   return robot.get();
 }

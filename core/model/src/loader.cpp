@@ -48,7 +48,9 @@ class CollectingOutput : public console_bridge::OutputHandler {
   std::vector<std::string> messages;
 };
 
-Vec3 toVec(const urdf::Vector3& v) { return Vec3(v.x, v.y, v.z); }
+Vec3 toVec(const urdf::Vector3& v) {
+  return Vec3(v.x, v.y, v.z);
+}
 
 SE3 toSE3(const urdf::Pose& pose) {
   SE3 X;
@@ -59,7 +61,9 @@ SE3 toSE3(const urdf::Pose& pose) {
   return X;
 }
 
-bool isMoving(int type) { return type == urdf::Joint::REVOLUTE || type == urdf::Joint::CONTINUOUS; }
+bool isMoving(int type) {
+  return type == urdf::Joint::REVOLUTE || type == urdf::Joint::CONTINUOUS;
+}
 
 /// Transform child-link frame in parent-link frame for a joint held at position q.
 SE3 jointTransform(const urdf::Joint& j, double q, const std::string& where) {
@@ -79,8 +83,9 @@ SE3 jointTransform(const urdf::Joint& j, double q, const std::string& where) {
       return X * SE3{Mat3::Identity(), axis.normalized() * q};
     }
     default:
-      throwInputError(where, "joint '" + j.name + "' is floating or planar; only revolute, continuous, "
-                             "prismatic (held fixed) and fixed joints are supported inside the tree");
+      throwInputError(where, "joint '" + j.name +
+                                 "' is floating or planar; only revolute, continuous, "
+                                 "prismatic (held fixed) and fixed joints are supported inside the tree");
   }
 }
 
@@ -98,8 +103,8 @@ void checkInertial(const urdf::Link& link, const std::string& where) {
   const Vec3 ev = eig.eigenvalues();
   if (in.mass == 0.0 || ev.minCoeff() <= 0.0) {
     std::ostringstream ss;
-    ss << "inertia is not positive-definite (mass " << in.mass << " kg, eigenvalues " << ev.x() << ", "
-       << ev.y() << ", " << ev.z() << " kg m^2)";
+    ss << "inertia is not positive-definite (mass " << in.mass << " kg, eigenvalues " << ev.x() << ", " << ev.y()
+       << ", " << ev.z() << " kg m^2)";
     throwInputError(at, ss.str());
   }
 }
@@ -232,7 +237,7 @@ std::vector<JetSpec> readJets(const std::string& path) {
       throwInputError(at, "'engine' must be \"arm\" or \"back\", got \"" + engine + "\"");
     }
     for (auto it = e.begin(); it != e.end(); ++it) {
-      static const std::set<std::string> known{"name", "frame", "axis", "max_thrust_n", "max_thrust_rate_nps",
+      static const std::set<std::string> known{"name",   "frame",      "axis", "max_thrust_n", "max_thrust_rate_nps",
                                                "engine", "description"};
       if (!known.count(it.key())) throwInputError(at, "unknown key '" + it.key() + "'");
     }
@@ -241,8 +246,8 @@ std::vector<JetSpec> readJets(const std::string& path) {
   return out;
 }
 
-RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& source,
-                           const ControlledJoints& controlled, const std::vector<JetSpec>& jets) {
+RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& source, const ControlledJoints& controlled,
+                           const std::vector<JetSpec>& jets) {
   CollectingOutput collector;
   console_bridge::useOutputHandler(&collector);
   urdf::ModelInterfaceSharedPtr urdf_model;
@@ -299,7 +304,10 @@ RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& sourc
   model.joints.resize(joint_names.size());
 
   // Walk the tree from the base. Each link is assigned to a body with its pose in that body's frame.
-  struct Placement { int body; SE3 X_BL; };
+  struct Placement {
+    int body;
+    SE3 X_BL;
+  };
   std::map<std::string, Placement> placed;
   std::vector<std::pair<std::string, Placement>> order;  // links in walk order
 
@@ -320,8 +328,9 @@ RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& sourc
       }
       if (controlled_here) {
         if (!e.forward)
-          throwInputError(ctrl_where, "controlled joint '" + j.name + "' lies between the URDF root and the base link '" +
-                                          base + "'; choose a base link above it");
+          throwInputError(ctrl_where, "controlled joint '" + j.name +
+                                          "' lies between the URDF root and the base link '" + base +
+                                          "'; choose a base link above it");
         const int slot = joint_slot[j.name];
         Body b;
         b.name = e.other;
@@ -381,7 +390,8 @@ RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& sourc
       if (!v || !v->geometry) continue;
       Geometry g = toGeometry(*v->geometry, v->origin, link_name);
       g.X_BG = pl.X_BL * g.X_BG;
-      if (v->material) g.rgba = Vec4(v->material->color.r, v->material->color.g, v->material->color.b, v->material->color.a);
+      if (v->material)
+        g.rgba = Vec4(v->material->color.r, v->material->color.g, v->material->color.b, v->material->color.a);
       b.visuals.push_back(g);
     }
     for (const auto& c : link->collision_array) {
@@ -409,7 +419,8 @@ RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& sourc
     I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
     Inertia& lumped = model.bodies[pl.body].inertia;
     const Vec3 d = X_BI.p - lumped.com;
-    lumped.I_com += X_BI.R * I * X_BI.R.transpose() + in.mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
+    lumped.I_com +=
+        X_BI.R * I * X_BI.R.transpose() + in.mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
   }
   for (std::size_t i = 0; i < model.bodies.size(); ++i) model.bodies[i].inertia.mass = mass[i];
 
@@ -418,7 +429,8 @@ RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& sourc
   // Jets.
   for (const JetSpec& s : jets) {
     const auto f = model.frameIndex(s.frame);
-    if (!f) throwInputError(s.where.empty() ? source : s.where, "jet frame '" + s.frame + "' is not a link of " + source);
+    if (!f)
+      throwInputError(s.where.empty() ? source : s.where, "jet frame '" + s.frame + "' is not a link of " + source);
     for (const Jet& other : model.jets)
       if (other.name == s.name) throwInputError(s.where, "duplicate jet name '" + s.name + "'");
     model.jets.push_back({s.name, *f, s.axis, s.max_thrust_N, s.max_thrust_rate_Nps, s.engine});

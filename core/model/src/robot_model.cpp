@@ -19,9 +19,15 @@ double RobotModel::totalMass() const {
   return m;
 }
 
-std::optional<int> RobotModel::frameIndex(const std::string& n) const { return findByName(frames, n); }
-std::optional<int> RobotModel::jointIndex(const std::string& n) const { return findByName(joints, n); }
-std::optional<int> RobotModel::bodyIndex(const std::string& n) const { return findByName(bodies, n); }
+std::optional<int> RobotModel::frameIndex(const std::string& n) const {
+  return findByName(frames, n);
+}
+std::optional<int> RobotModel::jointIndex(const std::string& n) const {
+  return findByName(joints, n);
+}
+std::optional<int> RobotModel::bodyIndex(const std::string& n) const {
+  return findByName(bodies, n);
+}
 
 int RobotModel::requireFrame(const std::string& n) const {
   if (auto i = frameIndex(n)) return *i;

@@ -14,7 +14,9 @@ std::string num(double x) {
   return buf;
 }
 
-std::string v3(const Vec3& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+std::string v3(const Vec3& v) {
+  return num(v.x()) + " " + num(v.y()) + " " + num(v.z());
+}
 
 std::string origin(const SE3& X) {
   return "<origin xyz=\"" + v3(X.p) + "\" rpy=\"" + v3(rpyFromRotation(X.R)) + "\"/>";

@@ -21,10 +21,14 @@ inline Mat3 skew(const Vec3& x) {
 }
 
 /// vee(S(x)) = x; reads the off-diagonal entries of a skew matrix.
-inline Vec3 vee(const Mat3& S) { return Vec3(S(2, 1), S(0, 2), S(1, 0)); }
+inline Vec3 vee(const Mat3& S) {
+  return Vec3(S(2, 1), S(0, 2), S(1, 0));
+}
 
 /// skv(X) = vee((X − Xᵀ)/2), the skew part of any 3×3 matrix.
-inline Vec3 skv(const Mat3& X) { return vee(0.5 * (X - X.transpose())); }
+inline Vec3 skv(const Mat3& X) {
+  return vee(0.5 * (X - X.transpose()));
+}
 
 /// Rigid transform X_AB: pose of frame B in frame A (p_AB = origin of B in A, R_AB = axes of B in A).
 struct SE3 {

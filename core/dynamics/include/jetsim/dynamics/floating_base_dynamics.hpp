@@ -15,9 +15,9 @@
 
 namespace jetsim::dynamics {
 
-using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic>;    // rows: linear (3), angular (3)
+using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic>;  // rows: linear (3), angular (3)
 using Jacobian3 = Eigen::Matrix<double, 3, Eigen::Dynamic>;
-using JetMatrix = Eigen::Matrix<double, 6, Eigen::Dynamic>;   // 6 × number of jets
+using JetMatrix = Eigen::Matrix<double, 6, Eigen::Dynamic>;  // 6 × number of jets
 
 class FloatingBaseDynamics {
  public:
@@ -63,10 +63,10 @@ class FloatingBaseDynamics {
   // ---- Stage 4: jets (after setConfiguration and computeCentroidal) -------------------------------
   /// a_k, r_k, A(q) (6×K) and the jet-frame Jacobians J_k. T enters only Λ.
   void computeJets(const Eigen::VectorXd& T);
-  const JetMatrix& jetMap() const { return A_; }             // A(q)
+  const JetMatrix& jetMap() const { return A_; }                // A(q)
   const Jacobian& jetMapDerivative() const { return Lambda_; }  // Λ(q,T), 6×nv: [Λ_b | Λ_s]
-  const Vec3& thrustAxis(int k) const { return a_[k]; }        // a_k (world)
-  const Vec3& jetArm(int k) const { return r_[k]; }            // r_k = p_Jk − p_G
+  const Vec3& thrustAxis(int k) const { return a_[k]; }         // a_k (world)
+  const Vec3& jetArm(int k) const { return r_[k]; }             // r_k = p_Jk − p_G
   const Jacobian& jetJacobian(int k) const { return J_jet_[k]; }
 
   /// Everything the flight controller needs in one call: setConfiguration, computeCentroidal,
@@ -87,11 +87,11 @@ class FloatingBaseDynamics {
   // configuration-dependent
   Vec3 p_WB0_ = Vec3::Zero();
   std::vector<SE3> X_WB_;
-  std::vector<Vec3> z_W_;        // joint axes (world)
-  std::vector<Vec6> S_;          // joint motion subspace (ω; v_O), world about O
+  std::vector<Vec3> z_W_;                   // joint axes (world)
+  std::vector<Vec6> S_;                     // joint motion subspace (ω; v_O), world about O
   std::vector<SpatialInertia> I_O_, Ic_O_;  // body and composite spatial inertias about O
   std::vector<double> m_sub_;
-  std::vector<Vec3> mc_sub_;     // subtree first moments Σ m c
+  std::vector<Vec3> mc_sub_;  // subtree first moments Σ m c
   Vec3 p_WG_ = Vec3::Zero();
 
   // centroidal

@@ -36,8 +36,8 @@ ControlledJoints readControlledJoints(const std::string& path);
 std::vector<JetSpec> readJets(const std::string& path);
 
 /// Parses the URDF text (`source` names it in error messages) and builds the lumped model.
-RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& source,
-                           const ControlledJoints& controlled, const std::vector<JetSpec>& jets);
+RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& source, const ControlledJoints& controlled,
+                           const std::vector<JetSpec>& jets);
 /// Reads the file and calls buildRobotModel.
 RobotModel loadRobotModel(const std::string& urdf_path, const ControlledJoints& controlled = {},
                           const std::vector<JetSpec>& jets = {});

@@ -27,20 +27,20 @@ struct Geometry {
   std::string mesh_uri;          // Mesh
   Vec3 mesh_scale = Vec3::Ones();
   Vec4 rgba = Vec4(0.7, 0.7, 0.7, 1.0);
-  SE3 X_BG;              // pose of the geometry frame in the body frame
-  std::string link;      // URDF link it came from
+  SE3 X_BG;          // pose of the geometry frame in the body frame
+  std::string link;  // URDF link it came from
 };
 
 /// A rigid body of the lumped tree. Body 0 is the floating base. Bodies are in topological order
 /// (parent < child). A non-base body is moved by exactly one controlled revolute joint.
 struct Body {
-  std::string name;                   // URDF link whose frame is the body frame
-  int parent = -1;                    // parent body, -1 for the base
-  int joint = -1;                     // index into RobotModel::joints, -1 for the base
-  SE3 X_PB0;                          // body frame in the parent body frame at zero joint angle
-  Vec3 axis = Vec3::UnitZ();          // joint axis in the body frame (unit)
-  Inertia inertia;                    // lumped mass properties in the body frame
-  std::vector<std::string> links;     // URDF links with mass lumped into this body (incl. itself)
+  std::string name;                // URDF link whose frame is the body frame
+  int parent = -1;                 // parent body, -1 for the base
+  int joint = -1;                  // index into RobotModel::joints, -1 for the base
+  SE3 X_PB0;                       // body frame in the parent body frame at zero joint angle
+  Vec3 axis = Vec3::UnitZ();       // joint axis in the body frame (unit)
+  Inertia inertia;                 // lumped mass properties in the body frame
+  std::vector<std::string> links;  // URDF links with mass lumped into this body (incl. itself)
   std::vector<Geometry> visuals;
   std::vector<Geometry> collisions;
 };
@@ -48,7 +48,7 @@ struct Body {
 /// A controlled revolute joint. Its generalized coordinate index is 6 + (index in RobotModel::joints).
 struct Joint {
   std::string name;
-  int body = -1;  // the body it moves
+  int body = -1;                         // the body it moves
   double lower = -1e300, upper = 1e300;  // [rad]; infinite for continuous joints
   double velocity_limit = 0.0;           // [rad/s], 0 when the URDF gives none
   double effort_limit = 0.0;             // [N m],   0 when the URDF gives none
@@ -68,8 +68,8 @@ enum class EngineClass { Arm, Back };
 /// A jet turbine: thrust T ≥ 0 acts along `axis_F` (unit, in the jet frame) at the jet frame origin.
 struct Jet {
   std::string name;
-  int frame = -1;                 // index into RobotModel::frames
-  Vec3 axis_F = -Vec3::UnitZ();   // thrust axis in the jet frame (spec §1.3: −z)
+  int frame = -1;                // index into RobotModel::frames
+  Vec3 axis_F = -Vec3::UnitZ();  // thrust axis in the jet frame (spec §1.3: −z)
   double max_thrust_N = 0.0;
   double max_thrust_rate_Nps = 0.0;
   EngineClass engine = EngineClass::Arm;
