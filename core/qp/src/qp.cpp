@@ -1,1 +1,0 @@
-// Dense convex QP solver; see include/jetsim/qp/.
