@@ -1,0 +1,23 @@
+// What the controller sends to the plant (controller-spec §0, §4.1: u = [Ṫ*; ṡ*]). Held by the plant
+// between controller steps.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace jetsim::signals {
+
+struct ActuatorCommand {
+  Eigen::VectorXd thrust_rate_Nps;   ///< Ṫ* [N/s] per jet (RobotModel::jets order), before fault injection
+  Eigen::VectorXd joint_velocity;    ///< ṡ* [rad/s] per controlled joint (RobotModel::joints order)
+
+  ActuatorCommand() = default;
+  /// All-zero command sized for the robot.
+  ActuatorCommand(int n_joints, int n_jets) { resize(n_joints, n_jets); }
+  /// Sizes and zeroes both vectors. Copy-assigning between objects of the same sizes does not allocate.
+  void resize(int n_joints, int n_jets);
+
+  int nJoints() const { return static_cast<int>(joint_velocity.size()); }
+  int nJets() const { return static_cast<int>(thrust_rate_Nps.size()); }
+};
+
+}  // namespace jetsim::signals

@@ -1,1 +1,0 @@
-// Plain value types crossing modules; see the headers in include/jetsim/signals/.
