@@ -46,9 +46,11 @@ TEST(NoAllocation, DynamicsUpdateMassMatrixBias) {
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_TRUE(std::isfinite(sink));
-  // the counter itself works
+  // the counter itself sees both kinds of allocation
   const long mark = g_allocations.load();
   int* volatile probe = new int(3);
   delete probe;
-  EXPECT_EQ(g_allocations.load() - mark, 1);
+  Eigen::VectorXd* volatile v = new Eigen::VectorXd(100);
+  delete v;
+  EXPECT_GE(g_allocations.load() - mark, 2);
 }

@@ -1,0 +1,70 @@
+// Low-level joint velocity servo of the plant (controller-spec §4.10, flight version).
+//
+// The flight controller commands joint velocities ṡ*; the robot's joints are torque driven. Every servo
+// period (default 1 ms) this servo
+//   1. integrates the velocity error with forward Euler, E_v ← clamp(E_v + Ts·(ṡ − ṡ*)_(previous), ±50°);
+//   2. asks for the joint acceleration s̈* = −(k_p ė_v + k_i E_v);
+//   3. finds the torque whose forward-dynamics joint acceleration is closest to it,
+//        s̈(τ) = Sᵀ M⁻¹ (Q_ext − h + S τ),   min ½‖s̈(τ) − s̈*‖² + ½ w_τ ‖τ‖²,
+//      with Q_ext the generalized external force (jets, and the ground through the measured contact
+//      wrenches: on the ground the weight is carried by the feet and the joints must hold it),
+//      i.e. the spec's torque QP, solved in closed form and then clamped to ±τ_max (the bound is rarely
+//      active in flight: joint loads are a few N·m against the 50 N·m limit). With the mass matrix in
+//      blocks M = [[M_bb, M_bs], [M_sb, M_ss]] and the joint-space inertia Λ = M_ss − M_sb M_bb⁻¹ M_bs
+//      (G = Λ⁻¹), the unweighted optimum is τ₀ = Λ s̈* − b_s + M_sb M_bb⁻¹ b_b: matrix–vector products
+//      and one 6×6 solve. A torque weight w > 0 gives (1 + w Λ²) τ = τ₀ instead (a 23×23 solve). The
+//      spec's w = 1e-3 (+1e-4) changes τ by about 0.1 % on this robot; the default uses w = 0 because
+//      the servo runs every physics step, where the 23×23 path costs about ten times more;
+//   4. rate-limits the command, τ_cmd ← τ_cmd + clamp(τ − τ_cmd, ±τ̇_max·Ts) (first command: τ itself).
+// The torque is held until the next servo period. Why this and not a decoupled PI per joint: the
+// arms carry 1.7 kg turbines on 0.28 m levers and the base floats, so the same gains on every joint only
+// give the same closed-loop response when the coupling through M is inverted, as the spec does.
+#pragma once
+
+#include <Eigen/Cholesky>
+
+#include "jetsim/dynamics/floating_base_dynamics.hpp"
+
+namespace jetsim::sim {
+
+struct JointServoSettings {
+  double k_p = 31.6227766;                          // [1/s]   velocity gain, 2·√250
+  double k_i = 250.0;                               // [1/s²]  integral gain
+  double integral_limit_rad = 50.0 * M_PI / 180.0;  // [rad] clamp of the velocity-error integral
+  double torque_limit_Nm = 50.0;                    // [N m]
+  double torque_rate_limit_Nmps = 300.0;            // [N m/s]
+  double torque_weight = 1e-3;                      // w_τ of the torque QP
+  double regularization = 1e-4;                     // added to the Hessian
+  // [s] servo period (a multiple of the physics step). The paper's torque loop runs at the controller's
+  // 100 Hz; here it runs with every 1 ms physics step: standing on the ground with the torques held for
+  // 10 ms the ankle loop oscillated and the robot fell within 3 s, while at 1 kHz the same gains hold
+  // it still (tests/sim/test_plant.cpp, StandsOnTheGroundWithJetsOff).
+  double period_s = 0.001;
+  void validate() const;  // throws InputError naming the field
+};
+
+class JointServo {
+ public:
+  JointServo(const model::RobotModel& model, const JointServoSettings& settings);
+
+  void reset();
+  /// One servo update. `dyn` must hold the current configuration (setConfiguration called); `nu` is the
+  /// current velocity; `Q_ext` the generalized external force (nv), e.g. Σ J_kᵀ f_k of the jets.
+  const Eigen::VectorXd& update(dynamics::FloatingBaseDynamics& dyn, const Velocity& nu,
+                                const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext);
+  const Eigen::VectorXd& torque() const { return tau_cmd_; }
+  const Eigen::VectorXd& velocityErrorIntegral() const { return E_v_; }
+  const JointServoSettings& settings() const { return settings_; }
+
+ private:
+  JointServoSettings settings_;
+  int n_ = 0, nv_ = 0;
+  bool first_ = true;
+  Eigen::VectorXd E_v_, e_v_prev_, s_ddot_ref_, b_, tau_, tau_cmd_;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> Mbb_inv_Mbs_;
+  Eigen::MatrixXd Lambda_, H_;
+  Eigen::LLT<Mat6> llt_Mbb_;
+  Eigen::LLT<Eigen::MatrixXd> llt_H_;
+};
+
+}  // namespace jetsim::sim

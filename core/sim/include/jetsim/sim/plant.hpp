@@ -1,0 +1,128 @@
+// The plant: what the controller flies and what users break (architecture.md "One tick, as data").
+// A Bullet multibody robot (bullet_robot.hpp) with ground contact, one turbine model per jet
+// (turbine.hpp, controller-spec §2.1/§2.3), the joint velocity servo (joint_servo.hpp, §4.10), RPM and
+// state sensors with optional seeded noise (rpm_sensor.hpp, §2.4, §3.1) and fault injection
+// (fault_injector.hpp). The plant never reads scenario files: faults arrive as signals::FaultEvent values.
+//
+// One physics step (dt, default 1 ms) starting at t_k = k·dt:
+//   1. faults due at t_k are applied;
+//   2. every turbine integrates its held thrust-rate command over dt (fault overlays inside);
+//   3. every servo period (default 1 ms) the joint servo computes torques from the state at t_k, the
+//      held joint velocity setpoint, the jet forces and the contact wrenches of the last step (the
+//      robot's force/torque sensing); torques are held in between;
+//   4. each jet's force T_k a_k acts at its frame origin (a_k = R_WJ · axis, spec §1.3);
+//   5. Bullet advances the multibody one step (semi-implicit Euler).
+//
+// Integration start (leapfrog): Bullet's semi-implicit Euler is the leapfrog scheme when its velocities
+// are read as half-step values. reset() therefore stores ν0 − ½·ν̇0·dt (ν̇0 from Bullet's forward dynamics
+// with the initial inputs), so positions are second-order accurate from the first step (a free fall
+// follows ½gt² to round-off instead of being off by g·t·dt/2). Reported velocities are the half-step ones.
+//
+// Ground truth (true thrusts, active faults, exact state) is kept apart from readings; readings come
+// only from sense().
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "jetsim/dynamics/floating_base_dynamics.hpp"
+#include "jetsim/signals/actuator_command.hpp"
+#include "jetsim/signals/fault_event.hpp"
+#include "jetsim/signals/plant_truth.hpp"
+#include "jetsim/signals/sensor_readings.hpp"
+#include "jetsim/sim/bullet_robot.hpp"
+#include "jetsim/sim/fault_injector.hpp"
+#include "jetsim/sim/joint_servo.hpp"
+#include "jetsim/sim/rpm_sensor.hpp"
+#include "jetsim/sim/turbine.hpp"
+
+namespace jetsim::sim {
+
+/// Standard deviations of zero-mean Gaussian noise added to each reading (0 = exact).
+struct SensorNoiseSettings {
+  double base_position_m = 0.0;
+  double base_orientation_rad = 0.0;  // rotation-vector noise, world axes
+  double base_linear_velocity_mps = 0.0;
+  double base_angular_velocity_radps = 0.0;
+  double joint_position_rad = 0.0;
+  double joint_velocity_radps = 0.0;
+  double thrust_N = 0.0;
+  double contact_force_N = 0.0;  // on every wrench component (torques get the same std in N·m)
+  void validate() const;         // all finite and ≥ 0
+};
+
+struct PlantSettings {
+  BulletWorldSettings world;  // dt, gravity, ground, joint limits, damping
+  TurbineSettings turbine;    // ideal | engine
+  JointServoSettings servo;
+  RpmSensorSettings rpm;  // map, quantization, RPM noise (its seed is derived from `seed`)
+  SensorNoiseSettings noise;
+  std::uint64_t seed = 1;  // one seed drives every noise source; same seed → bit-identical run
+  bool leapfrog_start = true;
+  std::string left_foot_frame = "l_sole", right_foot_frame = "r_sole";  // frames of the feet wrenches
+  void validate() const;  // sub-settings, and servo period a whole multiple of dt
+};
+
+class Plant {
+ public:
+  Plant(const model::RobotModel& model, const PlantSettings& settings);
+  ~Plant();
+
+  /// Puts the robot at (q, ν) with thrusts T0, healthy jets, zero commands, time 0, noise re-seeded.
+  void reset(const Configuration& q, const Velocity& nu, const Eigen::VectorXd& T0_N);
+
+  /// Commands held until the next call: thrust rates (before fault injection) and joint velocities.
+  void apply(const signals::ActuatorCommand& command);
+  void schedule(const signals::FaultEvent& event) { injector_.schedule(event); }
+  void applyNow(const signals::FaultEvent& event) { injector_.applyNow(event); }
+
+  void step();  // one physics step
+  void step(int n) {
+    for (int i = 0; i < n; ++i) step();
+  }
+
+  /// Readings at the current time (noisy if configured). Allocation-free when `out` is sized.
+  void sense(signals::SensorReadings& out);
+  /// Ground truth of the jets at the current time.
+  const signals::PlantTruth& truth();
+  /// Exact state (half-step velocity, see the header comment).
+  void state(Configuration& q, Velocity& nu) const { robot_.getState(q, nu); }
+
+  double time() const { return static_cast<double>(k_) * settings_.world.dt; }
+  long stepCount() const { return k_; }
+  const PlantSettings& settings() const { return settings_; }
+  const model::RobotModel& model() const { return model_; }
+  BulletRobot& bullet() { return robot_; }
+  const FaultInjector& faults() const { return injector_; }
+  const Eigen::VectorXd& jointTorques() const { return servo_.torque(); }
+
+ private:
+  void applyJetForces();
+  void updateServo();
+  Vec6 footWrench(int frame) const;
+
+  const model::RobotModel& model_;
+  PlantSettings settings_;
+  BulletRobot robot_;
+  dynamics::FloatingBaseDynamics dyn_;
+  JointServo servo_;
+  TurbineBank turbines_;
+  RpmSensor rpm_;
+  FaultInjector injector_;
+  GaussianNoise noise_;
+  long k_ = 0;
+  int servo_ratio_ = 10;
+  int foot_frame_[2] = {-1, -1};
+  Configuration q_;
+  Velocity nu_, nu_dot_;
+  Eigen::VectorXd s_dot_ref_, T_;
+  std::vector<Vec3> jet_force_W_;
+  Eigen::VectorXd Q_ext_;  // generalized external force seen by the servo (jets + measured contacts)
+  dynamics::Jacobian J_;
+  std::vector<int> contact_bodies_;
+  signals::PlantTruth truth_;
+};
+
+}  // namespace jetsim::sim

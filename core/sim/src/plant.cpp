@@ -1,0 +1,192 @@
+#include "jetsim/sim/plant.hpp"
+
+#include <cmath>
+
+#include "jetsim/common/error.hpp"
+
+namespace jetsim::sim {
+
+void SensorNoiseSettings::validate() const {
+  const std::pair<const char*, double> fields[] = {{"base_position_m", base_position_m},
+                                                   {"base_orientation_rad", base_orientation_rad},
+                                                   {"base_linear_velocity_mps", base_linear_velocity_mps},
+                                                   {"base_angular_velocity_radps", base_angular_velocity_radps},
+                                                   {"joint_position_rad", joint_position_rad},
+                                                   {"joint_velocity_radps", joint_velocity_radps},
+                                                   {"thrust_N", thrust_N},
+                                                   {"contact_force_N", contact_force_N}};
+  for (const auto& [name, v] : fields)
+    if (!std::isfinite(v) || v < 0.0)
+      throwInputError("noise",
+                      std::string(name) + " must be a finite standard deviation >= 0, got " + std::to_string(v));
+}
+
+void PlantSettings::validate() const {
+  world.validate();
+  turbine.validate();
+  servo.validate();
+  rpm.validate();
+  noise.validate();
+  const double ratio = servo.period_s / world.dt;
+  if (std::abs(ratio - std::round(ratio)) > 1e-9 || std::round(ratio) < 1)
+    throwInputError("joint_servo", "period_s (" + std::to_string(servo.period_s) +
+                                       " s) must be a whole multiple of the physics step dt (" +
+                                       std::to_string(world.dt) + " s)");
+}
+
+namespace {
+PlantSettings checked(PlantSettings s) {
+  s.validate();
+  s.rpm.seed = s.seed * 2654435761ull + 17;  // RPM noise stream, distinct from the state-noise stream
+  return s;
+}
+}  // namespace
+
+Plant::Plant(const model::RobotModel& model, const PlantSettings& settings)
+    : model_(model),
+      settings_(checked(settings)),
+      robot_(model, settings_.world),
+      dyn_(model, settings_.world.gravity),
+      servo_(model, settings_.servo),
+      turbines_(settings_.turbine, model.jets),
+      rpm_(settings_.rpm, model.jets),
+      injector_(turbines_, rpm_),
+      noise_(settings_.seed) {
+  servo_ratio_ = static_cast<int>(std::lround(settings_.servo.period_s / settings_.world.dt));
+  const std::string* names[2] = {&settings_.left_foot_frame, &settings_.right_foot_frame};
+  for (int i = 0; i < 2; ++i)
+    if (auto f = model.frameIndex(*names[i])) foot_frame_[i] = *f;
+  q_ = Configuration::zero(model.dofs());
+  nu_ = Velocity::Zero(model.nv());
+  nu_dot_ = Velocity::Zero(model.nv());
+  s_dot_ref_ = Eigen::VectorXd::Zero(model.dofs());
+  T_ = Eigen::VectorXd::Zero(static_cast<int>(model.jets.size()));
+  jet_force_W_.assign(model.jets.size(), Vec3::Zero());
+  Q_ext_ = Eigen::VectorXd::Zero(model.nv());
+  J_ = dynamics::Jacobian::Zero(6, model.nv());
+  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
+    if (robot_.hasColliders(b)) contact_bodies_.push_back(b);
+  truth_.resize(static_cast<int>(model.jets.size()));
+  reset(q_, nu_, T_);
+}
+
+Plant::~Plant() = default;
+
+void Plant::reset(const Configuration& q, const Velocity& nu, const Eigen::VectorXd& T0_N) {
+  if (q.s.size() != model_.dofs() || nu.size() != model_.nv() || T0_N.size() != static_cast<int>(model_.jets.size()))
+    throwInputError("plant reset", "state sizes do not match the robot (" + std::to_string(model_.dofs()) +
+                                       " joints, " + std::to_string(model_.jets.size()) + " jets)");
+  k_ = 0;
+  noise_.reseed(settings_.seed);
+  rpm_.reset();
+  injector_.clearPending();
+  turbines_.reset(T0_N);
+  turbines_.setThrustRateCommand(Eigen::VectorXd::Zero(T0_N.size()));
+  servo_.reset();
+  s_dot_ref_.setZero();
+  robot_.setState(q, nu);
+  if (settings_.leapfrog_start) {
+    updateServo();
+    applyJetForces();
+    robot_.generalizedAcceleration(nu_dot_);
+    robot_.setState(q, nu - 0.5 * settings_.world.dt * nu_dot_);
+    servo_.reset();
+  }
+}
+
+void Plant::apply(const signals::ActuatorCommand& command) {
+  turbines_.setThrustRateCommand(command.thrust_rate_Nps);
+  s_dot_ref_ = command.joint_velocity;
+}
+
+void Plant::applyJetForces() {
+  turbines_.trueThrust(T_);
+  for (std::size_t k = 0; k < model_.jets.size(); ++k) {
+    const model::Jet& jet = model_.jets[k];
+    const model::Frame& f = model_.frames[jet.frame];
+    const Mat3 R_WJ = robot_.bodyPose(f.body).R * f.X_BF.R;
+    jet_force_W_[k] = T_[static_cast<int>(k)] * (R_WJ * jet.axis_F);
+    robot_.addForceAtFrame(jet.frame, jet_force_W_[k]);
+  }
+}
+
+void Plant::updateServo() {
+  robot_.getState(q_, nu_);
+  dyn_.setConfiguration(q_);
+  Q_ext_.setZero();
+  for (std::size_t k = 0; k < model_.jets.size(); ++k) {
+    dyn_.frameJacobian(model_.jets[k].frame, J_);
+    Q_ext_.noalias() += J_.topRows<3>().transpose() * jet_force_W_[k];
+  }
+  for (int b : contact_bodies_) {
+    const BodyContact& c = robot_.contact(b);
+    if (c.points == 0) continue;
+    dyn_.pointJacobian(b, dyn_.bodyPose(b).p, J_);
+    Q_ext_.noalias() += J_.topRows<3>().transpose() * c.force_W;
+    Q_ext_.noalias() += J_.bottomRows<3>().transpose() * c.torque_W;
+  }
+  robot_.setJointTorques(servo_.update(dyn_, nu_, s_dot_ref_, Q_ext_));
+}
+
+void Plant::step() {
+  injector_.applyDue(time());
+  turbines_.step(settings_.world.dt);
+  applyJetForces();
+  if (k_ % servo_ratio_ == 0) updateServo();
+  robot_.step();
+  ++k_;
+}
+
+Vec6 Plant::footWrench(int frame) const {
+  Vec6 w = Vec6::Zero();
+  if (frame < 0) return w;
+  const model::Frame& f = model_.frames[frame];
+  const BodyContact& c = robot_.contact(f.body);
+  if (c.points == 0) return w;
+  const SE3 X_WB = robot_.bodyPose(f.body);
+  const Vec3 p_sole = X_WB.act(f.X_BF.p);
+  w.head<3>() = c.force_W;
+  w.tail<3>() = c.torque_W - (p_sole - X_WB.p).cross(c.force_W);
+  return w;
+}
+
+void Plant::sense(signals::SensorReadings& out) {
+  const SensorNoiseSettings& n = settings_.noise;
+  if (out.nJoints() != model_.dofs() || out.nJets() != static_cast<int>(model_.jets.size()))
+    out.resize(model_.dofs(), static_cast<int>(model_.jets.size()));
+  robot_.getState(q_, nu_);
+  out.t = time();
+  auto noisy3 = [&](const Vec3& v, double sd) {
+    return sd > 0.0 ? Vec3(v + sd * Vec3(noise_.next(), noise_.next(), noise_.next())) : v;
+  };
+  out.p_WB = noisy3(q_.p_WB, n.base_position_m);
+  out.R_WB =
+      n.base_orientation_rad > 0.0 ? Mat3(expSO3(noisy3(Vec3::Zero(), n.base_orientation_rad)) * q_.R_WB) : q_.R_WB;
+  out.v_WB = noisy3(nu_.segment<3>(0), n.base_linear_velocity_mps);
+  out.omega_WB = noisy3(nu_.segment<3>(3), n.base_angular_velocity_radps);
+  out.s = q_.s;
+  out.s_dot = nu_.tail(model_.dofs());
+  for (int i = 0; i < model_.dofs(); ++i) {
+    if (n.joint_position_rad > 0.0) out.s[i] += n.joint_position_rad * noise_.next();
+    if (n.joint_velocity_radps > 0.0) out.s_dot[i] += n.joint_velocity_radps * noise_.next();
+  }
+  for (int foot = 0; foot < 2; ++foot) {
+    out.wrench_feet_W[foot] = footWrench(foot_frame_[foot]);
+    if (n.contact_force_N > 0.0 && out.wrench_feet_W[foot].squaredNorm() > 0.0)
+      for (int i = 0; i < 6; ++i) out.wrench_feet_W[foot][i] += n.contact_force_N * noise_.next();
+  }
+  turbines_.measureThrust(out.thrust_N);
+  if (n.thrust_N > 0.0)
+    for (int k = 0; k < out.thrust_N.size(); ++k)
+      out.thrust_N[k] = std::max(0.0, out.thrust_N[k] + n.thrust_N * noise_.next());
+  turbines_.trueThrust(T_);
+  rpm_.read(T_, out.rpm);
+}
+
+const signals::PlantTruth& Plant::truth() {
+  fillPlantTruth(turbines_, rpm_, truth_);
+  truth_.t = time();
+  return truth_;
+}
+
+}  // namespace jetsim::sim

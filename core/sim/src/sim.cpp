@@ -1,1 +1,0 @@
-// The plant: Bullet world, turbine models, sensors and fault injection; see include/jetsim/sim/.

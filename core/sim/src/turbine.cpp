@@ -1,0 +1,347 @@
+#include "jetsim/sim/turbine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "jetsim/common/error.hpp"
+
+namespace jetsim::sim {
+
+using signals::FaultKind;
+
+namespace {
+
+std::string numberText(double x) {
+  std::ostringstream os;
+  os.precision(17);
+  os << x;
+  return os.str();
+}
+
+void requireFiniteNonNegative(const char* field, double value) {
+  if (!std::isfinite(value) || value < 0.0)
+    throwInputError("turbine settings", std::string("field '") + field + "' = " + numberText(value) +
+                                            ": expected a finite value >= 0");
+}
+
+}  // namespace
+
+// ---- names ------------------------------------------------------------------------------------------------
+
+std::string_view toString(TurbineModel model) {
+  switch (model) {
+    case TurbineModel::Ideal: return "ideal";
+    case TurbineModel::Engine: return "engine";
+  }
+  return "invalid";
+}
+
+TurbineModel turbineModelFromString(std::string_view name) {
+  if (name == "ideal") return TurbineModel::Ideal;
+  if (name == "engine") return TurbineModel::Engine;
+  throwInputError("turbine model", "unknown name '" + std::string(name) + "', expected one of: ideal, engine");
+}
+
+// ---- engine coefficients (spec §2.3, kerosene set) ------------------------------------------------------
+
+double EngineCoefficients::throttleFromV(double v_value) const {
+  if (std::abs(B_UU) < 1e-12) return v_value;
+  return (-1.0 + std::sqrt(std::max(1.0 + 4.0 * B_UU * v_value, 0.0))) / (2.0 * B_UU);
+}
+
+EngineCoefficients EngineCoefficients::keroseneArm() {
+  EngineCoefficients k;
+  k.K_T = 0.306530;
+  k.K_TT = -0.024867;
+  k.K_D = -0.973422;
+  k.K_DD = 0.055786;
+  k.K_TD = 0.022618;
+  k.B_U = 0.688710;
+  k.B_T = 0.038025;
+  k.B_D = -0.089879;
+  k.B_UU = -0.001393;
+  k.c = -0.958953;
+  return k;
+}
+
+EngineCoefficients EngineCoefficients::keroseneBack() {
+  EngineCoefficients k;
+  k.K_T = 0.237755;
+  k.K_TT = -0.012799;
+  k.K_D = -0.860374;
+  k.K_DD = 0.023606;
+  k.K_TD = 0.008599;
+  k.B_U = 1.139026;
+  k.B_T = 0.019914;
+  k.B_D = -0.050257;
+  k.B_UU = 0.000302;
+  k.c = -0.692913;
+  return k;
+}
+
+EngineCoefficients EngineCoefficients::forEngine(model::EngineClass engine) {
+  return engine == model::EngineClass::Back ? keroseneBack() : keroseneArm();
+}
+
+// ---- settings -----------------------------------------------------------------------------------------------
+
+void TurbineSettings::validate() const {
+  if (model != TurbineModel::Ideal && model != TurbineModel::Engine)
+    throwInputError("turbine settings", "field 'model' = " + std::to_string(static_cast<int>(model)) +
+                                            ": expected ideal or engine");
+  requireFiniteNonNegative("K_P", K_P);
+  requireFiniteNonNegative("K_I", K_I);
+  requireFiniteNonNegative("u_min", u_min);
+  if (!std::isfinite(u_max) || u_max <= u_min)
+    throwInputError("turbine settings", "field 'u_max' = " + numberText(u_max) +
+                                            ": expected a finite value > u_min = " + numberText(u_min));
+  if (!std::isfinite(shutdown_rate_Nps) || shutdown_rate_Nps >= 0.0)
+    throwInputError("turbine settings", "field 'shutdown_rate_Nps' = " + numberText(shutdown_rate_Nps) +
+                                            ": expected a finite thrust rate < 0 N/s");
+  requireFiniteNonNegative("engine_flameout_thrust_N", engine_flameout_thrust_N);
+}
+
+// ---- one turbine ------------------------------------------------------------------------------------------
+
+Turbine::Turbine(const TurbineSettings& settings, model::EngineClass engine, double T_max_N)
+    : settings_(settings), k_(EngineCoefficients::forEngine(engine)), engine_(engine), T_max_(T_max_N) {
+  settings_.validate();
+  if (!std::isfinite(T_max_N) || T_max_N <= 0.0)
+    throwInputError("turbine", "T_max = " + numberText(T_max_N) + " N: expected a finite value > 0");
+  reset(0.0);
+}
+
+void Turbine::reset(double T0_N) {
+  T_h_ = std::isfinite(T0_N) ? std::clamp(T0_N, 0.0, T_max_) : 0.0;
+  T_dot_h_ = 0.0;
+  e_int_ = 0.0;
+  T_dot_cmd_ = 0.0;
+  u_open_ = 0.0;
+  open_loop_ = false;
+  flameout_ = false;
+  fault_ = FaultKind::Clear;
+  fraction_ = 1.0;
+  u_ = 0.0;
+  T_dot_applied_ = 0.0;
+  updateDelivered();
+}
+
+void Turbine::setThrustRateCommand(double T_dot_cmd_Nps) {
+  if (!std::isfinite(T_dot_cmd_Nps)) {
+    ++non_finite_commands_;
+    T_dot_cmd_Nps = 0.0;
+  }
+  T_dot_cmd_ = T_dot_cmd_Nps;
+  open_loop_ = false;
+}
+
+bool Turbine::setThrottle(double u) {
+  if (settings_.model != TurbineModel::Engine || !std::isfinite(u)) return false;
+  u_open_ = std::clamp(u, settings_.u_min, settings_.u_max);
+  open_loop_ = true;
+  return true;
+}
+
+void Turbine::step(double dt) {
+  if (!(dt > 0.0) || !std::isfinite(dt)) return;
+  if (fault_ == FaultKind::Stuck) {  // frozen: nothing evolves, commands ignored
+    T_dot_ = 0.0;
+    T_dot_applied_ = 0.0;
+    return;
+  }
+  if (settings_.model == TurbineModel::Ideal)
+    stepIdeal(dt);
+  else
+    stepEngine(dt);
+}
+
+// spec §2.1: T ← clamp(T + u·dt, 0, T_max) with u the held command (or the §2.2 override).
+void Turbine::stepIdeal(double dt) {
+  const double T_before = T_;
+  const double rate = fault_ == FaultKind::Shutdown ? settings_.shutdown_rate_Nps : T_dot_cmd_;
+  T_h_ = std::clamp(T_h_ + rate * dt, 0.0, T_max_);
+  T_dot_applied_ = rate;
+  u_ = 0.0;
+  T_ = fault_ == FaultKind::Partial ? fraction_ * T_h_ : T_h_;
+  T_dot_ = (T_ - T_before) / dt;
+}
+
+// spec §2.3: second-order Taylor step of the identified model, then the simulator's clamping rules.
+void Turbine::stepEngine(double dt) {
+  if (fault_ == FaultKind::Shutdown && (flameout_ || T_h_ < settings_.engine_flameout_thrust_N)) {
+    flameout_ = true;  // fuel cut below idle: the identified model no longer applies, ramp to 0
+    T_h_ = std::max(0.0, T_h_ + settings_.shutdown_rate_Nps * dt);
+    T_dot_h_ = T_h_ > 0.0 ? settings_.shutdown_rate_Nps : 0.0;
+    u_ = 0.0;
+    e_int_ = 0.0;
+    T_dot_applied_ = settings_.shutdown_rate_Nps;
+    updateDelivered();
+    return;
+  }
+  double u = 0.0;
+  if (fault_ == FaultKind::Shutdown) {
+    u = 0.0;  // fuel cut: the engine spools down by itself
+    e_int_ = 0.0;
+    T_dot_applied_ = settings_.shutdown_rate_Nps;
+  } else if (open_loop_) {
+    u = u_open_;
+  } else {
+    u = trackingThrottle(dt);
+    T_dot_applied_ = T_dot_cmd_;
+  }
+  const double T_ddot = k_.T_ddot(T_h_, T_dot_h_, u);
+  T_h_ += T_dot_h_ * dt + 0.5 * T_ddot * dt * dt;
+  T_dot_h_ += T_ddot * dt;
+  if (T_h_ <= 0.0) T_dot_h_ = std::max(0.0, T_dot_h_);
+  if (T_h_ >= T_max_) T_dot_h_ = std::min(0.0, T_dot_h_);
+  T_h_ = std::clamp(T_h_, 0.0, T_max_);
+  u_ = u;
+  updateDelivered();
+  if (open_loop_ && fault_ != FaultKind::Shutdown) T_dot_applied_ = T_dot_;
+}
+
+// spec §2.3: e = Ṫ − Ṫ*, v = −(K_P e + f + K_I ∫e)/g, v clamped to [v(u_min), v(u_max)], u = v⁻¹(v);
+// ∫e by forward Euler (the value of this step uses the integral up to the previous step).
+double Turbine::trackingThrottle(double dt) {
+  const double e = T_dot_h_ - T_dot_cmd_;
+  double g = k_.g(T_h_, T_dot_h_);
+  constexpr double kMinAbsG = 1e-6;  // avoid dividing by ~0 far outside the identified envelope
+  if (std::abs(g) < kMinAbsG) g = g < 0.0 ? -kMinAbsG : kMinAbsG;
+  double v = -(settings_.K_P * e + k_.f(T_h_, T_dot_h_) + settings_.K_I * e_int_) / g;
+  e_int_ += e * dt;
+  // v(u) is increasing on [u_min, u_max] for both coefficient sets; at a bound return the bound itself
+  // rather than v⁻¹(v(bound)), which differs from it by rounding.
+  if (v <= k_.v(settings_.u_min)) return settings_.u_min;
+  if (v >= k_.v(settings_.u_max)) return settings_.u_max;
+  const double u = std::clamp(k_.throttleFromV(v), settings_.u_min, settings_.u_max);
+  return u == 0.0 ? 0.0 : u;  // no −0 in telemetry
+}
+
+void Turbine::updateDelivered() {
+  switch (fault_) {
+    case FaultKind::Stuck:
+      T_dot_ = 0.0;  // T_ keeps its frozen value
+      return;
+    case FaultKind::Partial:
+      T_ = fraction_ * T_h_;
+      T_dot_ = fraction_ * T_dot_h_;
+      return;
+    default:
+      T_ = T_h_;
+      T_dot_ = T_dot_h_;
+      return;
+  }
+}
+
+void Turbine::rebaseHealthy() {
+  T_h_ = T_;
+  T_dot_h_ = settings_.model == TurbineModel::Engine ? T_dot_ : 0.0;
+  e_int_ = 0.0;
+  flameout_ = false;
+}
+
+void Turbine::applyFault(FaultKind kind, double fraction) {
+  switch (kind) {
+    case FaultKind::RpmSensor:
+      return;  // a sensor fault: the thrust stays healthy
+    case FaultKind::Partial:
+      if (!(fraction > 0.0 && fraction < 1.0)) return;  // validated upstream (FaultEvent::validate)
+      if (fault_ != FaultKind::Partial) rebaseHealthy();
+      fault_ = FaultKind::Partial;
+      fraction_ = fraction;
+      updateDelivered();
+      return;
+    case FaultKind::Shutdown:
+      if (fault_ == FaultKind::Shutdown) return;
+      rebaseHealthy();
+      fault_ = FaultKind::Shutdown;
+      fraction_ = 1.0;
+      updateDelivered();
+      return;
+    case FaultKind::Stuck:
+      rebaseHealthy();
+      fault_ = FaultKind::Stuck;
+      fraction_ = 1.0;
+      T_dot_ = 0.0;
+      T_dot_applied_ = 0.0;
+      return;
+    case FaultKind::Clear:
+      rebaseHealthy();
+      fault_ = FaultKind::Clear;
+      fraction_ = 1.0;
+      updateDelivered();
+      return;
+  }
+}
+
+// ---- bank ---------------------------------------------------------------------------------------------------
+
+TurbineBank::TurbineBank(const TurbineSettings& settings, const std::vector<model::Jet>& jets)
+    : settings_(settings) {
+  settings_.validate();
+  turbines_.reserve(jets.size());
+  for (const model::Jet& jet : jets) {
+    if (!std::isfinite(jet.max_thrust_N) || jet.max_thrust_N <= 0.0)
+      throwInputError("turbine bank", "jet '" + jet.name + "': max_thrust_N = " + numberText(jet.max_thrust_N) +
+                                          ", expected a finite value > 0");
+    turbines_.emplace_back(settings_, jet.engine, jet.max_thrust_N);
+  }
+}
+
+void TurbineBank::reset() {
+  for (Turbine& t : turbines_) t.reset(0.0);
+}
+
+void TurbineBank::reset(const Eigen::Ref<const Eigen::VectorXd>& T0_N) {
+  if (T0_N.size() != size())
+    throw std::invalid_argument("TurbineBank::reset: " + std::to_string(T0_N.size()) + " thrusts for " +
+                                std::to_string(size()) + " jets");
+  for (int k = 0; k < size(); ++k) jet(k).reset(T0_N[k]);
+}
+
+void TurbineBank::setThrustRateCommand(const Eigen::Ref<const Eigen::VectorXd>& T_dot_cmd_Nps) {
+  if (T_dot_cmd_Nps.size() != size())
+    throw std::invalid_argument("TurbineBank::setThrustRateCommand: " + std::to_string(T_dot_cmd_Nps.size()) +
+                                " rates for " + std::to_string(size()) + " jets");
+  for (int k = 0; k < size(); ++k) jet(k).setThrustRateCommand(T_dot_cmd_Nps[k]);
+}
+
+void TurbineBank::step(double dt) {
+  for (Turbine& t : turbines_) t.step(dt);
+}
+
+void TurbineBank::measureThrust(Eigen::VectorXd& thrust_N) const {
+  // The paper's simulator publishes the thrust itself as "measured thrust" (spec §2.1).
+  trueThrust(thrust_N);
+}
+
+void TurbineBank::trueThrust(Eigen::VectorXd& T_N) const {
+  if (T_N.size() != size()) T_N.resize(size());
+  for (int k = 0; k < size(); ++k) T_N[k] = jet(k).T();
+}
+
+void TurbineBank::fillTruth(signals::PlantTruth& truth) const {
+  const auto n = static_cast<Eigen::Index>(size());
+  const bool sized = truth.thrust_N.size() == n && truth.thrust_dot_Nps.size() == n &&
+                     truth.thrust_rate_applied_Nps.size() == n && truth.throttle.size() == n &&
+                     truth.rpm_true.size() == n && static_cast<Eigen::Index>(truth.fault.size()) == n &&
+                     static_cast<Eigen::Index>(truth.rpm_sensor_fault.size()) == n;
+  if (!sized) {
+    const double t = truth.t;
+    truth.resize(size());
+    truth.t = t;
+  }
+  for (int k = 0; k < size(); ++k) {
+    const Turbine& tb = jet(k);
+    truth.thrust_N[k] = tb.T();
+    truth.thrust_dot_Nps[k] = tb.T_dot();
+    truth.thrust_rate_applied_Nps[k] = tb.thrustRateApplied();
+    truth.throttle[k] = tb.throttle();
+    truth.fault[static_cast<std::size_t>(k)] = tb.fault();
+  }
+}
+
+}  // namespace jetsim::sim

@@ -1,0 +1,71 @@
+// Plant benchmarks: one physics step of the 23-DoF robot in the air (turbines + joint servo + Bullet),
+// one simulated second (1000 steps), and one step standing on the ground (contacts).
+#include <benchmark/benchmark.h>
+
+#include "jetsim/sim/plant.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+
+namespace {
+
+struct PlantFixture {
+  sim::Plant plant;
+  signals::ActuatorCommand cmd;
+  explicit PlantFixture(bool ground, int variant = 0)
+      : plant(test::defaultRobot(), settings(ground, variant)), cmd(test::defaultRobot().dofs(), 4) {
+    const model::RobotModel& m = test::defaultRobot();
+    Configuration q = Configuration::zero(m.dofs());
+    q.s = test::initialPosture(m);
+    q.p_WB.z() = ground ? 0.62 : 100.0;
+    plant.reset(q, Velocity::Zero(m.nv()), Eigen::VectorXd::Constant(4, ground ? 0.0 : 110.0));
+    cmd.thrust_rate_Nps << 1, -1, 1, -1;
+    for (int j = 0; j < m.dofs(); ++j) cmd.joint_velocity[j] = 0.05;
+    plant.apply(cmd);
+    plant.step(100);
+  }
+  static sim::PlantSettings settings(bool ground, int variant) {
+    sim::PlantSettings s;
+    s.world.ground = ground;
+    if (variant == 1) s.world.joint_limits = false;
+    if (variant == 2) s.world.solver_iterations = 10;
+    if (variant == 3) s.servo.period_s = 0.01;
+    return s;
+  }
+};
+
+void BM_PlantStepInAir(benchmark::State& state) {
+  PlantFixture f(false);
+  for (auto _ : state) f.plant.step();
+  state.counters["realtime_factor"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * 1e-3, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PlantStepInAir);
+
+// Where the time goes: 1 = without Bullet's joint-limit constraints, 2 = 10 solver iterations instead of
+// 50, 3 = joint servo at 100 Hz instead of 1 kHz.
+void BM_PlantStepInAirVariant(benchmark::State& state) {
+  static const char* labels[] = {"default", "no joint limits", "10 solver iterations", "servo at 100 Hz"};
+  PlantFixture f(false, static_cast<int>(state.range(0)));
+  for (auto _ : state) f.plant.step();
+  state.SetLabel(labels[state.range(0)]);
+}
+BENCHMARK(BM_PlantStepInAirVariant)->Arg(1)->Arg(2)->Arg(3);
+
+void BM_PlantSecondInAir(benchmark::State& state) {
+  PlantFixture f(false);
+  for (auto _ : state) f.plant.step(1000);
+  state.counters["realtime_factor"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PlantSecondInAir)->Unit(benchmark::kMillisecond);
+
+void BM_PlantStepOnGround(benchmark::State& state) {
+  PlantFixture f(true);
+  for (auto _ : state) f.plant.step();
+  state.counters["realtime_factor"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * 1e-3, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PlantStepOnGround);
+
+}  // namespace

@@ -1,0 +1,407 @@
+// BulletRobot against the project's own rigid-body dynamics: the model mapping (body poses and link
+// velocities), the mass matrix, the state conversion, the forward-dynamics acceleration, one-step
+// conservation laws, settings validation and standing on the ground.
+#include <gtest/gtest.h>
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <cstdio>
+
+#include "jetsim/common/error.hpp"
+#include "jetsim/dynamics/floating_base_dynamics.hpp"
+#include "jetsim/sim/bullet_robot.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+using dynamics::FloatingBaseDynamics;
+using sim::BulletRobot;
+using sim::BulletWorldSettings;
+
+namespace {
+
+/// Free space: no gravity, no ground, no damping, no limits (random states may lie outside the limits).
+BulletWorldSettings freeSpace() {
+  BulletWorldSettings s;
+  s.gravity = 0.0;
+  s.ground = false;
+  s.joint_damping = false;
+  s.joint_limits = false;
+  return s;
+}
+
+double relFrobenius(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  return (A - B).norm() / B.norm();
+}
+
+void checkMassMatrix(const model::RobotModel& m, unsigned seed) {
+  BulletRobot bullet(m, freeSpace());
+  FloatingBaseDynamics dyn(m);
+  std::mt19937 rng(seed);
+  double worst = 0.0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const Configuration q = test::randomConfiguration(m, rng);
+    bullet.setState(q, test::randomVelocity(m, rng));  // ν must not matter
+    const Eigen::MatrixXd M_bullet = bullet.massMatrixMixed();
+    dyn.setConfiguration(q);
+    const Eigen::MatrixXd& M = dyn.computeMassMatrix();
+    ASSERT_EQ(M_bullet.rows(), m.nv());
+    const double rel = relFrobenius(M_bullet, M);
+    worst = std::max(worst, rel);
+    EXPECT_LT(rel, 1e-6) << "trial " << trial;
+    // non-trivial: the joint block is not negligible in the norm
+    EXPECT_GT(M.bottomRightCorner(m.dofs(), m.dofs()).norm(), 1e-3 * M.norm());
+  }
+  std::printf("[%s] mass matrix: worst relative Frobenius difference Bullet vs CRBA = %.3e\n", m.name.c_str(), worst);
+}
+
+}  // namespace
+
+TEST(BulletSettings, ValidateNamesTheBadField) {
+  BulletWorldSettings s;
+  EXPECT_NO_THROW(s.validate());
+  auto expectField = [](BulletWorldSettings bad, const std::string& field) {
+    try {
+      bad.validate();
+      ADD_FAILURE() << "no error for " << field;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  BulletWorldSettings bad = s;
+  bad.dt = 0.0;
+  expectField(bad, "dt");
+  bad = s;
+  bad.gravity = std::nan("");
+  expectField(bad, "gravity");
+  bad = s;
+  bad.ground_friction = -1.0;
+  expectField(bad, "ground_friction");
+  bad = s;
+  bad.ground_restitution = 1.5;
+  expectField(bad, "ground_restitution");
+  bad = s;
+  bad.solver_iterations = 0;
+  expectField(bad, "solver_iterations");
+  // the constructor validates too
+  bad = s;
+  bad.dt = -1.0;
+  EXPECT_THROW(BulletRobot(test::defaultRobot(), bad), InputError);
+}
+
+TEST(BulletInputs, BadSizesAndIndicesThrow) {
+  const model::RobotModel& m = test::defaultRobot();
+  BulletRobot bullet(m, freeSpace());
+  EXPECT_THROW(bullet.setJointTorques(Eigen::VectorXd::Zero(m.dofs() + 1)), InputError);
+  EXPECT_THROW(bullet.addForceAtFrame(-1, Vec3::UnitX()), InputError);
+  EXPECT_THROW(bullet.addForceAtFrame(static_cast<int>(m.frames.size()), Vec3::UnitX()), InputError);
+  EXPECT_THROW(bullet.setState(Configuration::zero(m.dofs() - 1), Velocity::Zero(m.nv())), InputError);
+  EXPECT_THROW(bullet.setState(Configuration::zero(m.dofs()), Velocity::Zero(m.nv() + 2)), InputError);
+}
+
+TEST(BulletModelMapping, BodyPosesAndLinkVelocitiesMatchOurKinematics) {
+  const model::RobotModel& m = test::defaultRobot();
+  BulletRobot bullet(m, freeSpace());
+  FloatingBaseDynamics dyn(m);
+  std::mt19937 rng(7);
+  dynamics::Jacobian J(6, m.nv());
+  const int nb = static_cast<int>(m.bodies.size());
+  std::vector<btVector3> omega(nb), vel(nb);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Configuration q = test::randomConfiguration(m, rng);
+    const Velocity nu = test::randomVelocity(m, rng);
+    bullet.setState(q, nu);
+    dyn.setConfiguration(q);
+    // Bullet's link velocities, in each link's (CoM, principal) frame, against J ν at the CoM.
+    bullet.multiBody()->compTreeLinkVelocities(omega.data(), vel.data());
+    for (int b = 0; b < nb; ++b) {
+      const SE3 X_bullet = bullet.bodyPose(b);
+      const SE3& X = dyn.bodyPose(b);
+      EXPECT_LT((X_bullet.p - X.p).norm(), 1e-12) << m.bodies[b].name;
+      EXPECT_LT((X_bullet.R - X.R).norm(), 1e-12) << m.bodies[b].name;
+      const Vec3 c_W = X.act(m.bodies[b].inertia.com);
+      dyn.pointJacobian(b, c_W, J);
+      const Vec6 twist = J * nu;  // (v_c, ω), world
+      // Bullet link frame L: R_WL = R_WB R_BL, so world = R_WL · local; recover R_WL from Bullet itself.
+      const btMatrix3x3 R_WL = b == 0 ? btMatrix3x3(bullet.multiBody()->getWorldToBaseRot().inverse())
+                                      : bullet.multiBody()->localFrameToWorld(b - 1, btMatrix3x3::getIdentity());
+      const btVector3 w_W = R_WL * omega[b], v_W = R_WL * vel[b];
+      EXPECT_LT((Vec3(v_W.x(), v_W.y(), v_W.z()) - twist.head<3>()).norm(), 1e-12) << m.bodies[b].name;
+      EXPECT_LT((Vec3(w_W.x(), w_W.y(), w_W.z()) - twist.tail<3>()).norm(), 1e-12) << m.bodies[b].name;
+    }
+  }
+}
+
+TEST(BulletMassMatrix, EqualsCompositeRigidBodyDefaultRobot) {
+  checkMassMatrix(test::defaultRobot(), 11);
+}
+
+TEST(BulletMassMatrix, EqualsCompositeRigidBodyRealRobot) {
+  const model::RobotModel* real = test::realRobot();
+  if (!real) GTEST_SKIP() << "real robot not available: ../shared/models/iRonCub-Mk1_1/model.urdf is missing";
+  checkMassMatrix(*real, 12);
+}
+
+TEST(BulletState, RoundTripIsExact) {
+  const model::RobotModel& m = test::defaultRobot();
+  BulletRobot bullet(m, freeSpace());
+  std::mt19937 rng(13);
+  Configuration q_out;
+  Velocity nu_out;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Configuration q = test::randomConfiguration(m, rng);
+    const Velocity nu = test::randomVelocity(m, rng);
+    bullet.setState(q, nu);
+    bullet.getState(q_out, nu_out);
+    EXPECT_LT((q_out.p_WB - q.p_WB).norm(), 1e-12);
+    EXPECT_LT((q_out.R_WB - q.R_WB).norm(), 1e-12);
+    EXPECT_LT((q_out.s - q.s).norm(), 1e-12);
+    EXPECT_LT((nu_out - nu).norm(), 1e-12);
+    // Bullet's own base velocity is that of the base CoM, not of the base-link origin: the conversion is
+    // not the identity for this model (guard against a vacuous round trip).
+    const btVector3 v_C = bullet.multiBody()->getBaseVel();
+    const Vec3 r = q.R_WB * m.bodies[0].inertia.com;
+    EXPECT_LT((Vec3(v_C.x(), v_C.y(), v_C.z()) - (nu.head<3>() + nu.segment<3>(3).cross(r))).norm(), 1e-12);
+    EXPECT_GT(nu.segment<3>(3).cross(r).norm(), 1e-4);
+  }
+}
+
+TEST(BulletAcceleration, MatchesOurForwardDynamicsWithTorquesAndFrameForce) {
+  const model::RobotModel& m = test::defaultRobot();
+  BulletWorldSettings s;
+  s.ground = false;
+  s.joint_limits = false;
+  BulletRobot bullet(m, s);
+  FloatingBaseDynamics dyn(m, s.gravity);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int frame = m.jets.empty() ? static_cast<int>(m.frames.size()) - 1 : m.jets[0].frame;
+  dynamics::Jacobian J(6, m.nv());
+  Velocity nu_dot(m.nv());
+  for (int trial = 0; trial < 5; ++trial) {
+    const Configuration q = test::randomConfiguration(m, rng);
+    const Velocity nu = test::randomVelocity(m, rng);
+    Eigen::VectorXd tau(m.dofs());
+    for (int i = 0; i < m.dofs(); ++i) tau[i] = 5.0 * u(rng);
+    const Vec3 f(30.0 * u(rng), 30.0 * u(rng), 100.0);
+    bullet.setState(q, nu);
+    bullet.setJointTorques(tau);
+    bullet.addForceAtFrame(frame, f);
+    bullet.generalizedAcceleration(nu_dot);
+    // reference: M ν̇ = Sᵀτ − d∘ṡ + J_Fᵀ f − h
+    dyn.setConfiguration(q);
+    const Eigen::MatrixXd M = dyn.computeMassMatrix();
+    Eigen::VectorXd rhs = -dyn.computeBiasForces(nu);
+    for (int i = 0; i < m.dofs(); ++i) rhs[6 + i] += tau[i] - m.joints[i].damping * nu[6 + i];
+    dyn.frameJacobian(frame, J);
+    rhs += J.topRows<3>().transpose() * f;
+    const Eigen::VectorXd ref = M.ldlt().solve(rhs);
+    EXPECT_LT((nu_dot - ref).norm(), 1e-6 * ref.norm()) << "trial " << trial;
+    EXPECT_GT(ref.norm(), 1.0);
+  }
+}
+
+namespace {
+
+/// Linear momentum as Bullet itself has it: Σ m_i v_i over its link CoM velocities (world).
+Vec3 bulletLinearMomentum(BulletRobot& bullet) {
+  btMultiBody* mb = bullet.multiBody();
+  const int nb = mb->getNumLinks() + 1;
+  std::vector<btVector3> omega(nb), vel(nb);
+  mb->compTreeLinkVelocities(omega.data(), vel.data());
+  btVector3 P = btMatrix3x3(mb->getWorldToBaseRot().inverse()) * vel[0] * mb->getBaseMass();
+  for (int k = 0; k < nb - 1; ++k)
+    P += mb->localFrameToWorld(k, btMatrix3x3::getIdentity()) * vel[k + 1] * mb->getLinkMass(k);
+  return Vec3(P.x(), P.y(), P.z());
+}
+
+struct OneStepChange {
+  double K0 = 0.0, P0 = 0.0;                   // |before|
+  double dK = 0.0, dP = 0.0;                   // relative change over the step
+  double conv_before = 0.0, conv_after = 0.0;  // |P_ours − P_bullet| / |P|
+  double wrong_convention = 0.0;               // m |ω_B × R_WB c_0| / |P|: error of taking v_B for v_C
+};
+
+OneStepChange oneStep(const model::RobotModel& m, double dt, const Configuration& q0, const Velocity& nu0) {
+  BulletWorldSettings s = freeSpace();
+  s.dt = dt;
+  BulletRobot bullet(m, s);
+  FloatingBaseDynamics dyn(m);
+  Configuration q1;
+  Velocity nu1;
+  OneStepChange c;
+  dyn.setConfiguration(q0);
+  dyn.computeCentroidal();
+  const double K0 = 0.5 * nu0.dot(dyn.computeMassMatrix() * nu0);
+  const Vec3 P0 = m.totalMass() * dyn.comJacobian() * nu0;
+  bullet.setState(q0, nu0);
+  c.conv_before = (bulletLinearMomentum(bullet) - P0).norm() / P0.norm();
+  c.wrong_convention = m.totalMass() * nu0.segment<3>(3).cross(q0.R_WB * m.bodies[0].inertia.com).norm() / P0.norm();
+  bullet.step();
+  bullet.getState(q1, nu1);
+  dyn.setConfiguration(q1);
+  dyn.computeCentroidal();
+  const double K1 = 0.5 * nu1.dot(dyn.computeMassMatrix() * nu1);
+  const Vec3 P1 = m.totalMass() * dyn.comJacobian() * nu1;
+  c.conv_after = (bulletLinearMomentum(bullet) - P1).norm() / P1.norm();
+  c.K0 = K0;
+  c.P0 = P0.norm();
+  c.dK = std::abs(K1 - K0) / K0;
+  c.dP = (P1 - P0).norm() / P0.norm();
+  return c;
+}
+
+}  // namespace
+
+// Kinetic energy and linear momentum evaluated with OUR dynamics on the state read back from Bullet.
+// Bullet integrates in reduced coordinates with semi-implicit Euler, which conserves neither exactly:
+// both change by O(dt²) per step (measured ≈ 5e-7 relative at dt = 1 ms, |ν_i| ≤ 1), so the brief's
+// 1e-9 for the momentum is out of reach. What does pin the velocity conversion down exactly is that our
+// m J_G ν equals Bullet's own Σ m_i v_i to round-off before and after the step (a wrong base-velocity
+// convention, v_B taken for the CoM velocity, is off by m ω × r, ~1e-2 relative here), and that the
+// one-step change shrinks 4× when dt is halved (second order; a conversion error would be first order).
+TEST(BulletConservation, OneStepKeepsKineticEnergyAndLinearMomentum) {
+  const model::RobotModel& m = test::defaultRobot();
+  std::mt19937 rng(19);
+  double worst_K = 0.0, worst_P = 0.0, worst_conv = 0.0, min_ratio_P = 1e9, max_ratio_P = 0.0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Configuration q0 = test::randomConfiguration(m, rng);
+    const Velocity nu0 = test::randomVelocity(m, rng);
+    const OneStepChange c = oneStep(m, 1e-3, q0, nu0);
+    const OneStepChange h = oneStep(m, 0.5e-3, q0, nu0);
+    ASSERT_GT(c.K0, 0.1);
+    ASSERT_GT(c.P0, 1.0);
+    EXPECT_GT(c.wrong_convention, 1e-3);  // the check below would see a wrong base-velocity convention
+    EXPECT_LT(c.conv_before, 1e-13) << "trial " << trial;
+    EXPECT_LT(c.conv_after, 1e-13) << "trial " << trial;
+    EXPECT_LT(c.dK, 1e-6) << "trial " << trial;
+    EXPECT_LT(c.dP, 1e-6) << "trial " << trial;
+    const double ratio = c.dP / h.dP;
+    EXPECT_GT(ratio, 3.0) << "trial " << trial;  // ≈ 4: second order in dt
+    EXPECT_LT(ratio, 5.0) << "trial " << trial;
+    worst_K = std::max(worst_K, c.dK);
+    worst_P = std::max(worst_P, c.dP);
+    worst_conv = std::max({worst_conv, c.conv_before, c.conv_after});
+    min_ratio_P = std::min(min_ratio_P, ratio);
+    max_ratio_P = std::max(max_ratio_P, ratio);
+  }
+  std::printf(
+      "one Bullet step, dt = 1 ms, |nu_i| <= 1: worst relative change of kinetic energy %.3e, of linear "
+      "momentum %.3e (ratio dt/(dt/2) in [%.2f, %.2f]); ours vs Bullet's own momentum %.1e\n",
+      worst_K, worst_P, min_ratio_P, max_ratio_P, worst_conv);
+}
+
+TEST(BulletContact, DefaultRobotDroppedFrom5cmStandsOnItsSoles) {
+  const model::RobotModel& m = test::defaultRobot();
+  BulletRobot bullet(m);  // default settings: gravity, ground, limits, damping
+  FloatingBaseDynamics dyn(m);
+  const Eigen::VectorXd s_ref = test::initialPosture(m);
+  Configuration q = Configuration::zero(m.dofs());
+  q.s = s_ref;
+  // lowest collision-box corner at the posture, base at the origin
+  dyn.setConfiguration(q);
+  double z_min = 1e9;
+  std::vector<int> soles;
+  for (int b = 0; b < static_cast<int>(m.bodies.size()); ++b) {
+    EXPECT_EQ(bullet.hasColliders(b), !m.bodies[b].collisions.empty()) << m.bodies[b].name;
+    if (m.bodies[b].collisions.empty()) continue;
+    soles.push_back(b);
+    for (const model::Geometry& g : m.bodies[b].collisions) {
+      ASSERT_EQ(g.type, model::Geometry::Type::Box);
+      for (int c = 0; c < 8; ++c) {
+        const Vec3 corner(c & 1 ? 0.5 : -0.5, c & 2 ? 0.5 : -0.5, c & 4 ? 0.5 : -0.5);
+        z_min = std::min(z_min, (dyn.bodyPose(b) * g.X_BG).act(corner.cwiseProduct(g.box_size)).z());
+      }
+    }
+  }
+  ASSERT_EQ(soles.size(), 2u);
+  const double z_stand = -z_min;  // base height with the soles flat on the ground
+  q.p_WB.z() = z_stand + 0.05;
+  bullet.setState(q, Velocity::Zero(m.nv()));
+  // joint PD; the gains keep explicit integration stable (effective joint inertias ≥ 8e-3 kg m²)
+  const double Kp = 1000.0, Kd = 5.0, mg = m.totalMass() * 9.81;
+  Velocity nu;
+  double max_dz = 0.0, max_vz = 0.0, max_tilt = 0.0;
+  Vec3 f_mean = Vec3::Zero(), n_G_mean = Vec3::Zero();
+  int samples = 0, min_points = 1000;
+  bool touched_down_in_time = false;
+  for (int k = 0; k < 1500; ++k) {
+    bullet.getState(q, nu);
+    ASSERT_TRUE(q.p_WB.allFinite() && q.R_WB.allFinite() && q.s.allFinite() && nu.allFinite()) << "step " << k;
+    bullet.setJointTorques(Kp * (s_ref - q.s) - Kd * nu.tail(m.dofs()));
+    bullet.step();
+    if (k == 300) touched_down_in_time = bullet.inContact(soles[0]) && bullet.inContact(soles[1]);
+    if (bullet.time() > 1.0 - 1e-9) {  // settled from 1 s on
+      bullet.getState(q, nu);
+      dyn.setConfiguration(q);
+      max_dz = std::max(max_dz, std::abs(q.p_WB.z() - z_stand));
+      max_vz = std::max(max_vz, std::abs(nu[2]));
+      max_tilt = std::max(max_tilt, std::acos(std::min(1.0, q.R_WB(2, 2))));
+      // flat soles: both in contact (how the sequential-impulse solver spreads the load over the 4 corner
+      // points of a sole is not unique, so the number of loaded points is not asserted)
+      EXPECT_TRUE(bullet.inContact(soles[0]) && bullet.inContact(soles[1])) << "t = " << bullet.time();
+      EXPECT_FALSE(bullet.inContact(0));
+      min_points = std::min(min_points, bullet.contact(soles[0]).points + bullet.contact(soles[1]).points);
+      for (int b : soles) {
+        const sim::BodyContact& c = bullet.contact(b);
+        f_mean += c.force_W;
+        // moment about the CoM: torque about the body origin moved to G
+        n_G_mean += c.torque_W + (dyn.bodyPose(b).p - dyn.com()).cross(c.force_W);
+      }
+      ++samples;
+    }
+  }
+  f_mean /= samples;
+  n_G_mean /= samples;
+  std::printf(
+      "standing 1..1.5 s: max |z - z_stand| %.2e m (z_stand %.4f m), max |v_z| %.2e m/s, max tilt %.2f deg, "
+      "mean sole force (%.2f, %.2f, %.2f) N vs m g = %.2f N, mean moment about G (%.2f, %.2f, %.2f) N m, >= %d loaded "
+      "contact points\n",
+      max_dz, z_stand, max_vz, max_tilt * 180.0 / M_PI, f_mean.x(), f_mean.y(), f_mean.z(), mg, n_G_mean.x(),
+      n_G_mean.y(), n_G_mean.z(), min_points);
+  EXPECT_TRUE(touched_down_in_time);
+  EXPECT_LT(max_dz, 0.005);
+  EXPECT_LT(max_vz, 0.02);
+  EXPECT_LT(max_tilt, 3.0 * M_PI / 180.0);
+  EXPECT_NEAR(f_mean.z(), mg, 0.01 * mg);  // at rest the soles carry the weight …
+  EXPECT_LT(f_mean.head<2>().norm(), 0.01 * mg);
+  EXPECT_LT(n_G_mean.norm(), 0.02 * mg * 0.1);  // … through the CoM (torque signs and lever arms)
+}
+
+// Joint limits hold (also for a model without any collision geometry, where only the base placeholder
+// collider gives Bullet an island to file the limit constraints under), and are really the constraint:
+// without them the same torques drive the joints past their limits.
+TEST(BulletJointLimits, HoldUnderLargeTorquesWithAndWithoutColliders) {
+  model::RobotModel bare = test::defaultRobot();
+  for (model::Body& b : bare.bodies) b.collisions.clear();
+  for (const model::RobotModel* m : {&test::defaultRobot(), static_cast<const model::RobotModel*>(&bare)}) {
+    for (bool limits : {true, false}) {
+      BulletWorldSettings s;
+      s.gravity = 0.0;
+      s.ground = false;
+      s.joint_limits = limits;
+      BulletRobot bullet(*m, s);
+      bullet.setJointTorques(Eigen::VectorXd::Constant(m->dofs(), 10.0));
+      double worst_excess = -1e9;
+      int beyond = 0;
+      Configuration q;
+      Velocity nu;
+      for (int k = 0; k < 1000; ++k) {
+        bullet.step();
+        bullet.getState(q, nu);
+      }
+      for (int i = 0; i < m->dofs(); ++i) {
+        const double excess = q.s[i] - m->joints[i].upper;
+        worst_excess = std::max(worst_excess, excess);
+        beyond += excess > 0.05 ? 1 : 0;
+      }
+      std::printf("%s colliders, limits %s: worst excess over the upper limit %.4f rad, %d joints > 0.05 rad beyond\n",
+                  m == &bare ? "without" : "with", limits ? "on" : "off", worst_excess, beyond);
+      if (limits) {
+        EXPECT_LT(worst_excess, 0.01);
+      } else {
+        EXPECT_GE(beyond, m->dofs() / 2);
+      }
+    }
+  }
+}
