@@ -24,7 +24,11 @@ jetsim_test(test_dynamics
 file(GLOB sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
 jetsim_test(test_sim SOURCES ${sim_tests} LIBS jetsim_sim)
 
-file(GLOB qp_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/qp/*.cpp)
-jetsim_test(test_qp SOURCES ${qp_tests} LIBS jetsim_qp PkgConfig::IPOPT)
+# QP test problems and the Ipopt reference, shared by the qp tests and the QP benchmark
+add_library(jetsim_qp_test_support STATIC qp/qp_test_problems.cpp qp/ipopt_reference.cpp)
+target_include_directories(jetsim_qp_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/qp)
+target_link_libraries(jetsim_qp_test_support PUBLIC jetsim_qp PRIVATE PkgConfig::IPOPT)
+file(GLOB qp_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/qp/test_*.cpp)
+jetsim_test(test_qp SOURCES ${qp_tests} LIBS jetsim_qp_test_support)
 
 add_subdirectory(bench)

@@ -1,5 +1,4 @@
 // Random strictly convex QPs and flight-like QP sequences (controller-spec §4.6–§4.7) for the qp tests.
-// Declarations are repeated in the test files that use them (block "from qp_test_problems.cpp").
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -8,11 +7,9 @@
 #include <random>
 #include <vector>
 
-#include "jetsim/qp/problem.hpp"
+#include "qp_test_problems.hpp"
 
 namespace jetsim::qp::test_problems {
-
-enum class Shape { Box, BoxFar, Rows, RowsFar };
 
 namespace {
 

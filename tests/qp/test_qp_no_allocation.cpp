@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "jetsim/qp/qp.hpp"
+#include "qp_test_problems.hpp"
 
 namespace {
 std::atomic<long> g_new_calls{0};
@@ -48,13 +49,6 @@ void operator delete(void* p) noexcept {
 void operator delete(void* p, std::size_t) noexcept {
   std::free(p);
 }
-
-namespace jetsim::qp::test_problems {
-// from qp_test_problems.cpp
-enum class Shape { Box, BoxFar, Rows, RowsFar };
-std::vector<Problem> flightLikeSequence(unsigned seed, int length, double demand = 120.0);
-std::vector<Problem> perturbedSequence(unsigned seed, int n, int m, int length, double relative);
-}  // namespace jetsim::qp::test_problems
 
 using namespace jetsim::qp;
 

@@ -11,15 +11,7 @@
 
 #include "jetsim/common/error.hpp"
 #include "jetsim/qp/qp.hpp"
-
-namespace jetsim::qp::test_problems {
-// from qp_test_problems.cpp
-enum class Shape { Box, BoxFar, Rows, RowsFar };
-Eigen::MatrixXd randomSpdMatrix(std::mt19937& rng, int n);
-Problem randomProblem(std::mt19937& rng, int n, int m, Shape shape, Eigen::VectorXd* feasible_point = nullptr);
-std::vector<Problem> flightLikeSequence(unsigned seed, int length, double demand = 120.0);
-std::vector<Problem> perturbedSequence(unsigned seed, int n, int m, int length, double relative);
-}  // namespace jetsim::qp::test_problems
+#include "qp_test_problems.hpp"
 
 using namespace jetsim;
 using namespace jetsim::qp;
