@@ -14,21 +14,25 @@ target_compile_definitions(jetsim_test_support PRIVATE
   JETSIM_SOURCE_DIR="${JETSIM_SOURCE_DIR}" JETSIM_SHARED_DIR="${JETSIM_SHARED_DIR}"
   JETSIM_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
+# Counting malloc interposer for the no-allocation tests (one per binary)
+add_library(jetsim_allocation_counter OBJECT support/allocation_counter.cpp)
+target_include_directories(jetsim_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
 jetsim_test(test_common SOURCES common/test_spatial.cpp LIBS jetsim_common)
 jetsim_test(test_model SOURCES model/test_loader.cpp model/test_bad_input.cpp model/test_cli.cpp LIBS jetsim_model GTest::gmock)
 jetsim_test(test_dynamics
   SOURCES dynamics/test_jacobians.cpp dynamics/test_centroidal.cpp dynamics/test_mass_bias.cpp
           dynamics/test_verification.cpp dynamics/test_no_allocation.cpp
-  LIBS jetsim_dynamics)
+  LIBS jetsim_dynamics jetsim_allocation_counter)
 
 file(GLOB sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
-jetsim_test(test_sim SOURCES ${sim_tests} LIBS jetsim_sim)
+jetsim_test(test_sim SOURCES ${sim_tests} LIBS jetsim_sim jetsim_allocation_counter)
 
 # QP test problems and the Ipopt reference, shared by the qp tests and the QP benchmark
 add_library(jetsim_qp_test_support STATIC qp/qp_test_problems.cpp qp/ipopt_reference.cpp)
 target_include_directories(jetsim_qp_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/qp)
 target_link_libraries(jetsim_qp_test_support PUBLIC jetsim_qp PRIVATE PkgConfig::IPOPT)
 file(GLOB qp_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/qp/test_*.cpp)
-jetsim_test(test_qp SOURCES ${qp_tests} LIBS jetsim_qp_test_support)
+jetsim_test(test_qp SOURCES ${qp_tests} LIBS jetsim_qp_test_support jetsim_allocation_counter)
 
 add_subdirectory(bench)

@@ -1,28 +1,10 @@
-// The per-step dynamics calls allocate nothing after construction (house rule 1).
+// The per-step dynamics calls allocate nothing after construction (house rule 1); counted by the shared
+// malloc counter (tests/support/allocation_counter.hpp), which also sees Eigen's allocations.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
+#include "allocation_counter.hpp"
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "test_support.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 using namespace jetsim;
 
@@ -34,7 +16,7 @@ TEST(NoAllocation, DynamicsUpdateMassMatrixBias) {
   const Velocity nu = test::randomVelocity(m, rng);
   const Eigen::VectorXd T = Eigen::VectorXd::Constant(4, 100.0);
   dynamics::Jacobian J(6, m.nv());
-  const long before = g_allocations.load();
+  const long before = test::heapAllocations();
   double sink = 0.0;
   for (int i = 0; i < 10; ++i) {
     dyn.update(q, T);
@@ -44,13 +26,13 @@ TEST(NoAllocation, DynamicsUpdateMassMatrixBias) {
     dyn.frameJacobian(m.jets[0].frame, J);
     sink += J(0, 0) + dyn.frameBiasAcceleration(m.jets[0].frame, nu)[0];
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_TRUE(std::isfinite(sink));
   // the counter itself sees both kinds of allocation
-  const long mark = g_allocations.load();
+  const long mark = test::heapAllocations();
   int* volatile probe = new int(3);
   delete probe;
   Eigen::VectorXd* volatile v = new Eigen::VectorXd(100);
   delete v;
-  EXPECT_GE(g_allocations.load() - mark, 2);
+  EXPECT_GE(test::heapAllocations() - mark, 2);
 }

@@ -1,6 +1,5 @@
-// Repeated solves of same-size problems allocate nothing (house rule 1). Counts both global operator new
-// and the C allocator: Eigen's dynamic matrices allocate through std::malloc, not operator new, so malloc,
-// calloc and realloc are interposed here as well (forwarding to glibc's __libc_* entry points).
+// Repeated solves of same-size problems allocate nothing (house rule 1). The shared counter
+// (tests/support/allocation_counter.hpp) interposes malloc, which Eigen and operator new both end in.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -11,44 +10,9 @@
 #include <random>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "jetsim/qp/qp.hpp"
 #include "qp_test_problems.hpp"
-
-namespace {
-std::atomic<long> g_new_calls{0};
-std::atomic<long> g_malloc_calls{0};
-}  // namespace
-
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* pointer, std::size_t size);
-
-void* malloc(std::size_t size) noexcept {
-  ++g_malloc_calls;
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) noexcept {
-  ++g_malloc_calls;
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, std::size_t size) noexcept {
-  ++g_malloc_calls;
-  return __libc_realloc(pointer, size);
-}
-}
-
-void* operator new(std::size_t size) {
-  ++g_new_calls;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 using namespace jetsim::qp;
 
@@ -67,8 +31,7 @@ TEST(QpNoAllocation, RepeatedSolvesOfSameSizeProblems) {
   rows_solver.solve(rows.front());  // first solve of this size may allocate
   Problem scratch = flight.front();
 
-  const long new_before = g_new_calls.load();
-  const long malloc_before = g_malloc_calls.load();
+  const long before = jetsim::test::heapAllocations();
   int solved = 0;
   double sink = 0.0;
   for (int pass = 0; pass < 2; ++pass) {
@@ -87,27 +50,22 @@ TEST(QpNoAllocation, RepeatedSolvesOfSameSizeProblems) {
     sink += static_cast<int>(rows_solver.solve(infeasible).status);
     sink += static_cast<int>(rows_solver.solve(indefinite).status);
   }
-  const long new_calls = g_new_calls.load() - new_before;
-  const long malloc_calls = g_malloc_calls.load() - malloc_before;
-  EXPECT_EQ(new_calls, 0);
-  EXPECT_EQ(malloc_calls, 0);
+  EXPECT_EQ(jetsim::test::heapAllocations() - before, 0);
   EXPECT_EQ(solved, 2 * static_cast<int>(flight.size() + rows.size()));
   EXPECT_TRUE(std::isfinite(sink));
   EXPECT_EQ(rows_solver.solve(infeasible).status, Status::Infeasible);
   EXPECT_EQ(rows_solver.solve(indefinite).status, Status::NumericalFailure);
 
-  // the counters themselves work: operator new and Eigen's heap storage are both seen
-  const long new_mark = g_new_calls.load();
-  const long malloc_mark = g_malloc_calls.load();
+  // the counter itself works: operator new and Eigen's heap storage are both seen
+  const long new_mark = jetsim::test::heapAllocations();
   int* volatile probe = new int(3);
   delete probe;
-  EXPECT_EQ(g_new_calls.load() - new_mark, 1);
-  const long eigen_mark = g_malloc_calls.load();
+  EXPECT_EQ(jetsim::test::heapAllocations() - new_mark, 1);
+  const long eigen_mark = jetsim::test::heapAllocations();
   {
     Eigen::VectorXd v(100);
     v.setZero();
     sink += v.sum();
   }
-  EXPECT_EQ(g_malloc_calls.load() - eigen_mark, 1);
-  EXPECT_GE(g_malloc_calls.load() - malloc_mark, 2);
+  EXPECT_EQ(jetsim::test::heapAllocations() - eigen_mark, 1);
 }

@@ -2,42 +2,15 @@
 // generalizedAcceleration allocate nothing after construction and a warm-up step, in free flight and in
 // ground contact.
 //
-// Bullet and Eigen allocate with malloc (btAlignedAlloc, Eigen::internal::aligned_malloc), which the
-// operator-new counter of test_turbine_no_allocation.cpp does not see. This file therefore interposes
-// malloc/calloc/realloc for the test_sim binary as counting pass-throughs to glibc's allocator (free is
-// untouched: the memory comes from the same allocator). It must be the only file that does so.
+// Bullet and Eigen allocate with malloc (btAlignedAlloc, Eigen::internal::aligned_malloc); the shared
+// counter (tests/support/allocation_counter.hpp) interposes malloc and so sees them.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstddef>
 
+#include "allocation_counter.hpp"
 #include "jetsim/sim/bullet_robot.hpp"
 #include "test_support.hpp"
-
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-}
-
-namespace {
-std::atomic<long> g_mallocs{0};
-}
-
-extern "C" {
-void* malloc(std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t size) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-}
 
 using namespace jetsim;
 using sim::BulletRobot;
@@ -56,7 +29,7 @@ long countWhileStepping(BulletRobot& bullet, const Configuration& q0, int steps,
   const int frame = m.jets.empty() ? 0 : m.jets[0].frame;
   // warm-up: first contacts, manifolds and solver pools are created here
   for (int k = 0; k < 50; ++k) bullet.step();
-  const long before = g_mallocs.load();
+  const long before = test::heapAllocations();
   for (int k = 0; k < steps; ++k) {
     bullet.getState(q, nu);
     if (push != 0.0)
@@ -70,18 +43,18 @@ long countWhileStepping(BulletRobot& bullet, const Configuration& q0, int steps,
   }
   bullet.getState(q, nu);
   bullet.setState(q, nu);
-  return g_mallocs.load() - before;
+  return test::heapAllocations() - before;
 }
 
 }  // namespace
 
 TEST(BulletNoAllocation, CounterSeesMallocAndNew) {
-  const long mark = g_mallocs.load();
+  const long mark = test::heapAllocations();
   int* volatile probe = new int(3);
   delete probe;
   Eigen::VectorXd* volatile v = new Eigen::VectorXd(100);
   delete v;
-  EXPECT_GE(g_mallocs.load() - mark, 3);
+  EXPECT_GE(test::heapAllocations() - mark, 3);
 }
 
 TEST(BulletNoAllocation, FreeFlightSteps) {
@@ -163,7 +136,7 @@ long countPlantSteps(bool ground) {
   e.kind = signals::FaultKind::Shutdown;
   plant.schedule(e);  // scheduling allocates; applying it in the loop must not
   for (int k = 0; k < 50; ++k) plant.step();
-  const long before = g_mallocs.load();
+  const long before = test::heapAllocations();
   for (int c = 0; c < 30; ++c) {
     for (int j = 0; j < m.dofs(); ++j) cmd.joint_velocity[j] = 0.1 * std::sin(0.3 * c + j);
     plant.apply(cmd);
@@ -171,10 +144,14 @@ long countPlantSteps(bool ground) {
     plant.sense(r);
     (void)plant.truth();
   }
-  return g_mallocs.load() - before;
+  return test::heapAllocations() - before;
 }
 
-TEST(BulletNoAllocation, PlantLoopInTheAir) { EXPECT_EQ(countPlantSteps(false), 0); }
-TEST(BulletNoAllocation, PlantLoopOnTheGround) { EXPECT_EQ(countPlantSteps(true), 0); }
+TEST(BulletNoAllocation, PlantLoopInTheAir) {
+  EXPECT_EQ(countPlantSteps(false), 0);
+}
+TEST(BulletNoAllocation, PlantLoopOnTheGround) {
+  EXPECT_EQ(countPlantSteps(true), 0);
+}
 
 }  // namespace

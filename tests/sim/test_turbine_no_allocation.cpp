@@ -1,33 +1,20 @@
 // House rule 1: the per-step jet functions (turbine step, fault applyDue, RPM read, truth fill) and
 // copy-assignment of the signal value types allocate nothing after construction.
 //
-// This file replaces the global operator new for the whole test_sim binary (counting allocations); it must be
-// the only file of tests/sim that does so. Eigen allocates through malloc, which this counter does not see
-// (test_bullet_no_allocation.cpp interposes malloc for the binary but keeps its counter private), so the jet
-// loop test also checks that every Eigen output kept its storage (data pointers unchanged) and passes
-// fixed-size commands (Eigen::Ref, no temporary). The jet code itself works on scalars only.
+// Allocations are counted by the shared malloc counter (tests/support/allocation_counter.hpp); the jet loop
+// test also checks that every Eigen output kept its storage (data pointers unchanged) and passes fixed-size
+// commands (Eigen::Ref, no temporary). The jet code itself works on scalars only.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cmath>
-#include <iterator>
 #include <cstdlib>
+#include <iterator>
 #include <new>
 
+#include "allocation_counter.hpp"
 #include "jetsim/signals/signals.hpp"
 #include "jetsim/sim/fault_injector.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace jetsim;
 using namespace jetsim::sim;
@@ -75,11 +62,15 @@ TEST(TurbineNoAllocation, JetLoopAllocatesNothing) {
     cmd.thrust_rate_Nps << 10.0, -5.0, 20.0, 0.0;
 
     const Eigen::Vector4d fixed_cmd(10.0, -5.0, 20.0, 0.0);  // Eigen::Ref: no temporary VectorXd
-    const double* const storage[] = {readings.thrust_N.data(), readings.rpm.data(),  truth.thrust_N.data(),
-                                     truth.thrust_dot_Nps.data(), truth.thrust_rate_applied_Nps.data(),
-                                     truth.throttle.data(), truth.rpm_true.data()};
+    const double* const storage[] = {readings.thrust_N.data(),
+                                     readings.rpm.data(),
+                                     truth.thrust_N.data(),
+                                     truth.thrust_dot_Nps.data(),
+                                     truth.thrust_rate_applied_Nps.data(),
+                                     truth.throttle.data(),
+                                     truth.rpm_true.data()};
     const void* const fault_storage = truth.fault.data();
-    const long before = g_allocations.load();
+    const long before = test::heapAllocations();
     double sink = 0.0;
     for (int k = 0; k < 100; ++k) {
       if (k % 10 == 0) {
@@ -95,20 +86,24 @@ TEST(TurbineNoAllocation, JetLoopAllocatesNothing) {
       fillPlantTruth(bank, rpm, truth);
       sink += truth.thrust_N.sum() + readings.rpm.sum();
     }
-    EXPECT_EQ(g_allocations.load() - before, 0) << toString(model);
-    const double* const storage_after[] = {readings.thrust_N.data(), readings.rpm.data(),  truth.thrust_N.data(),
-                                           truth.thrust_dot_Nps.data(), truth.thrust_rate_applied_Nps.data(),
-                                           truth.throttle.data(), truth.rpm_true.data()};
+    EXPECT_EQ(test::heapAllocations() - before, 0) << toString(model);
+    const double* const storage_after[] = {readings.thrust_N.data(),
+                                           readings.rpm.data(),
+                                           truth.thrust_N.data(),
+                                           truth.thrust_dot_Nps.data(),
+                                           truth.thrust_rate_applied_Nps.data(),
+                                           truth.throttle.data(),
+                                           truth.rpm_true.data()};
     for (std::size_t i = 0; i < std::size(storage); ++i) EXPECT_EQ(storage[i], storage_after[i]) << i;
     EXPECT_EQ(fault_storage, static_cast<const void*>(truth.fault.data()));
     EXPECT_EQ(injector.pending(), 0u);
     EXPECT_TRUE(std::isfinite(sink));
   }
   // the counter itself works
-  const long mark = g_allocations.load();
+  const long mark = test::heapAllocations();
   int* volatile probe = new int(3);
   delete probe;
-  EXPECT_EQ(g_allocations.load() - mark, 1);
+  EXPECT_EQ(test::heapAllocations() - mark, 1);
 }
 
 TEST(SignalsNoAllocation, CopyIntoSameSizedObjectsAllocatesNothing) {
@@ -121,12 +116,12 @@ TEST(SignalsNoAllocation, CopyIntoSameSizedObjectsAllocatesNothing) {
   const double* const b_storage = b.s.data();
   const double* const d_storage = d.thrust_rate_Nps.data();
   const double* const q_storage = q.rpm_true.data();
-  const long before = g_allocations.load();
+  const long before = test::heapAllocations();
   b = a;
   d = c;
   q = p;
-  EXPECT_EQ(g_allocations.load() - before, 0);  // std::vector members
-  EXPECT_EQ(b.s.data(), b_storage);             // Eigen members reuse their storage
+  EXPECT_EQ(test::heapAllocations() - before, 0);  // std::vector members
+  EXPECT_EQ(b.s.data(), b_storage);                // Eigen members reuse their storage
   EXPECT_EQ(d.thrust_rate_Nps.data(), d_storage);
   EXPECT_EQ(q.rpm_true.data(), q_storage);
   EXPECT_EQ(b.s[22], 0.3);
