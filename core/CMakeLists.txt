@@ -27,3 +27,6 @@ jetsim_module(sim
 
 jetsim_module(qp
   PUBLIC_DEPS jetsim_common)
+
+jetsim_module(fault
+  PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals)
