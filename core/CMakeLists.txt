@@ -30,3 +30,6 @@ jetsim_module(qp
 
 jetsim_module(fault
   PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals)
+
+jetsim_module(control
+  PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals jetsim_dynamics jetsim_qp)

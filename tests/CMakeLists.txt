@@ -31,6 +31,9 @@ jetsim_test(test_sim SOURCES ${sim_tests} LIBS jetsim_sim jetsim_allocation_coun
 file(GLOB fault_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fault/*.cpp)
 jetsim_test(test_fault SOURCES ${fault_tests} LIBS jetsim_fault jetsim_allocation_counter)
 
+file(GLOB control_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cpp)
+jetsim_test(test_control SOURCES ${control_tests} LIBS jetsim_control)
+
 # QP test problems and the Ipopt reference, shared by the qp tests and the QP benchmark
 add_library(jetsim_qp_test_support STATIC qp/qp_test_problems.cpp qp/ipopt_reference.cpp)
 target_include_directories(jetsim_qp_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/qp)
