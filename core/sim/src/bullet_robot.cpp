@@ -228,6 +228,7 @@ BulletRobot::BulletRobot(const model::RobotModel& model, const BulletWorldSettin
   has_colliders_.assign(nb_, 0);
   const int robot_group = btBroadphaseProxy::DefaultFilter;
   const int robot_mask = btBroadphaseProxy::StaticFilter;  // robot colliders only meet the ground
+  std::vector<char> has_collider_object(nb_, 0);           // real collider or placeholder
   for (int b = 0; b < nb_; ++b) {
     const model::Body& body = model.bodies[b];
     const SE3 X_LB = SE3{R_BL_[b], c_B_[b]}.inverse();
@@ -266,6 +267,14 @@ BulletRobot::BulletRobot(const model::RobotModel& model, const BulletWorldSettin
     }
     btCollisionShape* collider_shape = compound.get();
     const bool placeholder = !compound;
+    if (placeholder && b != 0) {
+      // A limit constraint needs a collider on its link or on the link's parent (see the header): skip
+      // the placeholder when the parent already has one or the joint has no limit constraint.
+      const model::Joint& j = model.joints[body.joint];
+      const bool limited = settings_.joint_limits && j.lower > -1e299 && j.upper < 1e299;
+      if (!limited || has_collider_object[body.parent]) continue;
+    }
+    has_collider_object[b] = 1;
     if (placeholder) {
       // Non-colliding placeholder: gives the link's joint-limit constraint an island, see the header.
       if (!im.placeholder_shape) im.placeholder_shape = std::make_unique<btSphereShape>(kPlaceholderRadius);
@@ -323,6 +332,7 @@ BulletRobot::BulletRobot(const model::RobotModel& model, const BulletWorldSettin
   has_pending_.assign(nb_, 0);
   contacts_.assign(nb_, BodyContact{});
   origin_W_.assign(nb_, Vec3::Zero());
+  X_WB_.assign(nb_, SE3{});
   u_dot_ = Eigen::VectorXd::Zero(nv_);
   im.world_to_local.resize(nb_, btQuaternion::getIdentity());
   im.local_origin.resize(nb_, btVector3(0.0, 0.0, 0.0));
@@ -367,6 +377,7 @@ void BulletRobot::setState(const Configuration& q, const Velocity& nu) {
     mb.setJointVel(k, nu[6 + j]);
   }
   impl_->updateKinematics();
+  updatePoseCache();
   // pending frame forces carry lever arms of the old state
   for (int b = 0; b < nb_; ++b) {
     pending_force_W_[b].setZero();
@@ -393,14 +404,23 @@ void BulletRobot::getState(Configuration& q, Velocity& nu) const {
   }
 }
 
-SE3 BulletRobot::bodyPose(int body) const {
+const SE3& BulletRobot::bodyPose(int body) const {
   if (body < 0 || body >= nb_) throwInputError("BulletRobot::bodyPose", "no body " + std::to_string(body));
-  const btMultiBody& mb = *impl_->mb;
-  const int k = body - 1;
-  SE3 X;
-  X.p = fromBt(mb.localPosToWorld(k, btVec(Vec3(-R_BL_[body].transpose() * c_B_[body]))));
-  X.R = fromBt(mb.localFrameToWorld(k, btMat(R_BL_[body].transpose())));
-  return X;
+  return X_WB_[body];
+}
+
+void BulletRobot::updatePoseCache() {
+  // One forward-kinematics pass gives every Bullet link frame L (index b = link + 1, 0 = base):
+  // world_to_local[b] is the rotation world → L, local_origin[b] the position of L (the CoM).
+  // Then X_WB = X_WL X_LB with X_LB = (R_BLᵀ, −R_BLᵀ c_B): R_WB = R_WL R_BLᵀ, p_WB = p_WL − R_WB c_B.
+  Impl& im = *impl_;
+  im.mb->forwardKinematics(im.world_to_local, im.local_origin);
+  for (int b = 0; b < nb_; ++b) {
+    const Mat3 R_WL = fromBt(btMatrix3x3(im.world_to_local[b].inverse()));
+    SE3& X = X_WB_[b];
+    X.R = R_WL * R_BL_[b].transpose();
+    X.p = fromBt(im.local_origin[b]) - X.R * c_B_[b];
+  }
 }
 
 // ---- inputs -----------------------------------------------------------------------------------------
@@ -420,12 +440,10 @@ void BulletRobot::addForceAtFrame(int frame, const Vec3& force_W) {
   if (!force_W.allFinite()) throwInputError("BulletRobot::addForceAtFrame", "non-finite force");
   const model::Frame& f = model_.frames[frame];
   const int b = f.body;
-  const btMultiBody& mb = *impl_->mb;
-  const Vec3 p_L = R_BL_[b].transpose() * (f.X_BF.p - c_B_[b]);  // frame origin in the Bullet link frame
-  const Vec3 p_W = fromBt(mb.localPosToWorld(b - 1, btVec(p_L)));
-  const Vec3 c_W = fromBt(mb.localPosToWorld(b - 1, btVector3(0.0, 0.0, 0.0)));
+  // lever arm from the body's CoM (Bullet's point of application) to the frame origin, world axes
+  const Vec3 lever_W = X_WB_[b].R * (f.X_BF.p - c_B_[b]);
   pending_force_W_[b] += force_W;
-  pending_torque_W_[b] += (p_W - c_W).cross(force_W);
+  pending_torque_W_[b] += lever_W.cross(force_W);
   has_pending_[b] = 1;
 }
 
@@ -456,10 +474,11 @@ void BulletRobot::applyInputsToBullet(bool with_gravity) {
 
 void BulletRobot::step() {
   for (int b = 0; b < nb_; ++b)
-    if (has_colliders_[b]) origin_W_[b] = bodyPose(b).p;
+    if (has_colliders_[b]) origin_W_[b] = X_WB_[b].p;
   applyInputsToBullet(false);
   impl_->world->stepSimulation(settings_.dt, 0, settings_.dt);
   impl_->mb->clearForcesAndTorques();
+  updatePoseCache();
   for (int b = 0; b < nb_; ++b) {
     pending_force_W_[b].setZero();
     pending_torque_W_[b].setZero();

@@ -67,7 +67,10 @@ const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, c
     llt_Mbb_.solveInPlace(Mbb_inv_Mbs_);
     Lambda_ = M_ss;
     Lambda_.noalias() -= M_bs.transpose() * Mbb_inv_Mbs_;
-    H_.noalias() = w * Lambda_ * Lambda_;
+    // Λ is symmetric, so Λ² = Λ Λᵀ: a symmetric rank update of the lower triangle (the half the LLT
+    // reads) at half the cost of the full product.
+    H_.setZero();
+    H_.selfadjointView<Eigen::Lower>().rankUpdate(Lambda_, w);
     H_.diagonal().array() += 1.0;
     llt_H_.compute(H_);
     llt_H_.solveInPlace(tau_);

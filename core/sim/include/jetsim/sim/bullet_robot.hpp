@@ -53,11 +53,15 @@
 //   The ground is a static btStaticPlaneShape (z = 0, normal +z). Bodies with Box/Sphere/Cylinder
 //   collision geometry get a btMultiBodyLinkCollider with a compound shape (meshes are skipped). Box and
 //   cylinder margins are reduced to ≤ 1/4 of their smallest half-extent (the default 4 cm margin would
-//   swallow a 1 mm sole plate). Every other body gets a non-colliding placeholder collider (a small
-//   sphere with collision filter group and mask 0 and CF_NO_CONTACT_RESPONSE): Bullet 3.24 files a
-//   btMultiBodyJointLimitConstraint under the simulation island of the link's (or its parent's)
-//   collider and silently drops it when neither has one — measured: without placeholders 18 of the 23
-//   joints of the default robot ran through their limits under 10 N m.
+//   swallow a 1 mm sole plate). Bodies without such geometry get a non-colliding placeholder collider
+//   (a small sphere with collision filter group and mask 0 and CF_NO_CONTACT_RESPONSE) only where one is
+//   needed: Bullet 3.24 files a btMultiBodyJointLimitConstraint under the simulation island of the
+//   link's (or its parent's) collider and silently drops it when neither has one — measured: without
+//   placeholders 18 of the 23 joints of the default robot ran through their limits under 10 N m. So the
+//   base always gets one, and a link gets one iff its joint has a limit constraint and its parent has
+//   no collider (real or placeholder); bodies are visited parent first. This covers every limit with
+//   about half the placeholders (the broadphase updates and self-overlap tests scale with them): 10
+//   instead of 22 for the default robot, whose only real colliders are the two soles.
 //   Robot colliders are filtered to meet static objects only (the ground); self-collision is off.
 //   Contact output per body: force and torque (about the body-frame origin) summed over the contact
 //   points of the last step, from the solver's impulses (normal + two friction directions) / dt.
@@ -136,8 +140,9 @@ class BulletRobot {
   const BodyContact& contact(int body) const;
 
   // ---- Reference quantities computed by Bullet ---------------------------------------------------
-  /// Pose of a body frame as Bullet has it (for checking the model mapping).
-  SE3 bodyPose(int body) const;
+  /// Pose of a body frame as Bullet has it (for checking the model mapping). Cached: computed by one
+  /// forward-kinematics pass after every setState() and step(), so this is a lookup.
+  const SE3& bodyPose(int body) const;
   /// M(q) in the mixed representation from Bullet's own articulated-body pass: columns of M⁻¹ from
   /// calcAccelerationDeltasMultiDof with unit generalized forces, inverted, then Tᵀ M_bullet T.
   /// A reference for tests and diagnostics: it allocates its result and costs ~nv articulated passes.
@@ -155,6 +160,7 @@ class BulletRobot {
   struct Impl;
   void applyInputsToBullet(bool with_gravity);
   void collectContacts();
+  void updatePoseCache();  // X_WB_ from Bullet's current state (one forward-kinematics pass)
 
   const model::RobotModel& model_;
   BulletWorldSettings settings_;
@@ -175,6 +181,7 @@ class BulletRobot {
   // outputs and scratch
   std::vector<BodyContact> contacts_;
   std::vector<char> has_colliders_;
+  std::vector<SE3> X_WB_;       // body poses at the current state (see bodyPose)
   std::vector<Vec3> origin_W_;  // body-frame origins at the start of the last step (contact torques)
   Eigen::VectorXd u_dot_;       // Bullet-ordered acceleration scratch
 };
