@@ -1,0 +1,201 @@
+// Momentum-based QP flight controller with fault awareness (controller-spec §4.1–§4.9, Appendix C step 8;
+// paper §IV-B). Flight only (no contacts): every 10 ms it solves
+//
+//     min_u ½ uᵀ H u + gᵀ u     s.t.  tanh rate bounds (§4.7),     u = (Ṫ (K jets), ṡ (n joints))
+//
+// with the cost of §4.6:
+//   W_mom ·½‖Ã Ṫ + B̃ ṡ + δ̃‖²                 momentum task: linear rows §4.2, angular rows §4.4 (body frame)
+//   150   ·½‖ᵇJ_H ṡ + (ᵇI_c − I_0) ω‖²         angular-momentum consistency (§4.4)
+//   5     ·(½‖ṡ‖² + ṡᵀ K_s (s − s_d))           postural
+//   10    ·½‖ṡ‖²,  0.01·½‖Ṫ‖²                   joint-velocity and thrust-rate minimisation
+//   H ← ½(H + Hᵀ) + 10⁻⁴·𝟙
+// The thrust-bound decay and W_mom schedule of §4.8 react to the per-jet status (0 healthy, 1 fault,
+// 2 off) handed in by the caller (the detector, core/fault, is not a dependency of this module).
+// Failure handling of §4.9: on a QP failure the previous u is kept and counted.
+//
+// Notation (spec §1.3): m total mass, p_G CoM, J_CMM = [J_Lb | J_Ls] centroidal momentum matrix, A(q) jet
+// map (6×K), Λ = [Λ_b | Λ_s] its derivative (6×nv), I_c locked centroidal inertia (world), R_B = R_WB.
+// Everything is preallocated in the constructor; step() does not allocate.
+#pragma once
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "jetsim/common/spatial.hpp"
+#include "jetsim/control/input_bounds.hpp"
+#include "jetsim/dynamics/floating_base_dynamics.hpp"
+#include "jetsim/model/robot_model.hpp"
+#include "jetsim/qp/qp.hpp"
+#include "jetsim/signals/actuator_command.hpp"
+#include "jetsim/signals/sensor_readings.hpp"
+
+namespace jetsim::control {
+
+inline constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+/// Controller joint limit [deg] for one joint, by name (spec §4.7 table, "scaled (used)" column).
+struct JointLimitDeg {
+  std::string joint;
+  double lower_deg = 0.0;
+  double upper_deg = 0.0;
+};
+
+/// The §4.7 table of scaled controller joint limits [deg] (torso ×0.7, arms ×0.8, legs ×0.2).
+std::vector<JointLimitDeg> specJointLimitsDeg();
+
+struct FlightControllerSettings {
+  // ---- linear momentum task (§4.2) -----------------------------------------------------------------
+  Vec3 K_P = Vec3::Constant(15.0);                   ///< [1/s] gain on m(p_G − p_d) (per axis)
+  Vec3 K_D = Vec3::Constant(2.0 * std::sqrt(15.0));  ///< 2√K_P
+  double K_O = 10.0;                                 ///< auxiliary-state gain; K̃ = K_P + 1/K_O + K_D
+  // ---- attitude task (§4.4) ------------------------------------------------------------------------
+  Vec3 c0 = Vec3::Constant(50.0);   ///< attitude-error gain
+  Vec3 c1 = Vec3::Constant(125.0);  ///< angular-momentum-error gain
+  // ---- postural (§4.6) -----------------------------------------------------------------------------
+  /// K_s [1/s] per joint (size n_joints); empty = the spec's diag(2,2,2, 1.3333×8, 2×12) for 23 joints,
+  /// or 2 everywhere for another joint count.
+  Eigen::VectorXd K_s;
+  // ---- QP weights (§4.6) ---------------------------------------------------------------------------
+  double weight_momentum = 10.0;      ///< W_mom (nominal; scheduled by `schedule` after a fault)
+  double weight_consistency = 150.0;  ///< angular-momentum consistency
+  double weight_postural = 5.0;
+  double weight_joint_velocity = 10.0;
+  double weight_thrust_rate = 0.01;  ///< every jet (arms and chest alike)
+  double hessian_regularization = 1e-4;
+  // ---- bounds (§4.7) -------------------------------------------------------------------------------
+  double thrust_rate_max_Nps = 100.0;                  ///< Ṫ_max [N/s]
+  double joint_velocity_max_radps = 45.0 * kDegToRad;  ///< ṡ_max [rad/s]
+  double epsilon_T = 2.0;                              ///< [1/N]
+  double epsilon_s = 5.0;                              ///< [1/rad]
+  /// Controller joint limits [deg] by joint name; joints not listed get the model's limits scaled by
+  /// the §4.7 factor of their group (torso_* 0.7, *shoulder*/*elbow* 0.8, otherwise 0.2).
+  std::vector<JointLimitDeg> joint_limits_deg = specJointLimitsDeg();
+  /// T_max [N] per jet; empty = the model's jets' max_thrust_N.
+  Eigen::VectorXd thrust_max_N;
+  // ---- fault awareness (§4.8) ----------------------------------------------------------------------
+  /// W_mom → W_mom/α over ramp_s, held to hold_s, back over ramp_s (α 10, 0.5 s, 5 s). Its `nominal` is
+  /// ignored: weight_momentum is the nominal weight.
+  WeightSchedule schedule{};
+  double thrust_bound_decay_rate = 10.0;  ///< [1/s] faulty jet: T_max,k^eff = T_max,k·exp(−rate·τ_f)
+  // ---- timing / model ------------------------------------------------------------------------------
+  double Ts = 0.01;       ///< [s] control period (τ_f increment)
+  double gravity = 9.81;  ///< [m/s²]
+  qp::Settings qp{};
+
+  /// Throws InputError naming the field on a non-finite, non-positive (gains, Ts, g, limits) or negative
+  /// (weights) value, inconsistent joint limits or a non-positive-definite regularisation.
+  void validate() const;
+};
+
+/// References of one step (spec §5.2 outputs): CoM trajectory, attitude, joint posture.
+struct FlightReferences {
+  Vec3 p_d = Vec3::Zero();        ///< [m] CoM position (world)
+  Vec3 p_d_dot = Vec3::Zero();    ///< [m/s]
+  Vec3 p_d_ddot = Vec3::Zero();   ///< [m/s²]
+  Vec3 p_d_dddot = Vec3::Zero();  ///< [m/s³]
+  Mat3 R_d = Mat3::Identity();    ///< desired base orientation R_WB,d
+  Vec3 omega_d = Vec3::Zero();    ///< [rad/s] desired body angular velocity (body axes)
+  Eigen::VectorXd s_d;            ///< [rad] desired joint positions (n_joints)
+};
+
+struct FlightDiagnostics {
+  double t = 0.0;
+  double linear_momentum_error = 0.0;   ///< ‖l − m ṗ_d‖ [kg m/s] (paper Fig. momentum error)
+  double angular_momentum_error = 0.0;  ///< ‖k_G − R_d I_0 ω_d‖ [kg m²/s] (world, spec §4.4 visualization)
+  double com_error = 0.0;               ///< ‖p_G − p_d‖ [m]
+  double attitude_error = 0.0;          ///< ‖skv(R_dᵀ R_B)‖ [-]
+  double task_residual = 0.0;           ///< ‖Ã Ṫ + B̃ ṡ + δ̃‖ at the applied u
+  qp::Status qp_status = qp::Status::Solved;
+  int qp_iterations = 0;
+  double qp_solve_time_us = 0.0;
+  double weight_momentum = 0.0;  ///< W_mom used this step
+  double tau_f = 0.0;            ///< fault timer after this step [s]
+  long qp_failures = 0;          ///< total failed solves since construction
+};
+
+class FlightController {
+ public:
+  using Settings = FlightControllerSettings;
+  using References = FlightReferences;
+  using Diagnostics = FlightDiagnostics;
+
+  /// The model must outlive the controller. Throws InputError on invalid settings or sizes.
+  FlightController(const model::RobotModel& model, const FlightControllerSettings& settings = {});
+
+  /// Starts over: τ_f = 0, u = 0, cold QP. I_0 (body-frame locked inertia) is frozen at the FIRST call
+  /// only (spec §4.4: "at the very first controller call"); later resets keep it. step() calls it if
+  /// it has never been called.
+  void reset(const signals::SensorReadings& readings);
+
+  /// One control step. jet_status: per jet 0 healthy, 1 fault, 2 off. Writes u = (Ṫ*, ṡ*) into `out`
+  /// (resized if needed: size it beforehand for allocation-free use).
+  void step(double t, const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
+            const FlightReferences& references, signals::ActuatorCommand& out, FlightDiagnostics& diag);
+
+  // ---- inspection (tests, dashboard) --------------------------------------------------------------
+  const FlightControllerSettings& settings() const { return settings_; }
+  const qp::Problem& problem() const { return problem_; }
+  const Eigen::VectorXd& solution() const { return u_; }  ///< u applied at the last step
+  /// Task rows [Ã B̃] (6×n) and δ̃ (6) of the last step: task is [Ã B̃] u + δ̃ = 0.
+  const Eigen::MatrixXd& taskMatrix() const { return task_B_; }
+  const Vec6& taskOffset() const { return task_b_; }
+  /// ᵇL̈* of the last step (body axes).
+  const Vec3& desiredBodyAngularMomentumAcceleration() const { return bL_ddot_star_; }
+  const Mat3& frozenInertia() const { return I0_; }                         ///< I_0
+  const Eigen::VectorXd& jointLowerLimits() const { return s_min_; }        ///< [rad]
+  const Eigen::VectorXd& jointUpperLimits() const { return s_max_; }        ///< [rad]
+  const Eigen::VectorXd& effectiveThrustMax() const { return T_max_eff_; }  ///< T_max,k^eff of the last step
+  const dynamics::FloatingBaseDynamics& dynamics() const { return dyn_; }
+  double faultTimer() const { return tau_f_; }
+  long failureCount() const { return failures_; }
+
+ private:
+  void readState(const signals::SensorReadings& readings);
+  void buildLinearMomentumTask(const FlightReferences& ref);
+  void buildAttitudeTask(const FlightReferences& ref);
+  double updateFaultSchedule(const Eigen::VectorXi& jet_status);
+  void assembleCost(const FlightReferences& ref, double W_mom);
+  void assembleBounds();
+  void solveAndApply();
+  void writeDiagnostics(double t, const FlightReferences& ref, double W_mom, FlightDiagnostics& diag) const;
+  void initJointLimits();
+
+  const model::RobotModel& model_;
+  FlightControllerSettings settings_;
+  int K_ = 0;   // jets
+  int nj_ = 0;  // joints
+  int n_ = 0;   // K + nj
+  double m_ = 0.0;
+  dynamics::FloatingBaseDynamics dyn_;
+  qp::Problem problem_;
+  qp::ActiveSetSolver solver_;
+
+  // parameters
+  Eigen::VectorXd K_s_, s_min_, s_max_, T_max_, T_max_eff_;
+  // state of this step
+  Configuration q_;
+  Velocity nu_;
+  Eigen::VectorXd T_;
+  Vec3 omega_body_ = Vec3::Zero();
+  // task and workspace
+  Eigen::MatrixXd task_B_;  // 6×n
+  Vec6 task_b_ = Vec6::Zero();
+  Eigen::MatrixXd bJ_H_;  // 3×nj
+  Vec3 bL_ddot_star_ = Vec3::Zero();
+  // persistent
+  Mat3 I0_ = Mat3::Identity(), I0_inv_ = Mat3::Identity();
+  bool have_I0_ = false;
+  bool initialized_ = false;
+  bool warm_ = false;
+  double tau_f_ = 0.0;
+  long failures_ = 0;
+  qp::Status last_status_ = qp::Status::Solved;
+  int last_iterations_ = 0;
+  double last_time_us_ = 0.0;
+  Eigen::VectorXd u_;
+};
+
+}  // namespace jetsim::control

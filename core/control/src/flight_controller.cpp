@@ -1,0 +1,369 @@
+#include "jetsim/control/flight_controller.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "jetsim/common/error.hpp"
+
+namespace jetsim::control {
+namespace {
+
+constexpr const char* kWhere = "FlightControllerSettings";
+
+void requirePositive(double value, const char* field) {
+  if (!(std::isfinite(value) && value > 0.0)) {
+    std::ostringstream os;
+    os << field << " = " << value << ", expected a finite value > 0";
+    throwInputError(kWhere, os.str());
+  }
+}
+
+void requireNonNegative(double value, const char* field) {
+  if (!(std::isfinite(value) && value >= 0.0)) {
+    std::ostringstream os;
+    os << field << " = " << value << ", expected a finite value >= 0";
+    throwInputError(kWhere, os.str());
+  }
+}
+
+void requirePositive(const Vec3& v, const char* field) {
+  for (int i = 0; i < 3; ++i) requirePositive(v[i], field);
+}
+
+/// §4.7 scaling factor of a joint's nominal limits by its group.
+double jointLimitScale(const std::string& name) {
+  if (name.rfind("torso", 0) == 0) return 0.7;
+  if (name.find("shoulder") != std::string::npos || name.find("elbow") != std::string::npos) return 0.8;
+  return 0.2;
+}
+
+/// The spec's K_s = diag([30 30 30, 20×8, 30×12]/15) for the 23-joint order of §1.1; 2 otherwise.
+Eigen::VectorXd defaultPosturalGain(int n_joints) {
+  Eigen::VectorXd K_s = Eigen::VectorXd::Constant(n_joints, 2.0);
+  if (n_joints == 23) K_s.segment(3, 8).setConstant(20.0 / 15.0);
+  return K_s;
+}
+
+}  // namespace
+
+std::vector<JointLimitDeg> specJointLimitsDeg() {
+  std::vector<JointLimitDeg> limits = {
+      {"torso_pitch", -14, 49},
+      {"torso_roll", -21, 21},
+      {"torso_yaw", -35, 35},
+  };
+  for (const char* side : {"l_", "r_"}) {
+    const std::string p(side);
+    limits.push_back({p + "shoulder_pitch", -72, 8});
+    limits.push_back({p + "shoulder_roll", 0, 128});
+    limits.push_back({p + "shoulder_yaw", -28, 64});
+    limits.push_back({p + "elbow", 12, 84});
+  }
+  for (const char* side : {"l_", "r_"}) {
+    const std::string p(side);
+    limits.push_back({p + "hip_pitch", -7, 16});
+    limits.push_back({p + "hip_roll", -3, 18});
+    limits.push_back({p + "hip_yaw", -14, 14});
+    limits.push_back({p + "knee", -20, 0});
+    limits.push_back({p + "ankle_pitch", -6, 6});
+    limits.push_back({p + "ankle_roll", -4, 4});
+  }
+  return limits;
+}
+
+void FlightControllerSettings::validate() const {
+  requirePositive(K_P, "K_P");
+  requirePositive(K_D, "K_D");
+  requirePositive(K_O, "K_O");
+  requirePositive(c0, "c0");
+  requirePositive(c1, "c1");
+  for (Eigen::Index j = 0; j < K_s.size(); ++j) requireNonNegative(K_s[j], "K_s");
+  requireNonNegative(weight_momentum, "weight_momentum");
+  requireNonNegative(weight_consistency, "weight_consistency");
+  requireNonNegative(weight_postural, "weight_postural");
+  requireNonNegative(weight_joint_velocity, "weight_joint_velocity");
+  requireNonNegative(weight_thrust_rate, "weight_thrust_rate");
+  requirePositive(hessian_regularization, "hessian_regularization");
+  requirePositive(thrust_rate_max_Nps, "thrust_rate_max_Nps");
+  requirePositive(joint_velocity_max_radps, "joint_velocity_max_radps");
+  requirePositive(epsilon_T, "epsilon_T");
+  requirePositive(epsilon_s, "epsilon_s");
+  for (const JointLimitDeg& l : joint_limits_deg) {
+    if (!(std::isfinite(l.lower_deg) && std::isfinite(l.upper_deg) && l.lower_deg <= l.upper_deg))
+      throwInputError(kWhere, "joint_limits_deg[" + l.joint + "]: expected finite lower <= upper");
+  }
+  for (Eigen::Index k = 0; k < thrust_max_N.size(); ++k) requirePositive(thrust_max_N[k], "thrust_max_N");
+  requirePositive(schedule.alpha, "schedule.alpha");
+  requirePositive(schedule.ramp_s, "schedule.ramp_s");
+  requireNonNegative(schedule.hold_s, "schedule.hold_s");
+  requireNonNegative(thrust_bound_decay_rate, "thrust_bound_decay_rate");
+  requirePositive(Ts, "Ts");
+  requirePositive(gravity, "gravity");
+  qp.validate();
+}
+
+// ---- construction ---------------------------------------------------------------------------------
+
+FlightController::FlightController(const model::RobotModel& model, const FlightControllerSettings& settings)
+    : model_(model),
+      settings_(settings),
+      K_(static_cast<int>(model.jets.size())),
+      nj_(model.dofs()),
+      n_(K_ + nj_),
+      dyn_(model, settings.gravity),
+      solver_(settings.qp) {
+  settings_.validate();
+  if (K_ == 0) throwInputError("FlightController", "model '" + model.name + "' has no jets");
+  m_ = dyn_.totalMass();
+  settings_.schedule.nominal = settings_.weight_momentum;
+
+  K_s_ = settings_.K_s.size() == 0 ? defaultPosturalGain(nj_) : settings_.K_s;
+  if (K_s_.size() != nj_) throwInputError(kWhere, "K_s has the wrong size (expected one gain per joint)");
+  if (settings_.thrust_max_N.size() == 0) {
+    T_max_.resize(K_);
+    for (int k = 0; k < K_; ++k) T_max_[k] = model.jets[static_cast<std::size_t>(k)].max_thrust_N;
+  } else {
+    T_max_ = settings_.thrust_max_N;
+  }
+  if (T_max_.size() != K_ || !(T_max_.array() > 0.0).all())
+    throwInputError(kWhere, "thrust_max_N: expected one positive T_max per jet");
+  T_max_eff_ = T_max_;
+  initJointLimits();
+
+  problem_.resize(n_, 0);
+  problem_.addSlice("T_dot", 0, K_);
+  problem_.addSlice("s_dot", K_, nj_);
+  solver_.resize(n_, 0);
+
+  q_ = Configuration::zero(nj_);
+  nu_ = Velocity::Zero(6 + nj_);
+  T_ = Eigen::VectorXd::Zero(K_);
+  task_B_ = Eigen::MatrixXd::Zero(6, n_);
+  bJ_H_ = Eigen::MatrixXd::Zero(3, nj_);
+  u_ = Eigen::VectorXd::Zero(n_);
+}
+
+void FlightController::initJointLimits() {
+  s_min_.resize(nj_);
+  s_max_.resize(nj_);
+  for (int j = 0; j < nj_; ++j) {
+    const model::Joint& joint = model_.joints[static_cast<std::size_t>(j)];
+    bool found = false;
+    for (const JointLimitDeg& l : settings_.joint_limits_deg) {
+      if (l.joint != joint.name) continue;
+      s_min_[j] = l.lower_deg * kDegToRad;
+      s_max_[j] = l.upper_deg * kDegToRad;
+      found = true;
+    }
+    if (!found) {
+      const double scale = jointLimitScale(joint.name);
+      s_min_[j] = scale * joint.lower;
+      s_max_[j] = scale * joint.upper;
+    }
+    if (!(s_min_[j] <= s_max_[j])) throwInputError(kWhere, "joint limits of '" + joint.name + "': lower > upper");
+  }
+}
+
+void FlightController::reset(const signals::SensorReadings& readings) {
+  readState(readings);
+  if (!have_I0_) {
+    const Mat3& R_B = q_.R_WB;
+    I0_ = R_B.transpose() * dyn_.lockedCentroidalInertia() * R_B;  // ᵇI_c at the first call
+    I0_inv_ = I0_.inverse();
+    have_I0_ = true;
+  }
+  tau_f_ = 0.0;
+  u_.setZero();
+  T_max_eff_ = T_max_;
+  warm_ = false;
+  solver_.clearWarmStart();
+  initialized_ = true;
+}
+
+// ---- one step -------------------------------------------------------------------------------------
+
+void FlightController::step(double t, const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
+                            const FlightReferences& references, signals::ActuatorCommand& out,
+                            FlightDiagnostics& diag) {
+  if (readings.nJoints() != nj_ || readings.nJets() != K_ || readings.s_dot.size() != nj_ || jet_status.size() != K_ ||
+      references.s_d.size() != nj_)
+    throwInputError("FlightController::step", "readings, jet_status or references have the wrong size");
+  if (!initialized_) reset(readings);
+
+  readState(readings);                                   // q, ν, T → dynamics (A, Λ, J_CMM, I_c)
+  buildLinearMomentumTask(references);                   // §4.2, rows 0–2
+  buildAttitudeTask(references);                         // §4.4, rows 3–5
+  const double W_mom = updateFaultSchedule(jet_status);  // §4.8: τ_f, W_mom, T_max^eff
+  assembleCost(references, W_mom);                       // §4.5–§4.6
+  assembleBounds();                                      // §4.7
+  solveAndApply();                                       // §4.9
+
+  if (out.nJets() != K_ || out.nJoints() != nj_) out.resize(nj_, K_);
+  out.thrust_rate_Nps = u_.head(K_);
+  out.joint_velocity = u_.tail(nj_);
+  writeDiagnostics(t, references, W_mom, diag);
+}
+
+void FlightController::readState(const signals::SensorReadings& readings) {
+  q_.p_WB = readings.p_WB;
+  q_.R_WB = readings.R_WB;
+  q_.s = readings.s;
+  nu_.segment<3>(0) = readings.v_WB;
+  nu_.segment<3>(3) = readings.omega_WB;
+  nu_.tail(nj_) = readings.s_dot;
+  T_ = readings.thrust_N;
+  dyn_.update(q_, T_);
+  omega_body_ = q_.R_WB.transpose() * readings.omega_WB;
+}
+
+// §4.2: Ã_l Ṫ + B̃_l ṡ + δ̃_l = 0 with the auxiliary-state reformulation.
+void FlightController::buildLinearMomentumTask(const FlightReferences& ref) {
+  const auto& A = dyn_.jetMap();
+  const auto& Lambda = dyn_.jetMapDerivative();
+  const auto& J_CMM = dyn_.centroidalMomentumMatrix();
+  const Vec3& K_P = settings_.K_P;
+  const Vec3& K_D = settings_.K_D;
+  const Vec3 K_tilde = K_P + K_D + Vec3::Constant(1.0 / settings_.K_O);
+
+  const Vec3 l_d = m_ * ref.p_d_dot;
+  const Vec3 l_d_dot = m_ * ref.p_d_ddot;
+  const Vec3 l_d_ddot = m_ * ref.p_d_dddot;
+  Vec3 l_dot_est = A.topRows<3>() * T_;
+  l_dot_est.z() -= m_ * settings_.gravity;
+
+  task_B_.block(0, 0, 3, K_) = A.topRows<3>();
+  task_B_.block(0, K_, 3, nj_) = Lambda.block(0, 6, 3, nj_) + K_tilde.asDiagonal() * J_CMM.block(0, 6, 3, nj_);
+
+  const Vec3 base_terms =
+      Lambda.block(0, 0, 3, 6) * nu_.head<6>() + K_tilde.asDiagonal() * (J_CMM.block(0, 0, 3, 6) * nu_.head<6>());
+  task_b_.head<3>() = base_terms - K_tilde.cwiseProduct(l_d) - l_d_ddot +
+                      (K_D + Vec3::Ones()).cwiseProduct(l_dot_est - l_d_dot) +
+                      K_P.cwiseProduct(m_ * (dyn_.com() - ref.p_d));
+}
+
+// §4.4: body-frame angular momentum acceleration task ᵇL̈(u) = ᵇL̈* and the consistency Jacobian ᵇJ_H.
+void FlightController::buildAttitudeTask(const FlightReferences& ref) {
+  const auto& A = dyn_.jetMap();
+  const auto& Lambda = dyn_.jetMapDerivative();
+  const auto& J_CMM = dyn_.centroidalMomentumMatrix();
+  const Mat3& R_B = q_.R_WB;
+  const Mat3 bR_w = R_B.transpose();
+  const Vec3& w = omega_body_;
+
+  const Vec3 bL = I0_ * w;
+  const Vec3 bL_dot = bR_w * (A.bottomRows<3>() * T_) - w.cross(bL);
+  const Vec3 bL_d = I0_ * ref.omega_d;  // ᵇL̇_d = ᵇL̈_d = 0 (spec §4.4)
+  const Mat3 E = ref.R_d.transpose() * R_B;
+  const Vec3 psi = skv(E);
+  const Vec3 psi_dot = skv(E * skew(w) - skew(ref.omega_d) * E);
+  const Mat3 c0_I0inv = settings_.c0.asDiagonal() * I0_inv_;
+  const Mat3 c1_I0inv = settings_.c1.asDiagonal() * I0_inv_;
+  bL_ddot_star_ = -psi_dot - (Mat3::Identity() + c0_I0inv) * bL_dot - c0_I0inv * psi - c1_I0inv * (bL - bL_d);
+
+  const Vec3 w_dot = I0_inv_ * bL_dot;
+  const Vec3 sigma = R_B * (w.cross(w.cross(bL)) + 2.0 * w.cross(bL_dot) + w_dot.cross(bL));
+
+  task_B_.block(3, 0, 3, K_).noalias() = bR_w * A.bottomRows<3>();
+  task_B_.block(3, K_, 3, nj_).noalias() = bR_w * Lambda.block(3, 6, 3, nj_);
+  task_b_.tail<3>() = bR_w * (Lambda.block(3, 0, 3, 6) * nu_.head<6>() - sigma) - bL_ddot_star_;
+
+  bJ_H_.noalias() = bR_w * J_CMM.block(3, 6, 3, nj_);
+}
+
+// §4.8: the fault timer is used, then incremented; the faulty jets' bounds use the incremented timer.
+double FlightController::updateFaultSchedule(const Eigen::VectorXi& jet_status) {
+  const bool any_fault = (jet_status.array() != 0).any();
+  double W_mom = settings_.weight_momentum;
+  if (any_fault) {
+    W_mom = settings_.schedule.weight(true, tau_f_);
+    tau_f_ += settings_.Ts;
+  }
+  for (int k = 0; k < K_; ++k) {
+    T_max_eff_[k] =
+        jet_status[k] != 0 ? decayedThrustBound(T_max_[k], tau_f_, settings_.thrust_bound_decay_rate) : T_max_[k];
+  }
+  return W_mom;
+}
+
+// §4.5–§4.6: H, g of the flight QP, then H ← ½(H + Hᵀ) + ε·𝟙.
+void FlightController::assembleCost(const FlightReferences& ref, double W_mom) {
+  Eigen::MatrixXd& H = problem_.H;
+  Eigen::VectorXd& g = problem_.g;
+  const FlightControllerSettings& s = settings_;
+
+  H.noalias() = task_B_.transpose() * task_B_;  // momentum task
+  H *= W_mom;
+  g.noalias() = task_B_.transpose() * task_b_;
+  g *= W_mom;
+
+  const Mat3 bR_w = q_.R_WB.transpose();
+  const Mat3 bI_c = bR_w * dyn_.lockedCentroidalInertia() * q_.R_WB;
+  const Vec3 inertia_mismatch = (bI_c - I0_) * omega_body_;
+  H.bottomRightCorner(nj_, nj_).noalias() += s.weight_consistency * (bJ_H_.transpose() * bJ_H_);
+  g.tail(nj_).noalias() += s.weight_consistency * (bJ_H_.transpose() * inertia_mismatch);
+
+  H.diagonal().tail(nj_).array() += s.weight_postural + s.weight_joint_velocity;
+  g.tail(nj_).array() += s.weight_postural * K_s_.array() * (q_.s - ref.s_d).array();
+  H.diagonal().head(K_).array() += s.weight_thrust_rate;
+
+  for (int i = 0; i < n_; ++i) {
+    for (int j = i + 1; j < n_; ++j) {
+      const double mean = 0.5 * (H(i, j) + H(j, i));
+      H(i, j) = mean;
+      H(j, i) = mean;
+    }
+    H(i, i) += s.hessian_regularization;
+  }
+}
+
+// §4.7: tanh-modulated rate bounds from the measured thrusts and joint positions.
+void FlightController::assembleBounds() {
+  const FlightControllerSettings& s = settings_;
+  for (int k = 0; k < K_; ++k) {
+    const RateBounds b = tanhRateBounds(T_[k], 0.0, T_max_eff_[k], s.thrust_rate_max_Nps, s.epsilon_T);
+    problem_.lb[k] = b.lower;
+    problem_.ub[k] = b.upper;
+  }
+  for (int j = 0; j < nj_; ++j) {
+    const RateBounds b = tanhRateBounds(q_.s[j], s_min_[j], s_max_[j], s.joint_velocity_max_radps, s.epsilon_s);
+    problem_.lb[K_ + j] = b.lower;
+    problem_.ub[K_ + j] = b.upper;
+  }
+}
+
+// §4.9: warm-started solve; on failure the previous u is kept and the failure counted.
+void FlightController::solveAndApply() {
+  const qp::Result& result = solver_.solve(problem_, warm_);
+  last_status_ = result.status;
+  last_iterations_ = result.iterations;
+  last_time_us_ = result.solve_time_us;
+  if (result.solved() && result.x.allFinite()) {
+    u_ = result.x;
+    warm_ = true;
+  } else {
+    ++failures_;
+  }
+}
+
+void FlightController::writeDiagnostics(double t, const FlightReferences& ref, double W_mom,
+                                        FlightDiagnostics& diag) const {
+  const auto& J_CMM = dyn_.centroidalMomentumMatrix();
+  const Vec3 l = J_CMM.topRows<3>() * nu_;
+  const Vec3 k_G = J_CMM.bottomRows<3>() * nu_;
+  diag.t = t;
+  diag.linear_momentum_error = (l - m_ * ref.p_d_dot).norm();
+  diag.angular_momentum_error = (k_G - ref.R_d * (I0_ * ref.omega_d)).norm();
+  diag.com_error = (dyn_.com() - ref.p_d).norm();
+  diag.attitude_error = skv(ref.R_d.transpose() * q_.R_WB).norm();
+  Vec6 residual = task_b_;
+  residual.noalias() += task_B_ * u_;
+  diag.task_residual = residual.norm();
+  diag.qp_status = last_status_;
+  diag.qp_iterations = last_iterations_;
+  diag.qp_solve_time_us = last_time_us_;
+  diag.weight_momentum = W_mom;
+  diag.tau_f = tau_f_;
+  diag.qp_failures = failures_;
+}
+
+}  // namespace jetsim::control

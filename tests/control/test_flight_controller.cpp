@@ -1,0 +1,268 @@
+// Flight controller (controller-spec §4.2–§4.9): the QP's u realises the momentum task computed
+// independently from our dynamics, the bounds and the fault schedule follow §4.7–§4.8, no allocation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "allocation_counter.hpp"
+#include "jetsim/common/error.hpp"
+#include "jetsim/control/flight_controller.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+using control::FlightController;
+using control::FlightControllerSettings;
+using control::FlightDiagnostics;
+using control::FlightReferences;
+
+namespace {
+
+struct Fixture {
+  const model::RobotModel& m = test::defaultRobot();
+  Configuration q;
+  Velocity nu;
+  Eigen::VectorXd T;
+  signals::SensorReadings readings;
+  FlightReferences ref;
+  signals::ActuatorCommand cmd;
+  FlightDiagnostics diag;
+  Eigen::VectorXi status;
+
+  explicit Fixture(unsigned seed, double velocity_scale = 0.3)
+      : readings(m.dofs(), static_cast<int>(m.jets.size())), cmd(m.dofs(), static_cast<int>(m.jets.size())) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    q = Configuration::zero(m.dofs());
+    q.s = test::initialPosture(m);
+    q.p_WB = Vec3(0.1, -0.2, 5.0);
+    q.R_WB = rotationFromRpy(Vec3(0.05, -0.08, 0.3));
+    nu = velocity_scale * test::randomVelocity(m, rng);
+    T = Eigen::Vector4d(102.9, 102.4, 125.5, 125.2);
+    ref.s_d = q.s + 0.05 * Eigen::VectorXd::Ones(m.dofs());
+    ref.p_d = Vec3(0.2, -0.1, 5.3);
+    ref.p_d_dot = Vec3(0.1, 0.2, -0.1);
+    ref.p_d_ddot = Vec3(-0.3, 0.1, 0.2);
+    ref.p_d_dddot = Vec3(0.5, -0.4, 0.3);
+    ref.R_d = rotationFromRpy(Vec3(-0.02, 0.04, 0.25));
+    ref.omega_d = Vec3(0.05, -0.1, 0.02);
+    status = Eigen::VectorXi::Zero(static_cast<int>(m.jets.size()));
+    fillReadings();
+  }
+
+  void fillReadings() {
+    readings.p_WB = q.p_WB;
+    readings.R_WB = q.R_WB;
+    readings.v_WB = nu.head<3>();
+    readings.omega_WB = nu.segment<3>(3);
+    readings.s = q.s;
+    readings.s_dot = nu.tail(m.dofs());
+    readings.thrust_N = T;
+  }
+};
+
+FlightControllerSettings wideBoundsSettings() {
+  FlightControllerSettings s;
+  s.weight_momentum = 1e6;
+  s.thrust_rate_max_Nps = 1e6;
+  s.joint_velocity_max_radps = 1e4;
+  for (auto& l : s.joint_limits_deg) {
+    l.lower_deg = -1e4;
+    l.upper_deg = 1e4;
+  }
+  s.thrust_max_N = Eigen::Vector4d::Constant(1e4);
+  return s;
+}
+
+}  // namespace
+
+TEST(FlightController, DefaultSettingsAreTheSpecNumbersAndValidate) {
+  FlightControllerSettings s;
+  EXPECT_NO_THROW(s.validate());
+  EXPECT_DOUBLE_EQ(s.K_D.x(), 2.0 * std::sqrt(15.0));
+  EXPECT_NEAR(s.joint_velocity_max_radps, 0.785398, 1e-6);
+  EXPECT_EQ(s.joint_limits_deg.size(), 23u);
+  FlightControllerSettings bad;
+  bad.weight_postural = -1.0;
+  EXPECT_THROW(bad.validate(), InputError);
+  bad = {};
+  bad.Ts = 0.0;
+  EXPECT_THROW(bad.validate(), InputError);
+  bad = {};
+  bad.joint_limits_deg[0].lower_deg = 100.0;
+  EXPECT_THROW(bad.validate(), InputError);
+
+  FlightController c(test::defaultRobot());
+  const auto& model = test::defaultRobot();
+  const int knee = *model.jointIndex("l_knee"), torso = *model.jointIndex("torso_pitch");
+  EXPECT_NEAR(c.jointLowerLimits()[knee], -20.0 * control::kDegToRad, 1e-12);
+  EXPECT_NEAR(c.jointUpperLimits()[torso], 49.0 * control::kDegToRad, 1e-12);
+  EXPECT_DOUBLE_EQ(c.effectiveThrustMax()[2], 220.0);
+}
+
+// Test 1: with no bound active and W_mom dominant, L̈(u) = A Ṫ + Λ ν_cmd meets the §4.2 linear law and
+// the §4.4 angular law (recomputed here from an independent FloatingBaseDynamics).
+TEST(FlightController, SolutionRealisesTheMomentumTask) {
+  for (unsigned seed : {3u, 17u, 42u}) {
+    Fixture f(seed);
+    FlightController c(f.m, wideBoundsSettings());
+    c.step(0.0, f.readings, f.status, f.ref, f.cmd, f.diag);
+    ASSERT_EQ(f.diag.qp_status, qp::Status::Solved);
+    const qp::Problem& P = c.problem();
+    const Eigen::VectorXd& u = c.solution();
+    for (int i = 0; i < P.n(); ++i) {  // no bound active
+      EXPECT_GT(u[i] - P.lb[i], 1e-6);
+      EXPECT_GT(P.ub[i] - u[i], 1e-6);
+    }
+    const int K = 4, nj = f.m.dofs();
+    const Eigen::VectorXd T_dot = u.head(K);
+    Velocity nu_cmd = f.nu;
+    nu_cmd.tail(nj) = u.tail(nj);
+
+    dynamics::FloatingBaseDynamics dyn(f.m);
+    dyn.update(f.q, f.T);
+    const double m = dyn.totalMass(), g = 9.81;
+    const Vec6 L_ddot = dyn.jetMap() * T_dot + dyn.jetMapDerivative() * nu_cmd;
+    const Vec6 L_cmd = dyn.centroidalMomentumMatrix() * nu_cmd;
+    {  // L̈ = d/dt (A(q) T) by central differences along (ν_cmd, Ṫ): Λ is right in our dynamics
+      const double eps = 1e-6;
+      dynamics::FloatingBaseDynamics fd(f.m);
+      fd.update(test::integrate(f.q, nu_cmd, eps), f.T);
+      const Vec6 plus = fd.jetMap() * (f.T + eps * T_dot);
+      fd.update(test::integrate(f.q, nu_cmd, -eps), f.T);
+      const Vec6 minus = fd.jetMap() * (f.T - eps * T_dot);
+      const Vec6 L_ddot_fd = (plus - minus) / (2.0 * eps);
+      EXPECT_LT((L_ddot_fd - L_ddot).norm(), 1e-5 * (1.0 + L_ddot.norm())) << "seed " << seed;
+    }
+    Vec6 L_dot_est = dyn.jetMap() * f.T;
+    L_dot_est[2] -= m * g;
+
+    // linear rows, closed-loop form of §4.2
+    const double K_P = 15.0, K_D = 2.0 * std::sqrt(15.0), K_tilde = K_P + K_D + 0.1;
+    const Vec3 lin = L_ddot.head<3>() - m * f.ref.p_d_dddot + (K_D + 1.0) * (L_dot_est.head<3>() - m * f.ref.p_d_ddot) +
+                     K_tilde * (L_cmd.head<3>() - m * f.ref.p_d_dot) + K_P * m * (dyn.com() - f.ref.p_d);
+    const double lin_scale = (L_ddot.head<3>()).norm() + m * g;
+    EXPECT_LT(lin.norm(), 1e-5 * lin_scale) << "seed " << seed << " residual " << lin.transpose();
+
+    // angular rows: ᵇL̈(u) = ᵇR_w (L̈_ang − σ) equals ᵇL̈* of §4.4
+    const Mat3 R = f.q.R_WB, bRw = R.transpose();
+    const Mat3 I0 = bRw * dyn.lockedCentroidalInertia() * R;
+    EXPECT_LT((I0 - c.frozenInertia()).norm(), 1e-12);
+    const Mat3 I0inv = I0.inverse();
+    const Vec3 w = bRw * f.nu.segment<3>(3);
+    const Vec3 bL = I0 * w;
+    const Vec3 bL_dot = bRw * L_dot_est.tail<3>() - w.cross(bL);
+    const Mat3 E = f.ref.R_d.transpose() * R;
+    const Vec3 psi = skv(E), psi_dot = skv(E * skew(w) - skew(f.ref.omega_d) * E);
+    const Vec3 star = -psi_dot - (Mat3::Identity() + 50.0 * I0inv) * bL_dot - 50.0 * I0inv * psi -
+                      125.0 * I0inv * (bL - I0 * f.ref.omega_d);
+    EXPECT_LT((star - c.desiredBodyAngularMomentumAcceleration()).norm(), 1e-9 * (1.0 + star.norm()));
+    const Vec3 w_dot = I0inv * bL_dot;
+    const Vec3 sigma = R * (w.cross(w.cross(bL)) + 2.0 * w.cross(bL_dot) + w_dot.cross(bL));
+    const Vec3 bL_ddot = bRw * (L_ddot.tail<3>() - sigma);
+    EXPECT_LT((bL_ddot - star).norm(), 1e-5 * (1.0 + star.norm() + L_ddot.tail<3>().norm()))
+        << "seed " << seed << " got " << bL_ddot.transpose() << " want " << star.transpose();
+    EXPECT_LT(f.diag.task_residual, 1e-5 * lin_scale);
+    std::printf("seed %u: linear-law residual %.3e (scale %.1f), angular-law residual %.3e (|L~ddot*| %.2f)\n", seed,
+                lin.norm(), lin_scale, (bL_ddot - star).norm(), star.norm());
+  }
+}
+
+// Test 2a: a jet at T_max may not increase its thrust, even when the task asks for more.
+TEST(FlightController, JetAtMaximumThrustCannotIncrease) {
+  Fixture f(5, 0.0);
+  f.T[0] = 160.0;
+  f.fillReadings();
+  f.ref.p_d = Vec3(0.0, 0.0, 8.0);  // climb: the task wants more thrust from every jet
+  FlightController c(f.m);
+  c.step(0.0, f.readings, f.status, f.ref, f.cmd, f.diag);
+  ASSERT_EQ(f.diag.qp_status, qp::Status::Solved);
+  EXPECT_NEAR(c.problem().ub[0], 0.0, 1e-12);
+  EXPECT_LE(f.cmd.thrust_rate_Nps[0], 1e-9);
+  EXPECT_GT(f.cmd.thrust_rate_Nps[2], 0.0);  // others push
+  for (int i = 0; i < c.problem().n(); ++i) {
+    EXPECT_GE(c.solution()[i], c.problem().lb[i] - 1e-9);
+    EXPECT_LE(c.solution()[i], c.problem().ub[i] + 1e-9);
+  }
+}
+
+// Test 2b: a faulty jet (status 1) gets T_max·exp(−10 τ_f) with τ_f incremented first; W_mom follows the
+// schedule (τ_f used before the increment); healthy jets keep T_max.
+TEST(FlightController, FaultDecaysTheBoundAndSchedulesTheMomentumWeight) {
+  Fixture f(6, 0.0);
+  f.ref.p_d = Vec3(0.0, 0.0, 5.0);
+  FlightController c(f.m);
+  c.step(0.0, f.readings, f.status, f.ref, f.cmd, f.diag);
+  EXPECT_DOUBLE_EQ(f.diag.weight_momentum, 10.0);
+  EXPECT_DOUBLE_EQ(c.faultTimer(), 0.0);
+
+  f.status[1] = 1;
+  control::WeightSchedule schedule;
+  for (int k = 0; k < 700; ++k) {
+    const double tau_used = 0.01 * k;
+    c.step(0.01 * (k + 1), f.readings, f.status, f.ref, f.cmd, f.diag);
+    ASSERT_NEAR(f.diag.weight_momentum, schedule.weight(true, tau_used), 1e-9) << k;
+    const double tau = tau_used + 0.01;
+    ASSERT_NEAR(c.faultTimer(), tau, 1e-9);
+    ASSERT_NEAR(c.effectiveThrustMax()[1], 160.0 * std::exp(-10.0 * tau), 1e-9);
+    ASSERT_DOUBLE_EQ(c.effectiveThrustMax()[0], 160.0);
+    ASSERT_DOUBLE_EQ(c.effectiveThrustMax()[3], 220.0);
+    ASSERT_NEAR(c.problem().ub[1], 100.0 * std::tanh(2.0 * (c.effectiveThrustMax()[1] - f.T[1])), 1e-9);
+    if (k == 0) {
+      EXPECT_NEAR(c.effectiveThrustMax()[1], 160.0 * std::exp(-0.1), 1e-9);  // spec: first step e^−0.1
+    }
+  }
+  // spot values of the schedule: 10 → 1 over 0.5 s, held, back to 10 by 5.5 s
+  EXPECT_NEAR(schedule.weight(true, 0.25), 5.5, 1e-12);
+  EXPECT_NEAR(schedule.weight(true, 3.0), 1.0, 1e-12);
+  EXPECT_NEAR(f.diag.weight_momentum, 10.0, 1e-12);  // τ = 6.99 s
+  EXPECT_LT(c.problem().ub[1], 0.0);                 // T_max^eff ≪ T measured: must decrease
+  EXPECT_LE(f.cmd.thrust_rate_Nps[1], c.problem().ub[1] + 1e-9);
+}
+
+// §4.9: a failed solve (NaN in the readings) keeps the previous u and is counted.
+TEST(FlightController, FailedSolveKeepsThePreviousSolution) {
+  Fixture f(8);
+  FlightController c(f.m);
+  c.step(0.0, f.readings, f.status, f.ref, f.cmd, f.diag);
+  ASSERT_EQ(f.diag.qp_failures, 0);
+  const Eigen::VectorXd u0 = c.solution();
+  f.readings.thrust_N[2] = std::nan("");
+  c.step(0.01, f.readings, f.status, f.ref, f.cmd, f.diag);
+  EXPECT_NE(f.diag.qp_status, qp::Status::Solved);
+  EXPECT_EQ(f.diag.qp_failures, 1);
+  EXPECT_EQ((c.solution() - u0).norm(), 0.0);
+  EXPECT_EQ((f.cmd.thrust_rate_Nps - u0.head(4)).norm(), 0.0);
+}
+
+// I_0 is frozen at the first call; a later reset keeps it.
+TEST(FlightController, FrozenInertiaIsTakenAtTheFirstCallOnly) {
+  Fixture f(9);
+  FlightController c(f.m);
+  c.step(0.0, f.readings, f.status, f.ref, f.cmd, f.diag);
+  const Mat3 I0 = c.frozenInertia();
+  f.q.s[4] += 0.5;  // move an arm
+  f.fillReadings();
+  c.reset(f.readings);
+  c.step(0.01, f.readings, f.status, f.ref, f.cmd, f.diag);
+  EXPECT_EQ((c.frozenInertia() - I0).norm(), 0.0);
+}
+
+// Test 4: step() allocates nothing after warm-up.
+TEST(FlightController, StepDoesNotAllocateAfterWarmUp) {
+  Fixture f(11);
+  FlightController c(f.m);
+  for (int k = 0; k < 3; ++k) c.step(0.01 * k, f.readings, f.status, f.ref, f.cmd, f.diag);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> d(-1.0, 1.0);
+  const long before = test::heapAllocations();
+  for (int k = 3; k < 60; ++k) {
+    f.readings.thrust_N[k % 4] += 2.0 * d(rng);
+    f.readings.s[k % 23] += 0.01 * d(rng);
+    if (k == 30) f.status[2] = 1;
+    c.step(0.01 * k, f.readings, f.status, f.ref, f.cmd, f.diag);
+  }
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_EQ(f.diag.qp_failures, 0);
+}
