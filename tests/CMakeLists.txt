@@ -32,7 +32,8 @@ file(GLOB fault_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fault/*.cpp)
 jetsim_test(test_fault SOURCES ${fault_tests} LIBS jetsim_fault jetsim_allocation_counter)
 
 file(GLOB control_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cpp)
-jetsim_test(test_control SOURCES ${control_tests} LIBS jetsim_control jetsim_sim jetsim_test_support jetsim_allocation_counter)
+jetsim_test(test_control SOURCES ${control_tests} LIBS jetsim_control jetsim_fault jetsim_sim jetsim_test_support
+  jetsim_allocation_counter)
 
 # QP test problems and the Ipopt reference, shared by the qp tests and the QP benchmark
 add_library(jetsim_qp_test_support STATIC qp/qp_test_problems.cpp qp/ipopt_reference.cpp)

@@ -156,3 +156,84 @@ TEST(FlightControllerClosedLoop, SurvivesTheLossOfAnArmTurbine) {
   EXPECT_GE(after.min_thrust, 0.0);
   EXPECT_LE(after.max_thrust_ratio, 1.0 + 1e-9);
 }
+
+// Appendix C loop with the real detector: readings → detector (RPM residual, previous QP command) →
+// controller → plant. Shutdown of each of the four jets in hover at 3 s.
+#include "jetsim/fault/rpm_fault_detector.hpp"
+
+namespace {
+
+struct DetectedFlight {
+  double status1_t = -1.0, status2_t = -1.0;
+  int false_alarms = 0;
+  double thrust_at_fault = 0.0, final_faulty_thrust = -1.0;
+  FlightRecord rec;
+};
+
+DetectedFlight flyWithDetector(int faulty_jet, double t_fault, double t_end) {
+  HoverSetup h;
+  sim::Plant plant(h.m, h.plant_settings);
+  plant.reset(h.q0, Velocity::Zero(h.m.nv()), h.T0);
+  signals::FaultEvent fault;
+  fault.t = t_fault;
+  fault.jet = faulty_jet;
+  fault.kind = signals::FaultKind::Shutdown;
+  plant.schedule(fault);
+  control::FlightController controller(h.m);
+  fault::RpmFaultDetector detector(h.m.jets);
+  const int K = static_cast<int>(h.m.jets.size());
+  signals::SensorReadings readings(h.m.dofs(), K);
+  signals::ActuatorCommand cmd(h.m.dofs(), K);
+  control::FlightDiagnostics diag;
+  Eigen::VectorXi status = Eigen::VectorXi::Zero(K);
+  plant.sense(readings);
+  detector.reset(readings.thrust_N);
+  DetectedFlight out;
+  while (plant.time() < t_end - 1e-9) {
+    const double t = plant.time();
+    plant.sense(readings);
+    if (std::abs(t - t_fault) < 1e-9) out.thrust_at_fault = readings.thrust_N[faulty_jet];
+    const auto& health = detector.update(t, readings.rpm, cmd.thrust_rate_Nps);  // cmd: previous QP output
+    for (int k = 0; k < K; ++k) {
+      status[k] = static_cast<int>(health[static_cast<std::size_t>(k)].status);
+      if (status[k] != 0 && (k != faulty_jet || t < t_fault)) ++out.false_alarms;
+    }
+    if (status[faulty_jet] != 0 && out.status1_t < 0) out.status1_t = t;
+    if (status[faulty_jet] == 2 && out.status2_t < 0) out.status2_t = t;
+    controller.step(t, readings, status, h.ref, cmd, diag);
+    plant.apply(cmd);
+    plant.step(10);
+    const Vec3 rpy = rpyFromRotation(readings.R_WB);
+    out.rec.max_roll_pitch_deg =
+        std::max({out.rec.max_roll_pitch_deg, std::abs(rpy[0]) * kRadToDeg, std::abs(rpy[1]) * kRadToDeg});
+    out.rec.max_com_error = std::max(out.rec.max_com_error, diag.com_error);
+    out.rec.qp_failures = diag.qp_failures;
+    for (int k = 0; k < K; ++k)
+      out.rec.max_thrust_ratio =
+          std::max(out.rec.max_thrust_ratio, readings.thrust_N[k] / h.m.jets[static_cast<std::size_t>(k)].max_thrust_N);
+  }
+  out.final_faulty_thrust = plant.truth().thrust_N[faulty_jet];
+  return out;
+}
+
+}  // namespace
+
+TEST(FlightControllerClosedLoop, DetectsAndSurvivesTheShutdownOfEachJet) {
+  const double t_fault = 3.0;
+  for (int jet = 0; jet < 4; ++jet) {
+    SCOPED_TRACE("jet " + std::to_string(jet + 1));
+    const DetectedFlight f = flyWithDetector(jet, t_fault, t_fault + 6.0);
+    std::printf(
+        "[jet %d] status 1 after %.2f s, status 2 after %.2f s (T at fault %.1f N → expected %.2f s), false "
+        "alarms %d, max |roll|,|pitch| %.1f deg, max CoM err %.3f m, QP failures %ld, max T/T_max %.3f\n",
+        jet + 1, f.status1_t - t_fault, f.status2_t - t_fault, f.thrust_at_fault, f.thrust_at_fault / 150.0,
+        f.false_alarms, f.rec.max_roll_pitch_deg, f.rec.max_com_error, f.rec.qp_failures, f.rec.max_thrust_ratio);
+    EXPECT_EQ(f.false_alarms, 0);
+    EXPECT_NEAR(f.status1_t - t_fault, 0.30, 0.06);                         // paper: detected after 0.3 s
+    EXPECT_NEAR(f.status2_t - t_fault, f.thrust_at_fault / 150.0, 0.0101);  // off when its thrust reaches 0
+    EXPECT_EQ(f.final_faulty_thrust, 0.0);
+    EXPECT_LT(f.rec.max_roll_pitch_deg, 45.0);
+    EXPECT_LT(f.rec.max_com_error, 1.0);
+    EXPECT_LE(f.rec.max_thrust_ratio, 1.0 + 1e-9);
+  }
+}
