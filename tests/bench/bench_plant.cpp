@@ -20,7 +20,9 @@ struct PlantFixture {
     q.p_WB.z() = ground ? 0.62 : 100.0;
     plant.reset(q, Velocity::Zero(m.nv()), Eigen::VectorXd::Constant(4, ground ? 0.0 : 110.0));
     cmd.thrust_rate_Nps << 1, -1, 1, -1;
-    for (int j = 0; j < m.dofs(); ++j) cmd.joint_velocity[j] = 0.05;
+    // variant 4: every joint commanded at 0.05 rad/s, which drives several into their limits (Bullet then
+    // solves limit rows every step); otherwise the posture is held, as in hover
+    for (int j = 0; j < m.dofs(); ++j) cmd.joint_velocity[j] = variant == 4 ? 0.05 : 0.0;
     plant.apply(cmd);
     plant.step(100);
   }
@@ -43,14 +45,15 @@ void BM_PlantStepInAir(benchmark::State& state) {
 BENCHMARK(BM_PlantStepInAir);
 
 // Where the time goes: 1 = without Bullet's joint-limit constraints, 2 = 10 solver iterations instead of
-// 50, 3 = joint servo at 100 Hz instead of 1 kHz.
+// 50, 3 = joint servo at 100 Hz instead of 1 kHz, 4 = joints driven into their limits.
 void BM_PlantStepInAirVariant(benchmark::State& state) {
-  static const char* labels[] = {"default", "no joint limits", "10 solver iterations", "servo at 100 Hz"};
+  static const char* labels[] = {"default", "no joint limits", "10 solver iterations", "servo at 100 Hz",
+                                 "joints driven into their limits"};
   PlantFixture f(false, static_cast<int>(state.range(0)));
   for (auto _ : state) f.plant.step();
   state.SetLabel(labels[state.range(0)]);
 }
-BENCHMARK(BM_PlantStepInAirVariant)->Arg(1)->Arg(2)->Arg(3);
+BENCHMARK(BM_PlantStepInAirVariant)->Arg(1)->Arg(2)->Arg(3)->Arg(4);
 
 void BM_PlantSecondInAir(benchmark::State& state) {
   PlantFixture f(false);

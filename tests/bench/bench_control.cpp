@@ -1,0 +1,84 @@
+// Controller benchmarks: one 100 Hz step of the flight controller (dynamics + QP assembly + solve) on a
+// hovering robot, and the detector update.
+#include <benchmark/benchmark.h>
+
+#include "jetsim/control/flight_controller.hpp"
+#include "jetsim/fault/rpm_fault_detector.hpp"
+#include "jetsim/sim/plant.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+
+namespace {
+
+struct HoverLoop {
+  const model::RobotModel& m = test::defaultRobot();
+  sim::Plant plant{m, settings()};
+  control::FlightController controller{m};
+  control::FlightReferences ref;
+  signals::SensorReadings readings{m.dofs(), 4};
+  signals::ActuatorCommand cmd{m.dofs(), 4};
+  control::FlightDiagnostics diag;
+  Eigen::VectorXi status = Eigen::VectorXi::Zero(4);
+
+  static sim::PlantSettings settings() {
+    sim::PlantSettings s;
+    s.world.ground = false;
+    return s;
+  }
+  HoverLoop() {
+    Configuration q = Configuration::zero(m.dofs());
+    q.s = test::initialPosture(m);
+    q.p_WB.z() = 5.0;
+    dynamics::FloatingBaseDynamics dyn(m);
+    dyn.update(q, Eigen::VectorXd::Zero(4));
+    Vec6 w = Vec6::Zero();
+    w[2] = dyn.totalMass() * 9.81;
+    const Eigen::VectorXd T0 = Eigen::MatrixXd(dyn.jetMap()).colPivHouseholderQr().solve(w);
+    plant.reset(q, Velocity::Zero(m.nv()), T0);
+    ref.p_d = dyn.com();
+    ref.R_d = q.R_WB;
+    ref.s_d = q.s;
+    for (int k = 0; k < 100; ++k) tick();  // 1 s of hover: warm start and a realistic state
+  }
+  void tick() {
+    plant.sense(readings);
+    controller.step(plant.time(), readings, status, ref, cmd, diag);
+    plant.apply(cmd);
+    plant.step(10);
+  }
+};
+
+void BM_ControllerStep(benchmark::State& state) {
+  HoverLoop loop;
+  loop.plant.sense(loop.readings);
+  for (auto _ : state) {
+    loop.controller.step(loop.plant.time(), loop.readings, loop.status, loop.ref, loop.cmd, loop.diag);
+    benchmark::DoNotOptimize(loop.cmd.thrust_rate_Nps.data());
+  }
+  state.counters["qp_iterations"] = loop.diag.qp_iterations;
+}
+BENCHMARK(BM_ControllerStep)->Unit(benchmark::kMicrosecond);
+
+// One second of closed-loop hover: 100 controller steps and 1000 physics steps.
+void BM_ClosedLoopSecond(benchmark::State& state) {
+  HoverLoop loop;
+  for (auto _ : state)
+    for (int k = 0; k < 100; ++k) loop.tick();
+  state.counters["realtime_factor"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ClosedLoopSecond)->Unit(benchmark::kMillisecond);
+
+void BM_DetectorUpdate(benchmark::State& state) {
+  const model::RobotModel& m = test::defaultRobot();
+  fault::RpmFaultDetector detector(m.jets);
+  Eigen::VectorXd T = Eigen::VectorXd::Constant(4, 110.0), rpm = Eigen::VectorXd::Constant(4, 110000.0),
+                  cmd = Eigen::VectorXd::Zero(4);
+  detector.reset(T);
+  double t = 0.0;
+  for (auto _ : state) benchmark::DoNotOptimize(detector.update(t += 0.01, rpm, cmd).data());
+}
+BENCHMARK(BM_DetectorUpdate);
+
+}  // namespace
