@@ -231,16 +231,14 @@ TEST(Plant, StandsOnTheGroundWithJetsOff) {
   }
   plant.state(q, nu);
   dyn.setConfiguration(q);
-  // The issue asks for < 1 cm; the plant rocks heel to toe by up to ~3° of base pitch and drifts
-  // 1.3–1.6 cm in 5 s (see the issue note). This bound keeps the test meaningful until that is fixed.
   const double drift = (dyn.com() - com_settled).norm();
   RecordProperty("com_drift_m", std::to_string(drift));
-  EXPECT_LT(drift, 0.025);
-  EXPECT_LT(max_tilt_deg, 5.0);
+  EXPECT_LT(drift, 0.01);
+  EXPECT_LT(max_tilt_deg, 2.0);
   EXPECT_GT(dyn.com().z(), 0.5);  // standing, not fallen
   plant.sense(r);
   const double fz = r.wrench_feet_W[0][2] + r.wrench_feet_W[1][2];
-  EXPECT_NEAR(fz, m.totalMass() * 9.81, 0.05 * m.totalMass() * 9.81);  // the feet carry the weight
+  EXPECT_NEAR(fz, m.totalMass() * 9.81, 0.02 * m.totalMass() * 9.81);  // the feet carry the weight
   EXPECT_GT(r.wrench_feet_W[0][2], 50.0);
   EXPECT_GT(r.wrench_feet_W[1][2], 50.0);
 }

@@ -31,8 +31,8 @@ FaultInjector::FaultInjector(TurbineBank& turbines, RpmSensor& rpm, const FaultI
 void FaultInjector::schedule(const FaultEvent& event) {
   event.validate(turbines_.size());
   const auto first_pending = events_.begin() + static_cast<std::ptrdiff_t>(next_);
-  const auto at = std::upper_bound(first_pending, events_.end(), event.t,
-                                   [](double t, const FaultEvent& e) { return t < e.t; });
+  const auto at =
+      std::upper_bound(first_pending, events_.end(), event.t, [](double t, const FaultEvent& e) { return t < e.t; });
   events_.insert(at, event);
 }
 
@@ -51,7 +51,9 @@ int FaultInjector::applyDue(double t_step) {
   return count;
 }
 
-void FaultInjector::clearPending() { events_.resize(next_); }
+void FaultInjector::clearPending() {
+  events_.resize(next_);
+}
 
 void FaultInjector::apply(const FaultEvent& event) {
   switch (event.kind) {

@@ -16,6 +16,7 @@ void JointServoSettings::validate() const {
   positive(torque_rate_limit_Nmps, "torque_rate_limit_Nmps");
   positive(period_s, "period_s");
   if (!(k_i >= 0.0)) throwInputError("joint_servo", "k_i must be >= 0");
+  if (!(k_i_contact >= 0.0)) throwInputError("joint_servo", "k_i_contact must be >= 0");
   if (!(torque_weight >= 0.0) || !(regularization >= 0.0))
     throwInputError("joint_servo", "torque_weight and regularization must be >= 0");
 }
@@ -43,14 +44,15 @@ void JointServo::reset() {
 }
 
 const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, const Velocity& nu,
-                                          const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext) {
+                                          const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext,
+                                          bool in_contact) {
   const double Ts = settings_.period_s;
   const double E_max = settings_.integral_limit_rad;
   // 1. integral of the previous error (forward Euler), saturated
   E_v_ = (E_v_ + Ts * e_v_prev_).cwiseMax(-E_max).cwiseMin(E_max);
   e_v_prev_ = nu.tail(n_) - s_dot_ref;
   // 2. desired joint acceleration
-  s_ddot_ref_ = -(settings_.k_p * e_v_prev_ + settings_.k_i * E_v_);
+  s_ddot_ref_ = -(settings_.k_p * e_v_prev_ + (in_contact ? settings_.k_i_contact : settings_.k_i) * E_v_);
   // 3. torque QP in closed form (see the header): τ₀ = Λ s̈* − b_s + M_sb M_bb⁻¹ b_b, b = Q_ext − h
   const Eigen::MatrixXd& M = dyn.computeMassMatrix();
   b_ = Q_ext - dyn.computeBiasForces(nu);

@@ -118,14 +118,16 @@ void Plant::updateServo() {
     dyn_.frameJacobian(model_.jets[k].frame, J_);
     Q_ext_.noalias() += J_.topRows<3>().transpose() * jet_force_W_[k];
   }
+  bool in_contact = false;
   for (int b : contact_bodies_) {
     const BodyContact& c = robot_.contact(b);
     if (c.points == 0) continue;
+    in_contact = true;
     dyn_.pointJacobian(b, dyn_.bodyPose(b).p, J_);
     Q_ext_.noalias() += J_.topRows<3>().transpose() * c.force_W;
     Q_ext_.noalias() += J_.bottomRows<3>().transpose() * c.torque_W;
   }
-  robot_.setJointTorques(servo_.update(dyn_, nu_, s_dot_ref_, Q_ext_));
+  robot_.setJointTorques(servo_.update(dyn_, nu_, s_dot_ref_, Q_ext_, in_contact));
 }
 
 void Plant::step() {

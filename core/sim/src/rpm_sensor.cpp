@@ -20,21 +20,20 @@ std::string numberText(double x) {
 
 void requirePositive(const char* field, double value) {
   if (!std::isfinite(value) || value <= 0.0)
-    throwInputError("rpm sensor settings", std::string("field '") + field + "' = " + numberText(value) +
-                                               ": expected a finite value > 0");
+    throwInputError("rpm sensor settings",
+                    std::string("field '") + field + "' = " + numberText(value) + ": expected a finite value > 0");
 }
 
 }  // namespace
 
 signals::RpmMapCoefficients rpmMapFor(model::EngineClass engine) {
-  return engine == model::EngineClass::Back ? signals::RpmMapCoefficients::back()
-                                            : signals::RpmMapCoefficients::arm();
+  return engine == model::EngineClass::Back ? signals::RpmMapCoefficients::back() : signals::RpmMapCoefficients::arm();
 }
 
 void RpmSensorSettings::validate() const {
   if (!std::isfinite(noise_std_rpm) || noise_std_rpm < 0.0)
-    throwInputError("rpm sensor settings", "field 'noise_std_rpm' = " + numberText(noise_std_rpm) +
-                                               ": expected a finite value >= 0");
+    throwInputError("rpm sensor settings",
+                    "field 'noise_std_rpm' = " + numberText(noise_std_rpm) + ": expected a finite value >= 0");
   requirePositive("quantum_rpm", quantum_rpm);
   requirePositive("alpha_air", alpha_air);
 }

@@ -23,8 +23,8 @@ std::string numberText(double x) {
 
 void requireFiniteNonNegative(const char* field, double value) {
   if (!std::isfinite(value) || value < 0.0)
-    throwInputError("turbine settings", std::string("field '") + field + "' = " + numberText(value) +
-                                            ": expected a finite value >= 0");
+    throwInputError("turbine settings",
+                    std::string("field '") + field + "' = " + numberText(value) + ": expected a finite value >= 0");
 }
 
 }  // namespace
@@ -33,8 +33,10 @@ void requireFiniteNonNegative(const char* field, double value) {
 
 std::string_view toString(TurbineModel model) {
   switch (model) {
-    case TurbineModel::Ideal: return "ideal";
-    case TurbineModel::Engine: return "engine";
+    case TurbineModel::Ideal:
+      return "ideal";
+    case TurbineModel::Engine:
+      return "engine";
   }
   return "invalid";
 }
@@ -90,8 +92,8 @@ EngineCoefficients EngineCoefficients::forEngine(model::EngineClass engine) {
 
 void TurbineSettings::validate() const {
   if (model != TurbineModel::Ideal && model != TurbineModel::Engine)
-    throwInputError("turbine settings", "field 'model' = " + std::to_string(static_cast<int>(model)) +
-                                            ": expected ideal or engine");
+    throwInputError("turbine settings",
+                    "field 'model' = " + std::to_string(static_cast<int>(model)) + ": expected ideal or engine");
   requireFiniteNonNegative("K_P", K_P);
   requireFiniteNonNegative("K_I", K_I);
   requireFiniteNonNegative("u_min", u_min);
@@ -279,8 +281,7 @@ void Turbine::applyFault(FaultKind kind, double fraction) {
 
 // ---- bank ---------------------------------------------------------------------------------------------------
 
-TurbineBank::TurbineBank(const TurbineSettings& settings, const std::vector<model::Jet>& jets)
-    : settings_(settings) {
+TurbineBank::TurbineBank(const TurbineSettings& settings, const std::vector<model::Jet>& jets) : settings_(settings) {
   settings_.validate();
   turbines_.reserve(jets.size());
   for (const model::Jet& jet : jets) {

@@ -3,7 +3,7 @@
 // The flight controller commands joint velocities ṡ*; the robot's joints are torque driven. Every servo
 // period (default 1 ms) this servo
 //   1. integrates the velocity error with forward Euler, E_v ← clamp(E_v + Ts·(ṡ − ṡ*)_(previous), ±50°);
-//   2. asks for the joint acceleration s̈* = −(k_p ė_v + k_i E_v);
+//   2. asks for the joint acceleration s̈* = −(k_p ė_v + k_i E_v) (k_i_contact on the ground);
 //   3. finds the torque whose forward-dynamics joint acceleration is closest to it,
 //        s̈(τ) = Sᵀ M⁻¹ (Q_ext − h + S τ),   min ½‖s̈(τ) − s̈*‖² + ½ w_τ ‖τ‖²,
 //      with Q_ext the generalized external force (jets, and the ground through the measured contact
@@ -12,9 +12,8 @@
 //      active in flight: joint loads are a few N·m against the 50 N·m limit). With the mass matrix in
 //      blocks M = [[M_bb, M_bs], [M_sb, M_ss]] and the joint-space inertia Λ = M_ss − M_sb M_bb⁻¹ M_bs
 //      (G = Λ⁻¹), the unweighted optimum is τ₀ = Λ s̈* − b_s + M_sb M_bb⁻¹ b_b: matrix–vector products
-//      and one 6×6 solve. A torque weight w > 0 gives (1 + w Λ²) τ = τ₀ instead (a 23×23 solve). The
-//      spec's w = 1e-3 (+1e-4) changes τ by about 0.1 % on this robot; the default uses w = 0 because
-//      the servo runs every physics step, where the 23×23 path costs about ten times more;
+//      and one 6×6 solve. A torque weight w > 0 gives (1 + w Λ²) τ = τ₀ instead (a 23×23 solve); the
+//      default is the spec's w = 1e-3 + 1e-4 (about 5 % of a physics step); w = 0 takes the cheap path;
 //   4. rate-limits the command, τ_cmd ← τ_cmd + clamp(τ − τ_cmd, ±τ̇_max·Ts) (first command: τ itself).
 // The torque is held until the next servo period. Why this and not a decoupled PI per joint: the
 // arms carry 1.7 kg turbines on 0.28 m levers and the base floats, so the same gains on every joint only
@@ -28,17 +27,20 @@
 namespace jetsim::sim {
 
 struct JointServoSettings {
-  double k_p = 31.6227766;                          // [1/s]   velocity gain, 2·√250
-  double k_i = 250.0;                               // [1/s²]  integral gain
+  double k_p = 31.6227766;  // [1/s]   velocity gain, 2·√250
+  double k_i = 250.0;       // [1/s²]  integral gain (flight)
+  // [1/s²] integral gain while a foot touches the ground. Standing on the soles, k_i = 250 sits at the edge of
+  // stability (the robot rocks heel to toe and drifts ~1.3 cm in 5 s); 50–200 all stand still (< 1 mm).
+  double k_i_contact = 100.0;
   double integral_limit_rad = 50.0 * M_PI / 180.0;  // [rad] clamp of the velocity-error integral
   double torque_limit_Nm = 50.0;                    // [N m]
   double torque_rate_limit_Nmps = 300.0;            // [N m/s]
   double torque_weight = 1e-3;                      // w_τ of the torque QP
   double regularization = 1e-4;                     // added to the Hessian
   // [s] servo period (a multiple of the physics step). The paper's torque loop runs at the controller's
-  // 100 Hz; here it runs with every 1 ms physics step: standing on the ground with the torques held for
-  // 10 ms the ankle loop oscillated and the robot fell within 3 s, while at 1 kHz the same gains hold
-  // it still (tests/sim/test_plant.cpp, StandsOnTheGroundWithJetsOff).
+  // 100 Hz; here it runs with every 1 ms physics step: standing on the ground with the spec's gains and the
+  // torques held for 10 ms, the ankle loop oscillated and the robot fell within 3 s
+  // (tests/sim/test_plant.cpp, StandsOnTheGroundWithJetsOff, checks standing at the defaults).
   double period_s = 0.001;
   void validate() const;  // throws InputError naming the field
 };
@@ -49,9 +51,11 @@ class JointServo {
 
   void reset();
   /// One servo update. `dyn` must hold the current configuration (setConfiguration called); `nu` is the
-  /// current velocity; `Q_ext` the generalized external force (nv), e.g. Σ J_kᵀ f_k of the jets.
+  /// current velocity; `Q_ext` the generalized external force (nv), e.g. Σ J_kᵀ f_k of the jets and the
+  /// measured contact wrenches; `in_contact` selects k_i_contact instead of k_i.
   const Eigen::VectorXd& update(dynamics::FloatingBaseDynamics& dyn, const Velocity& nu,
-                                const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext);
+                                const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext,
+                                bool in_contact = false);
   const Eigen::VectorXd& torque() const { return tau_cmd_; }
   const Eigen::VectorXd& velocityErrorIntegral() const { return E_v_; }
   const JointServoSettings& settings() const { return settings_; }

@@ -22,8 +22,8 @@ namespace jetsim::sim {
 signals::RpmMapCoefficients rpmMapFor(model::EngineClass engine);
 
 struct RpmSensorSettings {
-  double noise_std_rpm = 0.0;            ///< [RPM] std of the additive Gaussian noise, ≥ 0 (0: none, as in the paper)
-  std::uint64_t seed = 1;                ///< seed of the noise generator (std::mt19937_64)
+  double noise_std_rpm = 0.0;  ///< [RPM] std of the additive Gaussian noise, ≥ 0 (0: none, as in the paper)
+  std::uint64_t seed = 1;      ///< seed of the noise generator (std::mt19937_64)
   double quantum_rpm = signals::kRpmQuantum;  ///< [RPM] quantization step, > 0 (spec §3.1: 100)
   double alpha_air = signals::kAlphaAir;      ///< air-density correction of the map, > 0 (spec §2.4)
 

@@ -54,11 +54,11 @@ struct EngineCoefficients {
 
 struct TurbineSettings {
   TurbineModel model = TurbineModel::Ideal;  ///< the paper's runs use `ideal` (§2.1, §8 item 10)
-  double K_P = 50.0;               ///< [1/s]  engine: proportional gain of the thrust-rate tracker (§2.3)
-  double K_I = 0.0;                ///< [1/s²] engine: integral gain of the thrust-rate tracker (§2.3)
-  double u_min = 0.0;              ///< engine: throttle lower limit (units of the identified model)
-  double u_max = 120.0;            ///< engine: throttle upper limit
-  double shutdown_rate_Nps = -150.0;  ///< [N/s] thrust-rate override of a shutdown fault (§2.2), < 0
+  double K_P = 50.0;                         ///< [1/s]  engine: proportional gain of the thrust-rate tracker (§2.3)
+  double K_I = 0.0;                          ///< [1/s²] engine: integral gain of the thrust-rate tracker (§2.3)
+  double u_min = 0.0;                        ///< engine: throttle lower limit (units of the identified model)
+  double u_max = 120.0;                      ///< engine: throttle upper limit
+  double shutdown_rate_Nps = -150.0;         ///< [N/s] thrust-rate override of a shutdown fault (§2.2), < 0
   /// [N] engine, Shutdown only [ASSUMED]: with the throttle cut the engine follows its own dynamics until its
   /// thrust falls below this value; then it flames out and the thrust ramps to 0 at shutdown_rate_Nps. Needed
   /// because u = 0 in the identified model is idle, not a fuel cut (its u = 0 equilibrium is ≈15 N for the
@@ -106,17 +106,17 @@ class Turbine {
   void applyFault(signals::FaultKind kind, double fraction = 1.0);
 
   // ---- ground truth -----------------------------------------------------------------------------------
-  double T() const { return T_; }                   ///< [N] true delivered thrust
-  double T_dot() const { return T_dot_; }           ///< [N/s] engine: state Ṫ (scaled if partial); ideal: ΔT/dt
-  double T_max() const { return T_max_; }           ///< [N]
-  double throttle() const { return u_; }            ///< engine throttle of the last step (0 for ideal)
+  double T() const { return T_; }          ///< [N] true delivered thrust
+  double T_dot() const { return T_dot_; }  ///< [N/s] engine: state Ṫ (scaled if partial); ideal: ΔT/dt
+  double T_max() const { return T_max_; }  ///< [N]
+  double throttle() const { return u_; }   ///< engine throttle of the last step (0 for ideal)
   double thrustRateCommand() const { return T_dot_cmd_; }  ///< held Ṫ* [N/s]
   /// [N/s] thrust-rate input acted on in the last step after fault injection (see signals::PlantTruth):
   /// Ṫ* when healthy/partial, shutdown_rate_Nps under Shutdown, 0 when Stuck, the engine's Ṫ in open loop.
   double thrustRateApplied() const { return T_dot_applied_; }
   signals::FaultKind fault() const { return fault_; }  ///< Clear when healthy
-  double faultFraction() const { return fraction_; }    ///< 1 unless Partial
-  double healthyThrust() const { return T_h_; }         ///< [N] thrust of the internal healthy model
+  double faultFraction() const { return fraction_; }   ///< 1 unless Partial
+  double healthyThrust() const { return T_h_; }        ///< [N] thrust of the internal healthy model
   bool openLoop() const { return open_loop_; }
   long nonFiniteCommands() const { return non_finite_commands_; }
 
