@@ -6,25 +6,9 @@
 #include <string>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/common/validate.hpp"
 
 namespace jetsim::sim {
-
-namespace {
-
-std::string numberText(double x) {
-  std::ostringstream os;
-  os.precision(17);
-  os << x;
-  return os.str();
-}
-
-void requirePositive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0)
-    throwInputError("rpm sensor settings",
-                    std::string("field '") + field + "' = " + numberText(value) + ": expected a finite value > 0");
-}
-
-}  // namespace
 
 signals::RpmMapCoefficients rpmMapFor(model::EngineClass engine) {
   return engine == model::EngineClass::Back ? signals::RpmMapCoefficients::back() : signals::RpmMapCoefficients::arm();
@@ -34,8 +18,8 @@ void RpmSensorSettings::validate() const {
   if (!std::isfinite(noise_std_rpm) || noise_std_rpm < 0.0)
     throwInputError("rpm sensor settings",
                     "field 'noise_std_rpm' = " + numberText(noise_std_rpm) + ": expected a finite value >= 0");
-  requirePositive("quantum_rpm", quantum_rpm);
-  requirePositive("alpha_air", alpha_air);
+  requirePositive("rpm sensor settings", "quantum_rpm", quantum_rpm);
+  requirePositive("rpm sensor settings", "alpha_air", alpha_air);
 }
 
 // ---- Gaussian noise (Marsaglia polar method) ----------------------------------------------------------------

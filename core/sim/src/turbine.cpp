@@ -7,27 +7,11 @@
 #include <string>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/common/validate.hpp"
 
 namespace jetsim::sim {
 
 using signals::FaultKind;
-
-namespace {
-
-std::string numberText(double x) {
-  std::ostringstream os;
-  os.precision(17);
-  os << x;
-  return os.str();
-}
-
-void requireFiniteNonNegative(const char* field, double value) {
-  if (!std::isfinite(value) || value < 0.0)
-    throwInputError("turbine settings",
-                    std::string("field '") + field + "' = " + numberText(value) + ": expected a finite value >= 0");
-}
-
-}  // namespace
 
 // ---- names ------------------------------------------------------------------------------------------------
 
@@ -94,16 +78,16 @@ void TurbineSettings::validate() const {
   if (model != TurbineModel::Ideal && model != TurbineModel::Engine)
     throwInputError("turbine settings",
                     "field 'model' = " + std::to_string(static_cast<int>(model)) + ": expected ideal or engine");
-  requireFiniteNonNegative("K_P", K_P);
-  requireFiniteNonNegative("K_I", K_I);
-  requireFiniteNonNegative("u_min", u_min);
+  requireNonNegative("turbine settings", "K_P", K_P);
+  requireNonNegative("turbine settings", "K_I", K_I);
+  requireNonNegative("turbine settings", "u_min", u_min);
   if (!std::isfinite(u_max) || u_max <= u_min)
     throwInputError("turbine settings", "field 'u_max' = " + numberText(u_max) +
                                             ": expected a finite value > u_min = " + numberText(u_min));
   if (!std::isfinite(shutdown_rate_Nps) || shutdown_rate_Nps >= 0.0)
     throwInputError("turbine settings", "field 'shutdown_rate_Nps' = " + numberText(shutdown_rate_Nps) +
                                             ": expected a finite thrust rate < 0 N/s");
-  requireFiniteNonNegative("engine_flameout_thrust_N", engine_flameout_thrust_N);
+  requireNonNegative("turbine settings", "engine_flameout_thrust_N", engine_flameout_thrust_N);
 }
 
 // ---- one turbine ------------------------------------------------------------------------------------------

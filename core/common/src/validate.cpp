@@ -1,0 +1,29 @@
+#include "jetsim/common/validate.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "jetsim/common/error.hpp"
+
+namespace jetsim {
+
+std::string numberText(double x) {
+  std::ostringstream os;
+  os.precision(17);
+  os << x;
+  return os.str();
+}
+
+void requirePositive(const std::string& where, const char* field, double value) {
+  if (!std::isfinite(value) || value <= 0.0)
+    throwInputError(where,
+                    std::string("field '") + field + "' = " + numberText(value) + ": expected a finite value > 0");
+}
+
+void requireNonNegative(const std::string& where, const char* field, double value) {
+  if (!std::isfinite(value) || value < 0.0)
+    throwInputError(where,
+                    std::string("field '") + field + "' = " + numberText(value) + ": expected a finite value >= 0");
+}
+
+}  // namespace jetsim
