@@ -43,3 +43,11 @@ file(GLOB qp_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/qp/test_*.cpp)
 jetsim_test(test_qp SOURCES ${qp_tests} LIBS jetsim_qp_test_support jetsim_allocation_counter)
 
 add_subdirectory(bench)
+
+file(GLOB scenario_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/*.cpp)
+jetsim_test(test_scenario SOURCES ${scenario_tests} LIBS jetsim_scenario GTest::gmock)
+
+file(GLOB session_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/session/*.cpp)
+jetsim_test(test_session SOURCES ${session_tests} LIBS jetsim_session jetsim_scenario GTest::gmock
+  jetsim_allocation_counter)
+add_dependencies(test_session jetsim)  # the CLI test runs the built program

@@ -7,5 +7,7 @@
 namespace jetsim::cli {
 
 int cmdModel(const std::vector<std::string>& args);
+/// `jetsim run`: runs a scenario headless; 0 survived, 4 did not survive, 1 bad input.
+int cmdRun(const std::vector<std::string>& args);
 
 }  // namespace jetsim::cli

@@ -14,6 +14,9 @@ void usage(std::ostream& out) {
          "  model URDF [--jets JETS.json] [--controlled JOINTS.json] [--posture POSTURE.json] [--json]\n"
          "        [--export-urdf OUT.urdf]\n"
          "      load a robot, lump it, print its summary (or JSON), optionally write the lumped URDF\n"
+         "  run SCENARIO.json [--out DIR] [--seed N] [--set path.to.key=value]...\n"
+         "      run a scenario headless as fast as possible; writes DIR/log.csv and DIR/summary.json\n"
+         "      (DIR defaults to ./out; exit code 0 survived, 4 did not survive, 1 bad input)\n"
          "  help\n"
          "      this text\n";
 }
@@ -30,6 +33,7 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   try {
     if (cmd == "model") return jetsim::cli::cmdModel(args);
+    if (cmd == "run") return jetsim::cli::cmdRun(args);
     std::cerr << "jetsim: unknown command '" << cmd << "'\n\n";
     usage(std::cerr);
     return 2;

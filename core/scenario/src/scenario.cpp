@@ -1,0 +1,545 @@
+#include "jetsim/scenario/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "jetsim/common/error.hpp"
+
+namespace jetsim::scenario {
+
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+std::string join(std::initializer_list<const char*> names) {
+  std::string out;
+  for (const char* n : names) {
+    if (!out.empty()) out += ", ";
+    out += n;
+  }
+  return out;
+}
+
+std::string brief(const json& j) {
+  std::string s = j.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+/// Strict reader of one JSON document: every message is "source: key.path: what".
+class Reader {
+ public:
+  Reader(std::string source, std::vector<std::string> set_paths)
+      : source_(std::move(source)), set_paths_(std::move(set_paths)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    std::string msg = what;
+    for (const std::string& p : set_paths_)
+      if (path == p || path.rfind(p + ".", 0) == 0 || path.rfind(p + "[", 0) == 0) {
+        msg += " (set by --set " + p + ")";
+        break;
+      }
+    throwInputError(source_ + (path.empty() ? "" : ": " + path), msg);
+  }
+
+  static std::string child(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+  static std::string element(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
+  void object(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
+    if (!j.is_object()) fail(path, "expected an object, got " + brief(j));
+    for (const auto& [key, value] : j.items()) {
+      (void)value;
+      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; }))
+        fail(child(path, key), "unknown key (expected one of: " + join(allowed) + ")");
+    }
+  }
+
+  double number(const json& j, const std::string& path) const {
+    if (!j.is_number()) fail(path, "expected a number, got " + brief(j));
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) fail(path, "expected a finite number");
+    return v;
+  }
+  double number(const json& j, const std::string& path, double lo, double hi, bool lo_open = false) const {
+    const double v = number(j, path);
+    if (v < lo || v > hi || (lo_open && v == lo)) {
+      std::ostringstream s;
+      s << "value " << v << " out of range (expected " << (lo_open ? "> " : "≥ ") << lo;
+      if (hi < std::numeric_limits<double>::max()) s << " and ≤ " << hi;
+      s << ")";
+      fail(path, s.str());
+    }
+    return v;
+  }
+  double nonNegative(const json& j, const std::string& path) const {
+    return number(j, path, 0.0, std::numeric_limits<double>::max());
+  }
+  double positive(const json& j, const std::string& path) const {
+    return number(j, path, 0.0, std::numeric_limits<double>::max(), true);
+  }
+  long long integer(const json& j, const std::string& path, long long lo, long long hi) const {
+    if (!j.is_number_integer() && !j.is_number_unsigned()) fail(path, "expected an integer, got " + brief(j));
+    const long long v = j.is_number_unsigned() ? static_cast<long long>(std::min<std::uint64_t>(
+                                                     j.get<std::uint64_t>(), std::numeric_limits<long long>::max()))
+                                               : j.get<long long>();
+    if (v < lo || v > hi)
+      fail(path, "value " + std::to_string(v) + " out of range (expected " + std::to_string(lo) + " to " +
+                     std::to_string(hi) + ")");
+    return v;
+  }
+  bool boolean(const json& j, const std::string& path) const {
+    if (!j.is_boolean()) fail(path, "expected true or false, got " + brief(j));
+    return j.get<bool>();
+  }
+  std::string text(const json& j, const std::string& path) const {
+    if (!j.is_string()) fail(path, "expected a string, got " + brief(j));
+    return j.get<std::string>();
+  }
+  Vec3 vec3(const json& j, const std::string& path) const {
+    if (!j.is_array() || j.size() != 3) fail(path, "expected an array of 3 numbers, got " + brief(j));
+    Vec3 v;
+    for (int i = 0; i < 3; ++i)
+      v[i] = number(j[static_cast<std::size_t>(i)], element(path, static_cast<std::size_t>(i)));
+    return v;
+  }
+  Vec3 positiveVec3(const json& j, const std::string& path) const {
+    const Vec3 v = vec3(j, path);
+    for (int i = 0; i < 3; ++i)
+      if (!(v[i] > 0.0)) fail(element(path, static_cast<std::size_t>(i)), "value out of range (expected > 0)");
+    return v;
+  }
+
+  /// Runs a Settings::validate() and re-throws its message under this file and key path.
+  template <typename Settings>
+  void validated(const Settings& settings, const std::string& path) const {
+    try {
+      settings.validate();
+    } catch (const InputError& e) {
+      fail(path, e.what());
+    }
+  }
+
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+  std::vector<std::string> set_paths_;
+};
+
+// ---- overrides ----------------------------------------------------------------------------------------
+
+struct Override {
+  std::vector<std::string> tokens;  // object keys or array indices
+  std::string display;              // normalized "a.b[0].c"
+  std::string text;                 // the whole argument
+  json value;
+};
+
+Override parseOverride(const std::string& arg) {
+  Override o;
+  o.text = arg;
+  const std::size_t eq = arg.find('=');
+  if (eq == std::string::npos || eq == 0) throwInputError("--set " + arg, "expected path.to.key=value");
+  const std::string path = arg.substr(0, eq), value = arg.substr(eq + 1);
+  std::string token;
+  auto flush = [&] {
+    if (token.empty()) throwInputError("--set " + arg, "empty key in path '" + path + "'");
+    o.tokens.push_back(token);
+    token.clear();
+  };
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const char c = path[i];
+    if (c == '.') {
+      if (i > 0 && path[i - 1] == ']') continue;
+      flush();
+    } else if (c == '[') {
+      flush();
+      const std::size_t close = path.find(']', i);
+      if (close == std::string::npos) throwInputError("--set " + arg, "unclosed '[' in path '" + path + "'");
+      token = path.substr(i + 1, close - i - 1);
+      flush();
+      i = close;
+    } else {
+      token += c;
+    }
+  }
+  if (!token.empty() || path.back() == '.') flush();
+  for (const std::string& t : o.tokens) {
+    const bool index = std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
+    if (index && !o.display.empty())
+      o.display += "[" + t + "]";
+    else
+      o.display += (o.display.empty() ? "" : ".") + t;
+  }
+  try {
+    o.value = json::parse(value);
+  } catch (const json::parse_error&) {
+    o.value = value;  // a bare word is a string
+  }
+  return o;
+}
+
+void applyOverride(json& doc, const Override& o, const std::string& source) {
+  json* node = &doc;
+  std::string where;
+  for (std::size_t i = 0; i < o.tokens.size(); ++i) {
+    const std::string& t = o.tokens[i];
+    const bool last = i + 1 == o.tokens.size();
+    if (node->is_array()) {
+      const bool index = std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; }) && !t.empty();
+      if (!index)
+        throwInputError(source + ": --set " + o.text, "'" + where + "' is an array; '" + t + "' is not an index");
+      const std::size_t k = std::stoul(t);
+      if (k >= node->size())
+        throwInputError(source + ": --set " + o.text, "index " + t + " out of range ('" + where + "' has " +
+                                                          std::to_string(node->size()) + " elements)");
+      where += "[" + t + "]";
+      node = &(*node)[k];
+    } else {
+      if (node->is_null()) *node = json::object();
+      if (!node->is_object())
+        throwInputError(source + ": --set " + o.text, "'" + where + "' is not an object (it is " + brief(*node) + ")");
+      where += (where.empty() ? "" : ".") + t;
+      if (!last && !node->contains(t)) (*node)[t] = json::object();
+      node = &(*node)[t];
+    }
+  }
+  *node = o.value;
+}
+
+// ---- paths --------------------------------------------------------------------------------------------
+
+std::string resolvePath(const Reader& r, const std::string& given, const std::string& key_path,
+                        const std::string& base_dir) {
+  if (given.empty()) r.fail(key_path, "empty path");
+  const fs::path p(given);
+  if (p.is_absolute()) {
+    if (!fs::exists(p)) r.fail(key_path, "file not found: \"" + given + "\"");
+    return p.string();
+  }
+  std::error_code ec;
+  fs::path dir = fs::absolute(base_dir.empty() ? fs::path(".") : fs::path(base_dir), ec);
+  for (; !dir.empty(); dir = dir.parent_path()) {
+    if (fs::exists(dir / p)) return (dir / p).lexically_normal().string();
+    if (dir == dir.parent_path()) break;
+  }
+  if (fs::exists(fs::current_path() / p)) return (fs::current_path() / p).lexically_normal().string();
+  r.fail(key_path, "file not found: \"" + given + "\" (relative paths are taken from the project root)");
+}
+
+// ---- sections -----------------------------------------------------------------------------------------
+
+void readTurbine(const Reader& r, const json& j, sim::TurbineSettings& t) {
+  const std::string path = "turbine";
+  r.object(j, path, {"model", "K_P", "K_I", "u_min", "u_max", "shutdown_rate_Nps", "engine_flameout_thrust_N"});
+  if (j.contains("model")) {
+    const std::string m = r.text(j["model"], path + ".model");
+    if (m == "ideal")
+      t.model = sim::TurbineModel::Ideal;
+    else if (m == "engine")
+      t.model = sim::TurbineModel::Engine;
+    else
+      r.fail(path + ".model", "unknown turbine model \"" + m + "\" (expected ideal, engine)");
+  }
+  if (j.contains("K_P")) t.K_P = r.nonNegative(j["K_P"], path + ".K_P");
+  if (j.contains("K_I")) t.K_I = r.nonNegative(j["K_I"], path + ".K_I");
+  if (j.contains("u_min")) t.u_min = r.nonNegative(j["u_min"], path + ".u_min");
+  if (j.contains("u_max")) t.u_max = r.positive(j["u_max"], path + ".u_max");
+  if (j.contains("shutdown_rate_Nps"))
+    t.shutdown_rate_Nps = r.number(j["shutdown_rate_Nps"], path + ".shutdown_rate_Nps", -1e6, 0.0);
+  if (j.contains("engine_flameout_thrust_N"))
+    t.engine_flameout_thrust_N = r.nonNegative(j["engine_flameout_thrust_N"], path + ".engine_flameout_thrust_N");
+  r.validated(t, path);
+}
+
+void readNoise(const Reader& r, const json& j, sim::PlantSettings& p) {
+  const std::string path = "sensor_noise";
+  r.object(j, path,
+           {"base_position_m", "base_orientation_rad", "base_linear_velocity_mps", "base_angular_velocity_radps",
+            "joint_position_rad", "joint_velocity_radps", "thrust_N", "contact_force_N", "rpm"});
+  auto opt = [&](const char* key, double& out) {
+    if (j.contains(key)) out = r.nonNegative(j[key], Reader::child(path, key));
+  };
+  opt("base_position_m", p.noise.base_position_m);
+  opt("base_orientation_rad", p.noise.base_orientation_rad);
+  opt("base_linear_velocity_mps", p.noise.base_linear_velocity_mps);
+  opt("base_angular_velocity_radps", p.noise.base_angular_velocity_radps);
+  opt("joint_position_rad", p.noise.joint_position_rad);
+  opt("joint_velocity_radps", p.noise.joint_velocity_radps);
+  opt("thrust_N", p.noise.thrust_N);
+  opt("contact_force_N", p.noise.contact_force_N);
+  opt("rpm", p.rpm.noise_std_rpm);
+  r.validated(p.noise, path);
+}
+
+void readController(const Reader& r, const json& j, control::FlightControllerSettings& c) {
+  const std::string path = "controller";
+  r.object(j, path,
+           {"weight_momentum", "weight_consistency", "weight_postural", "weight_joint_velocity", "weight_thrust_rate",
+            "hessian_regularization", "thrust_rate_max_Nps", "joint_velocity_max_radps", "epsilon_T", "epsilon_s",
+            "thrust_bound_decay_rate", "K_P", "K_D", "K_O", "c0", "c1", "schedule"});
+  auto nonneg = [&](const char* key, double& out) {
+    if (j.contains(key)) out = r.nonNegative(j[key], Reader::child(path, key));
+  };
+  auto pos = [&](const char* key, double& out) {
+    if (j.contains(key)) out = r.positive(j[key], Reader::child(path, key));
+  };
+  auto vec = [&](const char* key, Vec3& out) {
+    if (j.contains(key)) out = r.positiveVec3(j[key], Reader::child(path, key));
+  };
+  nonneg("weight_momentum", c.weight_momentum);
+  nonneg("weight_consistency", c.weight_consistency);
+  nonneg("weight_postural", c.weight_postural);
+  nonneg("weight_joint_velocity", c.weight_joint_velocity);
+  nonneg("weight_thrust_rate", c.weight_thrust_rate);
+  pos("hessian_regularization", c.hessian_regularization);
+  pos("thrust_rate_max_Nps", c.thrust_rate_max_Nps);
+  pos("joint_velocity_max_radps", c.joint_velocity_max_radps);
+  pos("epsilon_T", c.epsilon_T);
+  pos("epsilon_s", c.epsilon_s);
+  nonneg("thrust_bound_decay_rate", c.thrust_bound_decay_rate);
+  pos("K_O", c.K_O);
+  vec("K_P", c.K_P);
+  vec("K_D", c.K_D);
+  vec("c0", c.c0);
+  vec("c1", c.c1);
+  if (j.contains("schedule")) {
+    const json& s = j["schedule"];
+    const std::string sp = path + ".schedule";
+    r.object(s, sp, {"alpha", "ramp_s", "hold_s"});
+    if (s.contains("alpha")) c.schedule.alpha = r.number(s["alpha"], sp + ".alpha", 1.0, 1e6);
+    if (s.contains("ramp_s")) c.schedule.ramp_s = r.nonNegative(s["ramp_s"], sp + ".ramp_s");
+    if (s.contains("hold_s")) c.schedule.hold_s = r.nonNegative(s["hold_s"], sp + ".hold_s");
+  }
+}
+
+signals::FaultEvent readFault(const Reader& r, const json& j, const std::string& path, double duration) {
+  r.object(j, path, {"t_s", "jet", "kind", "fraction", "rpm_mode"});
+  for (const char* required : {"t_s", "jet", "kind"})
+    if (!j.contains(required)) r.fail(Reader::child(path, required), "missing (required)");
+  signals::FaultEvent e;
+  e.t = r.number(j["t_s"], path + ".t_s", 0.0, duration);
+  e.jet = static_cast<int>(r.integer(j["jet"], path + ".jet", 0, 1000000));
+  const std::string kind = r.text(j["kind"], path + ".kind");
+  try {
+    e.kind = signals::faultKindFromString(kind);
+  } catch (const InputError&) {
+    r.fail(path + ".kind",
+           "unknown fault kind \"" + kind + "\" (expected shutdown, partial, stuck, rpm_sensor, clear)");
+  }
+  if (j.contains("fraction")) {
+    if (e.kind != signals::FaultKind::Partial) r.fail(path + ".fraction", "only allowed for kind \"partial\"");
+    e.fraction = r.number(j["fraction"], path + ".fraction", 0.0, 1.0, true);
+    if (e.fraction >= 1.0) r.fail(path + ".fraction", "value out of range (expected in the open interval (0, 1))");
+  }
+  if (j.contains("rpm_mode")) {
+    if (e.kind != signals::FaultKind::RpmSensor) r.fail(path + ".rpm_mode", "only allowed for kind \"rpm_sensor\"");
+    const std::string mode = r.text(j["rpm_mode"], path + ".rpm_mode");
+    if (mode == "freeze")
+      e.rpm_mode = signals::RpmSensorMode::Freeze;
+    else if (mode == "zero")
+      e.rpm_mode = signals::RpmSensorMode::Zero;
+    else
+      r.fail(path + ".rpm_mode", "unknown RPM sensor mode \"" + mode + "\" (expected freeze, zero)");
+  }
+  return e;
+}
+
+int countJets(const Reader& r, const std::string& jets_file) {
+  std::ifstream in(jets_file);
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    r.fail("robot.jets", "cannot read \"" + jets_file + "\": " + e.what());
+  }
+  if (j.is_object() && j.contains("jets") && j["jets"].is_array()) return static_cast<int>(j["jets"].size());
+  r.fail("robot.jets", "\"" + jets_file + "\" has no \"jets\" array");
+}
+
+Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
+  Scenario sc;
+  sc.source = r.source();
+  r.object(doc, "",
+           {"name", "description", "duration_s", "seed", "robot", "turbine", "initial_state", "faults", "sensor_noise",
+            "rates", "world", "detector", "controller"});
+  sc.name = fs::path(r.source()).stem().string();
+  if (doc.contains("name")) sc.name = r.text(doc["name"], "name");
+  if (doc.contains("description")) (void)r.text(doc["description"], "description");
+  if (!doc.contains("duration_s")) r.fail("duration_s", "missing (required)");
+  sc.duration_s = r.number(doc["duration_s"], "duration_s", 0.0, 86400.0, true);
+  if (doc.contains("seed"))
+    sc.seed = static_cast<std::uint64_t>(r.integer(doc["seed"], "seed", 0, std::numeric_limits<long long>::max()));
+
+  // robot
+  if (!doc.contains("robot")) r.fail("robot", "missing (required)");
+  const json& robot = doc["robot"];
+  r.object(robot, "robot", {"urdf", "jets", "controlled_joints"});
+  for (const char* key : {"urdf", "jets", "controlled_joints"})
+    if (!robot.contains(key)) r.fail(Reader::child("robot", key), "missing (required)");
+  sc.robot.urdf = resolvePath(r, r.text(robot["urdf"], "robot.urdf"), "robot.urdf", base_dir);
+  sc.robot.jets = resolvePath(r, r.text(robot["jets"], "robot.jets"), "robot.jets", base_dir);
+  sc.robot.controlled_joints = resolvePath(r, r.text(robot["controlled_joints"], "robot.controlled_joints"),
+                                           "robot.controlled_joints", base_dir);
+
+  // plant defaults for flight scenarios
+  sc.plant.world.ground = false;
+  sc.plant.turbine.model = sim::TurbineModel::Ideal;
+  if (doc.contains("turbine")) readTurbine(r, doc["turbine"], sc.plant.turbine);
+
+  if (doc.contains("initial_state")) {
+    const json& is = doc["initial_state"];
+    r.object(is, "initial_state", {"posture", "base_position_m", "base_rpy_deg"});
+    if (is.contains("posture"))
+      sc.initial.posture =
+          resolvePath(r, r.text(is["posture"], "initial_state.posture"), "initial_state.posture", base_dir);
+    if (is.contains("base_position_m"))
+      sc.initial.base_position_m = r.vec3(is["base_position_m"], "initial_state.base_position_m");
+    if (is.contains("base_rpy_deg")) {
+      sc.initial.base_rpy_deg = r.vec3(is["base_rpy_deg"], "initial_state.base_rpy_deg");
+      for (int i = 0; i < 2; ++i)
+        if (std::abs(sc.initial.base_rpy_deg[i]) >= 90.0)
+          r.fail(Reader::element("initial_state.base_rpy_deg", static_cast<std::size_t>(i)),
+                 "value out of range (expected |roll|, |pitch| < 90)");
+    }
+  }
+
+  if (doc.contains("sensor_noise")) readNoise(r, doc["sensor_noise"], sc.plant);
+
+  if (doc.contains("rates")) {
+    const json& rt = doc["rates"];
+    r.object(rt, "rates", {"control_hz", "physics_hz"});
+    if (rt.contains("control_hz")) sc.rates.control_hz = r.number(rt["control_hz"], "rates.control_hz", 1.0, 10000.0);
+    if (rt.contains("physics_hz")) sc.rates.physics_hz = r.number(rt["physics_hz"], "rates.physics_hz", 1.0, 1000000.0);
+    r.validated(sc.rates, "rates");
+  }
+
+  if (doc.contains("world")) {
+    const json& w = doc["world"];
+    r.object(w, "world", {"ground", "gravity_mps2"});
+    if (w.contains("ground")) sc.plant.world.ground = r.boolean(w["ground"], "world.ground");
+    if (w.contains("gravity_mps2"))
+      sc.plant.world.gravity = r.number(w["gravity_mps2"], "world.gravity_mps2", 0.0, 100.0);
+  }
+
+  if (doc.contains("detector")) {
+    const json& d = doc["detector"];
+    r.object(d, "detector", {"rpm_threshold", "confirmation_time_s", "window"});
+    if (d.contains("rpm_threshold"))
+      sc.detector.rpm_threshold = r.positive(d["rpm_threshold"], "detector.rpm_threshold");
+    if (d.contains("confirmation_time_s"))
+      sc.detector.confirmation_time_s = r.nonNegative(d["confirmation_time_s"], "detector.confirmation_time_s");
+    if (d.contains("window"))
+      sc.detector.window = static_cast<int>(r.integer(d["window"], "detector.window", 1, 100000));
+  }
+
+  if (doc.contains("controller")) readController(r, doc["controller"], sc.controller);
+
+  // consistent timing and seeds
+  const double Ts = 1.0 / sc.rates.control_hz;
+  sc.plant.world.dt = 1.0 / sc.rates.physics_hz;
+  sc.plant.seed = sc.seed;
+  sc.plant.rpm.seed = sc.seed;
+  sc.detector.Ts = Ts;
+  sc.controller.Ts = Ts;
+  sc.controller.gravity = sc.plant.world.gravity;
+  r.validated(sc.plant.world, "world");
+  r.validated(sc.detector, "detector");
+  r.validated(sc.controller, "controller");
+  r.validated(sc.plant, "");
+
+  if (doc.contains("faults")) {
+    const json& f = doc["faults"];
+    if (!f.is_array()) r.fail("faults", "expected an array, got " + brief(f));
+    const int n_jets = countJets(r, sc.robot.jets);
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const std::string path = Reader::element("faults", i);
+      signals::FaultEvent e = readFault(r, f[i], path, sc.duration_s);
+      if (e.jet >= n_jets)
+        r.fail(path + ".jet", "jet index " + std::to_string(e.jet) + " out of range (the robot has " +
+                                  std::to_string(n_jets) + " jets, indices 0 to " + std::to_string(n_jets - 1) + ")");
+      try {
+        e.validate(n_jets);
+      } catch (const InputError& err) {
+        r.fail(path, err.what());
+      }
+      sc.faults.push_back(e);
+    }
+    std::stable_sort(sc.faults.begin(), sc.faults.end(),
+                     [](const signals::FaultEvent& a, const signals::FaultEvent& b) { return a.t < b.t; });
+  }
+  return sc;
+}
+
+}  // namespace
+
+int Rates::physicsStepsPerControl() const {
+  return static_cast<int>(std::lround(physics_hz / control_hz));
+}
+
+void Rates::validate() const {
+  if (!std::isfinite(control_hz) || !(control_hz > 0.0)) throwInputError("control_hz", "expected a finite value > 0");
+  if (!std::isfinite(physics_hz) || !(physics_hz > 0.0)) throwInputError("physics_hz", "expected a finite value > 0");
+  const double ratio = physics_hz / control_hz;
+  if (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-9)
+    throwInputError("physics_hz", "must be a whole multiple (≥ 1) of control_hz (got " + std::to_string(physics_hz) +
+                                      " and " + std::to_string(control_hz) + ")");
+}
+
+void Scenario::validate() const {
+  auto check = [&](const auto& settings, const char* where) {
+    try {
+      settings.validate();
+    } catch (const InputError& e) {
+      throwInputError(source + ": " + where, e.what());
+    }
+  };
+  if (!std::isfinite(duration_s) || !(duration_s > 0.0)) throwInputError(source + ": duration_s", "expected > 0");
+  check(rates, "rates");
+  check(plant, "plant");
+  check(detector, "detector");
+  check(controller, "controller");
+  for (std::size_t i = 0; i < faults.size(); ++i)
+    if (!(faults[i].t >= 0.0 && faults[i].t <= duration_s))
+      throwInputError(source + ": faults[" + std::to_string(i) + "].t_s", "outside [0, duration_s]");
+}
+
+Scenario parseScenario(const std::string& json_text, const std::string& source, const std::string& base_dir,
+                       const std::vector<std::string>& overrides) {
+  std::vector<Override> parsed;
+  std::vector<std::string> set_paths;
+  for (const std::string& o : overrides) {
+    parsed.push_back(parseOverride(o));
+    set_paths.push_back(parsed.back().display);
+  }
+  json doc;
+  try {
+    doc = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    throwInputError(source, std::string("invalid JSON: ") + e.what());
+  }
+  if (!doc.is_object()) throwInputError(source, "expected a JSON object at the top level");
+  for (const Override& o : parsed) applyOverride(doc, o, source);
+  const Reader reader(source, set_paths);
+  return read(reader, doc, base_dir);
+}
+
+Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throwInputError(path, "cannot open scenario file");
+  std::stringstream text;
+  text << in.rdbuf();
+  const fs::path dir = fs::path(path).parent_path();
+  return parseScenario(text.str(), path, dir.empty() ? std::string(".") : dir.string(), overrides);
+}
+
+}  // namespace jetsim::scenario

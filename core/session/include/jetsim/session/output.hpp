@@ -1,0 +1,34 @@
+// Run outputs: the 100 Hz telemetry log (CSV) and the summary (JSON) of a Session.
+#pragma once
+
+#include <cstdio>
+#include <string>
+
+#include "jetsim/session/session.hpp"
+
+namespace jetsim::session {
+
+/// Writes TelemetryFrames as CSV rows. Columns: t_s; per jet k (1-based in the names) thrust_N_k,
+/// thrust_rate_cmd_Nps_k, rpm_meas_k, rpm_ref_k, window_mean_rpm_k, status_k; linear_momentum_error,
+/// angular_momentum_error, joint_error_rad, com_{x,y,z}_m, com_ref_{x,y,z}_m, roll/pitch/yaw_deg and
+/// their _ref, weight_momentum, qp_status, qp_iterations, qp_solve_us, controller_step_us.
+/// write() formats with fprintf into the stream's buffer (no allocation).
+class CsvLog {
+ public:
+  /// Opens (truncates) the file and writes the header. Throws InputError when it cannot be opened.
+  CsvLog(const std::string& path, int n_jets);
+  ~CsvLog();
+  CsvLog(const CsvLog&) = delete;
+  CsvLog& operator=(const CsvLog&) = delete;
+  void write(const TelemetryFrame& frame);
+  void close();
+
+ private:
+  std::FILE* file_ = nullptr;
+  int n_jets_ = 0;
+};
+
+/// The summary as JSON text (keys of the `jetsim run` contract).
+std::string summaryJson(const Summary& summary);
+
+}  // namespace jetsim::session

@@ -1,0 +1,178 @@
+// A running simulation built from a Scenario (architecture.md "One tick, as data"; controller-spec
+// Appendix C). Every control period (default 10 ms):
+//     readings = plant.sense();  health = detector.update(t, readings.rpm, previous command);
+//     command = controller.step(t, readings, status, references);  plant.apply(command);  plant.step(n)
+// The references stay at the initial CoM, attitude and posture (no maneuvers). Runtime events arrive
+// through a thread-safe CommandQueue and are applied between ticks. Each tick fills one preallocated
+// TelemetryFrame; after construction nothing in tick() allocates.
+//
+// Survival (summary): the timeline completed, |roll| and |pitch| stayed under 45°, the CoM error under
+// 1 m, and the CoM height above its initial value − 2 m — the proxy for "no body touched the ground"
+// (these scenarios have no ground). A run stops at the first tick that violates one of these.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "jetsim/control/flight_controller.hpp"
+#include "jetsim/fault/rpm_fault_detector.hpp"
+#include "jetsim/model/robot_model.hpp"
+#include "jetsim/scenario/scenario.hpp"
+#include "jetsim/sim/plant.hpp"
+
+namespace jetsim::session {
+
+/// A runtime event for a running session.
+struct SessionCommand {
+  enum class Kind { InjectFault, Pause, Resume, Stop };
+  Kind kind = Kind::Stop;
+  signals::FaultEvent fault;  ///< InjectFault: applied now (its t is replaced by the current time)
+};
+
+/// Multi-producer queue drained by the session between ticks.
+class CommandQueue {
+ public:
+  void push(const SessionCommand& command);
+  /// Moves every pending command into `out` (cleared first; reuse it to avoid allocation).
+  void drain(std::vector<SessionCommand>& out);
+  /// Blocks until a command is pending or `timeout` passes.
+  void waitFor(std::chrono::milliseconds timeout);
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::vector<SessionCommand> pending_;
+};
+
+/// Telemetry of one control step (sizes fixed at construction).
+struct TelemetryFrame {
+  double t = 0.0;                                   ///< [s] time of the readings
+  Eigen::VectorXd thrust_N;                         ///< measured thrust per jet
+  Eigen::VectorXd thrust_rate_cmd_Nps;              ///< Ṫ* commanded at this step
+  Eigen::VectorXd rpm_meas, rpm_ref;                ///< detector inputs
+  Eigen::VectorXd window_mean_rpm;                  ///< detector ē
+  Eigen::VectorXi status;                           ///< 0 healthy, 1 fault, 2 off
+  double linear_momentum_error = 0.0;               ///< [kg m/s]
+  double angular_momentum_error = 0.0;              ///< [kg m²/s]
+  double joint_error = 0.0;                         ///< ‖s − s_d‖ [rad]
+  Vec3 com = Vec3::Zero(), com_ref = Vec3::Zero();  ///< [m]
+  Vec3 rpy = Vec3::Zero(), rpy_ref = Vec3::Zero();  ///< [rad]
+  double com_error = 0.0;                           ///< [m]
+  double attitude_error_rad = 0.0;                  ///< angle of R_dᵀ R_B [rad]
+  double weight_momentum = 0.0;
+  int qp_status = 0;  ///< qp::Status as int (0 = solved)
+  int qp_iterations = 0;
+  double qp_solve_time_us = 0.0;
+  double controller_step_us = 0.0;  ///< wall time of controller.step
+};
+
+struct FaultRecord {
+  int jet = 0;
+  std::string kind;
+  double t_s = 0.0;
+};
+
+struct DetectionRecord {
+  int jet = 0;
+  double onset_s = 0.0;
+  std::optional<double> status1_t_s, status2_t_s;
+};
+
+/// Result of a run (the runner writes it as summary.json).
+struct Summary {
+  std::string scenario;
+  std::uint64_t seed = 0;
+  double sim_duration_s = 0.0;
+  double wall_time_s = 0.0;
+  double realtime_factor = 0.0;
+  bool survived = false;
+  std::optional<std::string> failure_reason;
+  std::vector<FaultRecord> faults;
+  std::vector<DetectionRecord> detection;
+  long false_alarms = 0;
+  double momentum_error_max_after_fault = 0.0, momentum_error_mean_last_10s = 0.0;  ///< ‖(l̃, k̃)‖
+  double joint_error_max_after_fault = 0.0, joint_error_mean_last_10s = 0.0;
+  double com_error_max_m = 0.0;
+  double attitude_error_max_deg = 0.0;
+  long qp_solves = 0, qp_failures = 0;
+  double qp_median_us = 0.0, qp_p99_us = 0.0;
+  double controller_step_median_us = 0.0;
+};
+
+class Session {
+ public:
+  /// Builds the robot, plant, detector and controller and puts the robot in hover at t = 0.
+  explicit Session(const scenario::Scenario& scenario);
+  ~Session();
+
+  /// One control step (drains the queue first). Returns false when the run is over (timeline done,
+  /// stopped, or a survival limit broken); while paused it does nothing and returns true.
+  bool tick();
+  /// Runs until over; `on_frame` (may be empty) is called after every control step. While paused it
+  /// waits for commands.
+  void run(const std::function<void(const TelemetryFrame&)>& on_frame = {});
+
+  CommandQueue& commands() { return queue_; }
+  const TelemetryFrame& frame() const { return frame_; }
+  double time() const;
+  bool finished() const { return finished_; }
+  bool paused() const { return paused_; }
+  long steps() const { return steps_; }
+  long totalSteps() const { return total_steps_; }
+  Summary summary() const;
+
+  const scenario::Scenario& scenario() const { return scenario_; }
+  const model::RobotModel& robot() const { return *model_; }
+  sim::Plant& plant() { return *plant_; }
+
+ private:
+  void handle(const SessionCommand& command);
+  void recordFault(const signals::FaultEvent& event);
+  void fail(const std::string& reason);
+
+  scenario::Scenario scenario_;
+  std::unique_ptr<model::RobotModel> model_;
+  std::unique_ptr<sim::Plant> plant_;
+  std::unique_ptr<fault::RpmFaultDetector> detector_;
+  std::unique_ptr<control::FlightController> controller_;
+  control::FlightReferences references_;
+  CommandQueue queue_;
+  std::vector<SessionCommand> drained_;
+
+  int K_ = 0, n_physics_ = 10;
+  long steps_ = 0, total_steps_ = 0;
+  double z0_ = 0.0;
+  bool finished_ = false, paused_ = false, stopped_ = false;
+  std::optional<std::string> failure_;
+
+  signals::SensorReadings readings_;
+  signals::ActuatorCommand command_;
+  control::FlightDiagnostics diag_;
+  Eigen::VectorXi status_;
+  TelemetryFrame frame_;
+
+  // accumulated metrics (preallocated)
+  std::vector<FaultRecord> faults_;
+  std::vector<DetectionRecord> detection_;
+  Eigen::VectorXd first_onset_;  // per jet, +inf until its first fault
+  std::vector<double> qp_us_, step_us_;
+  long false_alarms_ = 0, qp_failures_ = 0;
+  double first_fault_t_ = -1.0;
+  double mom_max_after_ = 0.0, joint_max_after_ = 0.0;
+  double mom_sum_last_ = 0.0, joint_sum_last_ = 0.0;
+  long n_last_ = 0;
+  double com_err_max_ = 0.0, att_err_max_ = 0.0;
+  std::chrono::steady_clock::time_point wall_start_;
+  double wall_s_ = 0.0;
+  bool wall_started_ = false;
+};
+
+}  // namespace jetsim::session

@@ -1,0 +1,89 @@
+#include "jetsim/session/output.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "jetsim/common/error.hpp"
+
+namespace jetsim::session {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+nlohmann::ordered_json optionalTime(const std::optional<double>& t) {
+  return t ? nlohmann::ordered_json(*t) : nlohmann::ordered_json(nullptr);
+}
+}  // namespace
+
+CsvLog::CsvLog(const std::string& path, int n_jets) : n_jets_(n_jets) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (!file_) throwInputError(path, "cannot open the log file for writing");
+  std::fputs("t_s", file_);
+  for (int k = 1; k <= n_jets_; ++k)
+    std::fprintf(file_, ",thrust_N_%d,thrust_rate_cmd_Nps_%d,rpm_meas_%d,rpm_ref_%d,window_mean_rpm_%d,status_%d", k, k,
+                 k, k, k, k);
+  std::fputs(
+      ",linear_momentum_error,angular_momentum_error,joint_error_rad,com_x_m,com_y_m,com_z_m,com_ref_x_m,com_ref_y_m,"
+      "com_ref_z_m,roll_deg,pitch_deg,yaw_deg,roll_ref_deg,pitch_ref_deg,yaw_ref_deg,weight_momentum,qp_status,"
+      "qp_iterations,qp_solve_us,controller_step_us\n",
+      file_);
+}
+
+CsvLog::~CsvLog() {
+  close();
+}
+
+void CsvLog::close() {
+  if (file_) std::fclose(file_);
+  file_ = nullptr;
+}
+
+void CsvLog::write(const TelemetryFrame& f) {
+  if (!file_) return;
+  std::fprintf(file_, "%.3f", f.t);
+  for (int k = 0; k < n_jets_; ++k)
+    std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g,%.6g,%d", f.thrust_N[k], f.thrust_rate_cmd_Nps[k], f.rpm_meas[k],
+                 f.rpm_ref[k], f.window_mean_rpm[k], f.status[k]);
+  std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g", f.linear_momentum_error,
+               f.angular_momentum_error, f.joint_error, f.com.x(), f.com.y(), f.com.z(), f.com_ref.x(), f.com_ref.y(),
+               f.com_ref.z());
+  std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%.3f,%.3f\n", f.rpy[0] * kRadToDeg,
+               f.rpy[1] * kRadToDeg, f.rpy[2] * kRadToDeg, f.rpy_ref[0] * kRadToDeg, f.rpy_ref[1] * kRadToDeg,
+               f.rpy_ref[2] * kRadToDeg, f.weight_momentum, f.qp_status, f.qp_iterations, f.qp_solve_time_us,
+               f.controller_step_us);
+}
+
+std::string summaryJson(const Summary& s) {
+  nlohmann::ordered_json j;
+  j["scenario"] = s.scenario;
+  j["seed"] = s.seed;
+  j["sim_duration_s"] = s.sim_duration_s;
+  j["wall_time_s"] = s.wall_time_s;
+  j["realtime_factor"] = s.realtime_factor;
+  j["survived"] = s.survived;
+  j["failure_reason"] = s.failure_reason ? nlohmann::ordered_json(*s.failure_reason) : nlohmann::ordered_json(nullptr);
+  j["faults"] = nlohmann::ordered_json::array();
+  for (const FaultRecord& f : s.faults) j["faults"].push_back({{"jet", f.jet}, {"kind", f.kind}, {"t_s", f.t_s}});
+  j["detection"] = nlohmann::ordered_json::array();
+  for (const DetectionRecord& d : s.detection) {
+    nlohmann::ordered_json e;
+    e["jet"] = d.jet;
+    e["status1_t_s"] = optionalTime(d.status1_t_s);
+    e["status2_t_s"] = optionalTime(d.status2_t_s);
+    e["latency_s"] = optionalTime(d.status1_t_s ? std::optional<double>(*d.status1_t_s - d.onset_s) : std::nullopt);
+    e["off_latency_s"] = optionalTime(d.status2_t_s ? std::optional<double>(*d.status2_t_s - d.onset_s) : std::nullopt);
+    j["detection"].push_back(e);
+  }
+  j["false_alarms"] = s.false_alarms;
+  j["momentum_error"] = {{"max_after_fault", s.momentum_error_max_after_fault},
+                         {"mean_last_10s", s.momentum_error_mean_last_10s}};
+  j["joint_error"] = {{"max_after_fault", s.joint_error_max_after_fault},
+                      {"mean_last_10s", s.joint_error_mean_last_10s}};
+  j["com_error_max_m"] = s.com_error_max_m;
+  j["attitude_error_max_deg"] = s.attitude_error_max_deg;
+  j["qp"] = {
+      {"solves", s.qp_solves}, {"failures", s.qp_failures}, {"median_us", s.qp_median_us}, {"p99_us", s.qp_p99_us}};
+  j["controller_step_median_us"] = s.controller_step_median_us;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace jetsim::session

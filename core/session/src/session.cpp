@@ -1,0 +1,307 @@
+#include "jetsim/session/session.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "jetsim/common/error.hpp"
+#include "jetsim/dynamics/floating_base_dynamics.hpp"
+#include "jetsim/model/loader.hpp"
+
+namespace jetsim::session {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+constexpr double kMaxTiltDeg = 45.0;    // |roll|, |pitch| limit of survival
+constexpr double kMaxComError = 1.0;    // [m]
+constexpr double kMaxComDrop = 2.0;     // [m] below the initial CoM height ("touched the ground" proxy)
+constexpr double kLastWindow_s = 10.0;  // mean over the last 10 s
+
+/// Least-squares static balance at q: min ‖A(q) T − m g e3‖ over the jet thrusts.
+Eigen::VectorXd staticBalanceThrusts(const model::RobotModel& m, const Configuration& q, double gravity) {
+  dynamics::FloatingBaseDynamics dyn(m);
+  dyn.update(q, Eigen::VectorXd::Zero(static_cast<int>(m.jets.size())));
+  Vec6 w = Vec6::Zero();
+  w[2] = dyn.totalMass() * gravity;
+  const Eigen::MatrixXd A = dyn.jetMap();
+  return A.colPivHouseholderQr().solve(w);
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+bool isActuatorOrSensorFault(signals::FaultKind kind) {
+  return kind != signals::FaultKind::Clear;
+}
+
+}  // namespace
+
+// ---- CommandQueue -------------------------------------------------------------------------------------
+
+void CommandQueue::push(const SessionCommand& command) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    pending_.push_back(command);
+  }
+  cv_.notify_all();
+}
+
+void CommandQueue::drain(std::vector<SessionCommand>& out) {
+  out.clear();
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (pending_.empty()) return;
+  out.insert(out.end(), pending_.begin(), pending_.end());
+  pending_.clear();
+}
+
+void CommandQueue::waitFor(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  cv_.wait_for(lock, timeout, [&] { return !pending_.empty(); });
+}
+
+// ---- Session ------------------------------------------------------------------------------------------
+
+Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
+  scenario_.validate();
+  model_ = std::make_unique<model::RobotModel>(
+      model::loadRobotModel(scenario_.robot.urdf, model::readControlledJoints(scenario_.robot.controlled_joints),
+                            model::readJets(scenario_.robot.jets)));
+  const model::RobotModel& m = *model_;
+  K_ = static_cast<int>(m.jets.size());
+  if (K_ == 0) throwInputError(scenario_.source + ": robot.jets", "the robot has no jets");
+  for (std::size_t i = 0; i < scenario_.faults.size(); ++i)
+    if (scenario_.faults[i].jet >= K_)
+      throwInputError(scenario_.source + ": faults[" + std::to_string(i) + "].jet", "jet index out of range");
+  n_physics_ = scenario_.rates.physicsStepsPerControl();
+  total_steps_ = std::lround(scenario_.duration_s * scenario_.rates.control_hz);
+
+  // initial state: hover at the initial posture
+  Configuration q0 = Configuration::zero(m.dofs());
+  if (!scenario_.initial.posture.empty()) q0.s = model::readPosture(scenario_.initial.posture, m);
+  q0.p_WB = scenario_.initial.base_position_m;
+  q0.R_WB = rotationFromRpy(scenario_.initial.base_rpy_deg * kDegToRad);
+  const Eigen::VectorXd T0 = staticBalanceThrusts(m, q0, scenario_.plant.world.gravity);
+  for (int k = 0; k < K_; ++k)
+    if (!(T0[k] >= 0.0 && T0[k] <= m.jets[static_cast<std::size_t>(k)].max_thrust_N))
+      throwInputError(scenario_.source + ": initial_state",
+                      "no feasible hover at the initial state (static-balance thrust of jet " + std::to_string(k) +
+                          " is " + std::to_string(T0[k]) + " N)");
+  {
+    dynamics::FloatingBaseDynamics dyn(m);
+    dyn.update(q0, T0);
+    references_.p_d = dyn.com();
+    z0_ = dyn.com().z();
+  }
+  references_.R_d = q0.R_WB;
+  references_.s_d = q0.s;
+
+  plant_ = std::make_unique<sim::Plant>(m, scenario_.plant);
+  plant_->reset(q0, Velocity::Zero(m.nv()), T0);
+  for (const signals::FaultEvent& e : scenario_.faults) plant_->schedule(e);
+  detector_ = std::make_unique<fault::RpmFaultDetector>(m.jets, scenario_.detector);
+  controller_ = std::make_unique<control::FlightController>(m, scenario_.controller);
+
+  readings_.resize(m.dofs(), K_);
+  command_.resize(m.dofs(), K_);
+  status_ = Eigen::VectorXi::Zero(K_);
+  frame_.thrust_N = Eigen::VectorXd::Zero(K_);
+  frame_.thrust_rate_cmd_Nps = Eigen::VectorXd::Zero(K_);
+  frame_.rpm_meas = Eigen::VectorXd::Zero(K_);
+  frame_.rpm_ref = Eigen::VectorXd::Zero(K_);
+  frame_.window_mean_rpm = Eigen::VectorXd::Zero(K_);
+  frame_.status = Eigen::VectorXi::Zero(K_);
+  frame_.rpy_ref = rpyFromRotation(references_.R_d);
+  frame_.com_ref = references_.p_d;
+
+  plant_->sense(readings_);
+  detector_->reset(readings_.thrust_N);
+
+  first_onset_ = Eigen::VectorXd::Constant(K_, std::numeric_limits<double>::infinity());
+  faults_.reserve(scenario_.faults.size() + 64);
+  detection_.reserve(scenario_.faults.size() + 64);
+  for (const signals::FaultEvent& e : scenario_.faults) recordFault(e);
+  qp_us_.reserve(static_cast<std::size_t>(total_steps_) + 1);
+  step_us_.reserve(static_cast<std::size_t>(total_steps_) + 1);
+  drained_.reserve(64);
+}
+
+Session::~Session() = default;
+
+double Session::time() const {
+  return plant_->time();
+}
+
+void Session::recordFault(const signals::FaultEvent& e) {
+  faults_.push_back({e.jet, std::string(signals::toString(e.kind)), e.t});
+  if (!isActuatorOrSensorFault(e.kind)) return;
+  detection_.push_back({e.jet, e.t, std::nullopt, std::nullopt});
+  first_onset_[e.jet] = std::min(first_onset_[e.jet], e.t);
+  if (first_fault_t_ < 0.0 || e.t < first_fault_t_) first_fault_t_ = e.t;
+}
+
+void Session::fail(const std::string& reason) {
+  if (!failure_) failure_ = reason;
+  finished_ = true;
+}
+
+void Session::handle(const SessionCommand& c) {
+  switch (c.kind) {
+    case SessionCommand::Kind::InjectFault: {
+      signals::FaultEvent e = c.fault;
+      e.t = plant_->time();
+      e.validate(K_);
+      plant_->applyNow(e);
+      recordFault(e);
+      break;
+    }
+    case SessionCommand::Kind::Pause:
+      paused_ = true;
+      break;
+    case SessionCommand::Kind::Resume:
+      paused_ = false;
+      break;
+    case SessionCommand::Kind::Stop:
+      stopped_ = true;
+      fail("stopped by command at t = " + std::to_string(plant_->time()) + " s");
+      break;
+  }
+}
+
+bool Session::tick() {
+  if (finished_) return false;
+  if (!wall_started_) {
+    wall_started_ = true;
+    wall_start_ = std::chrono::steady_clock::now();
+  }
+  queue_.drain(drained_);
+  for (const SessionCommand& c : drained_) handle(c);
+  if (finished_) return false;
+  if (paused_) return true;
+  if (steps_ >= total_steps_) {
+    finished_ = true;
+    return false;
+  }
+
+  const double t = plant_->time();
+  plant_->sense(readings_);
+  const auto& health = detector_->update(t, readings_.rpm, command_.thrust_rate_Nps);  // previous command
+  for (int k = 0; k < K_; ++k) {
+    const fault::JetDiagnostics& d = health[static_cast<std::size_t>(k)];
+    status_[k] = static_cast<int>(d.status);
+    frame_.rpm_meas[k] = d.rpm_meas;
+    frame_.rpm_ref[k] = d.rpm_ref;
+    frame_.window_mean_rpm[k] = d.window_mean;
+    if (status_[k] != 0 && t < first_onset_[k] - 1e-12) ++false_alarms_;
+  }
+  for (DetectionRecord& r : detection_) {
+    if (t < r.onset_s - 1e-12) continue;
+    const int s = status_[r.jet];
+    if (s >= 1 && !r.status1_t_s) r.status1_t_s = t;
+    if (s >= 2 && !r.status2_t_s) r.status2_t_s = t;
+  }
+
+  const auto t_start = std::chrono::steady_clock::now();
+  controller_->step(t, readings_, status_, references_, command_, diag_);
+  const auto t_end = std::chrono::steady_clock::now();
+  plant_->apply(command_);
+  plant_->step(n_physics_);
+  ++steps_;
+
+  // telemetry
+  frame_.t = t;
+  frame_.thrust_N = readings_.thrust_N;
+  frame_.thrust_rate_cmd_Nps = command_.thrust_rate_Nps;
+  frame_.status = status_;
+  frame_.linear_momentum_error = diag_.linear_momentum_error;
+  frame_.angular_momentum_error = diag_.angular_momentum_error;
+  frame_.joint_error = (readings_.s - references_.s_d).norm();
+  frame_.com = controller_->dynamics().com();
+  frame_.com_error = diag_.com_error;
+  frame_.rpy = rpyFromRotation(readings_.R_WB);
+  frame_.attitude_error_rad = logSO3(references_.R_d.transpose() * readings_.R_WB).norm();
+  frame_.weight_momentum = diag_.weight_momentum;
+  frame_.qp_status = static_cast<int>(diag_.qp_status);
+  frame_.qp_iterations = diag_.qp_iterations;
+  frame_.qp_solve_time_us = diag_.qp_solve_time_us;
+  frame_.controller_step_us = std::chrono::duration<double, std::micro>(t_end - t_start).count();
+
+  // metrics
+  qp_us_.push_back(frame_.qp_solve_time_us);
+  step_us_.push_back(frame_.controller_step_us);
+  qp_failures_ = diag_.qp_failures;
+  const double mom = std::hypot(frame_.linear_momentum_error, frame_.angular_momentum_error);
+  if (first_fault_t_ < 0.0 || t >= first_fault_t_) {
+    mom_max_after_ = std::max(mom_max_after_, mom);
+    joint_max_after_ = std::max(joint_max_after_, frame_.joint_error);
+  }
+  if (t >= scenario_.duration_s - kLastWindow_s - 1e-9) {
+    mom_sum_last_ += mom;
+    joint_sum_last_ += frame_.joint_error;
+    ++n_last_;
+  }
+  com_err_max_ = std::max(com_err_max_, frame_.com_error);
+  att_err_max_ = std::max(att_err_max_, frame_.attitude_error_rad);
+
+  // survival
+  if (!std::isfinite(frame_.com_error) || !frame_.rpy.allFinite())
+    fail("state became non-finite at t = " + std::to_string(t) + " s");
+  else if (std::abs(frame_.rpy[0]) * kRadToDeg >= kMaxTiltDeg || std::abs(frame_.rpy[1]) * kRadToDeg >= kMaxTiltDeg)
+    fail("|roll| or |pitch| reached 45 deg at t = " + std::to_string(t) + " s (roll " +
+         std::to_string(frame_.rpy[0] * kRadToDeg) + ", pitch " + std::to_string(frame_.rpy[1] * kRadToDeg) + ")");
+  else if (frame_.com_error >= kMaxComError)
+    fail("CoM error reached 1 m at t = " + std::to_string(t) + " s");
+  else if (frame_.com.z() < z0_ - kMaxComDrop)
+    fail("CoM fell more than 2 m below its initial height at t = " + std::to_string(t) + " s");
+
+  wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+  if (steps_ >= total_steps_) finished_ = true;
+  return !finished_;
+}
+
+void Session::run(const std::function<void(const TelemetryFrame&)>& on_frame) {
+  while (!finished_) {
+    const long before = steps_;
+    const bool more = tick();
+    if (steps_ != before && on_frame) on_frame(frame_);
+    if (!more) break;
+    if (paused_) queue_.waitFor(std::chrono::milliseconds(50));
+  }
+}
+
+Summary Session::summary() const {
+  Summary s;
+  s.scenario = scenario_.name;
+  s.seed = scenario_.seed;
+  s.sim_duration_s = static_cast<double>(steps_) / scenario_.rates.control_hz;
+  s.wall_time_s = wall_s_;
+  s.realtime_factor = wall_s_ > 0.0 ? s.sim_duration_s / wall_s_ : 0.0;
+  const bool completed = steps_ >= total_steps_ && !stopped_;
+  s.survived = completed && !failure_;
+  s.failure_reason = failure_;
+  if (!s.survived && !s.failure_reason) s.failure_reason = "the timeline did not complete";
+  s.faults = faults_;
+  s.detection = detection_;
+  s.false_alarms = false_alarms_;
+  s.momentum_error_max_after_fault = mom_max_after_;
+  s.joint_error_max_after_fault = joint_max_after_;
+  s.momentum_error_mean_last_10s = n_last_ > 0 ? mom_sum_last_ / static_cast<double>(n_last_) : 0.0;
+  s.joint_error_mean_last_10s = n_last_ > 0 ? joint_sum_last_ / static_cast<double>(n_last_) : 0.0;
+  s.com_error_max_m = com_err_max_;
+  s.attitude_error_max_deg = att_err_max_ * kRadToDeg;
+  s.qp_solves = steps_;
+  s.qp_failures = qp_failures_;
+  s.qp_median_us = percentile(qp_us_, 0.5);
+  s.qp_p99_us = percentile(qp_us_, 0.99);
+  s.controller_step_median_us = percentile(step_us_, 0.5);
+  return s;
+}
+
+}  // namespace jetsim::session

@@ -1,0 +1,124 @@
+// `jetsim run` end to end (via popen on the built program): log.csv and summary.json, and bad input.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "test_support.hpp"
+
+using namespace jetsim;
+using ::testing::HasSubstr;
+
+namespace {
+
+struct CliRun {
+  int status;
+  std::string out;
+};
+
+CliRun run(const std::string& args) {
+  const std::string cmd = test::binaryPath("jetsim") + " " + args + " 2>&1";
+  CliRun r{0, {}};
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
+  r.status = pclose(p);
+  return r;
+}
+
+}  // namespace
+
+TEST(RunCli, WritesTheLogAndTheSummary) {
+  const std::string out = test::binaryPath("test-run-cli-out");
+  std::filesystem::remove_all(out);
+  const CliRun r = run("run " + test::sourcePath("scenarios/paper-right-arm-fault.json") + " --out " + out +
+                       " --seed 3 --set duration_s=1.5 --set faults[0].t_s=1");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("survived"));
+  EXPECT_EQ(r.out.find('\r'), std::string::npos);  // no progress bar without a TTY
+
+  std::ifstream log(out + "/log.csv");
+  ASSERT_TRUE(log.good());
+  std::string header, line;
+  std::getline(log, header);
+  EXPECT_EQ(header.rfind("t_s,thrust_N_1,thrust_rate_cmd_Nps_1,rpm_meas_1,rpm_ref_1,window_mean_rpm_1,status_1", 0),
+            0u);
+  for (const char* column : {"linear_momentum_error", "angular_momentum_error", "joint_error_rad", "com_ref_z_m",
+                             "roll_ref_deg", "yaw_deg", "weight_momentum", "qp_status", "qp_iterations", "qp_solve_us"})
+    EXPECT_THAT(header, HasSubstr(column));
+  const auto columns = std::count(header.begin(), header.end(), ',');
+  long rows = 0;
+  while (std::getline(log, line)) {
+    ++rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), columns);
+  }
+  EXPECT_EQ(rows, 150);
+
+  std::ifstream summary_file(out + "/summary.json");
+  const nlohmann::json j = nlohmann::json::parse(summary_file);
+  std::set<std::string> keys;
+  for (const auto& [k, v] : j.items()) keys.insert(k);
+  const std::set<std::string> expected = {"scenario",
+                                          "seed",
+                                          "sim_duration_s",
+                                          "wall_time_s",
+                                          "realtime_factor",
+                                          "survived",
+                                          "failure_reason",
+                                          "faults",
+                                          "detection",
+                                          "false_alarms",
+                                          "momentum_error",
+                                          "joint_error",
+                                          "com_error_max_m",
+                                          "attitude_error_max_deg",
+                                          "qp",
+                                          "controller_step_median_us"};
+  EXPECT_EQ(keys, expected);
+  EXPECT_EQ(j["scenario"], "paper-right-arm-fault");
+  EXPECT_EQ(j["seed"], 3);
+  EXPECT_DOUBLE_EQ(j["sim_duration_s"].get<double>(), 1.5);
+  EXPECT_TRUE(j["survived"].get<bool>());
+  EXPECT_TRUE(j["failure_reason"].is_null());
+  ASSERT_EQ(j["faults"].size(), 1u);
+  EXPECT_EQ(j["faults"][0]["jet"], 1);
+  EXPECT_EQ(j["faults"][0]["kind"], "shutdown");
+  ASSERT_EQ(j["detection"].size(), 1u);
+  for (const char* k : {"jet", "status1_t_s", "status2_t_s", "latency_s", "off_latency_s"})
+    EXPECT_TRUE(j["detection"][0].contains(k)) << k;
+  EXPECT_NEAR(j["detection"][0]["latency_s"].get<double>(), 0.30, 0.06);
+  EXPECT_EQ(j["false_alarms"], 0);
+  EXPECT_TRUE(j["momentum_error"].contains("max_after_fault") && j["momentum_error"].contains("mean_last_10s"));
+  EXPECT_TRUE(j["joint_error"].contains("max_after_fault") && j["joint_error"].contains("mean_last_10s"));
+  for (const char* k : {"solves", "failures", "median_us", "p99_us"}) EXPECT_TRUE(j["qp"].contains(k)) << k;
+  EXPECT_EQ(j["qp"]["solves"], 150);
+  EXPECT_GT(j["realtime_factor"].get<double>(), 0.0);
+  std::filesystem::remove_all(out);
+}
+
+TEST(RunCli, BadInputExitsNonZeroWithAClearMessage) {
+  const std::string hover = test::sourcePath("scenarios/hover.json");
+  const std::string out = " --out " + test::binaryPath("test-run-cli-bad");
+  CliRun r = run("run " + hover + out + " --set faults=[{\\\"t_s\\\":1,\\\"jet\\\":0,\\\"kind\\\":\\\"boom\\\"}]");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.out, HasSubstr("faults[0].kind: unknown fault kind \"boom\""));
+  r = run("run " + hover + out + " --set no.such.key=1");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.out, HasSubstr("no: unknown key"));
+  r = run("run " + hover + out + " --set duration_s");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.out, HasSubstr("expected path.to.key=value"));
+  r = run("run " + hover + out + " --seed x");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.out, HasSubstr("--seed"));
+  r = run("run " + test::binaryPath("missing.json"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.out, HasSubstr("missing.json: cannot open"));
+  std::filesystem::remove_all(test::binaryPath("test-run-cli-bad"));
+}

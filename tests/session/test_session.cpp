@@ -1,0 +1,109 @@
+// Session (core/session): the Appendix C loop built from a scenario file — hover, the paper's arm-turbine
+// shutdown with the real detector, and the runtime command queue.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <thread>
+
+#include "allocation_counter.hpp"
+#include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/session.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+
+namespace {
+
+scenario::Scenario load(const std::string& name, const std::vector<std::string>& overrides) {
+  return scenario::loadScenario(test::sourcePath("scenarios/" + name), overrides);
+}
+
+}  // namespace
+
+TEST(Session, HoverFiveSecondsSurvives) {
+  session::Session s(load("hover.json", {"duration_s=5"}));
+  long frames = 0;
+  double last_t = -1.0;
+  s.run([&](const session::TelemetryFrame& f) {
+    ++frames;
+    EXPECT_GT(f.t, last_t);
+    last_t = f.t;
+  });
+  const session::Summary sum = s.summary();
+  std::printf(
+      "[hover 5 s] survived %d, CoM err max %.4f m, attitude err max %.3f deg, realtime x%.2f, QP median %.0f us\n",
+      sum.survived, sum.com_error_max_m, sum.attitude_error_max_deg, sum.realtime_factor, sum.qp_median_us);
+  EXPECT_EQ(frames, 500);
+  EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  EXPECT_FALSE(sum.failure_reason.has_value());
+  EXPECT_DOUBLE_EQ(sum.sim_duration_s, 5.0);
+  EXPECT_EQ(sum.false_alarms, 0);
+  EXPECT_TRUE(sum.faults.empty());
+  EXPECT_LT(sum.com_error_max_m, 0.05);
+  EXPECT_LT(sum.attitude_error_max_deg, 5.0);
+  EXPECT_EQ(sum.qp_failures, 0);
+  EXPECT_EQ(sum.qp_solves, 500);
+  EXPECT_NEAR(s.time(), 5.0, 1e-9);
+}
+
+TEST(Session, RightArmShutdownIsDetectedAndSurvived) {
+  session::Session s(load("paper-right-arm-fault.json", {"duration_s=20"}));
+  s.run();
+  const session::Summary sum = s.summary();
+  ASSERT_EQ(sum.detection.size(), 1u);
+  const session::DetectionRecord& d = sum.detection[0];
+  ASSERT_TRUE(d.status1_t_s.has_value());
+  std::printf(
+      "[right arm, 20 s] survived %d, status 1 latency %.3f s, status 2 latency %.3f s, false alarms %ld, "
+      "CoM err max %.3f m, attitude err max %.2f deg, realtime x%.2f\n",
+      sum.survived, *d.status1_t_s - d.onset_s, d.status2_t_s.value_or(-1.0) - d.onset_s, sum.false_alarms,
+      sum.com_error_max_m, sum.attitude_error_max_deg, sum.realtime_factor);
+  RecordProperty("status1_latency_s", std::to_string(*d.status1_t_s - d.onset_s));
+  EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  EXPECT_EQ(d.jet, 1);
+  EXPECT_DOUBLE_EQ(d.onset_s, 15.0);
+  EXPECT_NEAR(*d.status1_t_s - d.onset_s, 0.30, 0.06);
+  EXPECT_TRUE(d.status2_t_s.has_value());
+  EXPECT_EQ(sum.false_alarms, 0);
+  ASSERT_EQ(sum.faults.size(), 1u);
+  EXPECT_EQ(sum.faults[0].kind, "shutdown");
+  EXPECT_LT(sum.com_error_max_m, 1.0);
+}
+
+TEST(Session, CommandQueuePausesInjectsAndStops) {
+  session::Session s(load("hover.json", {"duration_s=2"}));
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(s.tick());
+  s.commands().push({session::SessionCommand::Kind::Pause, {}});
+  ASSERT_TRUE(s.tick());
+  EXPECT_TRUE(s.paused());
+  EXPECT_EQ(s.steps(), 10);  // paused: no step
+  signals::FaultEvent e;
+  e.jet = 0;
+  e.kind = signals::FaultKind::Stuck;
+  s.commands().push({session::SessionCommand::Kind::InjectFault, e});
+  s.commands().push({session::SessionCommand::Kind::Resume, {}});
+  ASSERT_TRUE(s.tick());
+  EXPECT_EQ(s.steps(), 11);
+  EXPECT_EQ(s.plant().truth().fault[0], signals::FaultKind::Stuck);
+  std::thread producer([&] { s.commands().push({session::SessionCommand::Kind::Stop, {}}); });
+  producer.join();
+  EXPECT_FALSE(s.tick());
+  EXPECT_TRUE(s.finished());
+  const session::Summary sum = s.summary();
+  EXPECT_FALSE(sum.survived);
+  ASSERT_TRUE(sum.failure_reason.has_value());
+  EXPECT_NE(sum.failure_reason->find("stopped"), std::string::npos);
+  ASSERT_EQ(sum.faults.size(), 1u);
+  EXPECT_NEAR(sum.faults[0].t_s, 0.10, 1e-9);
+  EXPECT_EQ(sum.faults[0].kind, "stuck");
+}
+
+// House rule: after warm-up, a control tick (sense, detector, controller, plant, telemetry, metrics)
+// does not allocate — also across a fault onset.
+TEST(Session, TickDoesNotAllocateAfterWarmUp) {
+  session::Session s(load("paper-right-arm-fault.json", {"duration_s=3", "faults[0].t_s=1"}));
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(s.tick());
+  const long before = test::heapAllocations();
+  for (int i = 0; i < 150; ++i) ASSERT_TRUE(s.tick());
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+}
