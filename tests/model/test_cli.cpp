@@ -11,20 +11,9 @@ using namespace jetsim;
 
 namespace {
 
-struct CliRun {
-  int status;
-  std::string out;
-};
+using test::CliRun;
 
-CliRun run(const std::string& args) {
-  const std::string cmd = test::binaryPath("jetsim") + " " + args + " 2>&1";
-  CliRun r{0, {}};
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
-  r.status = pclose(p);
-  return r;
-}
+CliRun run(const std::string& args) { return test::runJetsim(args); }
 
 std::string robotArgs(const std::string& urdf, const std::string& dir) {
   return urdf + " --jets " + dir + "/jets.json --controlled " + dir + "/joints.json";

@@ -1,3 +1,5 @@
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
@@ -37,6 +39,17 @@ const model::RobotModel* realRobot() {
                                                                      model::readJets(dir + "jets.json")));
   }();
   return robot.get();
+}
+
+CliRun runJetsim(const std::string& args) {
+  const std::string cmd = binaryPath("jetsim") + " " + args + " 2>&1";
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return {-1, "popen failed: " + cmd};
+  std::array<char, 4096> buf{};
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) r.out.append(buf.data(), n);
+  r.status = pclose(p);
+  return r;
 }
 
 Eigen::VectorXd initialPosture(const model::RobotModel& robot) {

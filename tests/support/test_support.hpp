@@ -21,6 +21,14 @@ const model::RobotModel* realRobot();
 /// Initial posture of controller-spec §1.4 (torso pitch 10°, arms (−10, 25, 40, 15)°).
 Eigen::VectorXd initialPosture(const model::RobotModel& robot);
 
+/// Output and exit status (as pclose returns it) of one run of the built `jetsim` program.
+struct CliRun {
+  int status = 0;
+  std::string out;  // stdout and stderr together
+};
+/// Runs `build/jetsim ARGS` and collects its output.
+CliRun runJetsim(const std::string& args);
+
 /// A random configuration: base anywhere within 1 m, random orientation, joints uniform in ±1 rad.
 Configuration randomConfiguration(const model::RobotModel& robot, std::mt19937& rng);
 /// A random velocity ν (mixed), entries in ±1.
