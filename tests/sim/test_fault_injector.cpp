@@ -9,6 +9,7 @@
 #include "jetsim/common/error.hpp"
 #include "jetsim/signals/rpm_map.hpp"
 #include "jetsim/sim/fault_injector.hpp"
+#include "test_support.hpp"
 
 using namespace jetsim;
 using namespace jetsim::sim;
@@ -21,16 +22,10 @@ namespace {
 constexpr double kDt = 0.001;
 
 std::vector<model::Jet> fourJets() {
-  std::vector<model::Jet> jets(4);
-  for (std::size_t k = 0; k < 4; ++k) {
-    jets[k].max_thrust_N = k < 2 ? 160.0 : 220.0;
-    jets[k].engine = k < 2 ? model::EngineClass::Arm : model::EngineClass::Back;
-  }
-  return jets;
+  return test::paperJets();
 }
 
-FaultEvent event(double t, int jet, FaultKind kind, double fraction = 0.5,
-                 RpmSensorMode mode = RpmSensorMode::Freeze) {
+FaultEvent event(double t, int jet, FaultKind kind, double fraction = 0.5, RpmSensorMode mode = RpmSensorMode::Freeze) {
   FaultEvent e;
   e.t = t;
   e.jet = jet;
@@ -189,8 +184,8 @@ TEST(FaultShutdown, EngineCutsThrottleSpoolsDownByItsOwnDynamicsThenFlamesOut) {
     }
     EXPECT_GT(spool_steps, 500);  // the spool-down from 80 to 20 N takes seconds, not a step
     EXPECT_GT(ramp_steps, 100);
-    EXPECT_LT(ramp_steps, 140);   // ≤ 20 N / 150 N/s = 0.133 s
-    EXPECT_EQ(rig.T(jet), 0.0);   // complete loss
+    EXPECT_LT(ramp_steps, 140);  // ≤ 20 N / 150 N/s = 0.133 s
+    EXPECT_EQ(rig.T(jet), 0.0);  // complete loss
     EXPECT_EQ(rig.readRpm()[jet], 0.0);
     EXPECT_NEAR(rig.T(jet == 0 ? 1 : 3), 80.0, 1e-6);  // healthy jets hold
   }
@@ -273,7 +268,7 @@ TEST(FaultStuck, FreezesThrustAndIgnoresCommandsUntilClear) {
   rig.runUntil(1500);
   EXPECT_NEAR(rig.T(2), frozen, 1e-9);
   EXPECT_EQ(rig.readRpm()[2], rpm_at_fault[2]);  // the reading follows the (frozen) true thrust
-  rig.runUntil(1501);  // clear applies at step 1500
+  rig.runUntil(1501);                            // clear applies at step 1500
   EXPECT_NEAR(rig.T(2), frozen + 80.0 * kDt, 1e-9);
   EXPECT_EQ(rig.bank.jet(2).fault(), FaultKind::Clear);
 }

@@ -8,6 +8,7 @@
 #include "jetsim/common/error.hpp"
 #include "jetsim/signals/rpm_map.hpp"
 #include "jetsim/sim/rpm_sensor.hpp"
+#include "test_support.hpp"
 
 using namespace jetsim;
 using namespace jetsim::sim;
@@ -16,12 +17,7 @@ using signals::RpmMapCoefficients;
 namespace {
 
 std::vector<model::Jet> fourJets() {
-  std::vector<model::Jet> jets(4);
-  for (std::size_t k = 0; k < 4; ++k) {
-    jets[k].max_thrust_N = k < 2 ? 160.0 : 220.0;
-    jets[k].engine = k < 2 ? model::EngineClass::Arm : model::EngineClass::Back;
-  }
-  return jets;
+  return test::paperJets();
 }
 
 }  // namespace

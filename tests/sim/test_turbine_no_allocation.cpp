@@ -15,6 +15,7 @@
 #include "allocation_counter.hpp"
 #include "jetsim/signals/signals.hpp"
 #include "jetsim/sim/fault_injector.hpp"
+#include "test_support.hpp"
 
 using namespace jetsim;
 using namespace jetsim::sim;
@@ -22,12 +23,7 @@ using namespace jetsim::sim;
 namespace {
 
 std::vector<model::Jet> fourJets() {
-  std::vector<model::Jet> jets(4);
-  for (std::size_t k = 0; k < 4; ++k) {
-    jets[k].max_thrust_N = k < 2 ? 160.0 : 220.0;
-    jets[k].engine = k < 2 ? model::EngineClass::Arm : model::EngineClass::Back;
-  }
-  return jets;
+  return test::paperJets();
 }
 
 signals::FaultEvent event(double t, int jet, signals::FaultKind kind) {

@@ -41,6 +41,15 @@ const model::RobotModel* realRobot() {
   return robot.get();
 }
 
+std::vector<model::Jet> paperJets() {
+  std::vector<model::Jet> jets(4);
+  for (std::size_t k = 0; k < 4; ++k) {
+    jets[k].max_thrust_N = k < 2 ? 160.0 : 220.0;
+    jets[k].engine = k < 2 ? model::EngineClass::Arm : model::EngineClass::Back;
+  }
+  return jets;
+}
+
 CliRun runJetsim(const std::string& args) {
   const std::string cmd = binaryPath("jetsim") + " " + args + " 2>&1";
   CliRun r;

@@ -3,6 +3,7 @@
 
 #include <random>
 #include <string>
+#include <vector>
 
 #include "jetsim/common/configuration.hpp"
 #include "jetsim/model/robot_model.hpp"
@@ -18,6 +19,8 @@ bool sharedExists(const std::string& relative);
 const model::RobotModel& defaultRobot();
 /// The real iRonCub-Mk1_1 URDF from ../shared with the project's jets/joints files; nullptr if absent.
 const model::RobotModel* realRobot();
+/// The paper's four jets without a robot: 160, 160, 220, 220 N, arm, arm, back, back engines.
+std::vector<model::Jet> paperJets();
 /// Initial posture of controller-spec §1.4 (torso pitch 10°, arms (−10, 25, 40, 15)°).
 Eigen::VectorXd initialPosture(const model::RobotModel& robot);
 
