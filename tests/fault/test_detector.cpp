@@ -174,3 +174,24 @@ TEST(Detector, BadSettingsAreRejected) {
 }
 
 }  // namespace
+
+namespace {
+
+// A healthy jet held at T_max while the commands ask for more (or, with noisy thrust, for less than the
+// saturated turbine delivers): the integrated command saturates like the turbine and no alarm is raised.
+TEST(Detector, IntegratedCommandSaturatesLikeTheTurbine) {
+  fault::RpmFaultDetector detector(oneJet(model::EngineClass::Arm));
+  Eigen::VectorXd T0(1), rpm(1), cmd(1);
+  T0 << 160.0;
+  detector.reset(T0);
+  rpm << measuredRpm(160.0, model::EngineClass::Arm);
+  for (int k = 0; k < 300; ++k) {
+    cmd << (k % 2 == 0 ? 100.0 : 0.0);  // asks to climb above T_max; the turbine stays clamped at 160 N
+    const auto& d = detector.update(0.01 * k, rpm, cmd)[0];
+    ASSERT_EQ(d.status, JetStatus::Healthy) << k;
+    ASSERT_LE(d.T_hat_N, 160.0);
+  }
+  EXPECT_DOUBLE_EQ(detector.diagnostics()[0].T_hat_N, 160.0);
+}
+
+}  // namespace

@@ -1,5 +1,6 @@
 #include "jetsim/fault/rpm_fault_detector.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -22,9 +23,11 @@ void DetectorSettings::validate() const {
 RpmFaultDetector::RpmFaultDetector(const std::vector<model::Jet>& jets, const DetectorSettings& settings)
     : settings_(settings) {
   settings_.validate();
-  for (const model::Jet& jet : jets)
+  for (const model::Jet& jet : jets) {
+    T_max_.push_back(jet.max_thrust_N);
     map_.push_back(jet.engine == model::EngineClass::Arm ? signals::RpmMapCoefficients::arm()
                                                          : signals::RpmMapCoefficients::back());
+  }
   jets_.resize(jets.size());
   window_ = Eigen::MatrixXd::Zero(settings_.window, static_cast<int>(jets.size()));
   reset(Eigen::VectorXd::Zero(static_cast<int>(jets.size())));
@@ -49,7 +52,7 @@ const std::vector<JetDiagnostics>& RpmFaultDetector::update(double t, const Eige
   for (std::size_t kk = 0; kk < jets_.size(); ++kk) {
     const int k = static_cast<int>(kk);
     JetDiagnostics& d = jets_[kk];
-    if (!first_) d.T_hat_N += settings_.Ts * T_dot_cmd_prev_Nps[k];
+    if (!first_) d.T_hat_N = std::clamp(d.T_hat_N + settings_.Ts * T_dot_cmd_prev_Nps[k], 0.0, T_max_[kk]);
     d.rpm_meas = rpm_meas[k];
     d.rpm_ref = signals::rpmFromThrust(d.T_hat_N, map_[kk], settings_.alpha_air);
     d.error = std::abs(d.rpm_meas - d.rpm_ref);

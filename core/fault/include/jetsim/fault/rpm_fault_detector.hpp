@@ -1,5 +1,9 @@
 // RPM residual fault detector (controller-spec §3; paper §IV-A). Per jet k, every control step:
-//   T̂_k(t)       = T̂_k(t − Ts) + Ts·Ṫ*_k(t − Ts),  T̂_k(0) = T_meas,k(0)   (the QP's command, integrated)
+//   T̂_k(t)       = clamp(T̂_k(t − Ts) + Ts·Ṫ*_k(t − Ts), 0, T_max,k),  T̂_k(0) = T_meas,k(0)
+//                  (the QP's command, integrated and saturated like the turbine it mirrors, spec §2.1. The
+//                  spec's integrator has no clamp; without it, measurement noise on a healthy jet running at
+//                  T_max makes the tanh bound command Ṫ* < 0 that the saturated turbine never follows, T̂
+//                  drifts below the true thrust and the healthy jet is declared faulty)
 //   RPM_ref,k(t) = 1000·ω_k(T̂_k(t))                                       (static map, not quantized)
 //   e_k          = |RPM_meas,k − RPM_ref,k|                                (RPM_meas quantized by the sensor)
 //   ē_k          = mean of the window of the 25 PREVIOUS errors (zeros at start)
@@ -60,6 +64,7 @@ class RpmFaultDetector {
  private:
   DetectorSettings settings_;
   std::vector<signals::RpmMapCoefficients> map_;
+  std::vector<double> T_max_;
   std::vector<JetDiagnostics> jets_;
   Eigen::MatrixXd window_;  // window × jets, ring buffer of the previous errors
   int head_ = 0;
