@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include "jetsim/control/flight_controller.hpp"
+#include "jetsim/dynamics/static_balance.hpp"
 #include "jetsim/fault/rpm_fault_detector.hpp"
 #include "jetsim/sim/plant.hpp"
 #include "test_support.hpp"
@@ -30,12 +31,10 @@ struct HoverLoop {
     Configuration q = Configuration::zero(m.dofs());
     q.s = test::initialPosture(m);
     q.p_WB.z() = 5.0;
-    dynamics::FloatingBaseDynamics dyn(m);
-    dyn.update(q, Eigen::VectorXd::Zero(4));
-    Vec6 w = Vec6::Zero();
-    w[2] = dyn.totalMass() * 9.81;
-    const Eigen::VectorXd T0 = Eigen::MatrixXd(dyn.jetMap()).colPivHouseholderQr().solve(w);
+    const Eigen::VectorXd T0 = dynamics::staticBalanceThrusts(m, q);
     plant.reset(q, Velocity::Zero(m.nv()), T0);
+    dynamics::FloatingBaseDynamics dyn(m);
+    dyn.setConfiguration(q);
     ref.p_d = dyn.com();
     ref.R_d = q.R_WB;
     ref.s_d = q.s;

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "jetsim/control/flight_controller.hpp"
+#include "jetsim/dynamics/static_balance.hpp"
 #include "jetsim/sim/plant.hpp"
 #include "test_support.hpp"
 
@@ -15,16 +16,6 @@ using namespace jetsim;
 namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-
-/// Least-squares static balance at q: min ‖A(q) T − m g e3‖ over T (4 thrusts, 6 equations).
-Eigen::VectorXd staticBalanceThrusts(const model::RobotModel& m, const Configuration& q) {
-  dynamics::FloatingBaseDynamics dyn(m);
-  dyn.update(q, Eigen::VectorXd::Zero(static_cast<int>(m.jets.size())));
-  Vec6 w = Vec6::Zero();
-  w[2] = dyn.totalMass() * 9.81;
-  const Eigen::MatrixXd A = dyn.jetMap();
-  return A.colPivHouseholderQr().solve(w);
-}
 
 struct FlightRecord {
   double max_com_error_after_settling = 0.0;
@@ -91,7 +82,7 @@ struct HoverSetup {
     q0 = Configuration::zero(m.dofs());
     q0.s = test::initialPosture(m);
     q0.p_WB = Vec3(0.0, 0.0, 5.0);
-    T0 = staticBalanceThrusts(m, q0);
+    T0 = dynamics::staticBalanceThrusts(m, q0);
     dynamics::FloatingBaseDynamics dyn(m);
     dyn.update(q0, T0);
     ref.p_d = dyn.com();

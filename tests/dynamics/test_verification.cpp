@@ -80,3 +80,27 @@ TEST(Verification, DefaultRobotMatchesRealRobotToOnePartPerMillion) {
 }
 
 }  // namespace
+
+#include "jetsim/dynamics/static_balance.hpp"
+
+namespace {
+
+TEST(StaticBalance, LeastSquaresThrustsAtTheInitialPosture) {
+  const model::RobotModel& m = test::defaultRobot();
+  Configuration q = Configuration::zero(m.dofs());
+  q.s = test::initialPosture(m);
+  const Eigen::VectorXd T = dynamics::staticBalanceThrusts(m, q, 9.81);
+  FloatingBaseDynamics dyn(m);
+  dyn.update(q, T);
+  Vec6 weight = Vec6::Zero();
+  weight[2] = m.totalMass() * 9.81;
+  const Vec6 residual = dyn.jetMap() * T - weight;
+  // normal equations of the least-squares problem
+  EXPECT_LT((dyn.jetMap().transpose() * residual).norm(), 1e-9 * weight.norm());
+  EXPECT_TRUE((T.array() > 0.0).all()) << T.transpose();
+  // with the base held upright no exact balance exists (model-notes §11: a few N and N·m are left over)
+  EXPECT_GT(residual.norm(), 1.0);
+  EXPECT_LT(residual.norm(), 0.05 * weight.norm());
+}
+
+}  // namespace

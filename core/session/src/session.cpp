@@ -1,5 +1,7 @@
 #include "jetsim/session/session.hpp"
 
+#include "jetsim/dynamics/static_balance.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -18,16 +20,6 @@ constexpr double kMaxTiltDeg = 45.0;    // |roll|, |pitch| limit of survival
 constexpr double kMaxComError = 1.0;    // [m]
 constexpr double kMaxComDrop = 2.0;     // [m] below the initial CoM height ("touched the ground" proxy)
 constexpr double kLastWindow_s = 10.0;  // mean over the last 10 s
-
-/// Least-squares static balance at q: min ‖A(q) T − m g e3‖ over the jet thrusts.
-Eigen::VectorXd staticBalanceThrusts(const model::RobotModel& m, const Configuration& q, double gravity) {
-  dynamics::FloatingBaseDynamics dyn(m);
-  dyn.update(q, Eigen::VectorXd::Zero(static_cast<int>(m.jets.size())));
-  Vec6 w = Vec6::Zero();
-  w[2] = dyn.totalMass() * gravity;
-  const Eigen::MatrixXd A = dyn.jetMap();
-  return A.colPivHouseholderQr().solve(w);
-}
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -88,7 +80,7 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   if (!scenario_.initial.posture.empty()) q0.s = model::readPosture(scenario_.initial.posture, m);
   q0.p_WB = scenario_.initial.base_position_m;
   q0.R_WB = rotationFromRpy(scenario_.initial.base_rpy_deg * kDegToRad);
-  const Eigen::VectorXd T0 = staticBalanceThrusts(m, q0, scenario_.plant.world.gravity);
+  const Eigen::VectorXd T0 = dynamics::staticBalanceThrusts(m, q0, scenario_.plant.world.gravity);
   for (int k = 0; k < K_; ++k)
     if (!(T0[k] >= 0.0 && T0[k] <= m.jets[static_cast<std::size_t>(k)].max_thrust_N))
       throwInputError(scenario_.source + ": initial_state",
