@@ -6,6 +6,8 @@ JETSIM_PACKAGES=(
   cmake g++ pkg-config
   libeigen3-dev libbullet-dev liburdfdom-dev nlohmann-json3-dev coinor-libipopt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libboost-dev
+  libosmesa6-dev libpng-dev libjpeg-dev ffmpeg libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
 )
 
 jetsim_missing_packages() {

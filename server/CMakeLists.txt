@@ -1,4 +1,12 @@
-# The command-line program `jetsim` (subcommands); the network service joins it in later work.
-add_executable(jetsim src/main.cpp src/cmd_model.cpp src/cmd_run.cpp)
+# The `jetsim` program: main.cpp dispatches to the subcommands, one src/cmd_<name>.cpp each (they register
+# themselves, see src/commands.hpp). Libraries of later modules are linked when their targets exist.
+file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cmd_*.cpp)
+add_executable(jetsim src/main.cpp ${command_sources})
+target_include_directories(jetsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(jetsim PRIVATE jetsim_model jetsim_dynamics jetsim_scenario jetsim_session nlohmann_json::nlohmann_json)
+foreach(optional_lib jetsim_optim jetsim_render jetsim_service)
+  if(TARGET ${optional_lib})
+    target_link_libraries(jetsim PRIVATE ${optional_lib})
+  endif()
+endforeach()
 set_target_properties(jetsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

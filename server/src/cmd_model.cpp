@@ -153,4 +153,13 @@ int cmdModel(const std::vector<std::string>& args) {
   return 0;
 }
 
+namespace {
+const CommandRegistration kRegistration{
+    {"model",
+     "  model URDF [--jets JETS.json] [--controlled JOINTS.json] [--posture POSTURE.json] [--json]\n"
+     "        [--export-urdf OUT.urdf]\n"
+     "      load a robot, lump it, print its summary (or JSON), optionally write the lumped URDF\n",
+     cmdModel, 10}};
+}  // namespace
+
 }  // namespace jetsim::cli

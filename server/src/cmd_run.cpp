@@ -64,7 +64,7 @@ int cmdRun(const std::vector<std::string>& args) {
   if (ec) throwInputError(out_dir, "cannot create the output directory: " + ec.message());
 
   session::Session run(sc);
-  session::CsvLog log(out_dir + "/log.csv", static_cast<int>(run.robot().jets.size()));
+  session::CsvLog log(out_dir + "/log.csv", run.robot());
   const bool tty = isatty(STDERR_FILENO) != 0;
   const long total = run.totalSteps();
   const long every = std::max<long>(1, total / 200);
@@ -90,5 +90,14 @@ int cmdRun(const std::vector<std::string>& args) {
   std::cout << "\n  wrote " << out_dir << "/log.csv and " << summary_path << "\n";
   return summary.survived ? 0 : 4;
 }
+
+namespace {
+const CommandRegistration kRegistration{
+    {"run",
+     "  run SCENARIO.json [--out DIR] [--seed N] [--set path.to.key=value]...\n"
+     "      run a scenario headless as fast as possible; writes DIR/log.csv and DIR/summary.json\n"
+     "      (DIR defaults to ./out; exit code 0 survived, 4 did not survive, 1 bad input)\n",
+     cmdRun, 20}};
+}  // namespace
 
 }  // namespace jetsim::cli

@@ -1,4 +1,5 @@
-// jetsim: one program, several subcommands.
+// jetsim: one program, several subcommands (each registered by its cmd_<name>.cpp, see commands.hpp).
+#include <algorithm>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -6,19 +7,23 @@
 #include "commands.hpp"
 #include "jetsim/common/error.hpp"
 
+namespace jetsim::cli {
+
+std::vector<Command>& commands() {
+  static std::vector<Command> registry;
+  return registry;
+}
+
+}  // namespace jetsim::cli
+
 namespace {
 
 void usage(std::ostream& out) {
-  out << "usage: jetsim <command> [options]\n\n"
-         "commands:\n"
-         "  model URDF [--jets JETS.json] [--controlled JOINTS.json] [--posture POSTURE.json] [--json]\n"
-         "        [--export-urdf OUT.urdf]\n"
-         "      load a robot, lump it, print its summary (or JSON), optionally write the lumped URDF\n"
-         "  run SCENARIO.json [--out DIR] [--seed N] [--set path.to.key=value]...\n"
-         "      run a scenario headless as fast as possible; writes DIR/log.csv and DIR/summary.json\n"
-         "      (DIR defaults to ./out; exit code 0 survived, 4 did not survive, 1 bad input)\n"
-         "  help\n"
-         "      this text\n";
+  std::vector<jetsim::cli::Command> sorted = jetsim::cli::commands();
+  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.order < b.order; });
+  out << "usage: jetsim <command> [options]\n\ncommands:\n";
+  for (const auto& c : sorted) out << c.usage;
+  out << "  help\n      this text\n";
 }
 
 }  // namespace
@@ -29,19 +34,22 @@ int main(int argc, char** argv) {
     usage(args.empty() ? std::cerr : std::cout);
     return args.empty() ? 2 : 0;
   }
-  const std::string cmd = args[0];
+  const std::string name = args[0];
   args.erase(args.begin());
-  try {
-    if (cmd == "model") return jetsim::cli::cmdModel(args);
-    if (cmd == "run") return jetsim::cli::cmdRun(args);
-    std::cerr << "jetsim: unknown command '" << cmd << "'\n\n";
+  const auto& registry = jetsim::cli::commands();
+  const auto it = std::find_if(registry.begin(), registry.end(), [&](const auto& c) { return c.name == name; });
+  if (it == registry.end()) {
+    std::cerr << "jetsim: unknown command '" << name << "'\n\n";
     usage(std::cerr);
     return 2;
+  }
+  try {
+    return it->run(args);
   } catch (const jetsim::InputError& e) {
-    std::cerr << "jetsim " << cmd << ": error: " << e.what() << "\n";
+    std::cerr << "jetsim " << name << ": error: " << e.what() << "\n";
     return 1;
   } catch (const std::exception& e) {
-    std::cerr << "jetsim " << cmd << ": internal error: " << e.what() << "\n";
+    std::cerr << "jetsim " << name << ": internal error: " << e.what() << "\n";
     return 3;
   }
 }

@@ -19,7 +19,9 @@ namespace {
 
 using test::CliRun;
 
-CliRun run(const std::string& args) { return test::runJetsim(args); }
+CliRun run(const std::string& args) {
+  return test::runJetsim(args);
+}
 
 }  // namespace
 

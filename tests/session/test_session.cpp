@@ -73,19 +73,19 @@ TEST(Session, RightArmShutdownIsDetectedAndSurvived) {
 TEST(Session, CommandQueuePausesInjectsAndStops) {
   session::Session s(load("hover.json", {"duration_s=2"}));
   for (int i = 0; i < 10; ++i) ASSERT_TRUE(s.tick());
-  s.commands().push({session::SessionCommand::Kind::Pause, {}});
+  s.commands().push(session::SessionCommand::pause());
   ASSERT_TRUE(s.tick());
   EXPECT_TRUE(s.paused());
   EXPECT_EQ(s.steps(), 10);  // paused: no step
   signals::FaultEvent e;
   e.jet = 0;
   e.kind = signals::FaultKind::Stuck;
-  s.commands().push({session::SessionCommand::Kind::InjectFault, e});
-  s.commands().push({session::SessionCommand::Kind::Resume, {}});
+  s.commands().push(session::SessionCommand::injectFault(e));
+  s.commands().push(session::SessionCommand::resume());
   ASSERT_TRUE(s.tick());
   EXPECT_EQ(s.steps(), 11);
   EXPECT_EQ(s.plant().truth().fault[0], signals::FaultKind::Stuck);
-  std::thread producer([&] { s.commands().push({session::SessionCommand::Kind::Stop, {}}); });
+  std::thread producer([&] { s.commands().push(session::SessionCommand::stop()); });
   producer.join();
   EXPECT_FALSE(s.tick());
   EXPECT_TRUE(s.finished());

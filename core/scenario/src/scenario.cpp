@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/common/validate.hpp"
 
 namespace jetsim::scenario {
 
@@ -354,6 +355,84 @@ signals::FaultEvent readFault(const Reader& r, const json& j, const std::string&
   return e;
 }
 
+void readReferences(const Reader& r, const json& j, const std::string& base_dir, Scenario& sc) {
+  const std::string path = "references";
+  r.object(j, path,
+           {"post_fault", "step_m", "step_rpy_deg", "fault_slowdown_rate", "fault_slowdown_s", "roll_limit_deg",
+            "pitch_min_deg", "pitch_max_deg", "com_settling_s", "jerk_settling_s", "joint_settling_s",
+            "omega_settling_s", "rotation_gain"});
+  control::ReferenceGeneratorSettings& g = sc.references;
+  auto nonneg = [&](const char* key, double& out) {
+    if (j.contains(key)) out = r.nonNegative(j[key], Reader::child(path, key));
+  };
+  auto pos = [&](const char* key, double& out) {
+    if (j.contains(key)) out = r.positive(j[key], Reader::child(path, key));
+  };
+  auto nonnegVec = [&](const char* key, Vec3& out) {
+    if (!j.contains(key)) return;
+    out = r.vec3(j[key], Reader::child(path, key));
+    for (int i = 0; i < 3; ++i)
+      if (out[i] < 0.0)
+        r.fail(Reader::element(Reader::child(path, key), static_cast<std::size_t>(i)),
+               "value out of range (expected ≥ 0)");
+  };
+  nonnegVec("step_m", g.step_m);
+  nonnegVec("step_rpy_deg", g.step_rpy_deg);
+  nonneg("fault_slowdown_rate", g.fault_slowdown_rate);
+  nonneg("fault_slowdown_s", g.fault_slowdown_s);
+  if (j.contains("roll_limit_deg")) g.roll_limit_deg = r.number(j["roll_limit_deg"], path + ".roll_limit_deg", 0, 90);
+  if (j.contains("pitch_min_deg")) g.pitch_min_deg = r.number(j["pitch_min_deg"], path + ".pitch_min_deg", -90, 90);
+  if (j.contains("pitch_max_deg")) g.pitch_max_deg = r.number(j["pitch_max_deg"], path + ".pitch_max_deg", -90, 90);
+  if (g.pitch_min_deg > g.pitch_max_deg)
+    r.fail(path + ".pitch_min_deg", "must not exceed pitch_max_deg (" + numberText(g.pitch_max_deg) + ")");
+  pos("com_settling_s", g.com_settling_s);
+  pos("jerk_settling_s", g.jerk_settling_s);
+  pos("joint_settling_s", g.joint_settling_s);
+  pos("omega_settling_s", g.omega_settling_s);
+  nonneg("rotation_gain", g.rotation_gain);
+  if (j.contains("post_fault")) {
+    const json& files = j["post_fault"];
+    const std::string fp = path + ".post_fault";
+    if (!files.is_array()) r.fail(fp, "expected an array of file paths, got " + brief(files));
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      const std::string ep = Reader::element(fp, i);
+      const std::string file = resolvePath(r, r.text(files[i], ep), ep, base_dir);
+      try {
+        sc.post_fault_references.push_back(readPostFaultReferenceFile(file));
+      } catch (const InputError& e) {
+        r.fail(ep, e.what());
+      }
+      for (std::size_t k = 0; k + 1 < sc.post_fault_references.size(); ++k)
+        if (sc.post_fault_references[k].failed_jet == sc.post_fault_references.back().failed_jet)
+          r.fail(ep, "a second references file for jet \"" + sc.post_fault_references.back().failed_jet + "\"");
+    }
+  }
+}
+
+void readManeuvers(const Reader& r, const json& j, Scenario& sc) {
+  if (!j.is_array()) r.fail("maneuvers", "expected an array, got " + brief(j));
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const std::string path = Reader::element("maneuvers", i);
+    const json& m = j[i];
+    r.object(m, path, {"start_s", "end_s", "maneuver"});
+    for (const char* required : {"start_s", "end_s", "maneuver"})
+      if (!m.contains(required)) r.fail(Reader::child(path, required), "missing (required)");
+    control::ManeuverInterval interval;
+    // intervals past duration_s are allowed (a shortened run simply ends before them)
+    interval.start_s = r.number(m["start_s"], path + ".start_s", 0.0, 86400.0);
+    interval.end_s = r.number(m["end_s"], path + ".end_s", 0.0, 86400.0);
+    if (!(interval.end_s > interval.start_s))
+      r.fail(path + ".end_s", "must be later than start_s (" + numberText(interval.start_s) + ")");
+    const std::string name = r.text(m["maneuver"], path + ".maneuver");
+    if (!control::parseManeuver(name, interval.maneuver))
+      r.fail(path + ".maneuver",
+             "unknown maneuver \"" + name + "\" (expected one of: " + control::maneuverNames() + ")");
+    sc.maneuvers.push_back(interval);
+  }
+  std::stable_sort(sc.maneuvers.begin(), sc.maneuvers.end(),
+                   [](const auto& a, const auto& b) { return a.start_s < b.start_s; });
+}
+
 int countJets(const Reader& r, const std::string& jets_file) {
   std::ifstream in(jets_file);
   json j;
@@ -371,7 +450,7 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   sc.source = r.source();
   r.object(doc, "",
            {"name", "description", "duration_s", "seed", "robot", "turbine", "initial_state", "faults", "sensor_noise",
-            "rates", "world", "detector", "controller"});
+            "rates", "world", "detector", "controller", "maneuvers", "references"});
   sc.name = fs::path(r.source()).stem().string();
   if (doc.contains("name")) sc.name = r.text(doc["name"], "name");
   if (doc.contains("description")) (void)r.text(doc["description"], "description");
@@ -443,6 +522,8 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   }
 
   if (doc.contains("controller")) readController(r, doc["controller"], sc.controller);
+  if (doc.contains("maneuvers")) readManeuvers(r, doc["maneuvers"], sc);
+  if (doc.contains("references")) readReferences(r, doc["references"], base_dir, sc);
 
   // consistent timing and seeds
   const double Ts = 1.0 / sc.rates.control_hz;
@@ -452,6 +533,8 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   sc.detector.Ts = Ts;
   sc.controller.Ts = Ts;
   sc.controller.gravity = sc.plant.world.gravity;
+  sc.references.Ts = Ts;
+  r.validated(sc.references, "references");
   r.validated(sc.plant.world, "world");
   r.validated(sc.detector, "detector");
   r.validated(sc.controller, "controller");
@@ -482,6 +565,38 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
 
 }  // namespace
 
+PostFaultReferenceFile readPostFaultReferenceFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throwInputError(path, "cannot open the references file");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::exception& e) {
+    throwInputError(path, std::string("invalid JSON: ") + e.what());
+  }
+  const Reader r(path, {});
+  if (!j.is_object()) r.fail("", "expected a JSON object at the top level");
+  for (const char* key : {"failed_jet", "joint_names", "joint_positions_rad", "rpy_rad"})
+    if (!j.contains(key)) r.fail(key, "missing (required)");
+  PostFaultReferenceFile f;
+  f.path = path;
+  if (j["failed_jet"].is_null()) r.fail("failed_jet", "null: a no-failure file has no post-fault references");
+  f.failed_jet = r.text(j["failed_jet"], "failed_jet");
+  const json& names = j["joint_names"];
+  const json& values = j["joint_positions_rad"];
+  if (!names.is_array()) r.fail("joint_names", "expected an array of names, got " + brief(names));
+  if (!values.is_array()) r.fail("joint_positions_rad", "expected an array of numbers, got " + brief(values));
+  if (names.size() != values.size())
+    r.fail("joint_positions_rad",
+           "has " + std::to_string(values.size()) + " values for " + std::to_string(names.size()) + " joint_names");
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    f.joint_names.push_back(r.text(names[i], Reader::element("joint_names", i)));
+    f.joint_positions_rad.push_back(r.number(values[i], Reader::element("joint_positions_rad", i)));
+  }
+  f.rpy_rad = r.vec3(j["rpy_rad"], "rpy_rad");
+  return f;
+}
+
 int Rates::physicsStepsPerControl() const {
   return static_cast<int>(std::lround(physics_hz / control_hz));
 }
@@ -508,6 +623,10 @@ void Scenario::validate() const {
   check(plant, "plant");
   check(detector, "detector");
   check(controller, "controller");
+  check(references, "references");
+  for (std::size_t i = 0; i < maneuvers.size(); ++i)
+    if (!(maneuvers[i].start_s >= 0.0 && maneuvers[i].start_s < maneuvers[i].end_s))
+      throwInputError(source + ": maneuvers[" + std::to_string(i) + "]", "interval starts before 0 or is empty");
   for (std::size_t i = 0; i < faults.size(); ++i)
     if (!(faults[i].t >= 0.0 && faults[i].t <= duration_s))
       throwInputError(source + ": faults[" + std::to_string(i) + "].t_s", "outside [0, duration_s]");

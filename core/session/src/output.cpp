@@ -14,7 +14,15 @@ nlohmann::ordered_json optionalTime(const std::optional<double>& t) {
 }
 }  // namespace
 
-CsvLog::CsvLog(const std::string& path, int n_jets) : n_jets_(n_jets) {
+CsvLog::CsvLog(const std::string& path, const model::RobotModel& robot)
+    : CsvLog(path, static_cast<int>(robot.jets.size()), [&] {
+        std::vector<std::string> names;
+        for (const model::Joint& j : robot.joints) names.push_back(j.name);
+        return names;
+      }()) {}
+
+CsvLog::CsvLog(const std::string& path, int n_jets, const std::vector<std::string>& joint_names)
+    : n_jets_(n_jets), n_joints_(static_cast<int>(joint_names.size())) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throwInputError(path, "cannot open the log file for writing");
   std::fputs("t_s", file_);
@@ -24,8 +32,12 @@ CsvLog::CsvLog(const std::string& path, int n_jets) : n_jets_(n_jets) {
   std::fputs(
       ",linear_momentum_error,angular_momentum_error,joint_error_rad,com_x_m,com_y_m,com_z_m,com_ref_x_m,com_ref_y_m,"
       "com_ref_z_m,roll_deg,pitch_deg,yaw_deg,roll_ref_deg,pitch_ref_deg,yaw_ref_deg,weight_momentum,qp_status,"
-      "qp_iterations,qp_solve_us,controller_step_us\n",
+      "qp_iterations,qp_solve_us,controller_step_us,base_x_m,base_y_m,base_z_m",
       file_);
+  for (int k = 1; k <= n_jets_; ++k) std::fprintf(file_, ",thrust_true_N_%d", k);
+  for (const std::string& name : joint_names) std::fprintf(file_, ",q_%s_rad", name.c_str());
+  for (const std::string& name : joint_names) std::fprintf(file_, ",q_ref_%s_rad", name.c_str());
+  std::fputc('\n', file_);
 }
 
 CsvLog::~CsvLog() {
@@ -46,10 +58,16 @@ void CsvLog::write(const TelemetryFrame& f) {
   std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g", f.linear_momentum_error,
                f.angular_momentum_error, f.joint_error, f.com.x(), f.com.y(), f.com.z(), f.com_ref.x(), f.com_ref.y(),
                f.com_ref.z());
-  std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%.3f,%.3f\n", f.rpy[0] * kRadToDeg,
-               f.rpy[1] * kRadToDeg, f.rpy[2] * kRadToDeg, f.rpy_ref[0] * kRadToDeg, f.rpy_ref[1] * kRadToDeg,
-               f.rpy_ref[2] * kRadToDeg, f.weight_momentum, f.qp_status, f.qp_iterations, f.qp_solve_time_us,
-               f.controller_step_us);
+  std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%d,%.3f,%.3f", f.rpy[0] * kRadToDeg, f.rpy[1] * kRadToDeg,
+               f.rpy[2] * kRadToDeg, f.rpy_ref[0] * kRadToDeg, f.rpy_ref[1] * kRadToDeg, f.rpy_ref[2] * kRadToDeg,
+               f.weight_momentum, f.qp_status, f.qp_iterations, f.qp_solve_time_us, f.controller_step_us);
+  std::fprintf(file_, ",%.9g,%.9g,%.9g", f.base_position.x(), f.base_position.y(), f.base_position.z());
+  for (int k = 0; k < n_jets_; ++k) std::fprintf(file_, ",%.6g", k < f.thrust_true_N.size() ? f.thrust_true_N[k] : 0.0);
+  for (int j = 0; j < n_joints_; ++j)
+    std::fprintf(file_, ",%.9g", j < f.joint_positions.size() ? f.joint_positions[j] : 0.0);
+  for (int j = 0; j < n_joints_; ++j)
+    std::fprintf(file_, ",%.9g", j < f.joint_references.size() ? f.joint_references[j] : 0.0);
+  std::fputc('\n', file_);
 }
 
 std::string summaryJson(const Summary& s) {

@@ -101,6 +101,38 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   detector_ = std::make_unique<fault::RpmFaultDetector>(m.jets, scenario_.detector);
   controller_ = std::make_unique<control::FlightController>(m, scenario_.controller);
 
+  // references: the post-fault files are resolved by jet and joint name against this robot
+  control::ReferenceGeneratorSettings reference_settings = scenario_.references;
+  for (const scenario::PostFaultReferenceFile& f : scenario_.post_fault_references) {
+    control::PostFaultReference r;
+    r.source = f.path;
+    for (int k = 0; k < K_; ++k)
+      if (m.jets[static_cast<std::size_t>(k)].name == f.failed_jet) r.jet = k;
+    if (r.jet < 0) throwInputError(f.path + ": failed_jet", "no jet named \"" + f.failed_jet + "\" on this robot");
+    r.s = q0.s;  // joints the file does not name keep the initial posture
+    std::vector<bool> named(static_cast<std::size_t>(m.dofs()), false);
+    for (std::size_t i = 0; i < f.joint_names.size(); ++i) {
+      int index = -1;
+      for (int j = 0; j < m.dofs(); ++j)
+        if (m.joints[static_cast<std::size_t>(j)].name == f.joint_names[i]) index = j;
+      if (index < 0)
+        throwInputError(f.path + ": joint_names[" + std::to_string(i) + "]",
+                        "no controlled joint named \"" + f.joint_names[i] + "\" on this robot");
+      r.s[index] = f.joint_positions_rad[i];
+      named[static_cast<std::size_t>(index)] = true;
+    }
+    for (int j = 0; j < m.dofs(); ++j)
+      if (!named[static_cast<std::size_t>(j)])
+        throwInputError(f.path + ": joint_names",
+                        "controlled joint \"" + m.joints[static_cast<std::size_t>(j)].name + "\" is missing");
+    r.roll_rad = f.rpy_rad[0];
+    r.pitch_rad = f.rpy_rad[1];
+    reference_settings.post_fault.push_back(std::move(r));
+  }
+  reference_generator_ = std::make_unique<control::ReferenceGenerator>(m.dofs(), K_, reference_settings);
+  reference_generator_->reset(references_.p_d, q0.R_WB, q0.s);
+  waypoint_buffer_.reserve(static_cast<std::size_t>(control::ReferenceGenerator::capacity()));
+
   readings_.resize(m.dofs(), K_);
   command_.resize(m.dofs(), K_);
   status_ = Eigen::VectorXi::Zero(K_);
@@ -112,6 +144,13 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   frame_.status = Eigen::VectorXi::Zero(K_);
   frame_.rpy_ref = rpyFromRotation(references_.R_d);
   frame_.com_ref = references_.p_d;
+  frame_.base_position = q0.p_WB;
+  frame_.rpy = rpyFromRotation(q0.R_WB);
+  frame_.com = references_.p_d;
+  frame_.joint_positions = q0.s;
+  frame_.joint_references = q0.s;
+  frame_.thrust_true_N = T0;
+  frame_.thrust_N = T0;
 
   plant_->sense(readings_);
   detector_->reset(readings_.thrust_N);
@@ -144,8 +183,59 @@ void Session::fail(const std::string& reason) {
   finished_ = true;
 }
 
-void Session::handle(const SessionCommand& c) {
+std::string Session::check(const SessionCommand& c) const {
   switch (c.kind) {
+    case SessionCommand::Kind::InjectFault:
+      try {
+        c.fault.validate(K_);
+      } catch (const InputError& e) {
+        return e.what();
+      }
+      return {};
+    case SessionCommand::Kind::Maneuver:
+      if (c.maneuver != control::Maneuver::Hover && !(std::isfinite(c.duration_s) && c.duration_s > 0.0))
+        return "duration_s must be a finite number > 0";
+      return {};
+    case SessionCommand::Kind::Waypoints: {
+      if (c.waypoints.empty()) return "at least one waypoint is needed";
+      if (static_cast<int>(c.waypoints.size()) > control::ReferenceGenerator::capacity())
+        return "at most " + std::to_string(control::ReferenceGenerator::capacity()) + " waypoints";
+      double t_prev = 0.0;
+      for (std::size_t i = 0; i < c.waypoints.size(); ++i) {
+        const control::Waypoint& w = c.waypoints[i];
+        const std::string where = "waypoints[" + std::to_string(i) + "]";
+        if (!(std::isfinite(w.t_s) && w.t_s > t_prev))
+          return where + ".t_s must be > 0 and later than the previous waypoint";
+        if (!w.com_m.allFinite() || !std::isfinite(w.yaw_rad)) return where + ": non-finite com_m or yaw";
+        t_prev = w.t_s;
+      }
+      return {};
+    }
+    default:
+      return {};
+  }
+}
+
+void Session::handle(const SessionCommand& c) {
+  if (!check(c).empty()) {
+    ++rejected_commands_;
+    return;
+  }
+  const double now = plant_->time();
+  switch (c.kind) {
+    case SessionCommand::Kind::Maneuver:
+      manual_ = true;
+      manual_maneuver_ = c.maneuver;
+      manual_end_s_ = c.maneuver == control::Maneuver::Hover ? now : now + c.duration_s;
+      reference_generator_->clearWaypoints();
+      break;
+    case SessionCommand::Kind::Waypoints:
+      manual_ = true;
+      manual_maneuver_ = control::Maneuver::Hover;
+      waypoint_buffer_.clear();
+      for (const control::Waypoint& w : c.waypoints) waypoint_buffer_.push_back({now + w.t_s, w.com_m, w.yaw_rad});
+      reference_generator_->setWaypoints(now, waypoint_buffer_);
+      break;
     case SessionCommand::Kind::InjectFault: {
       signals::FaultEvent e = c.fault;
       e.t = plant_->time();
@@ -200,6 +290,26 @@ bool Session::tick() {
     if (s >= 2 && !r.status2_t_s) r.status2_t_s = t;
   }
 
+  // pilot (the scenario's timeline, or the runtime maneuver) and references (Appendix C steps 5–7)
+  pilot_ = {};
+  if (manual_) {
+    if (t < manual_end_s_) pilot_ = control::pilotInput(manual_maneuver_);
+  } else {
+    for (const control::ManeuverInterval& m : scenario_.maneuvers)
+      if (m.start_s < t && t < m.end_s) {
+        const control::PilotInput p = control::pilotInput(m.maneuver);
+        pilot_.forward += p.forward;
+        pilot_.lateral += p.lateral;
+        pilot_.up += p.up;
+        pilot_.roll += p.roll;
+        pilot_.pitch += p.pitch;
+        pilot_.yaw += p.yaw;
+      }
+    for (int* b : {&pilot_.forward, &pilot_.lateral, &pilot_.up, &pilot_.roll, &pilot_.pitch, &pilot_.yaw})
+      *b = std::clamp(*b, -1, 1);
+  }
+  reference_generator_->step(t, pilot_, status_, references_);
+
   const auto t_start = std::chrono::steady_clock::now();
   controller_->step(t, readings_, status_, references_, command_, diag_);
   const auto t_end = std::chrono::steady_clock::now();
@@ -218,6 +328,12 @@ bool Session::tick() {
   frame_.com = controller_->dynamics().com();
   frame_.com_error = diag_.com_error;
   frame_.rpy = rpyFromRotation(readings_.R_WB);
+  frame_.rpy_ref = rpyFromRotation(references_.R_d);
+  frame_.com_ref = references_.p_d;
+  frame_.base_position = readings_.p_WB;
+  frame_.joint_positions = readings_.s;
+  frame_.joint_references = references_.s_d;
+  frame_.thrust_true_N = plant_->truth().thrust_N;
   frame_.attitude_error_rad = logSO3(references_.R_d.transpose() * readings_.R_WB).norm();
   frame_.weight_momentum = diag_.weight_momentum;
   frame_.qp_status = static_cast<int>(diag_.qp_status);

@@ -30,6 +30,20 @@
 //     "rates": {"control_hz": 100, "physics_hz": 1000}       physics_hz a whole multiple of control_hz
 //     "world": {"ground": false, "gravity_mps2": 9.81}       (ground contact is off by default: flight)
 //     "detector": {"rpm_threshold", "confirmation_time_s", "window"}
+//     "maneuvers": [ {"start_s": 5, "end_s": 10, "maneuver": "up"} ]   the pilot's timeline (spec §5.3):
+//                                             the maneuver's buttons are held while start_s < t < end_s;
+//                                             maneuver one of up, down, forward, backward, left, right,
+//                                             yaw_left, yaw_right, hover; start_s ≥ 0 (intervals past
+//                                             duration_s never happen)
+//     "references": {                         reference generator (spec §5.1–§5.2)
+//       "post_fault": ["scenarios/references/jet-humanoid/r_arm_jet_turbine.json", ...],
+//                                             offline-optimizer files (format jetsim-references/1): when
+//                                             their jet's status becomes non-zero, the posture and
+//                                             roll/pitch references switch to the file's; none = the
+//                                             paper's "without reference generator" case
+//       "step_m": [3], "step_rpy_deg": [3], "fault_slowdown_rate", "fault_slowdown_s", "roll_limit_deg",
+//       "pitch_min_deg", "pitch_max_deg", "com_settling_s", "jerk_settling_s", "joint_settling_s",
+//       "omega_settling_s", "rotation_gain"}
 //     "controller": {"weight_momentum", "weight_consistency", "weight_postural", "weight_joint_velocity",
 //                    "weight_thrust_rate", "hessian_regularization", "thrust_rate_max_Nps",
 //                    "joint_velocity_max_radps", "epsilon_T", "epsilon_s", "thrust_bound_decay_rate",
@@ -47,6 +61,7 @@
 
 #include "jetsim/common/spatial.hpp"
 #include "jetsim/control/flight_controller.hpp"
+#include "jetsim/control/reference_generator.hpp"
 #include "jetsim/fault/rpm_fault_detector.hpp"
 #include "jetsim/signals/fault_event.hpp"
 #include "jetsim/sim/plant.hpp"
@@ -72,6 +87,21 @@ struct Rates {
   void validate() const;  ///< both finite and > 0, ratio a whole number ≥ 1; throws InputError
 };
 
+/// Post-fault references read from an offline-optimizer file (jetsim-references/1); names are resolved
+/// against the robot by the session.
+struct PostFaultReferenceFile {
+  std::string path;        ///< resolved path
+  std::string failed_jet;  ///< jet name
+  std::vector<std::string> joint_names;
+  std::vector<double> joint_positions_rad;  ///< same order as joint_names
+  Vec3 rpy_rad = Vec3::Zero();              ///< roll, pitch, yaw of the base
+};
+
+/// Reads the references the controller needs from a jetsim-references/1 file; throws InputError
+/// "FILE: key: what" when the file is missing, malformed or lacks failed_jet, joint_names,
+/// joint_positions_rad (same length) or rpy_rad.
+PostFaultReferenceFile readPostFaultReferenceFile(const std::string& path);
+
 struct Scenario {
   std::string source;  ///< file it came from (as given), for messages
   std::string name;
@@ -81,9 +111,12 @@ struct Scenario {
   InitialState initial;
   std::vector<signals::FaultEvent> faults;  ///< sorted by time (stable)
   Rates rates;
-  sim::PlantSettings plant;                      ///< world, turbine, noise, seed (control-rate-consistent)
-  fault::DetectorSettings detector;              ///< Ts = 1 / control_hz
-  control::FlightControllerSettings controller;  ///< Ts = 1 / control_hz, gravity = world gravity
+  sim::PlantSettings plant;                          ///< world, turbine, noise, seed (control-rate-consistent)
+  fault::DetectorSettings detector;                  ///< Ts = 1 / control_hz
+  control::FlightControllerSettings controller;      ///< Ts = 1 / control_hz, gravity = world gravity
+  std::vector<control::ManeuverInterval> maneuvers;  ///< the pilot's timeline, sorted by start
+  control::ReferenceGeneratorSettings references;    ///< Ts = 1 / control_hz; post_fault filled by the session
+  std::vector<PostFaultReferenceFile> post_fault_references;
 
   /// Re-checks every setting (the loader already did); throws InputError naming the source.
   void validate() const;

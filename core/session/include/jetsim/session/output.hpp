@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "jetsim/session/session.hpp"
 
@@ -11,12 +12,16 @@ namespace jetsim::session {
 /// Writes TelemetryFrames as CSV rows. Columns: t_s; per jet k (1-based in the names) thrust_N_k,
 /// thrust_rate_cmd_Nps_k, rpm_meas_k, rpm_ref_k, window_mean_rpm_k, status_k; linear_momentum_error,
 /// angular_momentum_error, joint_error_rad, com_{x,y,z}_m, com_ref_{x,y,z}_m, roll/pitch/yaw_deg and
-/// their _ref, weight_momentum, qp_status, qp_iterations, qp_solve_us, controller_step_us.
+/// their _ref, weight_momentum, qp_status, qp_iterations, qp_solve_us, controller_step_us; then what a
+/// replay needs to redraw the robot: base_{x,y,z}_m, thrust_true_N_k per jet, and per controlled joint
+/// (when names are given) q_<name>_rad and q_ref_<name>_rad.
 /// write() formats with fprintf into the stream's buffer (no allocation).
 class CsvLog {
  public:
   /// Opens (truncates) the file and writes the header. Throws InputError when it cannot be opened.
-  CsvLog(const std::string& path, int n_jets);
+  CsvLog(const std::string& path, int n_jets, const std::vector<std::string>& joint_names = {});
+  /// Same with the robot's jets and controlled joints.
+  CsvLog(const std::string& path, const model::RobotModel& robot);
   ~CsvLog();
   CsvLog(const CsvLog&) = delete;
   CsvLog& operator=(const CsvLog&) = delete;
@@ -26,6 +31,7 @@ class CsvLog {
  private:
   std::FILE* file_ = nullptr;
   int n_jets_ = 0;
+  int n_joints_ = 0;
 };
 
 /// The summary as JSON text (keys of the `jetsim run` contract).

@@ -2,7 +2,8 @@
 // Appendix C). Every control period (default 10 ms):
 //     readings = plant.sense();  health = detector.update(t, readings.rpm, previous command);
 //     command = controller.step(t, readings, status, references);  plant.apply(command);  plant.step(n)
-// The references stay at the initial CoM, attitude and posture (no maneuvers). Runtime events arrive
+// The references come from the ReferenceGenerator (spec §5.1–§5.2), driven by the scenario's maneuver
+// timeline or, once a runtime Maneuver/Waypoints command arrives, by those commands. Runtime events arrive
 // through a thread-safe CommandQueue and are applied between ticks. Each tick fills one preallocated
 // TelemetryFrame; after construction nothing in tick() allocates.
 //
@@ -23,6 +24,7 @@
 #include <vector>
 
 #include "jetsim/control/flight_controller.hpp"
+#include "jetsim/control/reference_generator.hpp"
 #include "jetsim/fault/rpm_fault_detector.hpp"
 #include "jetsim/model/robot_model.hpp"
 #include "jetsim/scenario/scenario.hpp"
@@ -32,9 +34,44 @@ namespace jetsim::session {
 
 /// A runtime event for a running session.
 struct SessionCommand {
-  enum class Kind { InjectFault, Pause, Resume, Stop };
+  enum class Kind { InjectFault, Pause, Resume, Stop, Maneuver, Waypoints };
   Kind kind = Kind::Stop;
   signals::FaultEvent fault;  ///< InjectFault: applied now (its t is replaced by the current time)
+  /// Maneuver: hold `maneuver`'s buttons for duration_s from now (Hover: release every button and drop
+  /// the waypoints). Replaces the scenario's timeline from now on.
+  control::Maneuver maneuver = control::Maneuver::Hover;
+  double duration_s = 0.0;
+  /// Waypoints: t_s counted from now (> 0, increasing), CoM [m] and yaw [rad]; at most
+  /// control::ReferenceGenerator::capacity(). Replaces the scenario's timeline from now on.
+  std::vector<control::Waypoint> waypoints;
+
+  static SessionCommand injectFault(const signals::FaultEvent& event) {
+    SessionCommand c;
+    c.kind = Kind::InjectFault;
+    c.fault = event;
+    return c;
+  }
+  static SessionCommand pause() { return ofKind(Kind::Pause); }
+  static SessionCommand resume() { return ofKind(Kind::Resume); }
+  static SessionCommand stop() { return ofKind(Kind::Stop); }
+  static SessionCommand fly(control::Maneuver maneuver, double duration_s) {
+    SessionCommand c = ofKind(Kind::Maneuver);
+    c.maneuver = maneuver;
+    c.duration_s = duration_s;
+    return c;
+  }
+  static SessionCommand followWaypoints(std::vector<control::Waypoint> waypoints) {
+    SessionCommand c = ofKind(Kind::Waypoints);
+    c.waypoints = std::move(waypoints);
+    return c;
+  }
+
+ private:
+  static SessionCommand ofKind(Kind kind) {
+    SessionCommand c;
+    c.kind = kind;
+    return c;
+  }
 };
 
 /// Multi-producer queue drained by the session between ticks.
@@ -64,7 +101,11 @@ struct TelemetryFrame {
   double angular_momentum_error = 0.0;              ///< [kg m²/s]
   double joint_error = 0.0;                         ///< ‖s − s_d‖ [rad]
   Vec3 com = Vec3::Zero(), com_ref = Vec3::Zero();  ///< [m]
-  Vec3 rpy = Vec3::Zero(), rpy_ref = Vec3::Zero();  ///< [rad]
+  Vec3 rpy = Vec3::Zero(), rpy_ref = Vec3::Zero();  ///< [rad] base roll/pitch/yaw, smoothed reference
+  Vec3 base_position = Vec3::Zero();                ///< [m] base-link origin (world), measured
+  Eigen::VectorXd joint_positions;                  ///< [rad] measured s (controlled-joint order)
+  Eigen::VectorXd joint_references;                 ///< [rad] smoothed s_d
+  Eigen::VectorXd thrust_true_N;                    ///< true thrust per jet (plant truth, for logs only)
   double com_error = 0.0;                           ///< [m]
   double attitude_error_rad = 0.0;                  ///< angle of R_dᵀ R_B [rad]
   double weight_momentum = 0.0;
@@ -121,6 +162,15 @@ class Session {
   void run(const std::function<void(const TelemetryFrame&)>& on_frame = {});
 
   CommandQueue& commands() { return queue_; }
+  /// Why `command` would be rejected (empty when it is valid): unknown jet, bad fraction, non-positive
+  /// or non-finite duration, waypoints not increasing in time or too many. Invalid commands that reach
+  /// the queue anyway are skipped at the next tick and counted (rejectedCommands()).
+  std::string check(const SessionCommand& command) const;
+  long rejectedCommands() const { return rejected_commands_; }
+  /// The reference generator (raw references, post-fault switch, waypoints).
+  const control::ReferenceGenerator& referenceGenerator() const { return *reference_generator_; }
+  /// The pilot's buttons applied at the last tick.
+  const control::PilotInput& pilot() const { return pilot_; }
   const TelemetryFrame& frame() const { return frame_; }
   double time() const;
   bool finished() const { return finished_; }
@@ -143,7 +193,14 @@ class Session {
   std::unique_ptr<sim::Plant> plant_;
   std::unique_ptr<fault::RpmFaultDetector> detector_;
   std::unique_ptr<control::FlightController> controller_;
+  std::unique_ptr<control::ReferenceGenerator> reference_generator_;
   control::FlightReferences references_;
+  control::PilotInput pilot_;
+  bool manual_ = false;  // a runtime Maneuver/Waypoints command replaced the scenario's timeline
+  control::Maneuver manual_maneuver_ = control::Maneuver::Hover;
+  double manual_end_s_ = 0.0;
+  std::vector<control::Waypoint> waypoint_buffer_;
+  long rejected_commands_ = 0;
   CommandQueue queue_;
   std::vector<SessionCommand> drained_;
 

@@ -1,0 +1,293 @@
+#include "jetsim/control/reference_generator.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "jetsim/common/error.hpp"
+#include "jetsim/common/validate.hpp"
+
+namespace jetsim::control {
+
+namespace {
+
+struct ManeuverEntry {
+  Maneuver maneuver;
+  std::string_view name;
+  PilotInput input;
+};
+
+// forward = −x of the yaw frame, left = −y, yaw_left = +z (spec §5.3: the paper's forward is mf = −1).
+constexpr ManeuverEntry kManeuvers[] = {
+    {Maneuver::Hover, "hover", {}},
+    {Maneuver::Up, "up", {0, 0, 1, 0, 0, 0}},
+    {Maneuver::Down, "down", {0, 0, -1, 0, 0, 0}},
+    {Maneuver::Forward, "forward", {-1, 0, 0, 0, 0, 0}},
+    {Maneuver::Backward, "backward", {1, 0, 0, 0, 0, 0}},
+    {Maneuver::Left, "left", {0, -1, 0, 0, 0, 0}},
+    {Maneuver::Right, "right", {0, 1, 0, 0, 0, 0}},
+    {Maneuver::YawLeft, "yaw_left", {0, 0, 0, 0, 0, 1}},
+    {Maneuver::YawRight, "yaw_right", {0, 0, 0, 0, 0, -1}},
+};
+
+Mat3 rotationZ(double yaw) {
+  Mat3 R;
+  R << std::cos(yaw), -std::sin(yaw), 0.0, std::sin(yaw), std::cos(yaw), 0.0, 0.0, 0.0, 1.0;
+  return R;
+}
+
+}  // namespace
+
+PilotInput pilotInput(Maneuver maneuver) {
+  for (const ManeuverEntry& e : kManeuvers)
+    if (e.maneuver == maneuver) return e.input;
+  return {};
+}
+
+std::string_view maneuverName(Maneuver maneuver) {
+  for (const ManeuverEntry& e : kManeuvers)
+    if (e.maneuver == maneuver) return e.name;
+  return "hover";
+}
+
+bool parseManeuver(std::string_view name, Maneuver& out) {
+  for (const ManeuverEntry& e : kManeuvers)
+    if (e.name == name) {
+      out = e.maneuver;
+      return true;
+    }
+  return false;
+}
+
+std::string maneuverNames() {
+  std::string names;
+  for (const ManeuverEntry& e : kManeuvers) {
+    if (!names.empty()) names += ", ";
+    names += e.name;
+  }
+  return names;
+}
+
+// ---- settings -------------------------------------------------------------------------------------------
+
+void ReferenceGeneratorSettings::validate() const {
+  const std::string where = "reference generator settings";
+  requirePositive(where, "Ts", Ts);
+  for (int i = 0; i < 3; ++i) {
+    requireNonNegative(where, "step_m", step_m[i]);
+    requireNonNegative(where, "step_rpy_deg", step_rpy_deg[i]);
+  }
+  requireNonNegative(where, "fault_slowdown_rate", fault_slowdown_rate);
+  requireNonNegative(where, "fault_slowdown_s", fault_slowdown_s);
+  requireNonNegative(where, "roll_limit_deg", roll_limit_deg);
+  if (!(std::isfinite(pitch_min_deg) && std::isfinite(pitch_max_deg) && pitch_min_deg <= pitch_max_deg))
+    throwInputError(where, "pitch limits: expected finite pitch_min_deg <= pitch_max_deg, got " +
+                               numberText(pitch_min_deg) + " and " + numberText(pitch_max_deg));
+  requirePositive(where, "com_settling_s", com_settling_s);
+  requirePositive(where, "jerk_settling_s", jerk_settling_s);
+  requirePositive(where, "joint_settling_s", joint_settling_s);
+  requirePositive(where, "omega_settling_s", omega_settling_s);
+  requireNonNegative(where, "rotation_gain", rotation_gain);
+}
+
+// ---- minimum-jerk filter --------------------------------------------------------------------------------
+
+MinimumJerkFilter::MinimumJerkFilter(int size, double T, double Ts) : size_(size) {
+  // F(s) = −a / (s³ − c s² − b s − a), a triple pole near −5.3223/T (spec §5.2), Tustin at Ts.
+  const double a = -150.765868956161 / (T * T * T);
+  const double b = -84.9812819469538 / (T * T);
+  const double c = -15.9669610709384 / T;
+  const double m = 4.0 * c * Ts, n = 2.0 * b * Ts * Ts, p = a * Ts * Ts * Ts;
+  den_[0] = m + n + p - 8.0;
+  den_[1] = -m + n + 3.0 * p + 24.0;
+  den_[2] = -m - n + 3.0 * p - 24.0;
+  den_[3] = m - n + p + 8.0;
+  const double v = 2.0 * a * Ts * Ts, w = 4.0 * a * Ts;
+  const double np[4] = {p, 3.0 * p, 3.0 * p, p}, nv[4] = {v, v, -v, -v}, na[4] = {w, -w, -w, w};
+  for (int i = 0; i < 4; ++i) {
+    num_p_[i] = np[i];
+    num_v_[i] = nv[i];
+    num_a_[i] = na[i];
+    x_[i] = y_[i] = yv_[i] = ya_[i] = Eigen::VectorXd::Zero(size);
+  }
+}
+
+void MinimumJerkFilter::reset(const Eigen::VectorXd& y0) {
+  for (int i = 0; i < 4; ++i) {
+    x_[i] = y0;
+    y_[i] = y0;
+    yv_[i].setZero();
+    ya_[i].setZero();
+  }
+}
+
+void MinimumJerkFilter::step(const Eigen::VectorXd& x) {
+  for (int i = 3; i > 0; --i) {
+    x_[i].swap(x_[i - 1]);
+    y_[i].swap(y_[i - 1]);
+    yv_[i].swap(yv_[i - 1]);
+    ya_[i].swap(ya_[i - 1]);
+  }
+  x_[0] = x;
+  const double inv = 1.0 / den_[0];
+  y_[0] = inv * (num_p_[0] * x_[0] + num_p_[1] * x_[1] + num_p_[2] * x_[2] + num_p_[3] * x_[3] - den_[1] * y_[1] -
+                 den_[2] * y_[2] - den_[3] * y_[3]);
+  yv_[0] = inv * (num_v_[0] * x_[0] + num_v_[1] * x_[1] + num_v_[2] * x_[2] + num_v_[3] * x_[3] - den_[1] * yv_[1] -
+                  den_[2] * yv_[2] - den_[3] * yv_[3]);
+  ya_[0] = inv * (num_a_[0] * x_[0] + num_a_[1] * x_[1] + num_a_[2] * x_[2] + num_a_[3] * x_[3] - den_[1] * ya_[1] -
+                  den_[2] * ya_[2] - den_[3] * ya_[3]);
+}
+
+// ---- reference generator --------------------------------------------------------------------------------
+
+ReferenceGenerator::ReferenceGenerator(int n_joints, int n_jets, const ReferenceGeneratorSettings& settings)
+    : settings_(settings), nj_(n_joints), K_(n_jets) {
+  settings_.validate();
+  for (const PostFaultReference& r : settings_.post_fault) {
+    const std::string where = r.source.empty() ? std::string("post-fault references") : r.source;
+    if (r.jet < 0 || r.jet >= K_)
+      throwInputError(where, "jet index " + std::to_string(r.jet) + " out of range (the robot has " +
+                                 std::to_string(K_) + " jets)");
+    if (r.s.size() != nj_)
+      throwInputError(where, "posture has " + std::to_string(r.s.size()) + " joints, the robot " + std::to_string(nj_));
+    if (!r.s.allFinite() || !std::isfinite(r.roll_rad) || !std::isfinite(r.pitch_rad))
+      throwInputError(where, "non-finite joint position or attitude");
+  }
+  const double Ts = settings_.Ts;
+  com_filter_ = MinimumJerkFilter(3, settings_.com_settling_s, Ts);
+  jerk_filter_ = MinimumJerkFilter(3, settings_.jerk_settling_s, Ts);
+  joint_filter_ = MinimumJerkFilter(nj_, settings_.joint_settling_s, Ts);
+  omega_filter_ = MinimumJerkFilter(3, settings_.omega_settling_s, Ts);
+  raw_.s_d = Eigen::VectorXd::Zero(nj_);
+  s0_ = Eigen::VectorXd::Zero(nj_);
+  tmp3_ = Eigen::VectorXd::Zero(3);
+  tmpj_ = Eigen::VectorXd::Zero(nj_);
+  waypoints_.resize(static_cast<std::size_t>(capacity()) + 1);
+}
+
+void ReferenceGenerator::reset(const Vec3& com, const Mat3& R_WB, const Eigen::VectorXd& s0) {
+  if (s0.size() != nj_) throwInputError("reference generator", "initial posture has the wrong size");
+  s0_ = s0;
+  raw_.p_ref = com;
+  raw_.rpy_ref = rpyFromRotation(R_WB);
+  raw_.s_d = s0;
+  raw_.post_fault_jet = -1;
+  tau_r_ = 0.0;
+  waypoint_count_ = 0;
+  tmp3_ = com;
+  com_filter_.reset(tmp3_);
+  tmp3_.setZero();
+  jerk_filter_.reset(tmp3_);
+  omega_filter_.reset(tmp3_);
+  joint_filter_.reset(s0);
+  R_s_ = rotationFromRpy(raw_.rpy_ref);
+  initialized_ = true;
+}
+
+void ReferenceGenerator::setWaypoints(double now, const std::vector<Waypoint>& waypoints) {
+  if (static_cast<int>(waypoints.size()) > capacity())
+    throwInputError("waypoints",
+                    "at most " + std::to_string(capacity()) + " waypoints, got " + std::to_string(waypoints.size()));
+  double t_prev = now;
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    const Waypoint& w = waypoints[i];
+    const std::string where = "waypoints[" + std::to_string(i) + "]";
+    if (!(std::isfinite(w.t_s) && w.t_s > t_prev))
+      throwInputError(where, "t_s must be later than the previous waypoint (and than now), got " + numberText(w.t_s));
+    if (!w.com_m.allFinite() || !std::isfinite(w.yaw_rad)) throwInputError(where, "non-finite com_m or yaw");
+    t_prev = w.t_s;
+  }
+  if (waypoints.empty()) {
+    clearWaypoints();
+    return;
+  }
+  waypoints_[0] = Waypoint{now, raw_.p_ref, raw_.rpy_ref[2]};
+  for (std::size_t i = 0; i < waypoints.size(); ++i) waypoints_[i + 1] = waypoints[i];
+  waypoint_count_ = static_cast<int>(waypoints.size()) + 1;
+}
+
+void ReferenceGenerator::clearWaypoints() {
+  waypoint_count_ = 0;
+}
+
+void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::VectorXi& jet_status,
+                              FlightReferences& out) {
+  if (!initialized_) throwInputError("reference generator", "step() before reset()");
+  const ReferenceGeneratorSettings& S = settings_;
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  bool any_fault = false;
+  for (int k = 0; k < jet_status.size(); ++k) any_fault = any_fault || jet_status[k] > 0;
+
+  // ---- raw references (§5.1) ----
+  Vec3& rpy = raw_.rpy_ref;
+  const bool waypoints = waypoint_count_ > 0;
+  rpy[0] += S.step_rpy_deg[0] * kDeg * pilot.roll;
+  rpy[1] += S.step_rpy_deg[1] * kDeg * pilot.pitch;
+  if (!waypoints) rpy[2] += S.step_rpy_deg[2] * kDeg * pilot.yaw;
+  Vec3 dp = S.step_m;
+  if (any_fault) {
+    if (tau_r_ < S.fault_slowdown_s) dp *= std::exp(-S.fault_slowdown_rate * tau_r_);
+    tau_r_ += S.Ts;
+  }
+  if (waypoints) {
+    // linear interpolation in time between the stored points; the last one is held and then released
+    const Waypoint& last = waypoints_[static_cast<std::size_t>(waypoint_count_ - 1)];
+    if (t >= last.t_s) {
+      raw_.p_ref = last.com_m;
+      rpy[2] = last.yaw_rad;
+      waypoint_count_ = 0;
+    } else {
+      int i = 1;
+      while (waypoints_[static_cast<std::size_t>(i)].t_s <= t) ++i;
+      const Waypoint& a = waypoints_[static_cast<std::size_t>(i - 1)];
+      const Waypoint& b = waypoints_[static_cast<std::size_t>(i)];
+      const double lambda = std::clamp((t - a.t_s) / (b.t_s - a.t_s), 0.0, 1.0);
+      raw_.p_ref = a.com_m + lambda * (b.com_m - a.com_m);
+      rpy[2] = a.yaw_rad + lambda * (b.yaw_rad - a.yaw_rad);
+    }
+  } else {
+    const Vec3 buttons(pilot.forward, pilot.lateral, pilot.up);
+    raw_.p_ref += rotationZ(rpy[2]) * dp.cwiseProduct(buttons);
+  }
+  rpy[0] = std::clamp(rpy[0], -S.roll_limit_deg * kDeg, S.roll_limit_deg * kDeg);
+  rpy[1] = std::clamp(rpy[1], S.pitch_min_deg * kDeg, S.pitch_max_deg * kDeg);
+  raw_.s_d = s0_;
+  raw_.post_fault_jet = -1;
+  if (any_fault) {
+    // the first faulty jet (lowest index) that has references; spec §5.1 switches on status > 0
+    for (int k = 0; k < jet_status.size() && raw_.post_fault_jet < 0; ++k) {
+      if (jet_status[k] <= 0) continue;
+      for (const PostFaultReference& r : S.post_fault)
+        if (r.jet == k) {
+          raw_.s_d = r.s;
+          rpy[0] = r.roll_rad;
+          rpy[1] = r.pitch_rad;
+          raw_.post_fault_jet = k;
+          break;
+        }
+    }
+  }
+
+  // ---- smoothing (§5.2) ----
+  tmp3_ = raw_.p_ref;
+  com_filter_.step(tmp3_);
+  out.p_d = com_filter_.position();
+  out.p_d_dot = com_filter_.velocity();
+  out.p_d_ddot = com_filter_.acceleration();
+  jerk_filter_.step(com_filter_.acceleration());
+  out.p_d_dddot = jerk_filter_.velocity();
+
+  joint_filter_.step(raw_.s_d);
+  out.s_d = joint_filter_.position();
+
+  const Mat3 R_ref = rotationFromRpy(rpy);
+  const Vec3 omega_s = -S.rotation_gain * skv(R_ref.transpose() * R_s_);
+  out.R_d = R_s_;
+  tmp3_ = omega_s;
+  omega_filter_.step(tmp3_);
+  out.omega_d = omega_filter_.position();
+  // forward Euler of Ṙ_s = R_s S(ω_s) + (𝟙 − R_s R_sᵀ) R_s (the second term pulls R_s back onto SO(3))
+  const Mat3 R_dot = R_s_ * skew(omega_s) + (Mat3::Identity() - R_s_ * R_s_.transpose()) * R_s_;
+  R_s_ += S.Ts * R_dot;
+}
+
+}  // namespace jetsim::control

@@ -1,0 +1,283 @@
+// Reference generator (controller-spec §5.1–§5.2): the minimum-jerk filter against its defining
+// properties (90 % of a step at t = T, unit DC gain, velocity/acceleration outputs = derivatives of the
+// position output), the pilot's steps, the fault slow-down, flying limits, the post-fault switch, the
+// SO(3) smoother and waypoints.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "allocation_counter.hpp"
+#include "jetsim/common/error.hpp"
+#include "jetsim/control/reference_generator.hpp"
+
+using namespace jetsim;
+using control::MinimumJerkFilter;
+using control::PilotInput;
+using control::ReferenceGenerator;
+
+namespace {
+
+constexpr double kTs = 0.01;
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+Eigen::VectorXd scalar(double x) {
+  return Eigen::VectorXd::Constant(1, x);
+}
+
+struct Fixture {
+  static constexpr int kJoints = 5, kJets = 4;
+  ReferenceGenerator gen;
+  control::FlightReferences out;
+  Eigen::VectorXi status = Eigen::VectorXi::Zero(kJets);
+  Eigen::VectorXd s0 = Eigen::VectorXd::LinSpaced(kJoints, -0.2, 0.3);
+  explicit Fixture(const control::ReferenceGeneratorSettings& settings = {}) : gen(kJoints, kJets, settings) {
+    out.s_d = Eigen::VectorXd::Zero(kJoints);
+    gen.reset(Vec3(1.0, 2.0, 3.0), Mat3::Identity(), s0);
+  }
+  void run(int steps, const PilotInput& pilot, double& t) {
+    for (int i = 0; i < steps; ++i, t += kTs) gen.step(t, pilot, status, out);
+  }
+};
+
+}  // namespace
+
+TEST(MinimumJerkFilter, StepReachesNinetyPercentAtTheSettlingTime) {
+  // spec §5.2: 90.1 % at t = T for T = 1.5 s, Ts = 0.01 s
+  MinimumJerkFilter f(1, 1.5, kTs);
+  f.reset(scalar(0.0));
+  double at_T = 0.0;
+  for (int k = 1; k <= 1000; ++k) {
+    f.step(scalar(1.0));
+    if (k == 150) at_T = f.position()[0];
+  }
+  EXPECT_NEAR(at_T, 0.901, 0.005);
+  EXPECT_NEAR(f.position()[0], 1.0, 1e-9);  // unit DC gain
+  EXPECT_NEAR(f.velocity()[0], 0.0, 1e-9);
+  EXPECT_NEAR(f.acceleration()[0], 0.0, 1e-9);
+}
+
+TEST(MinimumJerkFilter, VelocityAndAccelerationAreDerivativesOfThePosition) {
+  for (double T : {0.25, 1.5}) {
+    MinimumJerkFilter f(1, T, kTs);
+    f.reset(scalar(0.0));
+    double p_prev = 0.0, v_prev = 0.0, a_prev = 0.0, v_max = 0.0, a_max = 0.0, dv = 0.0, da = 0.0;
+    for (int k = 1; k <= static_cast<int>(4 * T / kTs); ++k) {
+      f.step(scalar(1.0));
+      const double p = f.position()[0], v = f.velocity()[0], a = f.acceleration()[0];
+      // Tustin: the trapezoidal average of the derivative output over a step equals the increment
+      if (k > 1) {
+        dv = std::max(dv, std::abs((p - p_prev) / kTs - 0.5 * (v + v_prev)));
+        da = std::max(da, std::abs((v - v_prev) / kTs - 0.5 * (a + a_prev)));
+      }
+      v_max = std::max(v_max, std::abs(v));
+      a_max = std::max(a_max, std::abs(a));
+      p_prev = p;
+      v_prev = v;
+      a_prev = a;
+    }
+    EXPECT_GT(v_max, 0.5 / T) << "T = " << T;
+    EXPECT_LT(dv, 1e-9 * v_max + 1e-12) << "T = " << T;
+    EXPECT_LT(da, 1e-9 * a_max + 1e-12) << "T = " << T;
+  }
+}
+
+TEST(MinimumJerkFilter, ShortFilterDifferentiatesASmoothInput) {
+  // The jerk filter of §5.2 has T = 0.005 s < Ts: its velocity output must still be the derivative of a
+  // slow input (sin t → cos t), and the filter must stay stable.
+  MinimumJerkFilter f(1, 0.005, kTs);
+  f.reset(scalar(0.0));
+  double worst = 0.0;
+  for (int k = 1; k <= 1000; ++k) {
+    const double t = k * kTs;
+    f.step(scalar(std::sin(t)));
+    if (k > 50) worst = std::max(worst, std::abs(f.velocity()[0] - std::cos(t)));
+  }
+  EXPECT_LT(worst, 0.02);
+}
+
+TEST(ReferenceGenerator, PilotStepsMoveTheRawReferences) {
+  Fixture fx;
+  double t = 0.0;
+  fx.run(100, {0, 0, 1, 0, 0, 0}, t);  // up
+  EXPECT_NEAR(fx.gen.raw().p_ref.z(), 3.0 + 100 * 0.0075, 1e-12);
+  fx.run(200, {0, 0, 0, 0, 0, 1}, t);  // yaw +0.35°/step → 70°
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[2], 70.0 * kDeg, 1e-12);
+  const Vec3 before = fx.gen.raw().p_ref;
+  fx.run(10, {-1, 0, 0, 0, 0, 0}, t);  // forward = −x of the yaw frame
+  const Vec3 d = fx.gen.raw().p_ref - before;
+  EXPECT_NEAR(d.x(), -10 * 0.0075 * std::cos(70.0 * kDeg), 1e-12);
+  EXPECT_NEAR(d.y(), -10 * 0.0075 * std::sin(70.0 * kDeg), 1e-12);
+  EXPECT_NEAR(d.z(), 0.0, 1e-15);
+  const Vec3 b2 = fx.gen.raw().p_ref;
+  fx.run(10, {0, 1, 0, 0, 0, 0}, t);  // lateral +y of the yaw frame, 0.0025 m/step
+  const Vec3 d2 = fx.gen.raw().p_ref - b2;
+  EXPECT_NEAR(d2.x(), -10 * 0.0025 * std::sin(70.0 * kDeg), 1e-12);
+  EXPECT_NEAR(d2.y(), 10 * 0.0025 * std::cos(70.0 * kDeg), 1e-12);
+}
+
+TEST(ReferenceGenerator, FlyingLimitsClampRollAndPitch) {
+  Fixture fx;
+  double t = 0.0;
+  fx.run(100, {0, 0, 0, 1, 1, 0}, t);  // +15° roll, +35° pitch requested
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[0], 5.0 * kDeg, 1e-12);
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[1], 0.0, 1e-12);
+  fx.run(200, {0, 0, 0, -1, -1, 0}, t);
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[0], -5.0 * kDeg, 1e-12);
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[1], -30.0 * kDeg, 1e-12);
+}
+
+TEST(ReferenceGenerator, FaultSlowsTranslationsForSevenAndAHalfSeconds) {
+  Fixture fx;
+  double t = 0.0;
+  fx.status[2] = 1;
+  const PilotInput up{0, 0, 1, 0, 0, 0};
+  for (int k = 0; k < 900; ++k, t += kTs) {
+    const double z = fx.gen.raw().p_ref.z();
+    const double tau = fx.gen.faultTimer();
+    fx.gen.step(t, up, fx.status, fx.out);
+    const double expected = tau < 7.5 ? 0.0075 * std::exp(-0.75 * tau) : 0.0075;
+    ASSERT_NEAR(fx.gen.raw().p_ref.z() - z, expected, 1e-15) << "step " << k;
+  }
+  EXPECT_NEAR(fx.gen.faultTimer(), 9.0, 1e-9);
+}
+
+TEST(ReferenceGenerator, PostFaultReferencesSwitchPostureAndRollPitchOfTheFaultyJet) {
+  control::ReferenceGeneratorSettings settings;
+  control::PostFaultReference r;
+  r.jet = 1;
+  r.s = Eigen::VectorXd::Constant(Fixture::kJoints, 0.4);
+  r.roll_rad = 8.0 * kDeg;  // outside the ±5° flying limit: the optimizer's values override the clamp
+  r.pitch_rad = -4.0 * kDeg;
+  settings.post_fault.push_back(r);
+  Fixture fx(settings);
+  double t = 0.0;
+  fx.run(10, {}, t);
+  EXPECT_EQ(fx.gen.raw().post_fault_jet, -1);
+  EXPECT_TRUE(fx.gen.raw().s_d.isApprox(fx.s0));
+  fx.status[3] = 1;  // another jet, no references for it: unchanged
+  fx.run(10, {}, t);
+  EXPECT_EQ(fx.gen.raw().post_fault_jet, -1);
+  EXPECT_TRUE(fx.gen.raw().s_d.isApprox(fx.s0));
+  fx.status[1] = 2;
+  fx.run(1, {}, t);
+  EXPECT_EQ(fx.gen.raw().post_fault_jet, 1);
+  EXPECT_TRUE(fx.gen.raw().s_d.isApprox(r.s));
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[0], r.roll_rad, 1e-15);
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[1], r.pitch_rad, 1e-15);
+  // smoothed posture: 0.25 s minimum jerk → within 1e-6 after 2 s; attitude follows through the smoother
+  fx.run(200, {}, t);
+  EXPECT_LT((fx.out.s_d - r.s).cwiseAbs().maxCoeff(), 1e-6);
+  fx.run(800, {}, t);
+  const Vec3 rpy_d = rpyFromRotation(fx.out.R_d);
+  EXPECT_NEAR(rpy_d[0], r.roll_rad, 1e-3 * kDeg);
+  EXPECT_NEAR(rpy_d[1], r.pitch_rad, 1e-3 * kDeg);
+}
+
+TEST(ReferenceGenerator, RotationSmootherConvergesAtRateKRAndStaysOnSO3) {
+  Fixture fx;
+  double t = 0.0;
+  fx.run(20, {0, 0, 0, 0, 0, 1}, t);  // 7° of yaw requested in 0.2 s
+  const double target = 20 * 0.35 * kDeg;
+  double err_1s = 0.0;
+  for (int k = 0; k < 500; ++k, t += kTs) {
+    fx.gen.step(t, {}, fx.status, fx.out);
+    const Mat3& R = fx.out.R_d;
+    // forward Euler leaves SO(3) at O(Ts²) per step; the (𝟙 − R Rᵀ) R term pulls it back
+    ASSERT_LT((R * R.transpose() - Mat3::Identity()).norm(), 1e-4);
+    if (k == 99) err_1s = target - rpyFromRotation(R)[2];
+  }
+  // first-order smoother with k_R = 1 from an error of ~7° (minus what it caught up during the ramp)
+  EXPECT_GT(err_1s, 0.0);
+  EXPECT_LT(err_1s, target * std::exp(-1.0) * 1.1);
+  EXPECT_NEAR(rpyFromRotation(fx.out.R_d)[2], target, target * std::exp(-5.0) * 1.2);
+  // ω_d is the (smoothed) body angular velocity of R_d: about +z, positive while yaw catches up
+  EXPECT_GT(fx.out.omega_d.z(), 0.0);
+  EXPECT_NEAR(fx.out.omega_d.z(), target - rpyFromRotation(fx.out.R_d)[2], 2e-3);
+}
+
+TEST(ReferenceGenerator, CoMReferenceIsSmoothedWithItsDerivatives) {
+  Fixture fx;
+  double t = 0.0;
+  fx.gen.step(t, {}, fx.status, fx.out);
+  t += kTs;
+  Vec3 p_prev = fx.out.p_d, v_prev = fx.out.p_d_dot, a_prev = fx.out.p_d_ddot;
+  double worst_v = 0.0, worst_j = 0.0, j_max = 0.0;
+  for (int k = 0; k < 500; ++k, t += kTs) {
+    fx.gen.step(t, k < 100 ? PilotInput{0, 0, 1, 0, 0, 0} : PilotInput{}, fx.status, fx.out);  // 0.75 m in 1 s
+    worst_v =
+        std::max(worst_v, std::abs((fx.out.p_d.z() - p_prev.z()) / kTs - 0.5 * (fx.out.p_d_dot.z() + v_prev.z())));
+    // the jerk is the derivative of p̈_d through a filter much faster than the signal
+    worst_j = std::max(worst_j, std::abs((fx.out.p_d_ddot.z() - a_prev.z()) / kTs - fx.out.p_d_dddot.z()));
+    j_max = std::max(j_max, std::abs(fx.out.p_d_dddot.z()));
+    p_prev = fx.out.p_d;
+    v_prev = fx.out.p_d_dot;
+    a_prev = fx.out.p_d_ddot;
+  }
+  EXPECT_LT(worst_v, 1e-9);
+  EXPECT_GT(j_max, 0.1);
+  EXPECT_LT(worst_j, 0.6 * j_max);
+  EXPECT_NEAR(fx.out.p_d.z(), 3.75, 1e-3);  // 1.5 s settling: well settled 4 s after the ramp
+}
+
+TEST(ReferenceGenerator, WaypointsAreInterpolatedThenHeld) {
+  Fixture fx;
+  double t = 0.0;
+  fx.run(10, {}, t);
+  const Vec3 start = fx.gen.raw().p_ref;
+  std::vector<control::Waypoint> w{{t + 1.0, Vec3(2.0, 2.0, 4.0), 0.5}, {t + 2.0, Vec3(2.0, 3.0, 4.0), 0.5}};
+  fx.gen.setWaypoints(t, w);
+  EXPECT_TRUE(fx.gen.waypointsActive());
+  const double t0 = t;
+  fx.run(50, {0, 0, 1, 0, 0, 1}, t);  // buttons are ignored for translation and yaw
+  const double lambda = (t - kTs - t0) / 1.0;
+  EXPECT_TRUE(fx.gen.raw().p_ref.isApprox(start + lambda * (Vec3(2.0, 2.0, 4.0) - start), 1e-12));
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[2], lambda * 0.5, 1e-12);
+  fx.run(200, {}, t);
+  EXPECT_FALSE(fx.gen.waypointsActive());
+  EXPECT_TRUE(fx.gen.raw().p_ref.isApprox(Vec3(2.0, 3.0, 4.0)));
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[2], 0.5, 1e-15);
+  // out of order or too many → InputError, nothing changed
+  std::vector<control::Waypoint> bad{{t + 2.0, Vec3::Zero(), 0.0}, {t + 1.0, Vec3::Zero(), 0.0}};
+  EXPECT_THROW(fx.gen.setWaypoints(t, bad), InputError);
+  EXPECT_FALSE(fx.gen.waypointsActive());
+  std::vector<control::Waypoint> many(ReferenceGenerator::capacity() + 1);
+  for (std::size_t i = 0; i < many.size(); ++i) many[i].t_s = t + 1.0 + static_cast<double>(i);
+  EXPECT_THROW(fx.gen.setWaypoints(t, many), InputError);
+}
+
+TEST(ReferenceGenerator, ManeuverNamesRoundTrip) {
+  for (auto m : {control::Maneuver::Hover, control::Maneuver::Up, control::Maneuver::Down, control::Maneuver::Forward,
+                 control::Maneuver::Backward, control::Maneuver::Left, control::Maneuver::Right,
+                 control::Maneuver::YawLeft, control::Maneuver::YawRight}) {
+    control::Maneuver parsed = control::Maneuver::Hover;
+    ASSERT_TRUE(control::parseManeuver(control::maneuverName(m), parsed));
+    EXPECT_EQ(parsed, m);
+  }
+  control::Maneuver dummy;
+  EXPECT_FALSE(control::parseManeuver("sideways", dummy));
+  EXPECT_EQ(control::pilotInput(control::Maneuver::Forward).forward, -1);
+  EXPECT_EQ(control::pilotInput(control::Maneuver::YawLeft).yaw, 1);
+  EXPECT_FALSE(control::pilotInput(control::Maneuver::Hover).any());
+}
+
+TEST(ReferenceGenerator, BadSettingsAndReferencesAreRejected) {
+  control::ReferenceGeneratorSettings s;
+  s.com_settling_s = 0.0;
+  EXPECT_THROW(ReferenceGenerator(5, 4, s), InputError);
+  control::ReferenceGeneratorSettings r;
+  r.post_fault.push_back({7, Eigen::VectorXd::Zero(5), 0.0, 0.0, "file.json"});
+  EXPECT_THROW(ReferenceGenerator(5, 4, r), InputError);
+  r.post_fault[0].jet = 1;
+  r.post_fault[0].s = Eigen::VectorXd::Zero(3);
+  EXPECT_THROW(ReferenceGenerator(5, 4, r), InputError);
+}
+
+TEST(ReferenceGenerator, StepDoesNotAllocate) {
+  Fixture fx;
+  double t = 0.0;
+  fx.run(5, {0, 0, 1, 0, 0, 1}, t);
+  fx.status[1] = 1;
+  const long before = test::heapAllocations();
+  fx.run(300, {-1, 1, 1, 1, -1, 1}, t);
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+}

@@ -1,0 +1,167 @@
+// The session's references (controller-spec §5.1–§5.3): the paper's maneuver timeline in
+// nominal-flight.json, runtime maneuvers and waypoints through the command queue, command checking,
+// and the switch to post-fault references read from an optimizer file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "jetsim/common/error.hpp"
+#include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/session.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+using session::SessionCommand;
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+scenario::Scenario load(const std::string& name, const std::vector<std::string>& overrides = {}) {
+  return scenario::loadScenario(test::sourcePath("scenarios/" + name), overrides);
+}
+
+/// Runs to the end and keeps the frame at each requested time (nearest control step).
+std::vector<session::TelemetryFrame> framesAt(session::Session& s, const std::vector<double>& times) {
+  std::vector<session::TelemetryFrame> out(times.size());
+  s.run([&](const session::TelemetryFrame& f) {
+    for (std::size_t i = 0; i < times.size(); ++i)
+      if (std::abs(f.t - times[i]) < 0.005) out[i] = f;
+  });
+  return out;
+}
+
+SessionCommand maneuver(control::Maneuver m, double duration) {
+  return SessionCommand::fly(m, duration);
+}
+
+}  // namespace
+
+TEST(SessionReferences, NominalFlightFollowsThePaperTimeline) {
+  session::Session s(load("nominal-flight.json"));
+  const Vec3 com0 = s.frame().com;
+  // 4.99 s: before the climb; 15: after it (499 steps of 7.5 mm); 24.9; 32: after descent (299 steps)
+  // and yaw (199 steps of 0.35°); 44.9: after forward (699 steps along −x of the yaw frame). The
+  // attitude smoother is first order with k_R = 1 s⁻¹: after the 2 s yaw ramp it lags ≈ 35°·e⁻¹ at 32 s
+  // and ≈ 0.2° at 36 s.
+  const auto f = framesAt(s, {4.99, 15.0, 24.9, 32.0, 44.9, 36.0});
+  const session::Summary sum = s.summary();
+  std::printf("[nominal flight] survived %d, false alarms %ld, CoM err max %.3f m, attitude err max %.2f deg, x%.1f\n",
+              sum.survived, sum.false_alarms, sum.com_error_max_m, sum.attitude_error_max_deg, sum.realtime_factor);
+  ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  EXPECT_EQ(sum.false_alarms, 0);
+  const double climb = 499 * 0.0075, descent = 299 * 0.0075, yaw = 199 * 0.35, forward = 699 * 0.0075;
+  EXPECT_NEAR(f[0].com_ref.z(), com0.z(), 1e-6);
+  EXPECT_NEAR(f[1].com_ref.z(), com0.z() + climb, 2e-3);  // smoothed: 5 s after the ramp, settled
+  EXPECT_NEAR(f[1].com.z(), com0.z() + climb, 0.05);      // and the CoM is there
+  EXPECT_NEAR(f[3].com_ref.z(), com0.z() + climb - descent, 5e-3);
+  EXPECT_NEAR(f[5].rpy_ref[2] * kRadToDeg, yaw, 0.5);
+  EXPECT_NEAR(f[5].rpy[2] * kRadToDeg, yaw, 3.0);
+  const double psi = yaw / kRadToDeg;
+  const Vec3 moved = f[4].com_ref - f[3].com_ref;
+  EXPECT_NEAR(moved.x(), -forward * std::cos(psi), 0.02);
+  EXPECT_NEAR(moved.y(), -forward * std::sin(psi), 0.02);
+  EXPECT_NEAR((f[4].com - f[4].com_ref).norm(), 0.0, 0.1);
+  EXPECT_LT(sum.com_error_max_m, 0.5);
+}
+
+TEST(SessionReferences, RuntimeManeuverAndWaypointsMoveTheReferenceAndTheCoMFollows) {
+  session::Session s(load("hover.json", {"duration_s=12"}));
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(s.tick());
+  const Vec3 com0 = s.frame().com_ref;
+  s.commands().push(maneuver(control::Maneuver::Up, 1.0));
+  for (int i = 0; i < 400; ++i) ASSERT_TRUE(s.tick());  // 1 s up, 3 s to settle
+  EXPECT_NEAR(s.frame().com_ref.z() - com0.z(), 0.75, 0.01);
+  EXPECT_NEAR((s.frame().com - s.frame().com_ref).norm(), 0.0, 0.05);
+  // waypoints: 0.5 m along x and 20° of yaw in 2 s, then 0.3 m down by 3 s
+  SessionCommand w;
+  w.kind = SessionCommand::Kind::Waypoints;
+  const Vec3 p = s.referenceGenerator().raw().p_ref;
+  w.waypoints = {{2.0, p + Vec3(0.5, 0.0, 0.0), 20.0 / kRadToDeg}, {3.0, p + Vec3(0.5, 0.0, -0.3), 20.0 / kRadToDeg}};
+  s.commands().push(w);
+  for (int i = 0; i < 600; ++i) ASSERT_TRUE(s.tick());
+  EXPECT_FALSE(s.referenceGenerator().waypointsActive());
+  EXPECT_TRUE(s.referenceGenerator().raw().p_ref.isApprox(p + Vec3(0.5, 0.0, -0.3), 1e-9));
+  EXPECT_NEAR((s.frame().com - (p + Vec3(0.5, 0.0, -0.3))).norm(), 0.0, 0.05);
+  EXPECT_NEAR(s.frame().rpy[2] * kRadToDeg, 20.0, 2.0);
+  // hover releases every button: the reference stays
+  s.commands().push(maneuver(control::Maneuver::Forward, 5.0));
+  s.commands().push(maneuver(control::Maneuver::Hover, 0.0));
+  const Vec3 held = s.referenceGenerator().raw().p_ref;
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(s.tick());
+  EXPECT_TRUE(s.referenceGenerator().raw().p_ref.isApprox(held, 1e-12));
+  EXPECT_EQ(s.rejectedCommands(), 0);
+}
+
+TEST(SessionReferences, InvalidCommandsAreNamedAndSkipped) {
+  session::Session s(load("hover.json", {"duration_s=2"}));
+  EXPECT_NE(s.check(maneuver(control::Maneuver::Up, 0.0)).find("duration_s"), std::string::npos);
+  EXPECT_NE(s.check(maneuver(control::Maneuver::Up, std::nan(""))).find("duration_s"), std::string::npos);
+  EXPECT_TRUE(s.check(maneuver(control::Maneuver::Hover, 0.0)).empty());
+  SessionCommand w;
+  w.kind = SessionCommand::Kind::Waypoints;
+  EXPECT_NE(s.check(w).find("at least one"), std::string::npos);
+  w.waypoints = {{1.0, Vec3::Zero(), 0.0}, {0.5, Vec3::Zero(), 0.0}};
+  EXPECT_NE(s.check(w).find("waypoints[1].t_s"), std::string::npos);
+  SessionCommand f;
+  f.kind = SessionCommand::Kind::InjectFault;
+  f.fault.jet = 9;
+  f.fault.kind = signals::FaultKind::Shutdown;
+  EXPECT_FALSE(s.check(f).empty());
+  s.commands().push(w);
+  s.commands().push(f);
+  ASSERT_TRUE(s.tick());
+  EXPECT_EQ(s.rejectedCommands(), 2);
+  EXPECT_TRUE(s.summary().faults.empty());
+  EXPECT_FALSE(s.referenceGenerator().waypointsActive());
+}
+
+TEST(SessionReferences, PostFaultReferencesFromAFileSwitchAtDetection) {
+  // A references file in the optimizer's format with a posture a few degrees from the initial one.
+  const std::string dir = test::binaryPath("test-post-fault-references");
+  std::filesystem::create_directories(dir);
+  const std::string file = dir + "/r_arm.json";
+  const scenario::Scenario base = load("paper-right-arm-fault.json", {"duration_s=22", "maneuvers=[]"});
+  {
+    session::Session probe(base);
+    std::ofstream out(file);
+    out << "{\"format\": \"jetsim-references/1\", \"failed_jet\": \"r_arm_jet_turbine\", \"joint_names\": [";
+    const auto& joints = probe.robot().joints;
+    for (std::size_t j = 0; j < joints.size(); ++j) out << (j ? ", " : "") << "\"" << joints[j].name << "\"";
+    out << "], \"joint_positions_rad\": [";
+    for (std::size_t j = 0; j < joints.size(); ++j)
+      out << (j ? ", " : "") << probe.frame().joint_positions[static_cast<Eigen::Index>(j)] + (j == 0 ? 0.1 : 0.0);
+    out << "], \"rpy_rad\": [0.02, -0.03, 0.0]}";
+  }
+  session::Session s(load("paper-right-arm-fault.json",
+                          {"duration_s=22", "maneuvers=[]", "references.post_fault=[\"" + file + "\"]"}));
+  const Eigen::VectorXd s0 = s.frame().joint_references;
+  const auto f = framesAt(s, {15.2, 21.9});  // the attitude smoother has a 1 s time constant
+  const session::Summary sum = s.summary();
+  ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  ASSERT_TRUE(sum.detection.at(0).status1_t_s.has_value());
+  EXPECT_TRUE(f[0].joint_references.isApprox(s0, 1e-12));    // before detection: the initial posture
+  EXPECT_NEAR(f[1].joint_references[0], s0[0] + 0.1, 1e-6);  // after: the file's posture (smoothed, settled)
+  EXPECT_NEAR(f[1].rpy_ref[0], 0.02, 2e-3);
+  EXPECT_NEAR(f[1].rpy_ref[1], -0.03, 2e-3);
+  EXPECT_EQ(s.referenceGenerator().raw().post_fault_jet, 1);
+
+  // a file naming an unknown jet or missing a joint is an error naming the file
+  std::ofstream(dir + "/bad_jet.json") << "{\"failed_jet\": \"tail_jet\", \"joint_names\": [], "
+                                          "\"joint_positions_rad\": [], \"rpy_rad\": [0, 0, 0]}";
+  try {
+    session::Session bad(load("paper-right-arm-fault.json", {"references.post_fault=[\"" + dir + "/bad_jet.json\"]"}));
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_jet.json: failed_jet"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("tail_jet"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir + "/short.json") << "{\"failed_jet\": \"r_arm_jet_turbine\", \"joint_names\": [\"torso_pitch\"], "
+                                        "\"joint_positions_rad\": [0.1], \"rpy_rad\": [0, 0, 0]}";
+  EXPECT_THROW(
+      session::Session(load("paper-right-arm-fault.json", {"references.post_fault=[\"" + dir + "/short.json\"]"})),
+      InputError);
+}
