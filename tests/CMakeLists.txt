@@ -51,3 +51,8 @@ file(GLOB session_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/session/*.
 jetsim_test(test_session SOURCES ${session_tests} LIBS jetsim_session jetsim_scenario GTest::gmock
   jetsim_allocation_counter)
 add_dependencies(test_session jetsim)  # the CLI test runs the built program
+
+# The paper's seeds 1-10 campaign (label "long"; ./test.sh runs every label).
+add_executable(test_paper_campaign campaign/test_paper_campaign.cpp)
+target_link_libraries(test_paper_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
+gtest_discover_tests(test_paper_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)

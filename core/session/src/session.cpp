@@ -274,6 +274,7 @@ bool Session::tick() {
 
   const double t = plant_->time();
   plant_->sense(readings_);
+  frame_.thrust_true_N = plant_->truth().thrust_N;  // truth at the time of the readings
   const auto& health = detector_->update(t, readings_.rpm, command_.thrust_rate_Nps);  // previous command
   for (int k = 0; k < K_; ++k) {
     const fault::JetDiagnostics& d = health[static_cast<std::size_t>(k)];
@@ -333,7 +334,6 @@ bool Session::tick() {
   frame_.base_position = readings_.p_WB;
   frame_.joint_positions = readings_.s;
   frame_.joint_references = references_.s_d;
-  frame_.thrust_true_N = plant_->truth().thrust_N;
   frame_.attitude_error_rad = logSO3(references_.R_d.transpose() * readings_.R_WB).norm();
   frame_.weight_momentum = diag_.weight_momentum;
   frame_.qp_status = static_cast<int>(diag_.qp_status);

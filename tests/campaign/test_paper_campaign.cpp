@@ -1,0 +1,126 @@
+// Acceptance campaign of the paper's scenarios (issue "fault-tolerant flight"): seeds 1–10 with each
+// scenario's default sensor noise, default robot, ideal turbines, no post-fault references. Per run:
+//   - survived (timeline completed, |roll|, |pitch| < 45°, CoM error < 1 m);
+//   - zero false alarms; status 1 within 0.30 ± 0.06 s of the fault; status 2 when the faulty jet's
+//     thrust reaches zero, i.e. T(t_fault)/150 N/s after the fault, within one control step;
+//   - the faulty jet's true thrust is 0 from then on; every jet's true thrust stays in [0, T_max];
+//   - right arm: the momentum error norm ‖(l̃, k̃)‖, averaged over 1 s, returns below 3× its mean over
+//     10–15 s within 10 s of the fault (the paper's arm case converges without references).
+// nominal-flight.json: zero false alarms and survival. The long label: ./test.sh runs it too.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <string>
+
+#include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/session.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+
+namespace {
+
+struct Case {
+  std::string scenario;
+  int seed;
+};
+
+std::string caseName(const testing::TestParamInfo<Case>& info) {
+  std::string name = info.param.scenario.substr(0, info.param.scenario.find('.'));
+  for (char& c : name)
+    if (c == '-') c = '_';
+  return name + "_seed" + std::to_string(info.param.seed);
+}
+
+std::vector<Case> cases(const std::string& scenario) {
+  std::vector<Case> out;
+  for (int seed = 1; seed <= 10; ++seed) out.push_back({scenario, seed});
+  return out;
+}
+
+class PaperCampaign : public testing::TestWithParam<Case> {};
+
+}  // namespace
+
+TEST_P(PaperCampaign, Run) {
+  const Case& c = GetParam();
+  const scenario::Scenario sc =
+      scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario), {"seed=" + std::to_string(c.seed)});
+  session::Session s(sc);
+  const auto& jets = s.robot().jets;
+  const int K = static_cast<int>(jets.size());
+  const bool has_fault = !sc.faults.empty();
+  const int faulty = has_fault ? sc.faults[0].jet : -1;
+  const double t_fault = has_fault ? sc.faults[0].t : 1e9;
+  const double Ts = 1.0 / sc.rates.control_hz;
+
+  double T_at_fault = -1.0, first_zero_t = -1.0;
+  double pre_sum = 0.0, window_sum = 0.0, returned_t = -1.0, peak = 0.0;
+  long pre_n = 0;
+  std::deque<double> window;
+  int out_of_limits = 0, nonzero_after_off = 0;
+  s.run([&](const session::TelemetryFrame& f) {
+    for (int k = 0; k < K; ++k) {
+      const double T = f.thrust_true_N[k];
+      if (T < -1e-12 || T > jets[static_cast<std::size_t>(k)].max_thrust_N + 1e-9) ++out_of_limits;
+    }
+    if (has_fault) {
+      if (T_at_fault < 0.0 && f.t >= t_fault - 1e-9) T_at_fault = f.thrust_true_N[faulty];
+      if (f.t >= t_fault && first_zero_t < 0.0 && f.thrust_true_N[faulty] <= 0.0) first_zero_t = f.t;
+      if (first_zero_t >= 0.0 && f.thrust_true_N[faulty] != 0.0) ++nonzero_after_off;
+    }
+    const double mom = std::hypot(f.linear_momentum_error, f.angular_momentum_error);
+    if (f.t >= 10.0 && f.t < 15.0) {
+      pre_sum += mom;
+      ++pre_n;
+    }
+    if (f.t >= t_fault && f.t <= t_fault + 10.0) {
+      peak = std::max(peak, mom);
+      window.push_back(mom);
+      window_sum += mom;
+      if (window.size() > 100) {
+        window_sum -= window.front();
+        window.pop_front();
+      }
+      const double mean_pre = pre_n > 0 ? pre_sum / static_cast<double>(pre_n) : 0.0;
+      if (returned_t < 0.0 && window.size() == 100 && peak > 3.0 * mean_pre && window_sum / 100.0 < 3.0 * mean_pre)
+        returned_t = f.t;
+    }
+  });
+  const session::Summary sum = s.summary();
+  const double mean_pre = pre_sum / static_cast<double>(std::max(1L, pre_n));
+  std::printf("[%s seed %d] survived %d, false alarms %ld, CoM err max %.3f m, attitude err max %.1f deg",
+              c.scenario.c_str(), c.seed, sum.survived, sum.false_alarms, sum.com_error_max_m,
+              sum.attitude_error_max_deg);
+  if (has_fault && !sum.detection.empty())
+    std::printf(
+        ", status 1 after %.2f s, status 2 after %.2f s (T/150 = %.2f s), momentum error: mean 10-15 s %.3f, "
+        "peak %.2f, back below 3x at %.2f s",
+        sum.detection[0].status1_t_s.value_or(-1.0) - t_fault, sum.detection[0].status2_t_s.value_or(-1.0) - t_fault,
+        T_at_fault / 150.0, mean_pre, peak, returned_t);
+  std::printf("\n");
+
+  EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  EXPECT_EQ(sum.false_alarms, 0);
+  EXPECT_EQ(out_of_limits, 0) << "true thrust left [0, T_max]";
+  if (!has_fault) return;
+  ASSERT_EQ(sum.detection.size(), 1u);
+  const session::DetectionRecord& d = sum.detection[0];
+  ASSERT_TRUE(d.status1_t_s.has_value());
+  ASSERT_TRUE(d.status2_t_s.has_value());
+  EXPECT_NEAR(*d.status1_t_s - t_fault, 0.30, 0.06);
+  ASSERT_GT(T_at_fault, 0.0);
+  EXPECT_NEAR(*d.status2_t_s - t_fault, T_at_fault / 150.0, Ts + 1e-9);
+  EXPECT_GE(first_zero_t, 0.0);
+  EXPECT_EQ(nonzero_after_off, 0) << "the faulty jet's thrust came back after it reached 0";
+  if (c.scenario == "paper-right-arm-fault.json") {
+    EXPECT_GT(peak, 3.0 * mean_pre) << "the fault should raise the momentum error";
+    EXPECT_GT(returned_t, 0.0) << "momentum error did not return below 3x its 10-15 s mean within 10 s";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(RightArm, PaperCampaign, testing::ValuesIn(cases("paper-right-arm-fault.json")), caseName);
+INSTANTIATE_TEST_SUITE_P(LeftBack, PaperCampaign, testing::ValuesIn(cases("paper-left-back-fault.json")), caseName);
+INSTANTIATE_TEST_SUITE_P(Nominal, PaperCampaign, testing::ValuesIn(cases("nominal-flight.json")), caseName);
