@@ -113,7 +113,7 @@ TEST(Session, PaperFaultScenariosSurviveOnTheRealUrdf) {
   if (!test::sharedExists("models/iRonCub-Mk1_1/model.urdf"))
     GTEST_SKIP() << "../shared/models/iRonCub-Mk1_1/model.urdf not present: skipped";
   const std::vector<std::string> real = {
-      "duration_s=20", "robot.urdf=" + test::sharedPath("models/iRonCub-Mk1_1/model.urdf"),
+      "robot.urdf=" + test::sharedPath("models/iRonCub-Mk1_1/model.urdf"),
       "robot.jets=" + test::sourcePath("scenarios/robots/iRonCub-Mk1_1/jets.json"),
       "robot.controlled_joints=" + test::sourcePath("scenarios/robots/iRonCub-Mk1_1/joints.json")};
   for (const char* name : {"paper-right-arm-fault.json", "paper-left-back-fault.json"}) {

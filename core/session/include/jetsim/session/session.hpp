@@ -182,6 +182,7 @@ class Session {
   const scenario::Scenario& scenario() const { return scenario_; }
   const model::RobotModel& robot() const { return *model_; }
   sim::Plant& plant() { return *plant_; }
+  const control::FlightController& controller() const { return *controller_; }
 
  private:
   void handle(const SessionCommand& command);
