@@ -42,3 +42,7 @@ jetsim_module(session
   PUBLIC_DEPS jetsim_common jetsim_model jetsim_dynamics jetsim_signals jetsim_sim jetsim_qp jetsim_control
               jetsim_fault jetsim_scenario Threads::Threads
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
+jetsim_module(optim
+  PUBLIC_DEPS jetsim_common jetsim_model jetsim_dynamics
+  PRIVATE_DEPS PkgConfig::IPOPT nlohmann_json::nlohmann_json)

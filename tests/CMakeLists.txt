@@ -56,3 +56,7 @@ add_dependencies(test_session jetsim)  # the CLI test runs the built program
 add_executable(test_paper_campaign campaign/test_paper_campaign.cpp)
 target_link_libraries(test_paper_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
 gtest_discover_tests(test_paper_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+
+file(GLOB optim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/optim/*.cpp)
+jetsim_test(test_optim SOURCES ${optim_tests} LIBS jetsim_optim jetsim_test_support)
+add_dependencies(test_optim jetsim)  # the CLI test runs the built program

@@ -1,0 +1,128 @@
+// `jetsim refgen --robot DIR|SCENARIO.json --failed-jet NAME|none --out FILE.json [...]`: the offline reference
+// generator (controller-spec §6): solves the hovering-posture NLP with Ipopt and writes "jetsim-references/1".
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+
+#include "commands.hpp"
+#include "jetsim/common/error.hpp"
+#include "jetsim/optim/reference_generator.hpp"
+#include "jetsim/scenario/scenario.hpp"
+
+namespace jetsim::cli {
+
+namespace {
+
+double parseNumber(const std::string& flag, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throwInputError("jetsim refgen: " + flag, "expected a number, got '" + text + "'");
+  return v;
+}
+
+/// Robot files from a directory or from a scenario's robot section (refgen.json next to its jets file).
+optim::ReferenceFiles robotFiles(const std::string& robot) {
+  namespace fs = std::filesystem;
+  if (fs::is_directory(robot)) return optim::referenceFilesInDirectory(robot);
+  if (!fs::exists(robot)) throwInputError(robot, "no such robot directory or scenario file");
+  const scenario::Scenario sc = scenario::loadScenario(robot);
+  optim::ReferenceFiles f;
+  f.urdf = sc.robot.urdf;
+  f.jets = sc.robot.jets;
+  f.joints = sc.robot.controlled_joints;
+  f.posture = sc.initial.posture;
+  f.config = (fs::path(sc.robot.jets).parent_path() / "refgen.json").string();
+  if (!fs::exists(f.config))
+    throwInputError(robot, "no refgen.json next to the robot's jets file (" + f.config + "); pass --config FILE");
+  return f;
+}
+
+}  // namespace
+
+int cmdRefgen(const std::vector<std::string>& args) {
+  std::string robot, failed, out, urdf, config, posture;
+  bool have_failed = false;
+  optim::ReferenceSettings settings;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](const char* flag) -> std::string {
+      if (i + 1 >= args.size()) throwInputError("jetsim refgen", std::string(flag) + " needs a value");
+      return args[++i];
+    };
+    if (a == "--robot") {
+      robot = value("--robot");
+    } else if (a == "--failed-jet") {
+      failed = value("--failed-jet");
+      have_failed = true;
+    } else if (a == "--out") {
+      out = value("--out");
+    } else if (a == "--urdf") {
+      urdf = value("--urdf");
+    } else if (a == "--config") {
+      config = value("--config");
+    } else if (a == "--initial-posture") {
+      posture = value("--initial-posture");
+    } else if (a == "--epsilon") {
+      settings.epsilon = parseNumber(a, value("--epsilon"));
+    } else if (a == "--regularization") {
+      settings.regularization = parseNumber(a, value("--regularization"));
+    } else if (a == "--max-iter") {
+      const std::string s = value("--max-iter");
+      if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 9)
+        throwInputError("jetsim refgen: --max-iter", "expected a non-negative integer, got '" + s + "'");
+      settings.max_iterations = std::stoi(s);
+    } else if (a == "--verbose") {
+      settings.print_level = 5;
+    } else {
+      throwInputError("jetsim refgen", "unknown argument '" + a + "'");
+    }
+  }
+  if (robot.empty()) throwInputError("jetsim refgen", "missing --robot ROBOT_DIR_OR_SCENARIO");
+  if (!have_failed) throwInputError("jetsim refgen", "missing --failed-jet JET_NAME (or none)");
+  if (out.empty()) throwInputError("jetsim refgen", "missing --out FILE.json");
+  settings.validate("jetsim refgen");
+
+  optim::ReferenceFiles files = robotFiles(robot);
+  if (!urdf.empty()) files.urdf = urdf;
+  if (!config.empty()) files.config = config;
+  if (!posture.empty()) files.posture = posture;
+  const optim::ReferenceInputs in = optim::loadReferenceInputs(files);
+  const std::optional<int> failed_jet = optim::jetByName(in.model, failed, "jetsim refgen: --failed-jet");
+
+  optim::ReferenceProblem problem(in.model, in.config, failed_jet, in.s0, in.T0, settings);
+  const optim::ReferenceSolution sol = optim::solveReference(problem);
+  const std::string text = optim::referenceJson(problem, sol, in.robot_source);
+  std::ofstream file(out);
+  if (!file) throwInputError(out, "cannot open for writing");
+  file << text;
+  file.close();
+  if (!file) throwInputError(out, "write failed");
+
+  std::cout << "refgen " << in.model.name << ", failed jet " << (failed_jet ? failed : std::string("none")) << ": "
+            << sol.status << " in " << sol.iterations << " iterations, " << std::setprecision(3) << sol.solve_time_s
+            << " s\n  |L_dot| = " << sol.L_dot.norm() << ", clearances self " << sol.self_collision_min_m << " m, cone "
+            << sol.exhaust_cone_min_m << " m, det(C C^T) " << sol.manipulability_initial << " -> "
+            << sol.manipulability_final << "\n  wrote " << out << "\n";
+  return sol.success ? 0 : 4;
+}
+
+namespace {
+const CommandRegistration kRegistration{
+    {"refgen",
+     "  refgen --robot ROBOT_DIR|SCENARIO.json --failed-jet JET_NAME|none --out FILE.json\n"
+     "         [--urdf FILE] [--config REFGEN.json] [--initial-posture FILE] [--epsilon E]\n"
+     "         [--regularization W] [--max-iter N] [--verbose]\n"
+     "      offline reference generator: hovering posture, attitude and thrusts with one jet lost (or none),\n"
+     "      solved with Ipopt; ROBOT_DIR holds model.urdf (or --urdf), jets.json, joints.json, refgen.json;\n"
+     "      exit code 0 solved, 4 Ipopt did not succeed (the file is written anyway), 1 bad input\n",
+     cmdRefgen, 30}};
+}  // namespace
+
+}  // namespace jetsim::cli

@@ -1,0 +1,130 @@
+// `jetsim refgen` end to end: regenerates one pre-computed reference (the generator is deterministic), checks
+// the output contract, and rejects bad arguments with a clear message.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using namespace jetsim;
+using nlohmann::json;
+using ::testing::HasSubstr;
+
+namespace {
+
+json readJson(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
+/// Every number in `a` equals the one at the same place in `b` within tol (relative for large values).
+void expectSameNumbers(const json& a, const json& b, const std::string& where, double tol) {
+  ASSERT_EQ(a.type(), b.type()) << where;
+  if (a.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    EXPECT_LE(std::abs(x - y), tol * std::max(1.0, std::abs(y))) << where;
+  } else if (a.is_array()) {
+    ASSERT_EQ(a.size(), b.size()) << where;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      expectSameNumbers(a[i], b[i], where + "[" + std::to_string(i) + "]", tol);
+  } else if (a.is_object()) {
+    for (const auto& [k, v] : b.items()) {
+      ASSERT_TRUE(a.contains(k)) << where << "." << k;
+      expectSameNumbers(a[k], v, where + "." + k, tol);
+    }
+  } else {
+    EXPECT_EQ(a, b) << where;
+  }
+}
+
+}  // namespace
+
+TEST(RefgenCli, RegeneratesThePrecomputedReference) {
+  const std::string out = test::binaryPath("test-refgen-chest_l_jet_turbine.json");
+  std::filesystem::remove(out);
+  const json stored = readJson(test::sourcePath("scenarios/references/jet-humanoid/chest_l_jet_turbine.json"));
+  const test::CliRun r = test::runJetsim("refgen --robot " + test::sourcePath("scenarios/robots/jet-humanoid") +
+                                         " --failed-jet chest_l_jet_turbine --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("Solve_Succeeded"));
+  json fresh = readJson(out);
+  // Compare everything but the timing and the robot path (absolute here).
+  fresh["ipopt"].erase("solve_time_s");
+  fresh.erase("robot");
+  json expected = stored;
+  expected["ipopt"].erase("solve_time_s");
+  expected.erase("robot");
+  expectSameNumbers(fresh, expected, "reference", 1e-6);
+}
+
+TEST(RefgenCli, OutputFollowsTheContract) {
+  const json j = readJson(test::sourcePath("scenarios/references/jet-humanoid/r_arm_jet_turbine.json"));
+  for (const char* key : {"format", "robot", "failed_jet", "failed_jet_index", "joint_names", "joint_positions_rad",
+                          "joints", "rpy_rad", "base_position_m", "jet_names", "thrusts_N", "balance_residual",
+                          "clearance", "manipulability", "ipopt", "spheres", "cone_lines"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["format"], "jetsim-references/1");
+  EXPECT_EQ(j["failed_jet"], "r_arm_jet_turbine");
+  EXPECT_EQ(j["failed_jet_index"], 1);
+  ASSERT_EQ(j["joint_names"].size(), 23u);
+  EXPECT_EQ(j["joint_names"][0], "torso_pitch");
+  for (std::size_t i = 0; i < 23; ++i)
+    EXPECT_EQ(j["joints"][j["joint_names"][i].get<std::string>()], j["joint_positions_rad"][i]);
+  EXPECT_EQ(j["thrusts_N"][1], 0.0);
+  for (const char* key : {"norm", "squared", "epsilon"}) EXPECT_TRUE(j["balance_residual"].contains(key));
+  for (const char* key : {"self_collision_min_m", "exhaust_cone_min_m"}) EXPECT_TRUE(j["clearance"].contains(key));
+  for (const char* key : {"status", "success", "iterations", "objective_evaluations", "gradient_evaluations",
+                          "constraint_evaluations", "solve_time_s"})
+    EXPECT_TRUE(j["ipopt"].contains(key)) << key;
+  EXPECT_TRUE(j["ipopt"]["success"].get<bool>());
+  EXPECT_EQ(j["spheres"].size(), 37u);
+  EXPECT_EQ(j["cone_lines"].size(), 24u);  // 3 healthy jets × 8 lines
+  EXPECT_EQ(j["spheres"][0]["radius_m"], 0.05);
+  const json& u = j["cone_lines"][0]["direction"];
+  EXPECT_NEAR(std::hypot(u[0].get<double>(), u[1].get<double>(), u[2].get<double>()), 1.0, 1e-12);
+  // The no-failure file has null failed jet.
+  const json none = readJson(test::sourcePath("scenarios/references/jet-humanoid/none.json"));
+  EXPECT_TRUE(none["failed_jet"].is_null());
+  EXPECT_TRUE(none["failed_jet_index"].is_null());
+}
+
+TEST(RefgenCli, BadArgumentsGiveAClearError) {
+  const std::string robot = test::sourcePath("scenarios/robots/jet-humanoid");
+  const std::string out = test::binaryPath("test-refgen-bad.json");
+  struct Case {
+    std::string args, message;
+  };
+  const std::vector<Case> cases = {
+      {"refgen --robot " + robot + " --failed-jet left_wing --out " + out,
+       "'left_wing' is not a jet of the robot (expected none or one of: l_arm_jet_turbine"},
+      {"refgen --robot " + robot + " --out " + out, "missing --failed-jet"},
+      {"refgen --failed-jet none --out " + out, "missing --robot"},
+      {"refgen --robot " + robot + " --failed-jet none", "missing --out"},
+      {"refgen --robot /nonexistent/robot --failed-jet none --out " + out, "no such robot directory or scenario file"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out + " --epsilon abc", "expected a number"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out + " --epsilon -1",
+       "epsilon must be finite and > 0"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out + " --bogus", "unknown argument '--bogus'"},
+      {"refgen --robot " + test::sourcePath("scenarios/robots/iRonCub-Mk1_1") + " --failed-jet none --out " + out,
+       "no URDF"},
+  };
+  for (const Case& c : cases) {
+    const test::CliRun r = test::runJetsim(c.args);
+    EXPECT_EQ(WEXITSTATUS(r.status), 1) << c.args << "\n" << r.out;
+    EXPECT_THAT(r.out, HasSubstr(c.message)) << c.args;
+  }
+}
+
+TEST(RefgenCli, AcceptsAScenario) {
+  const std::string out = test::binaryPath("test-refgen-scenario.json");
+  const test::CliRun r = test::runJetsim("refgen --robot " + test::sourcePath("scenarios/paper-right-arm-fault.json") +
+                                         " --failed-jet r_arm_jet_turbine --out " + out + " --max-iter 0");
+  // Zero iterations: only the loading path is exercised (exit 4: not solved), the file is still written.
+  EXPECT_EQ(WEXITSTATUS(r.status), 4) << r.out;
+  const json j = readJson(out);
+  EXPECT_EQ(j["failed_jet"], "r_arm_jet_turbine");
+  EXPECT_THAT(j["robot"].get<std::string>(), HasSubstr("scenarios/robots/jet-humanoid/model.urdf"));
+}
