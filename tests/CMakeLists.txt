@@ -60,3 +60,15 @@ gtest_discover_tests(test_paper_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS 
 file(GLOB optim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/optim/*.cpp)
 jetsim_test(test_optim SOURCES ${optim_tests} LIBS jetsim_optim jetsim_test_support)
 add_dependencies(test_optim jetsim)  # the CLI test runs the built program
+
+# Renderer (issue 7): scene builder, OSMesa renders, encodings, live renderer, `jetsim render` clip and replay.
+file(GLOB render_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/test_*.cpp)
+jetsim_test(test_render SOURCES ${render_tests} render/render_test_support.cpp
+  LIBS jetsim_render jetsim_scenario jetsim_session PNG::PNG GTest::gmock)
+add_dependencies(test_render jetsim)  # the clip and replay tests run the built program
+
+# Closed-loop campaign of the offline post-fault references: seeds 1-10 of the paper's fault scenarios with
+# references, and the left-back momentum-error comparison with/without them (label "long").
+add_executable(test_references_campaign campaign/test_references_campaign.cpp)
+target_link_libraries(test_references_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
+gtest_discover_tests(test_references_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)

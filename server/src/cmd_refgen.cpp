@@ -73,6 +73,10 @@ int cmdRefgen(const std::vector<std::string>& args) {
       settings.epsilon = parseNumber(a, value("--epsilon"));
     } else if (a == "--regularization") {
       settings.regularization = parseNumber(a, value("--regularization"));
+    } else if (a == "--thrust-margin") {
+      settings.thrust_margin = parseNumber(a, value("--thrust-margin"));
+    } else if (a == "--tilt-range-deg") {
+      settings.tilt_range_rad = parseNumber(a, value("--tilt-range-deg")) * M_PI / 180.0;
     } else if (a == "--max-iter") {
       const std::string s = value("--max-iter");
       if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 9)
@@ -118,9 +122,12 @@ const CommandRegistration kRegistration{
     {"refgen",
      "  refgen --robot ROBOT_DIR|SCENARIO.json --failed-jet JET_NAME|none --out FILE.json\n"
      "         [--urdf FILE] [--config REFGEN.json] [--initial-posture FILE] [--epsilon E]\n"
-     "         [--regularization W] [--max-iter N] [--verbose]\n"
+     "         [--regularization W] [--thrust-margin M]\n"
+     "         [--tilt-range-deg D] [--max-iter N] [--verbose]\n"
      "      offline reference generator: hovering posture, attitude and thrusts with one jet lost (or none),\n"
      "      solved with Ipopt; ROBOT_DIR holds model.urdf (or --urdf), jets.json, joints.json, refgen.json;\n"
+     "      --thrust-margin M: healthy jets T <= (1 - M) T_max (default 0.1; 0 = the spec's T_max), so that the\n"
+     "      controller keeps thrust authority; --tilt-range-deg D: roll, pitch within D of the initial guess (50)\n"
      "      exit code 0 solved, 4 Ipopt did not succeed (the file is written anyway), 1 bad input\n",
      cmdRefgen, 30}};
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <map>
 
+#include "jetsim/common/error.hpp"
 #include "optim_test_support.hpp"
 
 using namespace jetsim;
@@ -132,6 +133,26 @@ TEST(ReferenceSolutions, JointBoundsFollowTheSpecTable) {
   const auto [lo0, hi0] = optim::referenceJointBounds(m, 0);
   EXPECT_NEAR(lo0[j("l_shoulder_pitch")], -18 * d, 1e-12);
   EXPECT_NEAR(lo0[j("r_shoulder_pitch")], -45 * d, 1e-12);
+}
+
+TEST(ReferenceSolutions, ThrustMarginBoundsTheHealthyJets) {
+  // Deviation from spec §6.4: healthy jets T ≤ (1 − margin) T_max (default 0.1); margin 0 is the spec's bound.
+  const auto& in = test::defaultInputs();
+  optim::ReferenceSettings spec;
+  spec.thrust_margin = 0.0;
+  for (const auto failed : test::failureCases(in.model)) {
+    auto p = test::makeProblem(in, failed);
+    auto q = test::makeProblem(in, failed, spec);
+    for (int k = 0; k < static_cast<int>(in.model.jets.size()); ++k) {
+      const double T_max = in.model.jets[k].max_thrust_N;
+      const bool off = failed && *failed == k;
+      EXPECT_DOUBLE_EQ(p->upper()[p->thrustOffset() + k], off ? 0.0 : 0.9 * T_max);
+      EXPECT_DOUBLE_EQ(q->upper()[q->thrustOffset() + k], off ? 0.0 : T_max);
+    }
+  }
+  optim::ReferenceSettings bad;
+  bad.thrust_margin = 1.0;
+  EXPECT_THROW(bad.validate("test"), InputError);
 }
 
 TEST(ReferenceSolutions, DefaultRobotEveryFailureCase) {

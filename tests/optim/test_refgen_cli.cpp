@@ -85,6 +85,9 @@ TEST(RefgenCli, OutputFollowsTheContract) {
   EXPECT_EQ(j["spheres"][0]["radius_m"], 0.05);
   const json& u = j["cone_lines"][0]["direction"];
   EXPECT_NEAR(std::hypot(u[0].get<double>(), u[1].get<double>(), u[2].get<double>()), 1.0, 1e-12);
+  // The thrust margin (a documented deviation from spec §6.4) is recorded with the settings.
+  EXPECT_EQ(j["settings"]["thrust_margin"], 0.1);
+  EXPECT_TRUE(j["settings"].contains("deviations_from_spec"));
   // The no-failure file has null failed jet.
   const json none = readJson(test::sourcePath("scenarios/references/jet-humanoid/none.json"));
   EXPECT_TRUE(none["failed_jet"].is_null());
@@ -108,6 +111,8 @@ TEST(RefgenCli, BadArgumentsGiveAClearError) {
       {"refgen --robot " + robot + " --failed-jet none --out " + out + " --epsilon -1",
        "epsilon must be finite and > 0"},
       {"refgen --robot " + robot + " --failed-jet none --out " + out + " --bogus", "unknown argument '--bogus'"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out + " --thrust-margin 1",
+       "thrust_margin must be in [0, 1)"},
       {"refgen --robot " + test::sourcePath("scenarios/robots/iRonCub-Mk1_1") + " --failed-jet none --out " + out,
        "no URDF"},
   };

@@ -275,6 +275,12 @@ std::string referenceJson(ReferenceProblem& problem, const ReferenceSolution& so
   j["settings"] = {{"W_Lambda", s.W_Lambda},
                    {"det_offset", s.det_offset},
                    {"regularization", s.regularization},
+                   {"thrust_margin", s.thrust_margin},
+                   {"tilt_range_rad", s.tilt_range_rad},
+                   {"deviations_from_spec",
+                    "healthy jets' thrust upper bound (1 - thrust_margin) T_max instead of T_max (spec 6.4): "
+                    "the manipulability grows like T^12, so the unmodified optimum puts every healthy jet at "
+                    "T_max and leaves the controller no thrust margin"},
                    {"gravity_mps2", s.gravity},
                    {"self_collision_constraints", problem.selfCollisionCount()},
                    {"exhaust_cone_constraints", problem.coneCount()}};

@@ -7,7 +7,7 @@
 //        ‖c_a − c_b‖² − (ρ_a + ρ_b)² ≥ 0        for sphere pairs of distinct, non-excluded links (§6.3.2)
 //        (p_l − c_i)ᵀ (𝟙 − u_l u_lᵀ)(p_l − c_i) − ρ_i² ≥ 0  for exhaust lines l of healthy jets and
 //                                                              lower-body spheres i (§6.3.3)
-//        x_l ≤ x ≤ x_u, faulty jet's thrust in [0, 0]        (§6.4)
+//        x_l ≤ x ≤ x_u, faulty jet's thrust in [0, 0]        (§6.4; healthy jets T ≤ (1 − margin) T_max)
 // C = ∂L̇/∂s restricted to the joints that move a jet (torso and arms: the spec's Λ_s(:, 1:11)).
 //
 // Regularisation (the paper's first term, absent from the authors' code): W_i = w · f_Λ(x₀) / (x_u,i − x_l,i)²,
@@ -18,6 +18,11 @@
 // w = 1e-3 makes a deviation of a whole range cost 1e-3 of the manipulability term at x₀: enough to make
 // the optimum unique in those flat directions, small enough not to compete with the manipulability elsewhere.
 // (The problem stays nonconvex: other local optima exist, and Ipopt returns the one it reaches from x₀.)
+//
+// Thrust margin (deviation from spec §6.4, which bounds the thrusts by T_max): det(C Cᵀ) grows like T¹² and
+// L̇ = 0 can be kept at any thrust level by tilting the jets against each other, so the optimum puts every
+// healthy jet at its upper bound. A reference at T_max leaves the controller no authority to raise a thrust
+// (see thrust_margin in the .cpp); the upper bound of the healthy jets is therefore (1 − margin) T_max.
 //
 // All derivatives are analytic (first-order kinematics for the constraints, second-order kinematics for the
 // cost gradient); the Hessian is left to Ipopt's limited-memory quasi-Newton approximation. Ipopt itself is an
@@ -65,9 +70,10 @@ struct ReferenceSettings {
   double W_Lambda = 1.0;                        // manipulability weight W_Λ
   double det_offset = 1e-5;                     // δ in W_Λ / (sqrt(det) + δ)
   double regularization = 1e-3;                 // w (dimensionless, see the header comment)
+  double thrust_margin = 0.1;                   // healthy jets: T ≤ (1 − margin) T_max (deviation, see .cpp)
+  double tilt_range_rad = 50.0 * M_PI / 180.0;  // roll, pitch ∈ x₀ ± this
   double gravity = 9.81;                        // optimizer gravity (spec §1.2)
   double base_position_range_m = 0.1;           // p_B ∈ p_B0 ± this
-  double tilt_range_rad = 50.0 * M_PI / 180.0;  // roll, pitch ∈ x₀ ± this
   double yaw_range_rad = M_PI / 10.0;           // yaw ∈ x₀ ± this
   int max_iterations = 3000;
   double tolerance = 1e-8;             // Ipopt tol (scaled NLP error)

@@ -1,0 +1,186 @@
+// Acceptance campaign of the offline post-fault references (issue "Offline reference generator", closed-loop
+// part): the paper's two fault scenarios with the references of scenarios/references/jet-humanoid, seeds 1–10
+// with each scenario's default sensor noise. Per run:
+//   - survived (timeline completed, |roll|, |pitch| < 45°, CoM error < 1 m), zero false alarms;
+//   - detection as in the paper campaign: status 1 within 0.30 ± 0.06 s of the fault, status 2 when the
+//     faulty jet's thrust reaches zero (T(t_fault)/150 N/s after the fault) within one control step;
+//   - the references are really in use after the detection (post-fault roll/pitch references of the file).
+// Comparison (the paper's claim for the left-back fault): the momentum error norm ‖(l̃, k̃)‖ averaged over the
+// 20 s after the fault (15 ≤ t < 35 s) and over seeds 1–10 is lower with references than without; the
+// without-references runs of the same seeds are part of this test (run by the comparison test itself, so
+// that it also holds when ctest runs it in its own process). The right-arm numbers are printed too.
+// The long label: ./test.sh runs it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/session.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+
+namespace {
+
+constexpr double kWindowStart = 15.0, kWindowEnd = 35.0;  // the 20 s after the fault [s]
+constexpr double kCheckT = 28.5;  // references settled (13 s after the detection), before the yaw maneuver [s]
+
+struct Case {
+  std::string scenario;
+  int seed;
+};
+
+std::string caseName(const testing::TestParamInfo<Case>& info) {
+  std::string name = info.param.scenario.substr(0, info.param.scenario.find('.'));
+  for (char& c : name)
+    if (c == '-') c = '_';
+  return name + "_seed" + std::to_string(info.param.seed);
+}
+
+std::vector<Case> cases(const std::string& scenario) {
+  std::vector<Case> out;
+  for (int seed = 1; seed <= 10; ++seed) out.push_back({scenario, seed});
+  return out;
+}
+
+/// Mean momentum error over the window, per scenario and seed, collected by the Run tests and read by the
+/// comparison tests (which rerun any seed that is missing, e.g. under a gtest filter).
+std::map<std::pair<std::string, int>, double>& meanErrors() {
+  static std::map<std::pair<std::string, int>, double> m;
+  return m;
+}
+
+struct RunResult {
+  session::Summary summary;
+  double mean_error = 0.0;  // over [kWindowStart, kWindowEnd)
+  double T_at_fault = -1.0, first_zero_t = -1.0;
+  int nonzero_after_off = 0, out_of_limits = 0;
+  Vec3 rpy_ref = Vec3::Zero();           // smoothed attitude reference at kCheckT [rad]
+  Eigen::VectorXd s_ref;                 // smoothed postural reference at kCheckT [rad]
+  std::vector<std::string> joint_names;  // of the robot, controlled-joint order
+};
+
+RunResult runScenario(const std::string& scenario, int seed) {
+  const scenario::Scenario sc =
+      scenario::loadScenario(test::sourcePath("scenarios/" + scenario), {"seed=" + std::to_string(seed)});
+  session::Session s(sc);
+  const auto& jets = s.robot().jets;
+  const int K = static_cast<int>(jets.size());
+  const bool has_fault = !sc.faults.empty();
+  const int faulty = has_fault ? sc.faults[0].jet : -1;
+  const double t_fault = has_fault ? sc.faults[0].t : 1e9;
+  RunResult r;
+  double sum = 0.0;
+  long n = 0;
+  s.run([&](const session::TelemetryFrame& f) {
+    for (int k = 0; k < K; ++k) {
+      const double T = f.thrust_true_N[k];
+      if (T < -1e-12 || T > jets[static_cast<std::size_t>(k)].max_thrust_N + 1e-9) ++r.out_of_limits;
+    }
+    if (has_fault) {
+      if (r.T_at_fault < 0.0 && f.t >= t_fault - 1e-9) r.T_at_fault = f.thrust_true_N[faulty];
+      if (f.t >= t_fault && r.first_zero_t < 0.0 && f.thrust_true_N[faulty] <= 0.0) r.first_zero_t = f.t;
+      if (r.first_zero_t >= 0.0 && f.thrust_true_N[faulty] != 0.0) ++r.nonzero_after_off;
+    }
+    if (f.t >= kWindowStart && f.t < kWindowEnd) {
+      sum += std::hypot(f.linear_momentum_error, f.angular_momentum_error);
+      ++n;
+    }
+    if (r.s_ref.size() == 0 && f.t >= kCheckT - 1e-9) {
+      r.rpy_ref = f.rpy_ref;
+      r.s_ref = f.joint_references;
+    }
+  });
+  r.summary = s.summary();
+  r.mean_error = sum / static_cast<double>(std::max(1L, n));
+  for (const auto& j : s.robot().joints) r.joint_names.push_back(j.name);
+  return r;
+}
+
+double meanError(const std::string& scenario, int seed) {
+  auto& m = meanErrors();
+  const auto key = std::make_pair(scenario, seed);
+  auto it = m.find(key);
+  if (it == m.end()) it = m.emplace(key, runScenario(scenario, seed).mean_error).first;
+  return it->second;
+}
+
+class ReferencesCampaign : public testing::TestWithParam<Case> {};
+
+}  // namespace
+
+TEST_P(ReferencesCampaign, Run) {
+  const Case& c = GetParam();
+  const scenario::Scenario sc = scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario));
+  const double t_fault = sc.faults.empty() ? 1e9 : sc.faults[0].t;
+  const double Ts = 1.0 / sc.rates.control_hz;
+  const RunResult r = runScenario(c.scenario, c.seed);
+  meanErrors()[{c.scenario, c.seed}] = r.mean_error;
+  const session::Summary& sum = r.summary;
+  std::printf("[%s seed %d] survived %d, false alarms %ld, CoM err max %.3f m, attitude err max %.1f deg",
+              c.scenario.c_str(), c.seed, sum.survived, sum.false_alarms, sum.com_error_max_m,
+              sum.attitude_error_max_deg);
+  if (!sum.detection.empty())
+    std::printf(", status 1 after %.2f s, status 2 after %.2f s (T/150 = %.2f s)",
+                sum.detection[0].status1_t_s.value_or(-1.0) - t_fault,
+                sum.detection[0].status2_t_s.value_or(-1.0) - t_fault, r.T_at_fault / 150.0);
+  std::printf(", momentum error mean %.0f-%.0f s %.3f, roll/pitch ref at %.1f s %.1f/%.1f deg\n", kWindowStart,
+              kWindowEnd, r.mean_error, kCheckT, r.rpy_ref[0] * 180.0 / M_PI, r.rpy_ref[1] * 180.0 / M_PI);
+
+  EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  EXPECT_EQ(sum.false_alarms, 0);
+  EXPECT_EQ(r.out_of_limits, 0) << "true thrust left [0, T_max]";
+  ASSERT_FALSE(sc.faults.empty());
+  ASSERT_EQ(sc.post_fault_references.size(), 1u) << "the scenario should name one references file";
+  ASSERT_EQ(sum.detection.size(), 1u);
+  const session::DetectionRecord& d = sum.detection[0];
+  ASSERT_TRUE(d.status1_t_s.has_value());
+  ASSERT_TRUE(d.status2_t_s.has_value());
+  EXPECT_NEAR(*d.status1_t_s - t_fault, 0.30, 0.06);
+  ASSERT_GT(r.T_at_fault, 0.0);
+  EXPECT_NEAR(*d.status2_t_s - t_fault, r.T_at_fault / 150.0, Ts + 1e-9);
+  EXPECT_GE(r.first_zero_t, 0.0);
+  EXPECT_EQ(r.nonzero_after_off, 0) << "the faulty jet's thrust came back after it reached 0";
+  // The file's roll/pitch and posture are the (smoothed, settled) references after the detection.
+  const scenario::PostFaultReferenceFile& f = sc.post_fault_references[0];
+  EXPECT_NEAR(r.rpy_ref[0], f.rpy_rad[0], 0.5 * M_PI / 180.0);
+  EXPECT_NEAR(r.rpy_ref[1], f.rpy_rad[1], 0.5 * M_PI / 180.0);
+  ASSERT_EQ(r.s_ref.size(), static_cast<Eigen::Index>(r.joint_names.size()));
+  for (std::size_t i = 0; i < f.joint_names.size(); ++i)
+    for (std::size_t j = 0; j < r.joint_names.size(); ++j)
+      if (r.joint_names[j] == f.joint_names[i]) {
+        EXPECT_NEAR(r.s_ref[static_cast<Eigen::Index>(j)], f.joint_positions_rad[i], 0.01) << f.joint_names[i];
+      }
+}
+
+INSTANTIATE_TEST_SUITE_P(RightArm, ReferencesCampaign,
+                         testing::ValuesIn(cases("paper-right-arm-fault-with-references.json")), caseName);
+INSTANTIATE_TEST_SUITE_P(LeftBack, ReferencesCampaign,
+                         testing::ValuesIn(cases("paper-left-back-fault-with-references.json")), caseName);
+
+// Not parameterised: the seed averages of both variants (reusing the runs above when they ran in this process).
+TEST(ReferencesComparison, LeftBackMomentumErrorLowerWithReferences) {
+  double with = 0.0, without = 0.0;
+  for (int seed = 1; seed <= 10; ++seed) {
+    with += meanError("paper-left-back-fault-with-references.json", seed) / 10.0;
+    without += meanError("paper-left-back-fault.json", seed) / 10.0;
+  }
+  std::printf("[left back] momentum error mean %.0f-%.0f s over seeds 1-10: with references %.3f, without %.3f\n",
+              kWindowStart, kWindowEnd, with, without);
+  EXPECT_LT(with, without);
+}
+
+// The paper makes no claim for the right-arm case; printed for the record.
+TEST(ReferencesComparison, RightArmPrinted) {
+  double with = 0.0, without = 0.0;
+  for (int seed = 1; seed <= 10; ++seed) {
+    with += meanError("paper-right-arm-fault-with-references.json", seed) / 10.0;
+    without += meanError("paper-right-arm-fault.json", seed) / 10.0;
+  }
+  std::printf("[right arm] momentum error mean %.0f-%.0f s over seeds 1-10: with references %.3f, without %.3f\n",
+              kWindowStart, kWindowEnd, with, without);
+}
