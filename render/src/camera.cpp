@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/common/validate.hpp"
 
 namespace jetsim::render {
 
@@ -36,14 +37,8 @@ Preset presetOf(CameraSpec::Mode mode) {
 }
 
 double parseNumber(const std::string& s, const std::string& text) {
-  std::size_t used = 0;
   double v = 0.0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != s.size() || !std::isfinite(v))
+  if (!parseFiniteNumber(s, v))
     throwInputError("camera '" + text + "'", "'" + s + "' is not a number (expected orbit:AZ,EL[,DIST] in deg, m)");
   return v;
 }

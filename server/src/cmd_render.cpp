@@ -14,6 +14,7 @@
 
 #include "commands.hpp"
 #include "jetsim/common/error.hpp"
+#include "jetsim/common/validate.hpp"
 #include "jetsim/model/loader.hpp"
 #include "jetsim/render/camera.hpp"
 #include "jetsim/render/renderer.hpp"
@@ -39,14 +40,8 @@ struct RenderArgs {
 };
 
 double parseSeconds(const std::string& flag, const std::string& s) {
-  std::size_t used = 0;
   double v = 0.0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != s.size() || !std::isfinite(v) || v < 0.0)
+  if (!parseFiniteNumber(s, v) || v < 0.0)
     throwInputError("jetsim render: " + flag, "expected a non-negative number, got '" + s + "'");
   return v;
 }

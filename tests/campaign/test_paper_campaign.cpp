@@ -14,6 +14,7 @@
 #include <deque>
 #include <string>
 
+#include "campaign_support.hpp"
 #include "jetsim/scenario/scenario.hpp"
 #include "jetsim/session/session.hpp"
 #include "test_support.hpp"
@@ -22,23 +23,7 @@ using namespace jetsim;
 
 namespace {
 
-struct Case {
-  std::string scenario;
-  int seed;
-};
-
-std::string caseName(const testing::TestParamInfo<Case>& info) {
-  std::string name = info.param.scenario.substr(0, info.param.scenario.find('.'));
-  for (char& c : name)
-    if (c == '-') c = '_';
-  return name + "_seed" + std::to_string(info.param.seed);
-}
-
-std::vector<Case> cases(const std::string& scenario) {
-  std::vector<Case> out;
-  for (int seed = 1; seed <= 10; ++seed) out.push_back({scenario, seed});
-  return out;
-}
+using Case = test::CampaignCase;
 
 class PaperCampaign : public testing::TestWithParam<Case> {};
 
@@ -121,6 +106,9 @@ TEST_P(PaperCampaign, Run) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(RightArm, PaperCampaign, testing::ValuesIn(cases("paper-right-arm-fault.json")), caseName);
-INSTANTIATE_TEST_SUITE_P(LeftBack, PaperCampaign, testing::ValuesIn(cases("paper-left-back-fault.json")), caseName);
-INSTANTIATE_TEST_SUITE_P(Nominal, PaperCampaign, testing::ValuesIn(cases("nominal-flight.json")), caseName);
+INSTANTIATE_TEST_SUITE_P(RightArm, PaperCampaign, testing::ValuesIn(test::seedsOneToTen("paper-right-arm-fault.json")),
+                         test::campaignCaseName);
+INSTANTIATE_TEST_SUITE_P(LeftBack, PaperCampaign, testing::ValuesIn(test::seedsOneToTen("paper-left-back-fault.json")),
+                         test::campaignCaseName);
+INSTANTIATE_TEST_SUITE_P(Nominal, PaperCampaign, testing::ValuesIn(test::seedsOneToTen("nominal-flight.json")),
+                         test::campaignCaseName);

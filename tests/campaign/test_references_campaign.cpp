@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "campaign_support.hpp"
 #include "jetsim/scenario/scenario.hpp"
 #include "jetsim/session/session.hpp"
 #include "test_support.hpp"
@@ -29,23 +30,7 @@ namespace {
 constexpr double kWindowStart = 15.0, kWindowEnd = 35.0;  // the 20 s after the fault [s]
 constexpr double kCheckT = 28.5;  // references settled (13 s after the detection), before the yaw maneuver [s]
 
-struct Case {
-  std::string scenario;
-  int seed;
-};
-
-std::string caseName(const testing::TestParamInfo<Case>& info) {
-  std::string name = info.param.scenario.substr(0, info.param.scenario.find('.'));
-  for (char& c : name)
-    if (c == '-') c = '_';
-  return name + "_seed" + std::to_string(info.param.seed);
-}
-
-std::vector<Case> cases(const std::string& scenario) {
-  std::vector<Case> out;
-  for (int seed = 1; seed <= 10; ++seed) out.push_back({scenario, seed});
-  return out;
-}
+using Case = test::CampaignCase;
 
 /// Mean momentum error over the window, per scenario and seed, collected by the Run tests and read by the
 /// comparison tests (which rerun any seed that is missing, e.g. under a gtest filter).
@@ -158,9 +143,11 @@ TEST_P(ReferencesCampaign, Run) {
 }
 
 INSTANTIATE_TEST_SUITE_P(RightArm, ReferencesCampaign,
-                         testing::ValuesIn(cases("paper-right-arm-fault-with-references.json")), caseName);
+                         testing::ValuesIn(test::seedsOneToTen("paper-right-arm-fault-with-references.json")),
+                         test::campaignCaseName);
 INSTANTIATE_TEST_SUITE_P(LeftBack, ReferencesCampaign,
-                         testing::ValuesIn(cases("paper-left-back-fault-with-references.json")), caseName);
+                         testing::ValuesIn(test::seedsOneToTen("paper-left-back-fault-with-references.json")),
+                         test::campaignCaseName);
 
 // Not parameterised: the seed averages of both variants (reusing the runs above when they ran in this process).
 TEST(ReferencesComparison, LeftBackMomentumErrorLowerWithReferences) {

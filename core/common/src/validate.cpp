@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "jetsim/common/error.hpp"
 
@@ -24,6 +25,19 @@ void requireNonNegative(const std::string& where, const char* field, double valu
   if (!std::isfinite(value) || value < 0.0)
     throwInputError(where,
                     std::string("field '") + field + "' = " + numberText(value) + ": expected a finite value >= 0");
+}
+
+bool parseFiniteNumber(const std::string& text, double& out) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v)) return false;
+  out = v;
+  return true;
 }
 
 }  // namespace jetsim

@@ -1,0 +1,31 @@
+// Shared by the campaign tests: one case per (scenario file, seed), named for gtest.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace jetsim::test {
+
+struct CampaignCase {
+  std::string scenario;  ///< file name under scenarios/
+  int seed = 1;
+};
+
+/// "paper_left_back_fault_seed3" for gtest's parameter names.
+inline std::string campaignCaseName(const testing::TestParamInfo<CampaignCase>& info) {
+  std::string name = info.param.scenario.substr(0, info.param.scenario.find('.'));
+  for (char& c : name)
+    if (c == '-') c = '_';
+  return name + "_seed" + std::to_string(info.param.seed);
+}
+
+/// The scenario with seeds 1 to 10.
+inline std::vector<CampaignCase> seedsOneToTen(const std::string& scenario) {
+  std::vector<CampaignCase> out;
+  for (int seed = 1; seed <= 10; ++seed) out.push_back({scenario, seed});
+  return out;
+}
+
+}  // namespace jetsim::test
