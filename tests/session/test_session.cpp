@@ -108,21 +108,26 @@ TEST(Session, TickDoesNotAllocateAfterWarmUp) {
   EXPECT_EQ(test::heapAllocations() - before, 0);
 }
 
-// Both paper fault scenarios on the real iRonCub-Mk1_1 URDF, by a scenario override of the robot.
-TEST(Session, PaperFaultScenariosSurviveOnTheRealUrdf) {
+// The paper's scenarios (both faults and the nominal flight, full timeline) on the real iRonCub-Mk1_1 URDF,
+// by a scenario override of the robot.
+TEST(Session, PaperScenariosSurviveOnTheRealUrdf) {
   if (!test::sharedExists("models/iRonCub-Mk1_1/model.urdf"))
     GTEST_SKIP() << "../shared/models/iRonCub-Mk1_1/model.urdf not present: skipped";
   const std::vector<std::string> real = {
       "robot.urdf=" + test::sharedPath("models/iRonCub-Mk1_1/model.urdf"),
       "robot.jets=" + test::sourcePath("scenarios/robots/iRonCub-Mk1_1/jets.json"),
       "robot.controlled_joints=" + test::sourcePath("scenarios/robots/iRonCub-Mk1_1/joints.json")};
-  for (const char* name : {"paper-right-arm-fault.json", "paper-left-back-fault.json"}) {
+  for (const char* name : {"paper-right-arm-fault.json", "paper-left-back-fault.json", "nominal-flight.json"}) {
     SCOPED_TRACE(name);
     session::Session s(load(name, real));
     s.run();
     const session::Summary sum = s.summary();
     EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
     EXPECT_EQ(sum.false_alarms, 0);
+    if (std::string(name) == "nominal-flight.json") {
+      EXPECT_TRUE(sum.detection.empty());
+      continue;
+    }
     ASSERT_EQ(sum.detection.size(), 1u);
     ASSERT_TRUE(sum.detection[0].status1_t_s.has_value());
     EXPECT_NEAR(*sum.detection[0].status1_t_s - sum.detection[0].onset_s, 0.30, 0.06);
