@@ -1,13 +1,12 @@
 #!/usr/bin/env bash
-# Main job: install what is missing (as root), build if needed, then fly the default scenario (the paper's
-# right-arm turbine loss) headless; results in out/ (log.csv, summary.json). Extra arguments go to `jetsim run`.
-# The browser dashboard at http://127.0.0.1:8080 comes with the server (not built yet).
+# Main job: install what is missing (as root), build if needed, then start the simulation service with the
+# default robot hovering (scenarios/hover.json) on http://127.0.0.1:8080/ (loopback only, real time).
+# Extra arguments go to `jetsim serve` (e.g. --scenario scenarios/paper-right-arm-fault.json --speed 2).
+# Stop with Ctrl-C: the run's log.csv and summary.json are finished under out/runs/.
 set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/setup.sh
 jetsim_install_packages
 jetsim_build
-robot=scenarios/robots/jet-humanoid
-./build/jetsim model "$robot/model.urdf" --jets "$robot/jets.json" --controlled "$robot/joints.json" \
-  --posture "$robot/initial_posture.json" | head -n 4
-exec ./build/jetsim run scenarios/paper-right-arm-fault.json --out out "$@"
+echo "jetsim: dashboard at http://127.0.0.1:8080/  (API: http://127.0.0.1:8080/api/openapi.json)"
+exec ./build/jetsim serve --port 8080 "$@"

@@ -61,6 +61,19 @@ file(GLOB optim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/optim/*.cpp)
 jetsim_test(test_optim SOURCES ${optim_tests} LIBS jetsim_optim jetsim_test_support)
 add_dependencies(test_optim jetsim)  # the CLI test runs the built program
 
+# The simulation service (jetsim serve): protocol unit tests and end-to-end tests with a real Beast client over
+# loopback (tests/server/support), the docker/setup.sh package check, and the service benchmark tool.
+add_library(jetsim_server_test_client STATIC server/support/client.cpp server/support/process.cpp)
+target_include_directories(jetsim_server_test_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/server/support)
+target_link_libraries(jetsim_server_test_client PUBLIC nlohmann_json::nlohmann_json Threads::Threads PRIVATE Boost::headers)
+file(GLOB server_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/test_*.cpp)
+jetsim_test(test_server SOURCES ${server_tests} LIBS jetsim_service jetsim_server_test_client)
+add_dependencies(test_server jetsim)  # the CLI tests run the built program
+add_executable(jetsim_server_bench server/bench/server_bench.cpp)
+target_link_libraries(jetsim_server_bench PRIVATE jetsim_server_test_client jetsim_test_support)
+set_target_properties(jetsim_server_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_dependencies(jetsim_server_bench jetsim)
+
 # Renderer (issue 7): scene builder, OSMesa renders, encodings, live renderer, `jetsim render` clip and replay.
 file(GLOB render_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/test_*.cpp)
 jetsim_test(test_render SOURCES ${render_tests} render/render_test_support.cpp

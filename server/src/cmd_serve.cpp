@@ -1,0 +1,127 @@
+// `jetsim serve`: the simulation service (HTTP + WebSocket, docs/server.md). Runs until SIGINT/SIGTERM,
+// then finishes the current run's log.csv and summary.json and exits 0.
+#include <signal.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+
+#include "commands.hpp"
+#include "jetsim/common/error.hpp"
+#include "service/protocol.hpp"
+#include "service/service.hpp"
+
+namespace jetsim::cli {
+
+namespace {
+
+double parseNumber(const std::string& flag, const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(v))
+    throwInputError("jetsim serve: " + flag, "expected a number, got '" + text + "'");
+  return v;
+}
+
+}  // namespace
+
+int cmdServe(const std::vector<std::string>& args) {
+  service::ServiceOptions o;
+  std::string root = service::findProjectRoot(service::executableDir());
+  if (root.empty()) root = service::findProjectRoot(".");
+  std::string scenario, scenarios_dir, web_root;
+  bool token_given = false;
+  o.host.render = true;  // live rendering (GET /api/frame.*, /api/stream.mjpg) unless --no-render
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](const char* flag) -> std::string {
+      if (i + 1 >= args.size()) throwInputError("jetsim serve", std::string(flag) + " needs a value");
+      return args[++i];
+    };
+    if (a == "--scenario") {
+      scenario = value("--scenario");
+    } else if (a == "--bind") {
+      o.server.bind = value("--bind");
+    } else if (a == "--port") {
+      const double p = parseNumber("--port", value("--port"));
+      if (p < 0 || p > 65535 || p != std::floor(p)) throwInputError("jetsim serve: --port", "expected 0 … 65535");
+      o.server.port = static_cast<unsigned short>(p);
+    } else if (a == "--speed") {
+      const std::string s = value("--speed");
+      const nlohmann::json v = s == "max" ? nlohmann::json("max") : nlohmann::json(parseNumber("--speed", s));
+      const service::Parsed<double> speed = service::parseSpeed(v, "--speed");
+      if (!service::ok(speed)) throwInputError("jetsim serve: --speed", std::get<service::ApiError>(speed).message);
+      o.host.speed = std::get<double>(speed);
+    } else if (a == "--token") {
+      o.api.token = value("--token");
+      token_given = true;
+    } else if (a == "--web-root") {
+      web_root = value("--web-root");
+    } else if (a == "--scenarios-dir") {
+      scenarios_dir = value("--scenarios-dir");
+    } else if (a == "--runs-dir") {
+      o.host.runs_dir = value("--runs-dir");
+    } else if (a == "--set") {
+      o.overrides.push_back(value("--set"));
+    } else if (a == "--no-render") {
+      o.host.render = false;
+    } else if (a == "--paused") {
+      o.host.start_paused = true;
+    } else if (a == "--ws-stall-timeout") {
+      o.server.ws_stall_timeout_s = parseNumber("--ws-stall-timeout", value("--ws-stall-timeout"));
+      if (!(o.server.ws_stall_timeout_s > 0.0)) throwInputError("jetsim serve: --ws-stall-timeout", "must be > 0");
+    } else {
+      throwInputError("jetsim serve", "unknown option '" + a + "'");
+    }
+  }
+  if (!token_given) {
+    if (const char* env = std::getenv("JETSIM_TOKEN")) o.api.token = env;
+  }
+  if (token_given && o.api.token.empty()) throwInputError("jetsim serve: --token", "the token is empty");
+  o.scenario_path = !scenario.empty() ? scenario : root + "/scenarios/hover.json";
+  o.api.scenarios_dir = !scenarios_dir.empty() ? scenarios_dir : root + "/scenarios";
+  o.api.web_root = !web_root.empty() ? web_root : (root.empty() ? "" : root + "/web");
+
+  // SIGINT/SIGTERM are taken by sigwait below; block them before any thread starts (threads inherit it)
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  service::Service service(o);
+  const std::string shown = o.server.bind == "0.0.0.0" || o.server.bind == "::" ? "127.0.0.1" : o.server.bind;
+  std::cout << "jetsim serve: listening on http://" << shown << ":" << service.port() << "/  (scenario "
+            << service.host().run()->scenario_name << ", speed " << service::speedJson(o.host.speed).dump()
+            << (o.api.token.empty() ? "" : ", token required for changes")
+            << (service.host().renderEnabled() ? "" : ", rendering off") << ")\n"
+            << "  runs in " << o.host.runs_dir << "; API: http://" << shown << ":" << service.port()
+            << "/api/openapi.json; stop with Ctrl-C" << std::endl;
+  int received = 0;
+  sigwait(&signals, &received);
+  std::cout << "jetsim serve: " << (received == SIGINT ? "SIGINT" : "SIGTERM") << ", stopping" << std::endl;
+  service.stop();
+  std::cout << "jetsim serve: wrote " << service.host().run()->run_dir << "/log.csv and summary.json" << std::endl;
+  return 0;
+}
+
+namespace {
+const CommandRegistration kRegistration{
+    {"serve",
+     "  serve [--scenario FILE] [--bind 127.0.0.1] [--port 8080] [--speed X|max] [--token TOKEN]\n"
+     "        [--web-root DIR] [--scenarios-dir DIR] [--runs-dir DIR] [--set path.to.key=value]... [--paused]\n"
+     "        [--ws-stall-timeout S] [--no-render]\n"
+     "      the simulation service: REST + WebSocket (docs/server.md); default scenario scenarios/hover.json,\n"
+     "      loopback only, real time; a non-loopback --bind needs --token or JETSIM_TOKEN; runs go to\n"
+     "      --runs-dir (default out/runs); stops cleanly on SIGINT/SIGTERM; --no-render: no live rendering\n"
+     "      (GET /api/frame.png|jpg and /api/stream.mjpg answer 503; saves the GL cost)\n",
+     cmdServe, 40}};
+}  // namespace
+
+}  // namespace jetsim::cli
