@@ -4,10 +4,8 @@
 
 #include <cmath>
 #include <cstring>
-#include <vector>
 
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
-#include "jetsim/dynamics/static_balance.hpp"
 #include "jetsim/sim/plant.hpp"
 #include "test_support.hpp"
 
@@ -302,51 +300,3 @@ TEST(Plant, ShutdownThroughThePlantAtTheRightStep) {
 }
 
 }  // namespace
-
-// The servo refreshes its weighting factor 1 + w Λ² every 10 ms and the rest of the torque law every 1 ms.
-// Against a servo that refreshes it every 1 ms, along 2 s of fast joint motion in the air: the same tracking of the
-// commanded joint velocities, and the same trajectory over the first 0.2 s (later the free-floating
-// motion, with joints reaching their limits, amplifies any difference exponentially, so the two
-// trajectories cannot be compared point by point).
-TEST(Plant, HeldServoWeightingMatchesARefreshEveryPeriod) {
-  const model::RobotModel& m = test::defaultRobot();
-  struct Run {
-    std::vector<Eigen::VectorXd> s_dot;
-    double tracking_rms = 0.0;
-  };
-  auto run = [&](double inertia_period) {
-    sim::PlantSettings s = airSettings(9.81);
-    s.servo.weighting_period_s = inertia_period;
-    sim::Plant plant(m, s);
-    const Configuration q0 = hoverPosture(m, 5.0);
-    plant.reset(q0, Velocity::Zero(m.nv()), dynamics::staticBalanceThrusts(m, q0, 9.81));
-    signals::ActuatorCommand cmd = zeroCommand(m);
-    Run r;
-    Configuration q;
-    Velocity nu;
-    double sum = 0.0;
-    for (int k = 0; k < 2000; ++k) {
-      if (k % 10 == 0) {
-        // torso and arms (the first 11 joints) swing; the legs, which start at their knee limit, hold
-        for (int j = 0; j < 11; ++j) cmd.joint_velocity[j] = 0.4 * std::sin(2.0 * plant.time() + 0.7 * j);
-        plant.apply(cmd);
-      }
-      plant.step();
-      plant.state(q, nu);
-      r.s_dot.push_back(nu.tail(m.dofs()));
-      sum += (nu.tail(m.dofs()) - cmd.joint_velocity).squaredNorm() / m.dofs();
-    }
-    r.tracking_rms = std::sqrt(sum / 2000.0);
-    return r;
-  };
-  const Run held = run(0.01), fresh = run(0.001);
-  double early = 0.0;
-  for (std::size_t k = 0; k < 200; ++k) early = std::max(early, (held.s_dot[k] - fresh.s_dot[k]).cwiseAbs().maxCoeff());
-  std::printf(
-      "[servo] tracking RMS %.4f rad/s (weighting held 10 ms) vs %.4f (refreshed every 1 ms); first 0.2 s: %.2e\n",
-      held.tracking_rms, fresh.tracking_rms, early);
-  EXPECT_GT(early, 0.0);    // the two servos are really different
-  EXPECT_LT(early, 0.004);  // < 1 % of the 0.4 rad/s commanded
-  EXPECT_LT(held.tracking_rms, 1.1 * fresh.tracking_rms + 1e-3);
-  EXPECT_LT(fresh.tracking_rms, 0.1);  // the commanded motion has an RMS of 0.2 rad/s
-}

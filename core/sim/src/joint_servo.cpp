@@ -1,8 +1,6 @@
 #include "jetsim/sim/joint_servo.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <string>
 
 #include "jetsim/common/error.hpp"
 
@@ -17,11 +15,6 @@ void JointServoSettings::validate() const {
   positive(torque_limit_Nm, "torque_limit_Nm");
   positive(torque_rate_limit_Nmps, "torque_rate_limit_Nmps");
   positive(period_s, "period_s");
-  positive(weighting_period_s, "weighting_period_s");
-  const double ratio = weighting_period_s / period_s;
-  if (!(ratio >= 1.0 - 1e-9) || std::abs(ratio - std::round(ratio)) > 1e-9)
-    throwInputError("joint_servo", "weighting_period_s must be a whole multiple of period_s, got " +
-                                       std::to_string(weighting_period_s) + " and " + std::to_string(period_s));
   if (!(k_i >= 0.0)) throwInputError("joint_servo", "k_i must be >= 0");
   if (!(k_i_contact >= 0.0)) throwInputError("joint_servo", "k_i_contact must be >= 0");
   if (!(torque_weight >= 0.0) || !(regularization >= 0.0))
@@ -41,28 +34,10 @@ JointServo::JointServo(const model::RobotModel& model, const JointServoSettings&
   Lambda_ = Eigen::MatrixXd::Zero(n_, n_);
   H_ = Eigen::MatrixXd::Zero(n_, n_);
   llt_H_ = Eigen::LLT<Eigen::MatrixXd>(n_);
-  M_ = Eigen::MatrixXd::Zero(nv_, nv_);
-  weighting_ratio_ = static_cast<int>(std::lround(settings_.weighting_period_s / settings_.period_s));
-}
-
-void JointServo::refreshWeighting() {
-  // Λ = M_ss − M_sb M_bb⁻¹ M_bs from the current M (update() has just factorized M_bb)
-  const auto M_bs = M_.topRightCorner(6, n_);
-  Mbb_inv_Mbs_ = M_bs;
-  llt_Mbb_.solveInPlace(Mbb_inv_Mbs_);
-  Lambda_ = M_.bottomRightCorner(n_, n_);
-  Lambda_.noalias() -= M_bs.transpose() * Mbb_inv_Mbs_;
-  // Λ is symmetric, so Λ² = Λ Λᵀ: a symmetric rank update of the lower triangle (the half the LLT reads)
-  // at half the cost of the full product.
-  H_.setZero();
-  H_.selfadjointView<Eigen::Lower>().rankUpdate(Lambda_, settings_.torque_weight + settings_.regularization);
-  H_.diagonal().array() += 1.0;
-  llt_H_.compute(H_);
 }
 
 void JointServo::reset() {
   first_ = true;
-  updates_ = 0;
   E_v_.setZero();
   e_v_prev_.setZero();
   tau_cmd_.setZero();
@@ -79,19 +54,29 @@ const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, c
   // 2. desired joint acceleration
   s_ddot_ref_ = -(settings_.k_p * e_v_prev_ + (in_contact ? settings_.k_i_contact : settings_.k_i) * E_v_);
   // 3. torque QP in closed form (see the header): τ₀ = Λ s̈* − b_s + M_sb M_bb⁻¹ b_b, b = Q_ext − h
-  M_ = dyn.computeMassMatrix();
+  const Eigen::MatrixXd& M = dyn.computeMassMatrix();
   b_ = Q_ext - dyn.computeBiasForces(nu);
-  llt_Mbb_.compute(M_.topLeftCorner<6, 6>());
-  const auto M_bs = M_.topRightCorner(6, n_);
+  llt_Mbb_.compute(M.topLeftCorner<6, 6>());
+  const auto M_bs = M.topRightCorner(6, n_);
+  const auto M_ss = M.bottomRightCorner(n_, n_);
   const Vec6 y = llt_Mbb_.solve(b_.head<6>() - M_bs * s_ddot_ref_);  // M_bb⁻¹ (b_b − M_bs s̈*)
-  tau_.noalias() = M_.bottomRightCorner(n_, n_) * s_ddot_ref_;
+  tau_.noalias() = M_ss * s_ddot_ref_;
   tau_.noalias() += M_bs.transpose() * y;
   tau_ -= b_.tail(n_);
-  if (settings_.torque_weight + settings_.regularization > 0.0) {  // (1 + w Λ²) τ = τ₀
-    if (first_ || updates_ % weighting_ratio_ == 0) refreshWeighting();
+  const double w = settings_.torque_weight + settings_.regularization;
+  if (w > 0.0) {  // (1 + w Λ²) τ = τ₀
+    Mbb_inv_Mbs_ = M_bs;
+    llt_Mbb_.solveInPlace(Mbb_inv_Mbs_);
+    Lambda_ = M_ss;
+    Lambda_.noalias() -= M_bs.transpose() * Mbb_inv_Mbs_;
+    // Λ is symmetric, so Λ² = Λ Λᵀ: a symmetric rank update of the lower triangle (the half the LLT
+    // reads) at half the cost of the full product.
+    H_.setZero();
+    H_.selfadjointView<Eigen::Lower>().rankUpdate(Lambda_, w);
+    H_.diagonal().array() += 1.0;
+    llt_H_.compute(H_);
     llt_H_.solveInPlace(tau_);
   }
-  ++updates_;
   const double tau_max = settings_.torque_limit_Nm;
   tau_ = tau_.cwiseMax(-tau_max).cwiseMin(tau_max);
   // 4. rate limit

@@ -15,13 +15,6 @@
 //      and one 6×6 solve. A torque weight w > 0 gives (1 + w Λ²) τ = τ₀ instead (a 23×23 solve); the
 //      default is the spec's w = 1e-3 + 1e-4 (about 5 % of a physics step); w = 0 takes the cheap path;
 //   4. rate-limits the command, τ_cmd ← τ_cmd + clamp(τ − τ_cmd, ±τ̇_max·Ts) (first command: τ itself).
-// The factor (1 + w Λ²) of the weighted solution, a 23×23 Cholesky and most of the servo's cost, is
-// refreshed every `weighting_period_s` (default 10 ms, the rate at which the spec runs the whole torque
-// QP); M, the bias and external forces and τ₀ use the current state at every servo period. w Λ² is a
-// correction of order 10⁻³ to the identity, so a factor 10 ms old changes τ by far less than the torque
-// resolution (tests/sim compares it with a refresh at every period). Holding M itself is not an option:
-// in flight τ₀ balances the jets' and gravity's large generalized forces through M_sb M_bb⁻¹ b_b, and a
-// 10 ms-old M degraded the velocity tracking fivefold.
 // The torque is held until the next servo period. Why this and not a decoupled PI per joint: the
 // arms carry 1.7 kg turbines on 0.28 m levers and the base floats, so the same gains on every joint only
 // give the same closed-loop response when the coupling through M is inverted, as the spec does.
@@ -49,9 +42,6 @@ struct JointServoSettings {
   // torques held for 10 ms, the ankle loop oscillated and the robot fell within 3 s
   // (tests/sim/test_plant.cpp, StandsOnTheGroundWithJetsOff, checks standing at the defaults).
   double period_s = 0.001;
-  // [s] how often the factor 1 + w Λ² is recomputed (a multiple of period_s; period_s refreshes it at
-  // every update)
-  double weighting_period_s = 0.01;
   void validate() const;  // throws InputError naming the field
 };
 
@@ -72,12 +62,8 @@ class JointServo {
 
  private:
   JointServoSettings settings_;
-  void refreshWeighting();
-
   int n_ = 0, nv_ = 0;
   bool first_ = true;
-  int weighting_ratio_ = 1, updates_ = 0;
-  Eigen::MatrixXd M_;
   Eigen::VectorXd E_v_, e_v_prev_, s_ddot_ref_, b_, tau_, tau_cmd_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> Mbb_inv_Mbs_;
   Eigen::MatrixXd Lambda_, H_;
