@@ -209,6 +209,7 @@ void LiveRenderer::loop() {
     if (!requests_.empty()) {
       std::shared_ptr<Request> r = requests_.front();
       requests_.pop_front();
+      ++stats_.on_demand;  // counted before the result is delivered, so a caller that got it sees the count
       lock.unlock();
       takeFrame();
       try {
@@ -229,7 +230,6 @@ void LiveRenderer::loop() {
           r->image.set_exception(std::current_exception());
       }
       lock.lock();
-      ++stats_.on_demand;
       continue;
     }
     const Clock::time_point now = Clock::now();
