@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "jetsim/common/error.hpp"
+#include "jetsim/common/validate.hpp"
 #include "jetsim/optim/reference_generator.hpp"
 #include "jetsim/scenario/scenario.hpp"
 
@@ -15,15 +16,8 @@ namespace jetsim::cli {
 namespace {
 
 double parseNumber(const std::string& flag, const std::string& text) {
-  std::size_t used = 0;
   double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
-    throwInputError("jetsim refgen: " + flag, "expected a number, got '" + text + "'");
+  if (!parseFiniteNumber(text, v)) throwInputError("jetsim refgen: " + flag, "expected a number, got '" + text + "'");
   return v;
 }
 

@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "jetsim/common/error.hpp"
+#include "jetsim/common/validate.hpp"
 #include "service/protocol.hpp"
 #include "service/service.hpp"
 
@@ -16,15 +17,8 @@ namespace jetsim::cli {
 namespace {
 
 double parseNumber(const std::string& flag, const std::string& text) {
-  std::size_t used = 0;
   double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || !std::isfinite(v))
-    throwInputError("jetsim serve: " + flag, "expected a number, got '" + text + "'");
+  if (!parseFiniteNumber(text, v)) throwInputError("jetsim serve: " + flag, "expected a number, got '" + text + "'");
   return v;
 }
 
