@@ -32,6 +32,8 @@ struct PlantFixture {
     if (variant == 1) s.world.joint_limits = false;
     if (variant == 2) s.world.solver_iterations = 10;
     if (variant == 3) s.servo.period_s = 0.01;
+    if (variant == 5) s.momentum_projection = false;
+    if (variant == 6) s.world.joint_limit_gating = false;
     return s;
   }
 };
@@ -45,15 +47,21 @@ void BM_PlantStepInAir(benchmark::State& state) {
 BENCHMARK(BM_PlantStepInAir);
 
 // Where the time goes: 1 = without Bullet's joint-limit constraints, 2 = 10 solver iterations instead of
-// 50, 3 = joint servo at 100 Hz instead of 1 kHz, 4 = joints driven into their limits.
+// 50, 3 = joint servo at 100 Hz instead of 1 kHz, 4 = joints driven into their limits, 5 = without the
+// momentum projection, 6 = without gating the limit rows (every limit constraint in every step).
 void BM_PlantStepInAirVariant(benchmark::State& state) {
-  static const char* labels[] = {"default", "no joint limits", "10 solver iterations", "servo at 100 Hz",
-                                 "joints driven into their limits"};
+  static const char* labels[] = {"default",
+                                 "no joint limits",
+                                 "10 solver iterations",
+                                 "servo at 100 Hz",
+                                 "joints driven into their limits",
+                                 "no momentum projection",
+                                 "every limit in the world at every step"};
   PlantFixture f(false, static_cast<int>(state.range(0)));
   for (auto _ : state) f.plant.step();
   state.SetLabel(labels[state.range(0)]);
 }
-BENCHMARK(BM_PlantStepInAirVariant)->Arg(1)->Arg(2)->Arg(3)->Arg(4);
+BENCHMARK(BM_PlantStepInAirVariant)->DenseRange(1, 6);
 
 void BM_PlantSecondInAir(benchmark::State& state) {
   PlantFixture f(false);

@@ -83,7 +83,7 @@ TEST(Scenario, ReadsEverySection) {
     "faults": [{"t_s": 1.5, "jet": 3, "kind": "partial", "fraction": 0.4},
                {"t_s": 0.5, "jet": 0, "kind": "rpm_sensor", "rpm_mode": "zero"}],
     "sensor_noise": {"rpm": 50, "thrust_N": 0.5},
-    "rates": {"control_hz": 50, "physics_hz": 1000}, "world": {"ground": true, "gravity_mps2": 9.8},
+    "rates": {"control_hz": 50, "physics_hz": 1000}, "world": {"ground": true, "gravity_mps2": 9.8, "momentum_projection": false},
     "detector": {"rpm_threshold": 4000, "window": 10},
     "controller": {"weight_momentum": 20, "K_P": [10, 11, 12], "schedule": {"alpha": 5}})"));
   EXPECT_EQ(s.seed, 7u);
@@ -98,6 +98,7 @@ TEST(Scenario, ReadsEverySection) {
   EXPECT_DOUBLE_EQ(s.plant.rpm.noise_std_rpm, 50.0);
   EXPECT_DOUBLE_EQ(s.plant.noise.thrust_N, 0.5);
   EXPECT_EQ(s.rates.physicsStepsPerControl(), 20);
+  EXPECT_FALSE(s.plant.momentum_projection);
   EXPECT_DOUBLE_EQ(s.controller.Ts, 0.02);
   EXPECT_TRUE(s.plant.world.ground);
   EXPECT_DOUBLE_EQ(s.controller.gravity, 9.8);

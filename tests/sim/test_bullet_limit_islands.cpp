@@ -5,6 +5,10 @@
 // other joints are free and the link itself has no collider).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 
@@ -78,6 +82,83 @@ TEST(BulletLimitIslands, EachJointDrivenAloneIntoEitherLimitStopsThere) {
       EXPECT_LT(sign * (q.s[i] - limit), 0.01) << m.joints[i].name << (sign > 0 ? " upper" : " lower");
     }
   }
+}
+
+// Limit rows are in the world only near a limit (bullet_robot.hpp, "Joint limits"). Every joint is
+// pushed back and forth at the servo's full ±50 N m, so most of them hit their limits many times.
+struct LimitRun {
+  double gap = 0;                // max |s_gated − s_always| over the run [rad]
+  double overshoot[2] = {0, 0};  // max excursion beyond a limit, gated / always [rad]
+  int min_active = 1 << 30, max_active = 0, total = 0;
+  int rises = 0, falls = 0;  // steps where the number of limits in the world went up / down
+};
+
+LimitRun gatedAgainstAlways(int solver_iterations, int steps) {
+  const model::RobotModel& m = test::defaultRobot();
+  BulletWorldSettings gated = freeSpaceWithLimits(), always = freeSpaceWithLimits();
+  always.joint_limit_gating = false;
+  gated.solver_iterations = always.solver_iterations = solver_iterations;
+  BulletRobot a(m, gated), b(m, always);
+  Configuration q0 = Configuration::zero(m.dofs());
+  q0.s = test::initialPosture(m);
+  a.setState(q0, Velocity::Zero(m.nv()));
+  b.setState(q0, Velocity::Zero(m.nv()));
+  Eigen::VectorXd tau(m.dofs());
+  Configuration qa, qb;
+  Velocity va, vb;
+  LimitRun r;
+  int last_active = 0;
+  for (int j = 0; j < m.dofs(); ++j) r.total += limited(m.joints[j]) ? 1 : 0;
+  for (int k = 0; k < steps; ++k) {
+    for (int j = 0; j < m.dofs(); ++j) tau[j] = 50.0 * std::sin(3.0 * k * 1e-3 + 0.9 * j);
+    a.setJointTorques(tau);
+    b.setJointTorques(tau);
+    a.step();
+    b.step();
+    if (k > 0 && a.activeLimitConstraints() > last_active) ++r.rises;
+    if (k > 0 && a.activeLimitConstraints() < last_active) ++r.falls;
+    last_active = a.activeLimitConstraints();
+    r.min_active = std::min(r.min_active, a.activeLimitConstraints());
+    r.max_active = std::max(r.max_active, a.activeLimitConstraints());
+    EXPECT_EQ(b.activeLimitConstraints(), r.total);
+    a.getState(qa, va);
+    b.getState(qb, vb);
+    r.gap = std::max(r.gap, (qa.s - qb.s).cwiseAbs().maxCoeff());
+    for (int j = 0; j < m.dofs(); ++j) {
+      if (!limited(m.joints[j])) continue;
+      r.overshoot[0] = std::max({r.overshoot[0], m.joints[j].lower - qa.s[j], qa.s[j] - m.joints[j].upper});
+      r.overshoot[1] = std::max({r.overshoot[1], m.joints[j].lower - qb.s[j], qb.s[j] - m.joints[j].upper});
+    }
+  }
+  std::printf(
+      "%d solver iterations, %d steps: limit constraints in the world %d to %d of %d (%d rises, %d falls); "
+      "gated vs always: max joint gap %.2e rad, max overshoot %.2e / %.2e rad\n",
+      solver_iterations, steps, r.min_active, r.max_active, r.total, r.rises, r.falls, r.gap, r.overshoot[0],
+      r.overshoot[1]);
+  return r;
+}
+
+TEST(BulletLimitGating, SameMotionAsEveryLimitAlwaysInTheWorld) {
+  // With the sequential-impulse solver run to convergence, rows of joints far from their limits carry
+  // no impulse, so leaving them out changes nothing: over the first 0.3 s, while 2 to 20 of the 23
+  // limits come into and drop out of the world, the runs agree to round-off. (Later, with three joints
+  // of one arm pinned at their limits at once, even 400 iterations leave the coupled limit rows
+  // unconverged, the solves differ with the set of rows present, and the runs, chaotic under these
+  // torques, drift apart; at the default 50 iterations that happens sooner. That case is checked for
+  // the limits holding below.)
+  const LimitRun r = gatedAgainstAlways(400, 300);
+  EXPECT_GT(r.max_active, r.min_active + 10);  // limits were hit
+  EXPECT_GT(r.rises, 5);
+  EXPECT_GT(r.falls, 0);
+  EXPECT_LT(r.min_active, r.total);  // and the gate did leave some out
+  EXPECT_LT(r.gap, 1e-9);
+}
+
+TEST(BulletLimitGating, LimitsHoldAsWellAsWithEveryLimitInTheWorld) {
+  const LimitRun r = gatedAgainstAlways(BulletWorldSettings{}.solver_iterations, 3000);
+  EXPECT_GT(r.max_active, 0);
+  EXPECT_LT(r.overshoot[0], r.overshoot[1] + 0.01);  // Bullet's limits are soft under 50 N m either way
+  EXPECT_LT(r.overshoot[0], 0.1);
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <utility>
 
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "jetsim/sim/plant.hpp"
@@ -35,6 +37,16 @@ Configuration midpoint(const Configuration& a, const Configuration& b) {
   q.R_WB = expSO3(0.5 * logSO3(b.R_WB * a.R_WB.transpose())) * a.R_WB;
   q.s = 0.5 * (a.s + b.s);
   return q;
+}
+
+/// The plant's ν read after a step (q_end) holds Bullet's half-step velocity, with v_B taken from the base
+/// CoM velocity with the END orientation: v_B = v_C − ω × R_end c_0. At the half step (q_mid) the base
+/// origin velocity is v_C − ω × R_mid c_0.
+Velocity midpointVelocity(const model::RobotModel& m, const Velocity& nu, const Configuration& q_end,
+                          const Configuration& q_mid) {
+  Velocity v = nu;
+  v.segment<3>(0) += nu.segment<3>(3).cross((q_end.R_WB - q_mid.R_WB) * m.bodies[0].inertia.com);
+  return v;
 }
 
 /// Lowest point of the robot's collision boxes and spheres at configuration q (world z).
@@ -82,15 +94,18 @@ TEST(Plant, FreeFallFollowsHalfGTSquared) {
 
 struct Drift {
   double linear = 0, angular = 0, joint_travel = 0, L0_lin = 0, L0_ang = 0;
+  Configuration q_end;
 };
 
-/// 5 s without gravity or thrust, joints driven by sinusoidal velocity commands: worst relative drift of
-/// the centroidal momentum (our dynamics, from the plant's state) for a physics step dt.
-Drift momentumDrift(double dt) {
+/// 5 s without gravity or thrust, joints driven by sinusoidal velocity commands through the servo (at
+/// 1 kHz whatever the physics step): worst relative drift of the centroidal momentum (our dynamics, from
+/// the plant's state, leapfrog-consistent) for a physics step dt, with or without the projection.
+Drift momentumDrift(double dt, bool projection) {
   const model::RobotModel& m = test::defaultRobot();
   sim::PlantSettings s = airSettings(0.0);
   s.world.dt = dt;
-  s.servo.period_s = dt;
+  s.servo.period_s = 1e-3;
+  s.momentum_projection = projection;
   sim::Plant plant(m, s);
   std::mt19937 rng(51);
   const Velocity nu0 = test::randomVelocity(m, rng) * 0.5;
@@ -103,10 +118,11 @@ Drift momentumDrift(double dt) {
   auto stepAndMeasure = [&] {  // after a step: ν_{n+½} with J at q_{n+½}
     plant.step();
     plant.state(q, nu);
-    dyn.setConfiguration(midpoint(q_prev, q));
+    const Configuration q_mid = midpoint(q_prev, q);
+    dyn.setConfiguration(q_mid);
     q_prev = q;
     dyn.computeCentroidal();
-    return Vec6(dyn.centroidalMomentumMatrix() * nu);
+    return Vec6(dyn.centroidalMomentumMatrix() * midpointVelocity(m, nu, q, q_mid));
   };
   const Vec6 L0 = stepAndMeasure();
   Drift d;
@@ -114,36 +130,69 @@ Drift momentumDrift(double dt) {
   d.L0_ang = L0.tail<3>().norm();
   signals::ActuatorCommand cmd = zeroCommand(m);
   const int steps = static_cast<int>(std::lround(5.0 / dt));
+  const int per_command = static_cast<int>(std::lround(1e-3 / dt));
   for (int k = 0; k < steps; ++k) {
-    for (int j = 0; j < m.dofs(); ++j) cmd.joint_velocity[j] = 0.6 * std::sin(2.0 * plant.time() + 0.7 * j);
-    plant.apply(cmd);
+    if (k % per_command == 0) {
+      for (int j = 0; j < m.dofs(); ++j) cmd.joint_velocity[j] = 0.6 * std::sin(2.0 * plant.time() + 0.7 * j);
+      plant.apply(cmd);
+    }
     const Vec6 L = stepAndMeasure();
     d.linear = std::max(d.linear, (L - L0).head<3>().norm() / d.L0_lin);
     d.angular = std::max(d.angular, (L - L0).tail<3>().norm() / d.L0_ang);
     d.joint_travel = std::max(d.joint_travel, (q.s - q0.s).cwiseAbs().maxCoeff());
   }
+  d.q_end = q;
   return d;
 }
 
 TEST(Plant, MomentumConservedWithoutGravityAndThrust) {
-  // Internal joint torques cannot change the momentum; what drift there is comes from Bullet's first-order
-  // (semi-implicit Euler) integration of the velocity-dependent terms, so it must shrink in proportion to dt.
-  // The issue's 1e-6 over 5 s is not reachable at dt = 1 ms (see the issue note): at 1 ms we bound it and
-  // check the first-order convergence that shows it is truncation, not physics.
-  const Drift coarse = momentumDrift(1e-3), fine = momentumDrift(2.5e-4);
-  ASSERT_GT(coarse.L0_lin, 1.0);
-  ASSERT_GT(coarse.L0_ang, 0.1);
-  EXPECT_GT(coarse.joint_travel, 0.2);  // the joints really moved
-  EXPECT_LT(coarse.linear, 3e-4);
-  EXPECT_LT(coarse.angular, 3e-3);
-  const double order_lin = std::log2(coarse.linear / fine.linear) / 2.0;
-  const double order_ang = std::log2(coarse.angular / fine.angular) / 2.0;
-  EXPECT_GT(order_lin, 0.8);
-  EXPECT_GT(order_ang, 0.8);
-  RecordProperty("linear_drift_1ms", std::to_string(coarse.linear));
-  RecordProperty("angular_drift_1ms", std::to_string(coarse.angular));
-  RecordProperty("linear_drift_0.25ms", std::to_string(fine.linear));
-  RecordProperty("angular_drift_0.25ms", std::to_string(fine.angular));
+  // Internal joint torques cannot change the momentum. Bullet alone drifts (first order in dt); the
+  // plant's momentum projection (plant.hpp) removes that drift.
+  const Drift projected = momentumDrift(1e-3, true);
+  ASSERT_GT(projected.L0_lin, 1.0);
+  ASSERT_GT(projected.L0_ang, 0.1);
+  EXPECT_GT(projected.joint_travel, 0.2);  // the joints really moved
+  EXPECT_LT(projected.linear, 1e-6);
+  EXPECT_LT(projected.angular, 1e-6);
+  // without the projection, the same run shows Bullet's first-order drift
+  const Drift coarse = momentumDrift(1e-3, false), fine = momentumDrift(2.5e-4, false);
+  EXPECT_GT(coarse.linear, 1e-5);
+  EXPECT_GT(coarse.angular, 1e-4);
+  EXPECT_GT(std::log2(coarse.linear / fine.linear) / 2.0, 0.8);
+  EXPECT_GT(std::log2(coarse.angular / fine.angular) / 2.0, 0.8);
+  RecordProperty("projected_linear_drift_1ms", std::to_string(projected.linear));
+  RecordProperty("projected_angular_drift_1ms", std::to_string(projected.angular));
+  RecordProperty("bullet_linear_drift_1ms", std::to_string(coarse.linear));
+  RecordProperty("bullet_angular_drift_1ms", std::to_string(coarse.angular));
+  std::printf(
+      "momentum drift over 5 s: projected %.2e / %.2e, Bullet alone %.2e / %.2e (1 ms), "
+      "%.2e / %.2e (0.25 ms) [linear / angular]\n",
+      projected.linear, projected.angular, coarse.linear, coarse.angular, fine.linear, fine.angular);
+}
+
+TEST(Plant, MomentumProjectionKeepsTheTrajectoryAccurate) {
+  // The projection must not buy conservation with a wrong motion. Reference: Bullet alone at dt = 1/16 ms
+  // (its first-order error 16 times smaller than at 1 ms). With the projection, the base pose after 5 s
+  // converges to it at first order as dt shrinks (the motion is the same physics), and at 1 ms it is
+  // within twice the error Bullet alone makes at 1 ms.
+  const model::RobotModel& m = test::defaultRobot();
+  const Drift reference = momentumDrift(1e-3 / 16.0, false);
+  const Drift plain = momentumDrift(1e-3, false);
+  auto poseError = [&](const Configuration& q) {
+    return (q.p_WB - reference.q_end.p_WB).norm() + logSO3(q.R_WB * reference.q_end.R_WB.transpose()).norm() * 0.5;
+  };
+  double e[3];
+  const double dts[3] = {1e-3, 0.5e-3, 0.25e-3};
+  for (int i = 0; i < 3; ++i) e[i] = poseError(momentumDrift(dts[i], true).q_end);
+  const double e_plain = poseError(plain.q_end);
+  std::printf(
+      "base pose error after 5 s vs dt = 1/16 ms (m + 0.5 m x rad): projected %.2e (1 ms), %.2e (0.5 ms), "
+      "%.2e (0.25 ms); Bullet alone %.2e (1 ms)\n",
+      e[0], e[1], e[2], e_plain);
+  EXPECT_GT((reference.q_end.p_WB - hoverPosture(m, 0.0).p_WB).norm(), 0.5);  // the base really travelled
+  EXPECT_LT(e[0], 2.0 * e_plain);
+  EXPECT_GT(std::log2(e[0] / e[1]), 0.7);  // first order (the reference's own error is 1/16 of e[0]'s)
+  EXPECT_GT(std::log2(e[1] / e[2]), 0.5);
 }
 
 TEST(Plant, MomentumRateIsJetWrenchMinusWeight) {
@@ -182,10 +231,11 @@ TEST(Plant, MomentumRateIsJetWrenchMinusWeight) {
     Vec6 wrench = dyn.jetMap() * T;
     wrench[2] -= dyn.totalMass() * 9.81;
     plant.state(q, nu);
-    dyn.setConfiguration(midpoint(q_start, q));
+    const Configuration q_mid = midpoint(q_start, q);
+    dyn.setConfiguration(q_mid);
     dyn.computeCentroidal();
-    const Vec6 L = dyn.centroidalMomentumMatrix() * nu;  // L_{n+½}
-    const Vec6 L_dot = (L - L_prev) / dt;                // rate at t_n, the step's start
+    const Vec6 L = dyn.centroidalMomentumMatrix() * midpointVelocity(m, nu, q, q_mid);  // L_{n+½}
+    const Vec6 L_dot = (L - L_prev) / dt;                                               // rate at t_n, the step's start
     L_prev = L;
     if (!have_prev) {
       have_prev = true;

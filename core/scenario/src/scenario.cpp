@@ -504,8 +504,10 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
 
   if (doc.contains("world")) {
     const json& w = doc["world"];
-    r.object(w, "world", {"ground", "gravity_mps2"});
+    r.object(w, "world", {"ground", "gravity_mps2", "momentum_projection"});
     if (w.contains("ground")) sc.plant.world.ground = r.boolean(w["ground"], "world.ground");
+    if (w.contains("momentum_projection"))
+      sc.plant.momentum_projection = r.boolean(w["momentum_projection"], "world.momentum_projection");
     if (w.contains("gravity_mps2"))
       sc.plant.world.gravity = r.number(w["gravity_mps2"], "world.gravity_mps2", 0.0, 100.0);
   }

@@ -118,6 +118,10 @@ struct BulletRobot::Impl {
   std::unique_ptr<btSphereShape> placeholder_shape;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  std::vector<int> limit_link;  // Bullet link of limits[i]
+  std::vector<double> limit_lower, limit_upper;
+  std::vector<double> limit_rate_before;  // joint rate at the previous step (acceleration estimate)
+  std::vector<char> limit_in_world;       // limits[i] is in the world (see BulletRobot::updateLimitRows)
   std::unique_ptr<btStaticPlaneShape> ground_shape;
   std::unique_ptr<btCollisionObject> ground;
 
@@ -130,7 +134,8 @@ struct BulletRobot::Impl {
 
   ~Impl() {
     if (world) {
-      for (auto& c : limits) world->removeMultiBodyConstraint(c.get());
+      for (std::size_t i = 0; i < limits.size(); ++i)
+        if (limit_in_world[i]) world->removeMultiBodyConstraint(limits[i].get());
       for (auto& c : colliders) world->removeCollisionObject(c.get());
       if (ground) world->removeCollisionObject(ground.get());
       if (mb) world->removeMultiBody(mb.get());
@@ -313,9 +318,12 @@ BulletRobot::BulletRobot(const model::RobotModel& model, const BulletWorldSettin
       const model::Joint& j = model.joints[joint_of_link_[k]];
       if (!(j.lower > -1e299 && j.upper < 1e299)) continue;  // continuous joint
       if (!(j.lower <= j.upper)) throwInputError(where, "joint '" + j.name + "' has lower limit above upper limit");
-      auto c = std::make_unique<btMultiBodyJointLimitConstraint>(im.mb.get(), k, j.lower, j.upper);
-      im.world->addMultiBodyConstraint(c.get());
-      im.limits.push_back(std::move(c));
+      im.limits.push_back(std::make_unique<btMultiBodyJointLimitConstraint>(im.mb.get(), k, j.lower, j.upper));
+      im.limit_link.push_back(k);
+      im.limit_lower.push_back(j.lower);
+      im.limit_upper.push_back(j.upper);
+      im.limit_in_world.push_back(0);
+      im.limit_rate_before.push_back(0.0);
     }
   }
 
@@ -342,6 +350,18 @@ BulletRobot::BulletRobot(const model::RobotModel& model, const BulletWorldSettin
   im.scratch_r_delta.resize(nj_, 0.0);
   im.scratch_v_delta.resize(4 * n_links + 4, btVector3(0.0, 0.0, 0.0));
 
+  // Pre-size Bullet's per-step constraint arrays (the world's constraint list and its sorted copy, the
+  // island callback's list), which grow the first time a step has more limits in the world than any
+  // step before: one step with every limit in the world, far above the ground, then back to the start.
+  if (!im.limits.empty()) {
+    Configuration q_far = Configuration::zero(nj_);
+    q_far.p_WB.z() = 1e3;
+    setState(q_far, Velocity::Zero(nv_));
+    for (auto& c : im.limits) im.world->addMultiBodyConstraint(c.get());
+    im.world->stepSimulation(settings_.dt, 0, settings_.dt);
+    im.mb->clearForcesAndTorques();
+    for (auto& c : im.limits) im.world->removeMultiBodyConstraint(c.get());
+  }
   setState(Configuration::zero(nj_), Velocity::Zero(nv_));
 }
 
@@ -476,6 +496,7 @@ void BulletRobot::step() {
   for (int b = 0; b < nb_; ++b)
     if (has_colliders_[b]) origin_W_[b] = X_WB_[b].p;
   applyInputsToBullet(false);
+  updateLimitRows();
   impl_->world->stepSimulation(settings_.dt, 0, settings_.dt);
   impl_->mb->clearForcesAndTorques();
   updatePoseCache();
@@ -486,6 +507,25 @@ void BulletRobot::step() {
   }
   collectContacts();
   time_ += settings_.dt;
+}
+
+void BulletRobot::updateLimitRows() {
+  Impl& im = *impl_;
+  const double dt = settings_.dt;
+  active_limits_ = 0;
+  for (std::size_t i = 0; i < im.limits.size(); ++i) {
+    const int k = im.limit_link[i];
+    const double s = im.mb->getJointPos(k), s_dot = im.mb->getJointVel(k);
+    const double s_ddot_dt = s_dot - im.limit_rate_before[i];  // last step's change of the rate
+    im.limit_rate_before[i] = s_dot;
+    const double gap = std::min(s - im.limit_lower[i], im.limit_upper[i] - s);
+    const double margin = kLimitRowMargin + kLimitRowStepsAhead * (std::abs(s_dot) + std::abs(s_ddot_dt)) * dt;
+    const bool want = !settings_.joint_limit_gating || gap < (im.limit_in_world[i] ? 2.0 * margin : margin);
+    if (want && !im.limit_in_world[i]) im.world->addMultiBodyConstraint(im.limits[i].get());
+    if (!want && im.limit_in_world[i]) im.world->removeMultiBodyConstraint(im.limits[i].get());
+    im.limit_in_world[i] = want;
+    active_limits_ += want ? 1 : 0;
+  }
 }
 
 // ---- contacts ---------------------------------------------------------------------------------------

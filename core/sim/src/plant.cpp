@@ -59,9 +59,12 @@ Plant::Plant(const model::RobotModel& model, const PlantSettings& settings)
   q_ = Configuration::zero(model.dofs());
   nu_ = Velocity::Zero(model.nv());
   nu_dot_ = Velocity::Zero(model.nv());
+  nu_mid_ = Velocity::Zero(model.nv());
   s_dot_ref_ = Eigen::VectorXd::Zero(model.dofs());
   T_ = Eigen::VectorXd::Zero(static_cast<int>(model.jets.size()));
   jet_force_W_.assign(model.jets.size(), Vec3::Zero());
+  jet_point_W_.assign(model.jets.size(), Vec3::Zero());
+  q_start_ = q_mid_ = q_;
   Q_ext_ = Eigen::VectorXd::Zero(model.nv());
   J_ = dynamics::Jacobian::Zero(6, model.nv());
   for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
@@ -77,6 +80,7 @@ void Plant::reset(const Configuration& q, const Velocity& nu, const Eigen::Vecto
     throwInputError("plant reset", "state sizes do not match the robot (" + std::to_string(model_.dofs()) +
                                        " joints, " + std::to_string(model_.jets.size()) + " jets)");
   k_ = 0;
+  have_h_ = false;
   noise_.reseed(settings_.seed);
   rpm_.reset();
   injector_.clearPending();
@@ -104,8 +108,10 @@ void Plant::applyJetForces() {
   for (std::size_t k = 0; k < model_.jets.size(); ++k) {
     const model::Jet& jet = model_.jets[k];
     const model::Frame& f = model_.frames[jet.frame];
-    const Mat3 R_WJ = robot_.bodyPose(f.body).R * f.X_BF.R;
+    const SE3& X_WB = robot_.bodyPose(f.body);
+    const Mat3 R_WJ = X_WB.R * f.X_BF.R;
     jet_force_W_[k] = T_[static_cast<int>(k)] * (R_WJ * jet.axis_F);
+    jet_point_W_[k] = X_WB.act(f.X_BF.p);
     robot_.addForceAtFrame(jet.frame, jet_force_W_[k]);
   }
 }
@@ -135,8 +141,69 @@ void Plant::step() {
   turbines_.step(settings_.world.dt);
   applyJetForces();
   if (k_ % servo_ratio_ == 0) updateServo();
+  if (settings_.momentum_projection) beginMomentumStep();
   robot_.step();
   ++k_;
+  if (settings_.momentum_projection) projectMomentum();
+}
+
+void Plant::beginMomentumStep() {
+  robot_.getState(q_start_, nu_);
+  const double m = dyn_.totalMass();
+  Vec3 c = Vec3::Zero();  // CoM at q_n from Bullet's body poses
+  for (int b = 0; b < static_cast<int>(model_.bodies.size()); ++b) {
+    const model::Inertia& I = model_.bodies[b].inertia;
+    c += I.mass * robot_.bodyPose(b).act(I.com);
+  }
+  c /= m;
+  const Vec3 weight(0.0, 0.0, -m * settings_.world.gravity);
+  Vec3 F = weight, M = c.cross(weight);
+  for (std::size_t k = 0; k < model_.jets.size(); ++k) {
+    F += jet_force_W_[k];
+    M += jet_point_W_[k].cross(jet_force_W_[k]);
+  }
+  wrench_O_ << F, M;
+}
+
+void Plant::projectMomentum() {
+  for (int b : contact_bodies_)
+    if (robot_.contact(b).points > 0) {
+      have_h_ = false;
+      return;
+    }
+  robot_.getState(q_, nu_);
+  // q_{n+1/2}: the configuration the half-step velocities belong to
+  q_mid_.p_WB = 0.5 * (q_start_.p_WB + q_.p_WB);
+  q_mid_.R_WB = expSO3(0.5 * logSO3(q_.R_WB * q_start_.R_WB.transpose())) * q_start_.R_WB;
+  q_mid_.s = 0.5 * (q_start_.s + q_.s);
+  dyn_.setConfiguration(q_mid_);
+  dyn_.computeCentroidal();
+  const dynamics::Jacobian& A = dyn_.centroidalMomentumMatrix();  // rows: linear, angular about p_G
+  const Vec3 c = dyn_.com();
+  // ν reads v_B = v_C − ω × R_WB c_0 with the step's END orientation; at the half step it is
+  // v_C − ω × R_mid c_0 (Bullet's base velocity is that of the base CoM C)
+  const Vec3 c0 = model_.bodies[0].inertia.com;
+  nu_mid_ = nu_;
+  nu_mid_.segment<3>(0) += nu_.segment<3>(3).cross((q_.R_WB - q_mid_.R_WB) * c0);
+  const Vec6 h_G = A * nu_mid_;
+  Vec6 h_O;
+  h_O << h_G.head<3>(), h_G.tail<3>() + c.cross(h_G.head<3>());
+  if (!have_h_) {
+    h_O_ = h_O;
+    have_h_ = true;
+    return;
+  }
+  const double dt = settings_.world.dt;
+  const Vec6 h_target = h_O_ + dt * wrench_O_;
+  Mat6 B;
+  B.topRows<3>() = A.leftCols<6>().topRows<3>();
+  B.bottomRows<3>() = A.leftCols<6>().bottomRows<3>() + skew(c) * A.leftCols<6>().topRows<3>();
+  const Vec6 d_nu = B.partialPivLu().solve(h_target - h_O);
+  nu_.head<6>() += d_nu;
+  q_.p_WB += dt * d_nu.head<3>();
+  q_.R_WB = expSO3(dt * d_nu.tail<3>()) * q_.R_WB;
+  robot_.setState(q_, nu_);
+  h_O_ = h_target;
 }
 
 Vec6 Plant::footWrench(int frame) const {

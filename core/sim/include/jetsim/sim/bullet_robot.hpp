@@ -49,6 +49,19 @@
 //     stages move the joint angles but evaluate every stage at the initial base pose, and it allocates
 //     scratch memory on every step; it is provided for comparison only (see the test report).
 //
+// Joint limits
+//   Each finite model limit is one btMultiBodyJointLimitConstraint (a lower and an upper row), but it is
+//   in the world only while its joint is near a limit: every step, before stepSimulation, a limit whose
+//   gap min(s - lower, upper - s) is below kLimitRowMargin + kLimitRowStepsAhead*(|s_dot| + |Δs_dot|)*dt
+//   (Δs_dot: the rate's change over the last step, an acceleration estimate) is added, and
+//   removed again once the gap exceeds twice that (hysteresis). A row of a joint that is far from its
+//   limit carries no impulse (its separation allows any velocity the step can reach), yet Bullet builds
+//   both rows and an articulated-body pass for each of them every step: the rows of the 23 limits of the
+//   default robot took about half of a step in the air. To cross a limit in one step from outside the
+//   margin, a joint at rest would need an acceleration above 2*kLimitRowMargin/dt^2 = 1e5 rad/s^2 at
+//   dt = 1 ms; a moving one is covered by the velocity term. Tests check that the gated limits hold and
+//   that a run with limits being hit matches the same run with every limit always in the world.
+//
 // Contact
 //   The ground is a static btStaticPlaneShape (z = 0, normal +z). Bodies with Box/Sphere/Cylinder
 //   collision geometry get a btMultiBodyLinkCollider with a compound shape (meshes are skipped). Box and
@@ -86,6 +99,7 @@ struct BulletWorldSettings {
   double ground_friction = 1.0;     // Coulomb coefficient μ [-], ≥ 0 (robot colliders have 1; Bullet multiplies)
   double ground_restitution = 0.0;  // restitution [-], in [0, 1] (robot colliders have 1; Bullet multiplies)
   bool joint_limits = true;         // finite model limits as btMultiBodyJointLimitConstraint
+  bool joint_limit_gating = true;   // limit rows only near a limit (see "Joint limits"); false = always
   bool joint_damping = true;        // apply −d·ṡ with d = model.joints[i].damping [N m s/rad]
   bool rk4 = false;                 // btMultiBody::useRK4Integration instead of semi-implicit Euler (see top)
   int solver_iterations = 50;       // sequential-impulse iterations for contacts and limits [-], ≥ 1
@@ -103,8 +117,10 @@ struct BodyContact {
 
 class BulletRobot {
  public:
-  static constexpr double kMinMass = 1e-6;      // [kg]    floor for link masses handed to Bullet
-  static constexpr double kMinInertia = 1e-10;  // [kg m²] floor for principal moments handed to Bullet
+  static constexpr double kMinMass = 1e-6;            // [kg]    floor for link masses handed to Bullet
+  static constexpr double kMinInertia = 1e-10;        // [kg m²] floor for principal moments handed to Bullet
+  static constexpr double kLimitRowMargin = 0.05;     // [rad] gap below which a joint's limit rows are built
+  static constexpr double kLimitRowStepsAhead = 4.0;  // [steps] of the joint's rate added to that margin
 
   /// Builds the world and the multibody; the robot starts at q = (0, I, 0), ν = 0. `model` must outlive
   /// this object. Throws InputError for invalid settings or a model Bullet cannot represent.
@@ -138,6 +154,8 @@ class BulletRobot {
   bool hasColliders(int body) const;
   bool inContact(int body) const { return contact(body).points > 0; }
   const BodyContact& contact(int body) const;
+  /// Joint-limit constraints in the world during the last step (see "Joint limits" above).
+  int activeLimitConstraints() const { return active_limits_; }
 
   // ---- Reference quantities computed by Bullet ---------------------------------------------------
   /// Pose of a body frame as Bullet has it (for checking the model mapping). Cached: computed by one
@@ -160,12 +178,14 @@ class BulletRobot {
   struct Impl;
   void applyInputsToBullet(bool with_gravity);
   void collectContacts();
+  void updateLimitRows();  // adds the limits of joints near a limit to the world, removes the others
   void updatePoseCache();  // X_WB_ from Bullet's current state (one forward-kinematics pass)
 
   const model::RobotModel& model_;
   BulletWorldSettings settings_;
   int nb_ = 0, nj_ = 0, nv_ = 0;
   double time_ = 0.0;
+  int active_limits_ = 0;
   std::unique_ptr<Impl> impl_;
 
   // model ↔ Bullet maps and the per-body Bullet frame X_BL = (R_BL_, c_B_)

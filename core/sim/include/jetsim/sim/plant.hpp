@@ -11,7 +11,25 @@
 //      held joint velocity setpoint, the jet forces and the contact wrenches of the last step (the
 //      robot's force/torque sensing); torques are held in between;
 //   4. each jet's force T_k a_k acts at its frame origin (a_k = R_WJ · axis, spec §1.3);
-//   5. Bullet advances the multibody one step (semi-implicit Euler).
+//   5. Bullet advances the multibody one step (semi-implicit Euler);
+//   6. in the air, the momentum projection (below) corrects the base twist and pose of that step.
+//
+// Momentum projection (settings.momentum_projection, on by default). Bullet's semi-implicit Euler in
+// joint coordinates conserves neither linear nor angular momentum: with gravity off and the joints moving
+// the centroidal momentum drifts by ~3e-4 (linear) and ~3e-3 (angular) of itself over 5 s at dt = 1 ms,
+// first order in dt (tests/sim). Newton-Euler gives the momentum about the fixed world origin O exactly:
+// h_O = (P, L_O), dP/dt = sum of external forces, dL_O/dt = sum of their moments about O. Joint torques,
+// joint damping and joint-limit impulses are internal and drop out. So after each step without contact,
+// with h_O measured leapfrog-consistently (Bullet's half-step velocities ν_{n+1/2} expressed at the
+// midpoint configuration q_{n+1/2}, and the centroidal momentum matrix there), the plant imposes
+//     h_O(n+1/2) = h_O(n-1/2) + dt · W_O(q_n),  W_O = (Σ f_k − m g e3,  Σ p_k × f_k + p_G × (−m g e3))
+// (jet forces f_k at their frame origins p_k and the weight at the CoM p_G, all at the step's start
+// q_n, as Bullet applied them) by changing only the base twist: Δν_b = B⁻¹ (h_target − h_O) with B the
+// 6×6 base block of the momentum matrix about O (the locked composite inertia, invertible), and moves
+// the base pose of q_{n+1} by dt·Δν_b to match. The joints' motion is Bullet's. One step's correction
+// is second order in dt; the test compares the corrected trajectory with a fine-step reference. Steps
+// with contact are left as Bullet made them (the contact impulses are the solver's, and momentum is not
+// conserved there anyway); the momentum record restarts after the last contact.
 //
 // Integration start (leapfrog): Bullet's semi-implicit Euler is the leapfrog scheme when its velocities
 // are read as half-step values. reset() therefore stores ν0 − ½·ν̇0·dt (ν̇0 from Bullet's forward dynamics
@@ -61,6 +79,7 @@ struct PlantSettings {
   SensorNoiseSettings noise;
   std::uint64_t seed = 1;  // one seed drives every noise source; same seed → bit-identical run
   bool leapfrog_start = true;
+  bool momentum_projection = true;  // Newton-Euler momentum update in the air (see the header comment)
   std::string left_foot_frame = "l_sole", right_foot_frame = "r_sole";  // frames of the feet wrenches
   void validate() const;  // sub-settings, and servo period a whole multiple of dt
 };
@@ -101,6 +120,8 @@ class Plant {
  private:
   void applyJetForces();
   void updateServo();
+  void beginMomentumStep();  // records q_n and the external wrench about O of the coming step
+  void projectMomentum();    // after the step: the base correction of the header comment
   Vec6 footWrench(int frame) const;
 
   const model::RobotModel& model_;
@@ -119,6 +140,13 @@ class Plant {
   Velocity nu_, nu_dot_;
   Eigen::VectorXd s_dot_ref_, T_;
   std::vector<Vec3> jet_force_W_;
+  std::vector<Vec3> jet_point_W_;  // jet frame origins where jet_force_W_ act (world)
+  // momentum projection
+  Configuration q_start_, q_mid_;
+  Velocity nu_mid_;               // ν at the half step in the mixed representation of q_mid_
+  Vec6 wrench_O_ = Vec6::Zero();  // (force, moment about O) of the step being taken
+  Vec6 h_O_ = Vec6::Zero();       // momentum about O at the last half step
+  bool have_h_ = false;
   Eigen::VectorXd Q_ext_;  // generalized external force seen by the servo (jets + measured contacts)
   dynamics::Jacobian J_;
   std::vector<int> contact_bodies_;
