@@ -142,6 +142,41 @@ TEST(Detector, WindowHoldsThePreviousErrorsAndStatusFallsBack) {
   EXPECT_FALSE(detector.anyFault());
 }
 
+TEST(Detector, AJetDeclaredOffStaysOffWhileItReadsZeroRpm) {
+  // After a shutdown the controller's small negative commands bring T̂ to 0; with the measured RPM at 0
+  // too, the error vanishes. The status must stay 2 (off) while the RPM reads 0, and follow the spec's rule
+  // again once the turbine turns (a cleared fault).
+  fault::RpmFaultDetector detector(oneJet(model::EngineClass::Back));
+  Eigen::VectorXd T0(1), rpm(1), cmd(1);
+  T0 << 120.0;
+  detector.reset(T0);
+  double t = 0.0;
+  double T = 120.0;
+  bool was_off = false;
+  for (int k = 0; k < 4000; ++k, t += 0.01) {
+    if (t >= 1.0) T = std::max(0.0, T - 1.5);  // −150 N/s from 1 s
+    cmd << (t >= 1.0 ? -5.0 : 0.0);            // T̂ falls to 0 at ~25 s
+    rpm << measuredRpm(T, model::EngineClass::Back);
+    const auto& d = detector.update(t, rpm, cmd)[0];
+    was_off = was_off || d.status == JetStatus::Off;
+    if (was_off) {
+      ASSERT_EQ(d.status, JetStatus::Off) << "t = " << t << ", T_hat = " << d.T_hat_N;
+    }
+  }
+  ASSERT_TRUE(was_off);
+  EXPECT_DOUBLE_EQ(detector.diagnostics()[0].T_hat_N, 0.0);  // the error is gone, the status is not
+  EXPECT_LT(detector.diagnostics()[0].error, 1.0);
+  // the turbine turns again and the command follows it: back to healthy by the spec's rule
+  cmd << 0.0;
+  for (int k = 0; k < 200; ++k, t += 0.01) {
+    T = std::min(80.0, T + 1.5);
+    cmd << (T < 80.0 ? 150.0 : 0.0);
+    rpm << measuredRpm(T, model::EngineClass::Back);
+    detector.update(t, rpm, cmd);
+  }
+  EXPECT_EQ(detector.status(0), JetStatus::Healthy);
+}
+
 TEST(Detector, IntegratesThePreviousCommandAndAllocatesNothing) {
   fault::RpmFaultDetector detector(oneJet(model::EngineClass::Back));
   Eigen::VectorXd T0(1), rpm(1), cmd(1);

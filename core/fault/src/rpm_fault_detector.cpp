@@ -57,6 +57,7 @@ const std::vector<JetDiagnostics>& RpmFaultDetector::update(double t, const Eige
     d.rpm_ref = signals::rpmFromThrust(d.T_hat_N, map_[kk], settings_.alpha_air);
     d.error = std::abs(d.rpm_meas - d.rpm_ref);
     d.window_mean = window_.col(k).sum() / n;  // summed afresh: no drift from a running sum
+    const bool was_off = d.status == JetStatus::Off;
     d.status = JetStatus::Healthy;
     if (d.window_mean > settings_.rpm_threshold) {
       if (!d.possible) {
@@ -68,7 +69,8 @@ const std::vector<JetDiagnostics>& RpmFaultDetector::update(double t, const Eige
     } else {
       d.possible = false;
     }
-    window_(head_, k) = d.error;  // push e, dropping the oldest
+    if (was_off && d.rpm_meas <= 0.0) d.status = JetStatus::Off;  // off while it reads 0 RPM (see the header)
+    window_(head_, k) = d.error;                                  // push e, dropping the oldest
   }
   head_ = (head_ + 1) % n;
   first_ = false;

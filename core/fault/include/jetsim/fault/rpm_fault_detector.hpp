@@ -8,7 +8,16 @@
 //   e_k          = |RPM_meas,k − RPM_ref,k|                                (RPM_meas quantized by the sensor)
 //   ē_k          = mean of the window of the 25 PREVIOUS errors (zeros at start)
 //   status_k     = 0, or 1 ("fault") once ē_k > 3750 RPM has held for more than 0.1 s (strict), or 2
-//                  ("off") when, in addition, RPM_meas,k ≤ 0; recomputed from scratch every step.
+//                  ("off") when, in addition, RPM_meas,k ≤ 0; recomputed from scratch every step, except
+//                  that a jet that was off stays off while its RPM still reads ≤ 0 (below).
+// Second deviation from the spec, a consequence of the first: a jet declared off keeps status 2 while its
+// measured RPM stays at 0. The spec recomputes the status from scratch, and in the authors' runs T̂ of the
+// dead jet stays at tens of newtons so the error never falls (spec §3.2 notes). With the clamp, the QP's
+// small negative commands on the dead jet bring T̂ to 0 about 17 s after the shutdown; the RPM error then
+// vanishes, the status went back to 0, the controller gave the jet its full bound and weights back, T̂
+// rose, and the status flapped 2 → 0 → 2 every 0.2-1 s for the rest of the flight (seen in the paper's
+// left-back scenario from 32 s on). A turbine reading 0 RPM is off whatever its reference says; once its
+// RPM rises again (a cleared fault, a restart) the spec's rule applies again.
 // The detector sees only readings and the controller's own commands, never the injected faults.
 // Nothing allocates after construction.
 #pragma once
