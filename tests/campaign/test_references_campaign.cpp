@@ -142,10 +142,7 @@ TEST_P(ReferencesCampaign, Run) {
       }
 }
 
-// Quarantined (issue 5 stays open): with the servo of this commit, seed 1 of the right-arm fault with
-// references loses yaw control during the forward flight (yaw error 179 deg, roll past 45 deg). Enable
-// again once the right-arm references or the controller's yaw margin are fixed.
-INSTANTIATE_TEST_SUITE_P(DISABLED_RightArm, ReferencesCampaign,
+INSTANTIATE_TEST_SUITE_P(RightArm, ReferencesCampaign,
                          testing::ValuesIn(test::seedsOneToTen("paper-right-arm-fault-with-references.json")),
                          test::campaignCaseName);
 INSTANTIATE_TEST_SUITE_P(LeftBack, ReferencesCampaign,
