@@ -7,6 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/setup.sh
 jetsim_install_packages
+jetsim_install_web web || echo "jetsim: without uPlot (web/node_modules) the dashboard has no plots" >&2
 jetsim_build
 echo "jetsim: dashboard at http://127.0.0.1:8080/  (API: http://127.0.0.1:8080/api/openapi.json)"
 exec ./build/jetsim serve --port 8080 "$@"

@@ -10,7 +10,8 @@ ARG JETSIM_PACKAGES="cmake g++ pkg-config \
   libeigen3-dev libbullet-dev liburdfdom-dev nlohmann-json3-dev coinor-libipopt-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   libboost-dev \
-  libosmesa6-dev libpng-dev libjpeg-dev ffmpeg libavcodec-dev libavformat-dev libavutil-dev libswscale-dev"
+  libosmesa6-dev libpng-dev libjpeg-dev ffmpeg libavcodec-dev libavformat-dev libavutil-dev libswscale-dev \
+  nodejs npm chromium fonts-liberation"
 ARG JETSIM_RUN_TESTS=1
 
 RUN apt-get update \
@@ -19,7 +20,9 @@ RUN apt-get update \
 
 WORKDIR /src
 COPY . /src
-RUN rm -rf build \
+RUN rm -rf build web/node_modules tests/web/node_modules \
+ && bash -c 'source scripts/setup.sh && jetsim_install_web web' \
+ && if [ "$JETSIM_RUN_TESTS" = 1 ]; then bash -c 'source scripts/setup.sh && jetsim_install_web tests/web'; fi \
  && cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DJETSIM_WERROR=ON \
  && cmake --build build -j "$(nproc)" \
  && if [ "$JETSIM_RUN_TESTS" = 1 ]; then ctest --test-dir build --output-on-failure -j "$(nproc)"; fi

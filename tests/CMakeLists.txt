@@ -79,6 +79,7 @@ file(GLOB render_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/render/test
 jetsim_test(test_render SOURCES ${render_tests} render/render_test_support.cpp
   LIBS jetsim_render jetsim_scenario jetsim_session PNG::PNG GTest::gmock)
 add_dependencies(test_render jetsim)  # the clip and replay tests run the built program
+add_subdirectory(web)  # the dashboard in headless Chromium (label web)
 
 # Closed-loop campaign of the offline post-fault references: seeds 1-10 of the paper's fault scenarios with
 # references, and the left-back momentum-error comparison with/without them (label "long").

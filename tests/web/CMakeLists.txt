@@ -1,0 +1,14 @@
+# Browser tests of the dashboard (web/, issue 8): tests/web/dashboard.test.mjs drives headless Chromium
+# (Debian's /usr/bin/chromium) with playwright-core (tests/web/package-lock.json, installed by ./test.sh)
+# against a real `jetsim serve` on a free loopback port. Label "web"; screenshots go to build/artifacts/.
+# RUN_SERIAL: the server, its renderer and the browser want both cores for the test's timings.
+find_program(JETSIM_NODE node)
+if(NOT JETSIM_NODE)
+  message(STATUS "node not found: the dashboard browser test (label web) will fail until Node.js is installed")
+  set(JETSIM_NODE node)
+endif()
+add_test(NAME web_dashboard
+  COMMAND ${JETSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/dashboard.test.mjs
+          --jetsim $<TARGET_FILE:jetsim> --root ${JETSIM_SOURCE_DIR} --artifacts ${CMAKE_BINARY_DIR}/artifacts
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(web_dashboard PROPERTIES LABELS web TIMEOUT 240 RUN_SERIAL TRUE)
