@@ -46,3 +46,7 @@ jetsim_module(session
 jetsim_module(optim
   PUBLIC_DEPS jetsim_common jetsim_model jetsim_dynamics
   PRIVATE_DEPS PkgConfig::IPOPT nlohmann_json::nlohmann_json)
+
+jetsim_module(campaign
+  PUBLIC_DEPS jetsim_common jetsim_scenario jetsim_session Threads::Threads
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -11,7 +11,8 @@ ARG JETSIM_PACKAGES="cmake g++ pkg-config \
   libgtest-dev libgmock-dev libbenchmark-dev \
   libboost-dev \
   libosmesa6-dev libpng-dev libjpeg-dev ffmpeg libavcodec-dev libavformat-dev libavutil-dev libswscale-dev \
-  nodejs npm chromium fonts-liberation"
+  nodejs npm chromium fonts-liberation \
+  gnuplot-nox"
 ARG JETSIM_RUN_TESTS=1
 
 RUN apt-get update \

@@ -10,6 +10,7 @@ JETSIM_PACKAGES=(
   libboost-dev
   libosmesa6-dev libpng-dev libjpeg-dev ffmpeg libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
   nodejs npm chromium fonts-liberation
+  gnuplot-nox
 )
 
 jetsim_missing_packages() {

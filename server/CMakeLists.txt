@@ -11,7 +11,8 @@ target_link_libraries(jetsim_service PUBLIC jetsim_session jetsim_scenario jetsi
 file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cmd_*.cpp)
 add_executable(jetsim src/main.cpp ${command_sources})
 target_include_directories(jetsim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(jetsim PRIVATE jetsim_model jetsim_dynamics jetsim_scenario jetsim_session nlohmann_json::nlohmann_json)
+target_link_libraries(jetsim PRIVATE jetsim_model jetsim_dynamics jetsim_scenario jetsim_session jetsim_campaign
+  nlohmann_json::nlohmann_json)
 foreach(optional_lib jetsim_optim jetsim_render jetsim_service)
   if(TARGET ${optional_lib})
     target_link_libraries(jetsim PRIVATE ${optional_lib})

@@ -86,3 +86,14 @@ add_subdirectory(web)  # the dashboard in headless Chromium (label web)
 add_executable(test_references_campaign campaign/test_references_campaign.cpp)
 target_link_libraries(test_references_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
 gtest_discover_tests(test_references_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+
+# Campaigns (issue 9, core/campaign): campaign files, runner, resume, shards and merge, report on tiny runs
+# (label unit); the reduced paper campaign through `jetsim campaign` with its gnuplot figures (label long).
+jetsim_test(test_campaign_runner
+  SOURCES campaign_runner/test_campaign_spec.cpp campaign_runner/test_campaign_runner.cpp
+  LIBS jetsim_campaign GTest::gmock)
+add_dependencies(test_campaign_runner jetsim)  # the CLI test runs the built program
+add_executable(test_smoke_campaign campaign_runner/test_smoke_campaign.cpp)
+target_link_libraries(test_smoke_campaign PRIVATE jetsim_test_support GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
+gtest_discover_tests(test_smoke_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+add_dependencies(test_smoke_campaign jetsim)

@@ -1,0 +1,64 @@
+// Aggregation of a campaign directory into DIR/report/: per-case statistics (aggregate.json, aggregate.csv),
+// the runs' logs resampled on the common 10 ms grid (data/<group>.dat), figures drawn by gnuplot (PNG and
+// SVG, from the scripts written next to them), summary.md and index.html (docs/campaign.md).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace jetsim::campaign {
+
+/// n values and their mean, min and max (n = 0: no value).
+struct Stat {
+  int n = 0;
+  double mean = 0.0, min = 0.0, max = 0.0;
+  void add(double v);
+  void finish();  ///< turns the running sum into the mean
+  double sum = 0.0;
+};
+
+struct VariantStats {
+  std::string variant, title;
+  int runs = 0;      ///< in the campaign
+  int complete = 0;  ///< with a summary.json
+  int survived = 0, errors = 0;
+  std::vector<std::string> failures;              ///< "run: reason" of runs that did not survive or threw
+  Stat detection_latency_s;                       ///< status 1 time − fault time
+  Stat shutdown_s;                                ///< status 2 time − fault time
+  int detection_within = 0, shutdown_within = 0;  ///< runs inside the paper's value ± tolerance
+  int detected = 0;                               ///< runs with a status-1 time
+  Stat momentum_error_mean;                       ///< per run: mean ‖(l̃, k̃)‖ over the post-fault window
+  Stat momentum_error_max;                        ///< per run: summary momentum_error_max_after_fault
+  Stat joint_error_mean;                          ///< per run: mean ‖s − s_d‖ over the post-fault window [rad]
+  Stat joint_error_max;                           ///< per run: summary joint_error_max_after_fault [rad]
+  Stat realtime_factor;
+  long qp_failures = 0, qp_solves = 0, false_alarms = 0;
+};
+
+struct GroupStats {
+  std::string group, case_name, title;
+  std::vector<std::string> sweep_labels;
+  std::optional<double> fault_t_s;
+  int faulty_jet = -1;
+  std::vector<VariantStats> variants;
+  std::vector<std::string> figures;  ///< base names (without .png/.svg) under report/
+};
+
+struct ReportOptions {
+  bool figures = true;  ///< run gnuplot
+  std::string gnuplot;  ///< program; empty: $JETSIM_GNUPLOT or "gnuplot"
+};
+
+struct Report {
+  std::string dir;  ///< DIR/report
+  std::vector<GroupStats> groups;
+  bool figures_drawn = false;
+  std::vector<std::string> warnings;
+};
+
+/// Reads DIR/campaign.json and the runs and writes DIR/report/. Throws InputError when DIR is not a
+/// campaign directory; a missing or unreadable run is counted, never fatal.
+Report writeReport(const std::string& dir, const ReportOptions& options = {});
+
+}  // namespace jetsim::campaign

@@ -1,0 +1,376 @@
+// Campaign files: strict parsing with key-path errors, deterministic expansion into named runs, shards.
+#include "jetsim/campaign/campaign.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "jetsim/common/error.hpp"
+#include "jetsim/scenario/scenario.hpp"
+
+namespace jetsim::campaign {
+
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+std::string brief(const json& j) {
+  std::string s = j.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    throwInputError(source_ + (path.empty() ? "" : ": " + path), what);
+  }
+  static std::string child(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+  static std::string element(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
+  void object(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
+    if (!j.is_object()) fail(path, "expected an object, got " + brief(j));
+    for (const auto& item : j.items()) {
+      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return item.key() == a; })) {
+        std::string list;
+        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        fail(child(path, item.key()), "unknown key (expected one of: " + list + ")");
+      }
+    }
+  }
+  const json& required(const json& obj, const std::string& path, const char* key) const {
+    if (!obj.contains(key)) fail(child(path, key), "missing (required)");
+    return obj.at(key);
+  }
+  std::string text(const json& j, const std::string& path) const {
+    if (!j.is_string()) fail(path, "expected a string, got " + brief(j));
+    return j.get<std::string>();
+  }
+  std::string identifier(const json& j, const std::string& path) const {
+    const std::string s = text(j, path);
+    if (s.empty() ||
+        s.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") != std::string::npos ||
+        s.find("--") != std::string::npos)
+      fail(path, "expected a name of letters, digits, '_' and single '-', got " + brief(j));
+    return s;
+  }
+  double number(const json& j, const std::string& path, double lo, double hi) const {
+    if (!j.is_number()) fail(path, "expected a number, got " + brief(j));
+    const double v = j.get<double>();
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      std::ostringstream s;
+      s << "value " << v << " out of range (expected " << lo << " to " << hi << ")";
+      fail(path, s.str());
+    }
+    return v;
+  }
+  std::uint64_t seed(const json& j, const std::string& path) const {
+    if (!j.is_number_integer() || (j.is_number_integer() && !j.is_number_unsigned() && j.get<long long>() < 0))
+      fail(path, "expected an integer ≥ 0, got " + brief(j));
+    return j.get<std::uint64_t>();
+  }
+  const json& array(const json& j, const std::string& path, bool non_empty) const {
+    if (!j.is_array()) fail(path, "expected an array, got " + brief(j));
+    if (non_empty && j.empty()) fail(path, "expected at least one element");
+    return j;
+  }
+  std::vector<std::string> overrides(const json& j, const std::string& path) const {
+    std::vector<std::string> out;
+    array(j, path, false);
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      const std::string s = text(j[i], element(path, i));
+      if (s.find('=') == std::string::npos || s.front() == '=')
+        fail(element(path, i), "expected \"key.path=value\", got " + brief(j[i]));
+      out.push_back(s);
+    }
+    return out;
+  }
+
+ private:
+  std::string source_;
+};
+
+/// The nearest ancestor of `base_dir` in which `relative` exists, else `relative` as given.
+std::string resolvePath(const std::string& relative, const std::string& base_dir) {
+  const fs::path p(relative);
+  if (p.is_absolute()) return p.lexically_normal().string();
+  std::error_code ec;
+  for (fs::path dir = fs::absolute(base_dir, ec); !dir.empty(); dir = dir.parent_path()) {
+    if (fs::exists(dir / p, ec)) return (dir / p).lexically_normal().string();
+    if (dir == dir.parent_path()) break;
+  }
+  return fs::absolute(p, ec).lexically_normal().string();
+}
+
+/// A JSON value as the text of a --set override (strings bare, everything else as JSON).
+std::string overrideValue(const json& v) {
+  return v.is_string() ? v.get<std::string>() : v.dump();
+}
+
+/// A sweep label from a value: strings as they are, numbers as JSON; characters unsafe in a directory
+/// name become '_'.
+std::string safeLabel(const std::string& s) {
+  std::string out = s;
+  for (char& c : out)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '+') c = '_';
+  return out;
+}
+
+}  // namespace
+
+Campaign parseCampaign(const std::string& json_text, const std::string& source, const std::string& base_dir,
+                       const std::vector<std::string>& extra_set, bool check_scenarios) {
+  Reader r(source);
+  json doc;
+  try {
+    doc = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    throwInputError(source, std::string("invalid JSON: ") + e.what());
+  }
+  r.object(doc, "", {"format", "name", "description", "cases", "seeds", "set", "sweeps", "report"});
+  Campaign c;
+  c.source = source;
+  const std::string format = r.text(r.required(doc, "", "format"), "format");
+  if (format != "jetsim-campaign/1") r.fail("format", "expected \"jetsim-campaign/1\", got \"" + format + "\"");
+  c.name = doc.contains("name") ? r.identifier(doc["name"], "name") : fs::path(source).stem().string();
+  if (doc.contains("description")) r.text(doc["description"], "description");
+
+  const json& cases = r.array(r.required(doc, "", "cases"), "cases", true);
+  std::set<std::string> case_names;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::string path = Reader::element("cases", i);
+    r.object(cases[i], path, {"name", "title", "variants"});
+    Case k;
+    k.name = r.identifier(r.required(cases[i], path, "name"), path + ".name");
+    if (!case_names.insert(k.name).second) r.fail(path + ".name", "duplicate case name '" + k.name + "'");
+    k.title = cases[i].contains("title") ? r.text(cases[i]["title"], path + ".title") : k.name;
+    const json& variants = r.array(r.required(cases[i], path, "variants"), path + ".variants", true);
+    std::set<std::string> variant_names;
+    for (std::size_t v = 0; v < variants.size(); ++v) {
+      const std::string vpath = Reader::element(path + ".variants", v);
+      r.object(variants[v], vpath, {"name", "title", "scenario", "set"});
+      Variant var;
+      var.name = r.identifier(r.required(variants[v], vpath, "name"), vpath + ".name");
+      if (!variant_names.insert(var.name).second)
+        r.fail(vpath + ".name", "duplicate variant name '" + var.name + "' in case '" + k.name + "'");
+      var.title = variants[v].contains("title") ? r.text(variants[v]["title"], vpath + ".title") : var.name;
+      const std::string scen = r.text(r.required(variants[v], vpath, "scenario"), vpath + ".scenario");
+      var.scenario = resolvePath(scen, base_dir);
+      if (!fs::exists(var.scenario)) r.fail(vpath + ".scenario", "file not found: '" + scen + "'");
+      if (variants[v].contains("set")) var.set = r.overrides(variants[v]["set"], vpath + ".set");
+      k.variants.push_back(std::move(var));
+    }
+    c.cases.push_back(std::move(k));
+  }
+
+  const json& seeds = r.required(doc, "", "seeds");
+  if (seeds.is_array()) {
+    r.array(seeds, "seeds", true);
+    for (std::size_t i = 0; i < seeds.size(); ++i) c.seeds.push_back(r.seed(seeds[i], Reader::element("seeds", i)));
+  } else if (seeds.is_object()) {
+    r.object(seeds, "seeds", {"from", "to"});
+    const std::uint64_t from = r.seed(r.required(seeds, "seeds", "from"), "seeds.from");
+    const std::uint64_t to = r.seed(r.required(seeds, "seeds", "to"), "seeds.to");
+    if (to < from) r.fail("seeds.to", "expected ≥ seeds.from");
+    if (to - from >= 100000) r.fail("seeds", "more than 100000 seeds");
+    for (std::uint64_t s = from; s <= to; ++s) c.seeds.push_back(s);
+  } else {
+    r.fail("seeds", "expected an array of integers or {\"from\": A, \"to\": B}, got " + brief(seeds));
+  }
+  {
+    std::set<std::uint64_t> unique(c.seeds.begin(), c.seeds.end());
+    if (unique.size() != c.seeds.size()) r.fail("seeds", "duplicate seeds");
+  }
+
+  if (doc.contains("set")) c.set = r.overrides(doc["set"], "set");
+  for (const std::string& s : extra_set) {
+    if (s.find('=') == std::string::npos || s.front() == '=')
+      throwInputError("--set", "expected \"key.path=value\", got '" + s + "'");
+    c.set.push_back(s);
+  }
+
+  if (doc.contains("sweeps")) {
+    const json& sweeps = r.array(doc["sweeps"], "sweeps", false);
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < sweeps.size(); ++i) {
+      const std::string path = Reader::element("sweeps", i);
+      r.object(sweeps[i], path, {"name", "key", "values", "points"});
+      Sweep s;
+      s.name = r.identifier(r.required(sweeps[i], path, "name"), path + ".name");
+      if (!names.insert(s.name).second) r.fail(path + ".name", "duplicate sweep name '" + s.name + "'");
+      const bool by_key = sweeps[i].contains("key") || sweeps[i].contains("values");
+      if (by_key == sweeps[i].contains("points")) r.fail(path, "expected either \"key\" with \"values\" or \"points\"");
+      std::set<std::string> labels;
+      if (by_key) {
+        const std::string key = r.text(r.required(sweeps[i], path, "key"), path + ".key");
+        if (key.empty() || key.find('=') != std::string::npos) r.fail(path + ".key", "expected a key path");
+        const json& values = r.array(r.required(sweeps[i], path, "values"), path + ".values", true);
+        for (std::size_t v = 0; v < values.size(); ++v) {
+          if (values[v].is_null()) r.fail(Reader::element(path + ".values", v), "expected a value, got null");
+          SweepPoint p{safeLabel(overrideValue(values[v])), {key + "=" + overrideValue(values[v])}};
+          if (!labels.insert(p.label).second)
+            r.fail(Reader::element(path + ".values", v), "duplicate value (label '" + p.label + "')");
+          s.points.push_back(std::move(p));
+        }
+      } else {
+        const json& points = r.array(sweeps[i]["points"], path + ".points", true);
+        for (std::size_t v = 0; v < points.size(); ++v) {
+          const std::string ppath = Reader::element(path + ".points", v);
+          r.object(points[v], ppath, {"label", "set"});
+          SweepPoint p;
+          p.label = r.identifier(r.required(points[v], ppath, "label"), ppath + ".label");
+          if (!labels.insert(p.label).second) r.fail(ppath + ".label", "duplicate label '" + p.label + "'");
+          const json& set = r.required(points[v], ppath, "set");
+          if (!set.is_object() || set.empty())
+            r.fail(ppath + ".set", "expected an object of key paths and values, got " + brief(set));
+          for (const auto& item : set.items()) {
+            if (item.key().empty() || item.value().is_null())
+              r.fail(Reader::child(ppath + ".set", item.key()), "expected a key path and a value");
+            p.set.push_back(item.key() + "=" + overrideValue(item.value()));
+          }
+          s.points.push_back(std::move(p));
+        }
+      }
+      c.sweeps.push_back(std::move(s));
+    }
+  }
+
+  if (doc.contains("report")) {
+    const json& rep = doc["report"];
+    r.object(rep, "report", {"post_fault_window_s", "paper", "detection_tolerance_s", "shutdown_tolerance_s"});
+    if (rep.contains("post_fault_window_s"))
+      c.report.post_fault_window_s = r.number(rep["post_fault_window_s"], "report.post_fault_window_s", 0.01, 1e6);
+    if (rep.contains("detection_tolerance_s"))
+      c.report.detection_tolerance_s = r.number(rep["detection_tolerance_s"], "report.detection_tolerance_s", 0, 1e3);
+    if (rep.contains("shutdown_tolerance_s"))
+      c.report.shutdown_tolerance_s = r.number(rep["shutdown_tolerance_s"], "report.shutdown_tolerance_s", 0, 1e3);
+    if (rep.contains("paper")) {
+      const json& p = rep["paper"];
+      r.object(p, "report.paper", {"detection_s", "shutdown_s", "survival_rate"});
+      if (p.contains("detection_s"))
+        c.report.paper_detection_s = r.number(p["detection_s"], "report.paper.detection_s", 0, 1e3);
+      if (p.contains("shutdown_s"))
+        c.report.paper_shutdown_s = r.number(p["shutdown_s"], "report.paper.shutdown_s", 0, 1e3);
+      if (p.contains("survival_rate"))
+        c.report.paper_survival_rate = r.number(p["survival_rate"], "report.paper.survival_rate", 0, 1);
+    }
+  }
+
+  if (check_scenarios) {
+    // Load every distinct scenario/override combination once (the seed does not change validity).
+    std::set<std::string> checked;
+    for (const Run& run : expand(c)) {
+      std::vector<std::string> ov(run.overrides.begin(), run.overrides.end() - 1);  // without the seed
+      std::string key = run.scenario;
+      for (const std::string& o : ov) key += "\n" + o;
+      if (!checked.insert(key).second) continue;
+      try {
+        scenario::loadScenario(run.scenario, run.overrides);
+      } catch (const InputError& e) {
+        throwInputError(source + ": run " + run.name, e.what());
+      }
+    }
+  }
+  return c;
+}
+
+Campaign loadCampaign(const std::string& path, const std::vector<std::string>& extra_set) {
+  std::ifstream in(path);
+  if (!in) throwInputError(path, "cannot open the campaign file");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::error_code ec;
+  const std::string dir = fs::absolute(fs::path(path), ec).parent_path().string();
+  return parseCampaign(text.str(), path, dir, extra_set);
+}
+
+std::vector<Run> expand(const Campaign& campaign) {
+  std::vector<Run> runs;
+  // Cartesian product of the sweep points, first sweep slowest.
+  std::vector<std::vector<std::size_t>> combos{{}};
+  for (const Sweep& s : campaign.sweeps) {
+    std::vector<std::vector<std::size_t>> next;
+    for (const auto& prefix : combos)
+      for (std::size_t p = 0; p < s.points.size(); ++p) {
+        auto c = prefix;
+        c.push_back(p);
+        next.push_back(std::move(c));
+      }
+    combos = std::move(next);
+  }
+  int width = 2;
+  for (std::uint64_t s : campaign.seeds) width = std::max(width, static_cast<int>(std::to_string(s).size()));
+  for (const Case& k : campaign.cases)
+    for (const auto& combo : combos)
+      for (const Variant& v : k.variants)
+        for (std::uint64_t seed : campaign.seeds) {
+          Run r;
+          r.index = static_cast<int>(runs.size());
+          r.case_name = k.name;
+          r.variant = v.name;
+          r.seed = seed;
+          r.scenario = v.scenario;
+          r.group = k.name;
+          r.overrides = campaign.set;
+          for (std::size_t i = 0; i < combo.size(); ++i) {
+            const Sweep& s = campaign.sweeps[i];
+            const SweepPoint& p = s.points[combo[i]];
+            r.sweep_labels.push_back(s.name + "=" + p.label);
+            r.group += "--" + s.name + "=" + p.label;
+            r.overrides.insert(r.overrides.end(), p.set.begin(), p.set.end());
+          }
+          r.overrides.insert(r.overrides.end(), v.set.begin(), v.set.end());
+          r.overrides.push_back("seed=" + std::to_string(seed));
+          std::string seed_text = std::to_string(seed);
+          seed_text.insert(0, static_cast<std::size_t>(width) - seed_text.size(), '0');
+          r.name = r.group + "--" + v.name + "--seed" + seed_text;
+          runs.push_back(std::move(r));
+        }
+  return runs;
+}
+
+Shard parseShard(const std::string& text, const std::string& where) {
+  const auto slash = text.find('/');
+  auto integer = [&](const std::string& s) -> long {
+    if (s.empty() || s.size() > 6 || s.find_first_not_of("0123456789") != std::string::npos)
+      throwInputError(where, "expected I/N with integers 0 ≤ I < N, got '" + text + "'");
+    return std::stol(s);
+  };
+  if (slash == std::string::npos) throwInputError(where, "expected I/N with integers 0 ≤ I < N, got '" + text + "'");
+  const long i = integer(text.substr(0, slash)), n = integer(text.substr(slash + 1));
+  if (n < 1 || i >= n) throwInputError(where, "expected 0 ≤ I < N and N ≥ 1, got '" + text + "'");
+  return {static_cast<int>(i), static_cast<int>(n)};
+}
+
+std::vector<Run> shardRuns(const std::vector<Run>& runs, Shard shard) {
+  std::vector<Run> out;
+  for (const Run& r : runs)
+    if (r.index % shard.count == shard.index) out.push_back(r);
+  return out;
+}
+
+const char* toString(RunStatus status) {
+  switch (status) {
+    case RunStatus::Pending:
+      return "pending";
+    case RunStatus::Survived:
+      return "survived";
+    case RunStatus::Failed:
+      return "failed";
+    case RunStatus::Error:
+      return "error";
+  }
+  return "pending";
+}
+
+}  // namespace jetsim::campaign

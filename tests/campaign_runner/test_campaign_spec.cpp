@@ -1,0 +1,173 @@
+// Campaign files (core/campaign): schema and key-path errors, deterministic expansion into named runs,
+// sweeps, shards. No simulation runs here.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "jetsim/campaign/campaign.hpp"
+#include "jetsim/common/error.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+using ::testing::HasSubstr;
+
+namespace {
+
+const std::string kRoot = test::sourcePath("");
+
+campaign::Campaign parse(const std::string& text, bool check = true) {
+  return campaign::parseCampaign(text, "c.json", kRoot, {}, check);
+}
+
+/// The InputError message of parsing `text` ("" when it parses).
+std::string parseError(const std::string& text) {
+  try {
+    parse(text);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kMinimal = R"({"format": "jetsim-campaign/1", "name": "m",
+  "cases": [{"name": "arm", "variants": [
+    {"name": "a", "scenario": "scenarios/paper-right-arm-fault.json"},
+    {"name": "b", "scenario": "scenarios/paper-right-arm-fault-with-references.json"}]}],
+  "seeds": [3, 1]})";
+
+}  // namespace
+
+TEST(CampaignSpec, Icra2023ExpandsToFortyNamedRuns) {
+  const campaign::Campaign c = campaign::loadCampaign(test::sourcePath("scenarios/campaigns/icra2023.json"));
+  const std::vector<campaign::Run> runs = campaign::expand(c);
+  ASSERT_EQ(runs.size(), 40u);
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    EXPECT_EQ(runs[i].index, static_cast<int>(i));
+    names.insert(runs[i].name);
+    EXPECT_EQ(runs[i].overrides.back(), "seed=" + std::to_string(runs[i].seed));
+  }
+  EXPECT_EQ(names.size(), 40u) << "run names must be unique";
+  EXPECT_EQ(runs.front().name, "right-arm--without-references--seed01");
+  EXPECT_EQ(runs[10].name, "right-arm--with-references--seed01");
+  EXPECT_EQ(runs.back().name, "left-back--with-references--seed10");
+  EXPECT_THAT(runs.back().scenario, HasSubstr("paper-left-back-fault-with-references.json"));
+  // Deterministic: the same file expands the same way.
+  const auto again = campaign::expand(campaign::loadCampaign(test::sourcePath("scenarios/campaigns/icra2023.json")));
+  for (std::size_t i = 0; i < runs.size(); ++i) EXPECT_EQ(again[i].name, runs[i].name);
+}
+
+TEST(CampaignSpec, SmokeCampaignKeepsTheFault) {
+  const campaign::Campaign c = campaign::loadCampaign(test::sourcePath("scenarios/campaigns/smoke.json"));
+  const auto runs = campaign::expand(c);
+  EXPECT_EQ(runs.size(), 8u);  // 2 cases x 2 variants x 2 seeds
+  EXPECT_EQ(runs.front().overrides.front(), "duration_s=20");
+}
+
+TEST(CampaignSpec, SweepsAreACartesianProductInOrder) {
+  const campaign::Campaign c = parse(R"({"format": "jetsim-campaign/1",
+    "cases": [{"name": "arm", "variants": [{"name": "a", "scenario": "scenarios/paper-right-arm-fault.json",
+                                            "set": ["controller.weight_momentum=1"]}]}],
+    "seeds": {"from": 1, "to": 2}, "set": ["duration_s=20"],
+    "sweeps": [{"name": "fault_t", "key": "faults.0.t_s", "values": [14, 15.5]},
+               {"name": "kind", "points": [{"label": "off", "set": {"faults.0.kind": "shutdown"}},
+                                           {"label": "half", "set": {"faults.0.kind": "partial", "faults.0.fraction": 0.5}}]}]})");
+  const auto runs = campaign::expand(c);
+  ASSERT_EQ(runs.size(), 8u);
+  EXPECT_EQ(runs[0].name, "arm--fault_t=14--kind=off--a--seed01");
+  EXPECT_EQ(runs[0].group, "arm--fault_t=14--kind=off");
+  EXPECT_EQ(runs[2].group, "arm--fault_t=14--kind=half");
+  EXPECT_EQ(runs[7].name, "arm--fault_t=15.5--kind=half--a--seed02");
+  // campaign set, sweep points (in sweep order), variant set, seed
+  EXPECT_EQ(runs[7].overrides,
+            (std::vector<std::string>{"duration_s=20", "faults.0.t_s=15.5", "faults.0.fraction=0.5",
+                                      "faults.0.kind=partial", "controller.weight_momentum=1", "seed=2"}));
+  EXPECT_EQ(runs[7].sweep_labels, (std::vector<std::string>{"fault_t=15.5", "kind=half"}));
+}
+
+TEST(CampaignSpec, BadInputNamesTheKeyPath) {
+  EXPECT_THAT(parseError("{"), HasSubstr("c.json: invalid JSON"));
+  EXPECT_THAT(parseError(R"({"cases": [], "seeds": [1]})"), HasSubstr("c.json: format: missing"));
+  EXPECT_THAT(parseError(R"({"format": "jetsim-campaign/2", "cases": [], "seeds": [1]})"),
+              HasSubstr("format: expected \"jetsim-campaign/1\""));
+  EXPECT_THAT(parseError(R"({"format": "jetsim-campaign/1", "cases": [], "seeds": [1]})"),
+              HasSubstr("cases: expected at least one element"));
+  std::string bad = kMinimal;
+  bad.replace(bad.find("\"scenario\""), 10, "\"scenari\"");
+  EXPECT_THAT(parseError(bad), HasSubstr("c.json: cases[0].variants[0].scenari: unknown key"));
+  bad = kMinimal;
+  bad.replace(bad.find("[3, 1]"), 6, "[1, -2]");
+  EXPECT_THAT(parseError(bad), HasSubstr("seeds[1]: expected an integer"));
+  bad = kMinimal;
+  bad.replace(bad.find("[3, 1]"), 6, "[1, 1]");
+  EXPECT_THAT(parseError(bad), HasSubstr("seeds: duplicate seeds"));
+  bad = kMinimal;
+  bad.replace(bad.find("\"name\": \"b\""), 11, "\"name\": \"a\"");
+  EXPECT_THAT(parseError(bad), HasSubstr("cases[0].variants[1].name: duplicate variant name 'a'"));
+  bad = kMinimal;
+  bad.replace(bad.find("paper-right-arm-fault.json"), 26, "no-such-scenario.json");
+  EXPECT_THAT(parseError(bad), HasSubstr("cases[0].variants[0].scenario: file not found"));
+  bad = kMinimal;
+  bad.replace(bad.find("\"arm\""), 5, "\"arm--x\"");
+  EXPECT_THAT(parseError(bad), HasSubstr("cases[0].name: expected a name"));
+  bad = kMinimal;
+  bad.insert(bad.size() - 1, R"(, "set": ["duration_s"])");
+  EXPECT_THAT(parseError(bad), HasSubstr("set[0]: expected \"key.path=value\""));
+  bad = kMinimal;
+  bad.insert(bad.size() - 1, R"(, "sweeps": [{"name": "x", "key": "faults.0.t_s"}])");
+  EXPECT_THAT(parseError(bad), HasSubstr("sweeps[0].values: missing"));
+  bad = kMinimal;
+  bad.insert(bad.size() - 1, R"(, "sweeps": [{"name": "x"}])");
+  EXPECT_THAT(parseError(bad), HasSubstr("sweeps[0]: expected either"));
+  bad = kMinimal;
+  bad.insert(bad.size() - 1, R"(, "report": {"post_fault_window_s": -1})");
+  EXPECT_THAT(parseError(bad), HasSubstr("report.post_fault_window_s: value -1 out of range"));
+}
+
+TEST(CampaignSpec, ScenarioErrorsOfARunNameTheRunAndTheKey) {
+  std::string bad = kMinimal;
+  bad.insert(bad.size() - 1, R"(, "set": ["duration_x=20"])");
+  const std::string e = parseError(bad);
+  EXPECT_THAT(e, HasSubstr("c.json: run arm--a--seed03"));
+  EXPECT_THAT(e, HasSubstr("duration_x"));
+  bad = kMinimal;
+  bad.insert(bad.size() - 1, R"(, "sweeps": [{"name": "jet", "key": "faults.0.jet", "values": [1, 9]}])");
+  EXPECT_THAT(parseError(bad), HasSubstr("run arm--jet=9--a--seed03"));
+}
+
+TEST(CampaignSpec, ShardsPartitionTheRuns) {
+  const auto runs = campaign::expand(parse(kMinimal));  // 4 runs
+  ASSERT_EQ(runs.size(), 4u);
+  for (int n = 1; n <= 5; ++n) {
+    std::multiset<std::string> seen;
+    for (int i = 0; i < n; ++i)
+      for (const auto& r : campaign::shardRuns(runs, campaign::parseShard(std::to_string(i) + "/" + std::to_string(n))))
+        seen.insert(r.name);
+    EXPECT_EQ(seen.size(), runs.size()) << n << " shards";
+    for (const auto& r : runs) EXPECT_EQ(seen.count(r.name), 1u) << r.name << " in " << n << " shards";
+  }
+  const auto s = campaign::parseShard("1/3");
+  EXPECT_EQ(s.index, 1);
+  EXPECT_EQ(s.count, 3);
+  for (const char* bad : {"3/3", "1", "a/2", "-1/2", "1/0", "", "1/2/3"})
+    EXPECT_THROW(campaign::parseShard(bad), InputError) << bad;
+}
+
+TEST(CampaignSpec, AtomicWriteLeavesNoTemporaryFile) {
+  const std::string dir = test::binaryPath("test-campaign-atomic");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  campaign::writeFileAtomically(dir + "/a.json", "one");
+  campaign::writeFileAtomically(dir + "/a.json", "two");
+  std::ifstream in(dir + "/a.json");
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "two");
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1);
+  EXPECT_THROW(campaign::writeFileAtomically(dir + "/no/such/dir/a.json", "x"), InputError);
+}
