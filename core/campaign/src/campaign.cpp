@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/scenario/json_reader.hpp"
 #include "jetsim/scenario/scenario.hpp"
 
 namespace jetsim::campaign {
@@ -21,41 +22,14 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 std::string brief(const json& j) {
-  std::string s = j.dump();
-  if (s.size() > 60) s = s.substr(0, 57) + "...";
-  return s;
+  return scenario::briefJson(j);
 }
 
-class Reader {
+/// The campaign file's reader: the shared JsonReader plus names, seeds and override lists.
+class Reader : public scenario::JsonReader {
  public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
+  using JsonReader::JsonReader;
 
-  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
-    throwInputError(source_ + (path.empty() ? "" : ": " + path), what);
-  }
-  static std::string child(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-  static std::string element(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
-
-  void object(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
-    if (!j.is_object()) fail(path, "expected an object, got " + brief(j));
-    for (const auto& item : j.items()) {
-      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return item.key() == a; })) {
-        std::string list;
-        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-        fail(child(path, item.key()), "unknown key (expected one of: " + list + ")");
-      }
-    }
-  }
-  const json& required(const json& obj, const std::string& path, const char* key) const {
-    if (!obj.contains(key)) fail(child(path, key), "missing (required)");
-    return obj.at(key);
-  }
-  std::string text(const json& j, const std::string& path) const {
-    if (!j.is_string()) fail(path, "expected a string, got " + brief(j));
-    return j.get<std::string>();
-  }
   std::string identifier(const json& j, const std::string& path) const {
     const std::string s = text(j, path);
     if (s.empty() ||
@@ -64,25 +38,10 @@ class Reader {
       fail(path, "expected a name of letters, digits, '_' and single '-', got " + brief(j));
     return s;
   }
-  double number(const json& j, const std::string& path, double lo, double hi) const {
-    if (!j.is_number()) fail(path, "expected a number, got " + brief(j));
-    const double v = j.get<double>();
-    if (!std::isfinite(v) || v < lo || v > hi) {
-      std::ostringstream s;
-      s << "value " << v << " out of range (expected " << lo << " to " << hi << ")";
-      fail(path, s.str());
-    }
-    return v;
-  }
   std::uint64_t seed(const json& j, const std::string& path) const {
     if (!j.is_number_integer() || (j.is_number_integer() && !j.is_number_unsigned() && j.get<long long>() < 0))
       fail(path, "expected an integer ≥ 0, got " + brief(j));
     return j.get<std::uint64_t>();
-  }
-  const json& array(const json& j, const std::string& path, bool non_empty) const {
-    if (!j.is_array()) fail(path, "expected an array, got " + brief(j));
-    if (non_empty && j.empty()) fail(path, "expected at least one element");
-    return j;
   }
   std::vector<std::string> overrides(const json& j, const std::string& path) const {
     std::vector<std::string> out;
@@ -95,9 +54,6 @@ class Reader {
     }
     return out;
   }
-
- private:
-  std::string source_;
 };
 
 /// The nearest ancestor of `base_dir` in which `relative` exists, else `relative` as given.

@@ -11,6 +11,7 @@
 
 #include "jetsim/common/error.hpp"
 #include "jetsim/common/validate.hpp"
+#include "jetsim/scenario/json_reader.hpp"
 
 namespace jetsim::scenario {
 
@@ -19,91 +20,20 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-std::string join(std::initializer_list<const char*> names) {
-  std::string out;
-  for (const char* n : names) {
-    if (!out.empty()) out += ", ";
-    out += n;
-  }
-  return out;
-}
-
 std::string brief(const json& j) {
-  std::string s = j.dump();
-  if (s.size() > 60) s = s.substr(0, 57) + "...";
-  return s;
+  return briefJson(j);
 }
 
-/// Strict reader of one JSON document: every message is "source: key.path: what".
-class Reader {
+/// The scenario file's reader: the shared JsonReader plus the scenario's own value shapes.
+class Reader : public JsonReader {
  public:
-  Reader(std::string source, std::vector<std::string> set_paths)
-      : source_(std::move(source)), set_paths_(std::move(set_paths)) {}
+  using JsonReader::JsonReader;
 
-  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
-    std::string msg = what;
-    for (const std::string& p : set_paths_)
-      if (path == p || path.rfind(p + ".", 0) == 0 || path.rfind(p + "[", 0) == 0) {
-        msg += " (set by --set " + p + ")";
-        break;
-      }
-    throwInputError(source_ + (path.empty() ? "" : ": " + path), msg);
-  }
-
-  static std::string child(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-  static std::string element(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
-
-  void object(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
-    if (!j.is_object()) fail(path, "expected an object, got " + brief(j));
-    for (const auto& [key, value] : j.items()) {
-      (void)value;
-      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; }))
-        fail(child(path, key), "unknown key (expected one of: " + join(allowed) + ")");
-    }
-  }
-
-  double number(const json& j, const std::string& path) const {
-    if (!j.is_number()) fail(path, "expected a number, got " + brief(j));
-    const double v = j.get<double>();
-    if (!std::isfinite(v)) fail(path, "expected a finite number");
-    return v;
-  }
-  double number(const json& j, const std::string& path, double lo, double hi, bool lo_open = false) const {
-    const double v = number(j, path);
-    if (v < lo || v > hi || (lo_open && v == lo)) {
-      std::ostringstream s;
-      s << "value " << v << " out of range (expected " << (lo_open ? "> " : "≥ ") << lo;
-      if (hi < std::numeric_limits<double>::max()) s << " and ≤ " << hi;
-      s << ")";
-      fail(path, s.str());
-    }
-    return v;
-  }
   double nonNegative(const json& j, const std::string& path) const {
     return number(j, path, 0.0, std::numeric_limits<double>::max());
   }
   double positive(const json& j, const std::string& path) const {
     return number(j, path, 0.0, std::numeric_limits<double>::max(), true);
-  }
-  long long integer(const json& j, const std::string& path, long long lo, long long hi) const {
-    if (!j.is_number_integer() && !j.is_number_unsigned()) fail(path, "expected an integer, got " + brief(j));
-    const long long v = j.is_number_unsigned() ? static_cast<long long>(std::min<std::uint64_t>(
-                                                     j.get<std::uint64_t>(), std::numeric_limits<long long>::max()))
-                                               : j.get<long long>();
-    if (v < lo || v > hi)
-      fail(path, "value " + std::to_string(v) + " out of range (expected " + std::to_string(lo) + " to " +
-                     std::to_string(hi) + ")");
-    return v;
-  }
-  bool boolean(const json& j, const std::string& path) const {
-    if (!j.is_boolean()) fail(path, "expected true or false, got " + brief(j));
-    return j.get<bool>();
-  }
-  std::string text(const json& j, const std::string& path) const {
-    if (!j.is_string()) fail(path, "expected a string, got " + brief(j));
-    return j.get<std::string>();
   }
   Vec3 vec3(const json& j, const std::string& path) const {
     if (!j.is_array() || j.size() != 3) fail(path, "expected an array of 3 numbers, got " + brief(j));
@@ -118,22 +48,6 @@ class Reader {
       if (!(v[i] > 0.0)) fail(element(path, static_cast<std::size_t>(i)), "value out of range (expected > 0)");
     return v;
   }
-
-  /// Runs a Settings::validate() and re-throws its message under this file and key path.
-  template <typename Settings>
-  void validated(const Settings& settings, const std::string& path) const {
-    try {
-      settings.validate();
-    } catch (const InputError& e) {
-      fail(path, e.what());
-    }
-  }
-
-  const std::string& source() const { return source_; }
-
- private:
-  std::string source_;
-  std::vector<std::string> set_paths_;
 };
 
 // ---- overrides ----------------------------------------------------------------------------------------

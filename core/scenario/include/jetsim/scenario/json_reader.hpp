@@ -1,0 +1,125 @@
+// A strict reader of one JSON document, shared by the scenario and campaign parsers: every error is an
+// InputError "source: key.path: what", with the key path of the offending value ("cases[0].variants[1]").
+// Include it only from sources that link nlohmann_json.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <initializer_list>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "jetsim/common/error.hpp"
+
+namespace jetsim::scenario {
+
+/// The value as JSON text, cut to 60 characters, for error messages.
+inline std::string briefJson(const nlohmann::json& j) {
+  std::string s = j.dump();
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+class JsonReader {
+ public:
+  using json = nlohmann::json;
+
+  /// `set_paths`: key paths that came from `--set` overrides; an error under one of them says so.
+  explicit JsonReader(std::string source, std::vector<std::string> set_paths = {})
+      : source_(std::move(source)), set_paths_(std::move(set_paths)) {}
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    std::string msg = what;
+    for (const std::string& p : set_paths_)
+      if (path == p || path.rfind(p + ".", 0) == 0 || path.rfind(p + "[", 0) == 0) {
+        msg += " (set by --set " + p + ")";
+        break;
+      }
+    throwInputError(source_ + (path.empty() ? "" : ": " + path), msg);
+  }
+
+  static std::string child(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+  static std::string element(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
+  /// An object whose keys are all in `allowed`.
+  void object(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
+    if (!j.is_object()) fail(path, "expected an object, got " + briefJson(j));
+    for (const auto& item : j.items()) {
+      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return item.key() == a; })) {
+        std::string list;
+        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        fail(child(path, item.key()), "unknown key (expected one of: " + list + ")");
+      }
+    }
+  }
+  const json& required(const json& obj, const std::string& path, const char* key) const {
+    if (!obj.contains(key)) fail(child(path, key), "missing (required)");
+    return obj.at(key);
+  }
+  double number(const json& j, const std::string& path) const {
+    if (!j.is_number()) fail(path, "expected a number, got " + briefJson(j));
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) fail(path, "expected a finite number");
+    return v;
+  }
+  /// A finite number in [lo, hi] ((lo, hi] with lo_open).
+  double number(const json& j, const std::string& path, double lo, double hi, bool lo_open = false) const {
+    const double v = number(j, path);
+    if (v < lo || v > hi || (lo_open && v == lo)) {
+      std::ostringstream s;
+      s << "value " << v << " out of range (expected " << (lo_open ? "> " : "≥ ") << lo;
+      if (hi < std::numeric_limits<double>::max()) s << " and ≤ " << hi;
+      s << ")";
+      fail(path, s.str());
+    }
+    return v;
+  }
+  long long integer(const json& j, const std::string& path, long long lo, long long hi) const {
+    if (!j.is_number_integer() && !j.is_number_unsigned()) fail(path, "expected an integer, got " + briefJson(j));
+    const long long v = j.is_number_unsigned() ? static_cast<long long>(std::min<std::uint64_t>(
+                                                     j.get<std::uint64_t>(), std::numeric_limits<long long>::max()))
+                                               : j.get<long long>();
+    if (v < lo || v > hi)
+      fail(path, "value " + std::to_string(v) + " out of range (expected " + std::to_string(lo) + " to " +
+                     std::to_string(hi) + ")");
+    return v;
+  }
+  bool boolean(const json& j, const std::string& path) const {
+    if (!j.is_boolean()) fail(path, "expected true or false, got " + briefJson(j));
+    return j.get<bool>();
+  }
+  std::string text(const json& j, const std::string& path) const {
+    if (!j.is_string()) fail(path, "expected a string, got " + briefJson(j));
+    return j.get<std::string>();
+  }
+  const json& array(const json& j, const std::string& path, bool non_empty) const {
+    if (!j.is_array()) fail(path, "expected an array, got " + briefJson(j));
+    if (non_empty && j.empty()) fail(path, "expected at least one element");
+    return j;
+  }
+
+  /// Runs a Settings::validate() and re-throws its message under this file and key path.
+  template <typename Settings>
+  void validated(const Settings& settings, const std::string& path) const {
+    try {
+      settings.validate();
+    } catch (const InputError& e) {
+      fail(path, e.what());
+    }
+  }
+
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+  std::vector<std::string> set_paths_;
+};
+
+}  // namespace jetsim::scenario
