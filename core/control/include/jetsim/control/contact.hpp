@@ -1,0 +1,80 @@
+// Feet contact for the balancing and take-off phase (controller-spec §4.10, §4.11, §5.3): the linear
+// inequalities a foot's contact wrench must satisfy, and the contact state from the measured feet wrenches.
+//
+// Contact wrench constraints. A foot's wrench w_S = (f, τ) in its sole frame S, the torque about the sole
+// origin, must satisfy
+//   f_z ≥ f_z,min                                        (unilateral, with a minimum normal force)
+//   n_iᵀ (f_x, f_y) ≤ μ cos(π/N) f_z,  i = 1…N            (friction cone: the N-sided polygon inscribed in
+//                                                          the circle of radius μ f_z; edge normals n_i at
+//                                                          angles (2i − 1)π/N)
+//   |τ_z| ≤ μ_t f_z                                       (torsional friction)
+//   x_min f_z ≤ −τ_y ≤ x_max f_z,  y_min f_z ≤ τ_x ≤ y_max f_z   (centre of pressure p = (−τ_y, τ_x)/f_z
+//                                                          inside the sole rectangle)
+// written as C w_S ≤ d. The controller's wrenches are "mixed" (world axes, about the sole origin), so
+// the rows it uses are C blockdiag(R_WSᵀ, R_WSᵀ). Spec values: μ = 0.1, μ_t = 1/75, f_z,min = 1 N, N = 8,
+// x ∈ [−0.07, 0.12] m, y ∈ [−0.045, 0.05] m.
+//
+// Contact state (spec §5.3): a foot is in contact when its measured vertical force exceeds 3.5 N; both
+// feet in contact = "feetContactIsActive"; "landed" becomes true only when contact comes back after a
+// flight phase (a robot that starts standing has not landed).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "jetsim/common/spatial.hpp"
+
+namespace jetsim::control {
+
+struct ContactWrenchSettings {
+  double mu = 0.1;                                 // Coulomb coefficient [-], > 0
+  double mu_torsional = 1.0 / 75.0;                // |τ_z| ≤ μ_t f_z [m], ≥ 0
+  double fz_min_N = 1.0;                           // minimum normal force [N], ≥ 0
+  int sides = 8;                                   // sides of the friction polygon, ≥ 3
+  double cop_x_min_m = -0.07, cop_x_max_m = 0.12;  // sole rectangle in the sole frame [m]
+  double cop_y_min_m = -0.045, cop_y_max_m = 0.05;
+  void validate() const;  // throws InputError naming the field
+};
+
+/// Rows C (rows × 6) and bounds d of C w ≤ d for one foot: 1 + sides + 2 + 4 rows.
+class ContactWrenchConstraints {
+ public:
+  explicit ContactWrenchConstraints(const ContactWrenchSettings& settings = {});
+  int rows() const { return static_cast<int>(C_S_.rows()); }
+  /// In the sole frame: w_S = (f, τ about the sole origin).
+  const Eigen::MatrixXd& soleRows() const { return C_S_; }
+  const Eigen::VectorXd& bounds() const { return d_; }
+  /// Rows for a mixed wrench (world axes, about the sole origin) of a sole with orientation R_WS, written
+  /// into C_W (resized once if needed).
+  void mixedRows(const Mat3& R_WS, Eigen::MatrixXd& C_W) const;
+  /// max_i (C w − d)_i for a mixed wrench: ≤ 0 when every constraint holds.
+  double worstViolation(const Mat3& R_WS, const Vec6& w_W) const;
+  const ContactWrenchSettings& settings() const { return settings_; }
+
+ private:
+  ContactWrenchSettings settings_;
+  Eigen::MatrixXd C_S_;
+  Eigen::VectorXd d_;
+};
+
+enum class ContactPhase { Flight, OneFoot, BothFeet };
+
+/// Contact flags from the measured feet forces (world z), per control step.
+class ContactState {
+ public:
+  explicit ContactState(double threshold_N = 3.5) : threshold_N_(threshold_N) {}
+  /// f_z of the left and right foot [N]; returns the phase after this step.
+  ContactPhase update(double fz_left_N, double fz_right_N);
+  ContactPhase phase() const { return phase_; }
+  bool bothFeet() const { return phase_ == ContactPhase::BothFeet; }     // feetContactIsActive
+  bool oneFootOrMore() const { return phase_ != ContactPhase::Flight; }  // oneFootIsInContact
+  bool landed() const { return landed_; }                                // contact back after a flight
+  bool hasFlown() const { return flown_; }
+  void reset() { *this = ContactState(threshold_N_); }
+
+ private:
+  double threshold_N_;
+  ContactPhase phase_ = ContactPhase::Flight;
+  bool flown_ = false, landed_ = false;
+};
+
+}  // namespace jetsim::control
