@@ -166,6 +166,13 @@ TEST(Detector, AJetDeclaredOffStaysOffWhileItReadsZeroRpm) {
   ASSERT_TRUE(was_off);
   EXPECT_DOUBLE_EQ(detector.diagnostics()[0].T_hat_N, 0.0);  // the error is gone, the status is not
   EXPECT_LT(detector.diagnostics()[0].error, 1.0);
+  // the operator re-arms the jet (session: a `clear`): healthy at once, even while it still reads 0 RPM
+  fault::RpmFaultDetector rearmed = detector;
+  rearmed.rearm(0, 0.0);
+  rpm << 0.0;
+  cmd << 0.0;
+  EXPECT_EQ(rearmed.update(t, rpm, cmd)[0].status, JetStatus::Healthy);
+  EXPECT_THROW(rearmed.rearm(1, 0.0), InputError);
   // the turbine turns again and the command follows it: back to healthy by the spec's rule
   cmd << 0.0;
   for (int k = 0; k < 200; ++k, t += 0.01) {

@@ -70,6 +70,33 @@ TEST(Session, RightArmShutdownIsDetectedAndSurvived) {
   EXPECT_LT(sum.com_error_max_m, 1.0);
 }
 
+TEST(Session, AClearedJetIsReArmedAndFliesAgain) {
+  // shutdown at 2 s, clear at 8 s: off (and staying off) in between, healthy and carrying thrust again after
+  session::Session s(load("hover.json", {"duration_s=20",
+                                         R"(faults=[{"t_s": 2, "jet": 1, "kind": "shutdown"},
+                                                   {"t_s": 8, "jet": 1, "kind": "clear"}])"}));
+  bool off_before_clear = false, flapped = false;
+  int status_at_end = -1;
+  double thrust_late = 0.0;
+  while (s.tick()) {
+    const double t = s.time();
+    const int st = s.frame().status[1];
+    if (t > 3.5 && t < 8.0) {
+      off_before_clear = off_before_clear || st == 2;
+      flapped = flapped || (off_before_clear && st != 2);
+    }
+    if (t > 18.0) thrust_late = std::max(thrust_late, s.frame().thrust_true_N[1]);
+    status_at_end = st;
+  }
+  const session::Summary sum = s.summary();
+  EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  EXPECT_TRUE(off_before_clear);
+  EXPECT_FALSE(flapped);
+  EXPECT_EQ(status_at_end, 0);
+  EXPECT_GT(thrust_late, 20.0);  // the controller uses the restored jet again (0 N while it was off)
+  EXPECT_EQ(sum.false_alarms, 0);
+}
+
 TEST(Session, CommandQueuePausesInjectsAndStops) {
   session::Session s(load("hover.json", {"duration_s=2"}));
   for (int i = 0; i < 10; ++i) ASSERT_TRUE(s.tick());

@@ -90,7 +90,8 @@ struct LimitRun {
   double gap = 0;                // max |s_gated − s_always| over the run [rad]
   double overshoot[2] = {0, 0};  // max excursion beyond a limit, gated / always [rad]
   int min_active = 1 << 30, max_active = 0, total = 0;
-  int rises = 0, falls = 0;  // steps where the number of limits in the world went up / down
+  int rises = 0, falls = 0;      // steps where the number of limits in the world went up / down
+  int crossed_without_rows = 0;  // a joint ended a step beyond a limit whose rows were not in the world
 };
 
 LimitRun gatedAgainstAlways(int solver_iterations, int steps) {
@@ -126,6 +127,8 @@ LimitRun gatedAgainstAlways(int solver_iterations, int steps) {
     r.gap = std::max(r.gap, (qa.s - qb.s).cwiseAbs().maxCoeff());
     for (int j = 0; j < m.dofs(); ++j) {
       if (!limited(m.joints[j])) continue;
+      const bool beyond = qa.s[j] < m.joints[j].lower - 1e-9 || qa.s[j] > m.joints[j].upper + 1e-9;
+      if (beyond && !a.limitRowsInWorld(j)) ++r.crossed_without_rows;
       r.overshoot[0] = std::max({r.overshoot[0], m.joints[j].lower - qa.s[j], qa.s[j] - m.joints[j].upper});
       r.overshoot[1] = std::max({r.overshoot[1], m.joints[j].lower - qb.s[j], qb.s[j] - m.joints[j].upper});
     }
@@ -152,6 +155,7 @@ TEST(BulletLimitGating, SameMotionAsEveryLimitAlwaysInTheWorld) {
   EXPECT_GT(r.falls, 0);
   EXPECT_LT(r.min_active, r.total);  // and the gate did leave some out
   EXPECT_LT(r.gap, 1e-9);
+  EXPECT_EQ(r.crossed_without_rows, 0);
 }
 
 TEST(BulletLimitGating, LimitsHoldAsWellAsWithEveryLimitInTheWorld) {
@@ -159,6 +163,7 @@ TEST(BulletLimitGating, LimitsHoldAsWellAsWithEveryLimitInTheWorld) {
   EXPECT_GT(r.max_active, 0);
   EXPECT_LT(r.overshoot[0], r.overshoot[1] + 0.01);  // Bullet's limits are soft under 50 N m either way
   EXPECT_LT(r.overshoot[0], 0.1);
+  EXPECT_EQ(r.crossed_without_rows, 0);  // the gate never lets a joint past a limit unguarded
 }
 
 }  // namespace

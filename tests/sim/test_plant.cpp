@@ -7,6 +7,7 @@
 #include <cstring>
 #include <utility>
 
+#include "jetsim/common/error.hpp"
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "jetsim/sim/plant.hpp"
 #include "test_support.hpp"
@@ -195,9 +196,17 @@ TEST(Plant, MomentumProjectionKeepsTheTrajectoryAccurate) {
   EXPECT_GT(std::log2(e[1] / e[2]), 0.5);
 }
 
-TEST(Plant, MomentumRateIsJetWrenchMinusWeight) {
+struct RateErrors {
+  double rms = 0, rms_linear = 0, final_rate = 0;
+};
+
+/// 5 s of random thrust commands in the air: RMS of (momentum rate from the states − (A T − m g e3)),
+/// relative to the wrench, with or without the momentum projection.
+RateErrors momentumRateErrors(bool projection) {
   const model::RobotModel& m = test::defaultRobot();
-  sim::Plant plant(m, airSettings(9.81));
+  sim::PlantSettings settings = airSettings(9.81);
+  settings.momentum_projection = projection;
+  sim::Plant plant(m, settings);
   plant.reset(hoverPosture(m, 50.0), Velocity::Zero(m.nv()), 1.3 * Eigen::Vector4d(102.9, 102.4, 125.5, 125.2));
   dynamics::FloatingBaseDynamics dyn(m);
   std::mt19937 rng(52);
@@ -246,14 +255,27 @@ TEST(Plant, MomentumRateIsJetWrenchMinusWeight) {
     sq_err_lin += (L_dot - wrench).head<3>().squaredNorm();
     sq_ref_lin += wrench.head<3>().squaredNorm();
   }
-  ASSERT_GT(sq_ref, 1.0);
+  EXPECT_GT(sq_ref, 1.0);
   plant.state(q, nu);
-  RecordProperty("final_base_rate_radps", std::to_string(nu.segment<3>(3).norm()));
-  EXPECT_GT(nu.segment<3>(3).norm(), 0.2);              // the thrusts really turned the robot
-  EXPECT_LT(std::sqrt(sq_err / sq_ref), 0.01);          // 1 % RMS
-  EXPECT_LT(std::sqrt(sq_err_lin / sq_ref_lin), 1e-3);  // m·a_G = total force
-  RecordProperty("rms_relative_error", std::to_string(std::sqrt(sq_err / sq_ref)));
-  RecordProperty("rms_relative_error_linear", std::to_string(std::sqrt(sq_err_lin / sq_ref_lin)));
+  return {std::sqrt(sq_err / sq_ref), std::sqrt(sq_err_lin / sq_ref_lin), nu.segment<3>(3).norm()};
+}
+
+TEST(Plant, MomentumRateIsJetWrenchMinusWeight) {
+  // Bullet alone: the issue's 1 % RMS. With the projection the rate is imposed from the jet wrench the
+  // plant computes (its lever arms at the jet frames): checked against the test's own A(q)T much tighter,
+  // so that a wrong lever arm or a wrench taken at the wrong time would show.
+  const RateErrors plain = momentumRateErrors(false), projected = momentumRateErrors(true);
+  std::printf(
+      "momentum rate vs A T - m g e3, RMS relative: Bullet alone %.2e (linear %.2e), projected %.2e "
+      "(linear %.2e)\n",
+      plain.rms, plain.rms_linear, projected.rms, projected.rms_linear);
+  for (const RateErrors* e : {&plain, &projected}) EXPECT_GT(e->final_rate, 0.2);  // the thrusts turned it
+  EXPECT_LT(plain.rms, 1e-4);         // the issue asks 1 %; measured 1.5e-6
+  EXPECT_LT(plain.rms_linear, 1e-4);  // m·a_G = total force
+  EXPECT_LT(projected.rms, 3e-7);     // measured 2.9e-8
+  EXPECT_LT(projected.rms_linear, 1e-8);
+  RecordProperty("rms_relative_error", std::to_string(plain.rms));
+  RecordProperty("rms_relative_error_projected", std::to_string(projected.rms));
 }
 
 TEST(Plant, StandsOnTheGroundWithJetsOff) {
@@ -347,6 +369,18 @@ TEST(Plant, ShutdownThroughThePlantAtTheRightStep) {
   plant.sense(r);
   EXPECT_EQ(r.rpm[1], 0.0);
   EXPECT_GT(r.rpm[0], 100000.0);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Plant, MomentumProjectionRefusesBulletsRk4) {
+  sim::PlantSettings s;
+  s.world.rk4 = true;
+  EXPECT_THROW(sim::Plant(test::defaultRobot(), s), InputError);
+  s.momentum_projection = false;
+  EXPECT_NO_THROW(sim::Plant(test::defaultRobot(), s));
 }
 
 }  // namespace

@@ -77,6 +77,15 @@ const std::vector<JetDiagnostics>& RpmFaultDetector::update(double t, const Eige
   return jets_;
 }
 
+void RpmFaultDetector::rearm(int k, double T_meas_N) {
+  if (k < 0 || k >= static_cast<int>(jets_.size()))
+    throwInputError("detector rearm", "jet index " + std::to_string(k) + " out of range");
+  JetDiagnostics& d = jets_[static_cast<std::size_t>(k)];
+  d = JetDiagnostics{};
+  d.T_hat_N = std::clamp(T_meas_N, 0.0, T_max_[static_cast<std::size_t>(k)]);
+  window_.col(k).setZero();
+}
+
 bool RpmFaultDetector::anyFault() const {
   for (const JetDiagnostics& d : jets_)
     if (d.status != JetStatus::Healthy) return true;

@@ -156,6 +156,8 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   detector_->reset(readings_.thrust_N);
 
   first_onset_ = Eigen::VectorXd::Constant(K_, std::numeric_limits<double>::infinity());
+  rearm_.assign(static_cast<std::size_t>(K_), 0);
+  faults_seen_ = 0;
   faults_.reserve(scenario_.faults.size() + 64);
   detection_.reserve(scenario_.faults.size() + 64);
   for (const signals::FaultEvent& e : scenario_.faults) recordFault(e);
@@ -242,6 +244,7 @@ void Session::handle(const SessionCommand& c) {
       e.validate(K_);
       plant_->applyNow(e);
       recordFault(e);
+      if (e.kind == signals::FaultKind::Clear) rearm_[static_cast<std::size_t>(e.jet)] = 1;
       break;
     }
     case SessionCommand::Kind::Pause:
@@ -275,6 +278,16 @@ bool Session::tick() {
   const double t = plant_->time();
   plant_->sense(readings_);
   frame_.thrust_true_N = plant_->truth().thrust_N;  // truth at the time of the readings
+  // a `clear` stands for the operator restarting that turbine and re-arming its monitoring
+  const auto& timeline = plant_->faults().timeline();
+  for (; faults_seen_ < plant_->faults().applied(); ++faults_seen_)
+    if (timeline[faults_seen_].kind == signals::FaultKind::Clear)
+      rearm_[static_cast<std::size_t>(timeline[faults_seen_].jet)] = 1;
+  for (int k = 0; k < K_; ++k)
+    if (rearm_[static_cast<std::size_t>(k)]) {
+      detector_->rearm(k, readings_.thrust_N[k]);
+      rearm_[static_cast<std::size_t>(k)] = 0;
+    }
   const auto& health = detector_->update(t, readings_.rpm, command_.thrust_rate_Nps);  // previous command
   for (int k = 0; k < K_; ++k) {
     const fault::JetDiagnostics& d = health[static_cast<std::size_t>(k)];

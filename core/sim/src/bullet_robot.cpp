@@ -509,6 +509,23 @@ void BulletRobot::step() {
   time_ += settings_.dt;
 }
 
+bool BulletRobot::limitRowsInWorld(int joint) const {
+  const Impl& im = *impl_;
+  for (std::size_t i = 0; i < im.limits.size(); ++i)
+    if (joint_of_link_[static_cast<std::size_t>(im.limit_link[i])] == joint) return im.limit_in_world[i] != 0;
+  return false;
+}
+
+void BulletRobot::resetLimitRows() {
+  Impl& im = *impl_;
+  for (std::size_t i = 0; i < im.limits.size(); ++i) {
+    if (im.limit_in_world[i]) im.world->removeMultiBodyConstraint(im.limits[i].get());
+    im.limit_in_world[i] = 0;
+    im.limit_rate_before[i] = 0.0;
+  }
+  active_limits_ = 0;
+}
+
 void BulletRobot::updateLimitRows() {
   Impl& im = *impl_;
   const double dt = settings_.dt;
@@ -519,7 +536,8 @@ void BulletRobot::updateLimitRows() {
     const double s_ddot_dt = s_dot - im.limit_rate_before[i];  // last step's change of the rate
     im.limit_rate_before[i] = s_dot;
     const double gap = std::min(s - im.limit_lower[i], im.limit_upper[i] - s);
-    const double margin = kLimitRowMargin + kLimitRowStepsAhead * (std::abs(s_dot) + std::abs(s_ddot_dt)) * dt;
+    const double margin = kLimitRowMargin + kLimitRowAcceleration * dt * dt +
+                          kLimitRowStepsAhead * (std::abs(s_dot) + std::abs(s_ddot_dt)) * dt;
     const bool want = !settings_.joint_limit_gating || gap < (im.limit_in_world[i] ? 2.0 * margin : margin);
     if (want && !im.limit_in_world[i]) im.world->addMultiBodyConstraint(im.limits[i].get());
     if (!want && im.limit_in_world[i]) im.world->removeMultiBodyConstraint(im.limits[i].get());

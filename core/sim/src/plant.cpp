@@ -27,6 +27,10 @@ void PlantSettings::validate() const {
   servo.validate();
   rpm.validate();
   noise.validate();
+  if (momentum_projection && world.rk4)
+    throwInputError("plant",
+                    "momentum_projection assumes Bullet's semi-implicit (leapfrog) integrator: turn it "
+                    "off to use world.rk4");
   const double ratio = servo.period_s / world.dt;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || std::round(ratio) < 1)
     throwInputError("joint_servo", "period_s (" + std::to_string(servo.period_s) +
@@ -88,6 +92,7 @@ void Plant::reset(const Configuration& q, const Velocity& nu, const Eigen::Vecto
   turbines_.setThrustRateCommand(Eigen::VectorXd::Zero(T0_N.size()));
   servo_.reset();
   s_dot_ref_.setZero();
+  robot_.resetLimitRows();
   robot_.setState(q, nu);
   if (settings_.leapfrog_start) {
     updateServo();

@@ -17,7 +17,10 @@
 // vanishes, the status went back to 0, the controller gave the jet its full bound and weights back, T̂
 // rose, and the status flapped 2 → 0 → 2 every 0.2-1 s for the rest of the flight (seen in the paper's
 // left-back scenario from 32 s on). A turbine reading 0 RPM is off whatever its reference says; once its
-// RPM rises again (a cleared fault, a restart) the spec's rule applies again.
+// RPM rises again the spec's rule applies again. A jet that is off gets no thrust from the controller, so
+// its RPM cannot rise by itself: rearm(k) is the operator re-arming the monitoring of a restarted turbine
+// (the session calls it when a `clear` fault event is applied to that jet: the operator's action, not the
+// detector looking at the injected fault).
 // The detector sees only readings and the controller's own commands, never the injected faults.
 // Nothing allocates after construction.
 #pragma once
@@ -64,6 +67,10 @@ class RpmFaultDetector {
   /// previous step (before fault injection). At the first step after reset the command is not integrated.
   const std::vector<JetDiagnostics>& update(double t, const Eigen::VectorXd& rpm_meas,
                                             const Eigen::VectorXd& T_dot_cmd_prev_Nps);
+
+  /// Re-arms jet k: healthy, no confirmation running, T̂ = the measured thrust T_meas_N, its window
+  /// emptied (zeros, as at the start).
+  void rearm(int k, double T_meas_N);
 
   const std::vector<JetDiagnostics>& diagnostics() const { return jets_; }
   JetStatus status(int k) const { return jets_[static_cast<std::size_t>(k)].status; }

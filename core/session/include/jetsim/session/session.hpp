@@ -221,6 +221,8 @@ class Session {
   std::vector<FaultRecord> faults_;
   std::vector<DetectionRecord> detection_;
   Eigen::VectorXd first_onset_;  // per jet, +inf until its first fault
+  std::vector<char> rearm_;      // per jet: a `clear` was applied, re-arm its detector at the next tick
+  std::size_t faults_seen_ = 0;  // scheduled fault events already looked at for `clear`
   std::vector<double> qp_us_, step_us_;
   long false_alarms_ = 0, qp_failures_ = 0;
   double first_fault_t_ = -1.0;

@@ -52,15 +52,18 @@
 // Joint limits
 //   Each finite model limit is one btMultiBodyJointLimitConstraint (a lower and an upper row), but it is
 //   in the world only while its joint is near a limit: every step, before stepSimulation, a limit whose
-//   gap min(s - lower, upper - s) is below kLimitRowMargin + kLimitRowStepsAhead*(|s_dot| + |Δs_dot|)*dt
-//   (Δs_dot: the rate's change over the last step, an acceleration estimate) is added, and
-//   removed again once the gap exceeds twice that (hysteresis). A row of a joint that is far from its
-//   limit carries no impulse (its separation allows any velocity the step can reach), yet Bullet builds
-//   both rows and an articulated-body pass for each of them every step: the rows of the 23 limits of the
-//   default robot took about half of a step in the air. To cross a limit in one step from outside the
-//   margin, a joint at rest would need an acceleration above 2*kLimitRowMargin/dt^2 = 1e5 rad/s^2 at
-//   dt = 1 ms; a moving one is covered by the velocity term. Tests check that the gated limits hold and
-//   that a run with limits being hit matches the same run with every limit always in the world.
+//   gap min(s - lower, upper - s) is below the margin
+//       kLimitRowMargin + kLimitRowAcceleration*dt^2 + kLimitRowStepsAhead*(|s_dot| + |Δs_dot|)*dt
+//   (Δs_dot: the rate's change over the last step, an acceleration estimate) is added, and removed again
+//   once the gap exceeds twice that (hysteresis). A row of a joint that is far from its limit carries no
+//   impulse (its separation allows any velocity the step can reach), yet Bullet builds both rows and an
+//   articulated-body pass for each of them every step: the rows of the 23 limits of the default robot took
+//   about half of a step in the air. Semi-implicit Euler moves a joint at rest by a*dt^2 in one step, so
+//   to cross a limit from outside the margin it would need an acceleration above margin/dt^2: 5e4 rad/s^2
+//   at dt = 1 ms (the margin is 0.05 rad there), still 1e4 rad/s^2 at any larger dt; a moving joint is
+//   covered by the rate terms. Tests check that no joint ends a step beyond a limit whose rows were not in
+//   the world, and that a run with limits being hit matches the same run with every limit always present.
+//   resetLimitRows() empties the set (a fresh robot's state, for bit-identical reruns after a reset).
 //
 // Contact
 //   The ground is a static btStaticPlaneShape (z = 0, normal +z). Bodies with Box/Sphere/Cylinder
@@ -117,10 +120,11 @@ struct BodyContact {
 
 class BulletRobot {
  public:
-  static constexpr double kMinMass = 1e-6;            // [kg]    floor for link masses handed to Bullet
-  static constexpr double kMinInertia = 1e-10;        // [kg m²] floor for principal moments handed to Bullet
-  static constexpr double kLimitRowMargin = 0.05;     // [rad] gap below which a joint's limit rows are built
-  static constexpr double kLimitRowStepsAhead = 4.0;  // [steps] of the joint's rate added to that margin
+  static constexpr double kMinMass = 1e-6;              // [kg]    floor for link masses handed to Bullet
+  static constexpr double kMinInertia = 1e-10;          // [kg m²] floor for principal moments handed to Bullet
+  static constexpr double kLimitRowMargin = 0.04;       // [rad] gap below which a joint's limit rows are built
+  static constexpr double kLimitRowAcceleration = 1e4;  // [rad/s²] times dt² added to that margin
+  static constexpr double kLimitRowStepsAhead = 4.0;    // [steps] of the joint's rate added to that margin
 
   /// Builds the world and the multibody; the robot starts at q = (0, I, 0), ν = 0. `model` must outlive
   /// this object. Throws InputError for invalid settings or a model Bullet cannot represent.
@@ -156,6 +160,10 @@ class BulletRobot {
   const BodyContact& contact(int body) const;
   /// Joint-limit constraints in the world during the last step (see "Joint limits" above).
   int activeLimitConstraints() const { return active_limits_; }
+  /// Whether joint `joint`'s limit rows were in the world during the last step (false without a limit).
+  bool limitRowsInWorld(int joint) const;
+  /// Takes every limit out of the world and forgets the rate history (see "Joint limits").
+  void resetLimitRows();
 
   // ---- Reference quantities computed by Bullet ---------------------------------------------------
   /// Pose of a body frame as Bullet has it (for checking the model mapping). Cached: computed by one

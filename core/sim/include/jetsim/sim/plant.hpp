@@ -29,7 +29,9 @@
 // the base pose of q_{n+1} by dt·Δν_b to match. The joints' motion is Bullet's. One step's correction
 // is second order in dt; the test compares the corrected trajectory with a fine-step reference. Steps
 // with contact are left as Bullet made them (the contact impulses are the solver's, and momentum is not
-// conserved there anyway); the momentum record restarts after the last contact.
+// conserved there anyway); the momentum record restarts after the last contact. Forces added directly
+// through bullet() between steps are not in W_O and would be undone: use the plant's inputs.
+// Bullet's RK4 option is refused with the projection on (it assumes the leapfrog half-step velocities).
 //
 // Integration start (leapfrog): Bullet's semi-implicit Euler is the leapfrog scheme when its velocities
 // are read as half-step values. reset() therefore stores ν0 − ½·ν̇0·dt (ν̇0 from Bullet's forward dynamics
