@@ -18,13 +18,32 @@ struct PlantFixture {
     Configuration q = Configuration::zero(m.dofs());
     q.s = test::initialPosture(m);
     q.p_WB.z() = ground ? 0.62 : 100.0;
-    plant.reset(q, Velocity::Zero(m.nv()), Eigen::VectorXd::Constant(4, ground ? 0.0 : 110.0));
     cmd.thrust_rate_Nps << 1, -1, 1, -1;
     // variant 4: every joint commanded at 0.05 rad/s, which drives several into their limits (Bullet then
     // solves limit rows every step); otherwise the posture is held, as in hover
     for (int j = 0; j < m.dofs(); ++j) cmd.joint_velocity[j] = variant == 4 ? 0.05 : 0.0;
+    q0 = q;
+    T0 = Eigen::VectorXd::Constant(4, ground ? 0.0 : 110.0);
+    restart();
+  }
+  Configuration q0;
+  Eigen::VectorXd T0;
+  int steps_since_restart = 0;
+  /// Back to the start state, so that a long benchmark loop measures 20 s windows of the same flight
+  /// instead of a robot that has been falling and spinning for minutes.
+  void restart() {
+    plant.reset(q0, Velocity::Zero(test::defaultRobot().nv()), T0);
     plant.apply(cmd);
     plant.step(100);
+    steps_since_restart = 0;
+  }
+  void step(benchmark::State& state) {
+    if (++steps_since_restart > 20000) {
+      state.PauseTiming();
+      restart();
+      state.ResumeTiming();
+    }
+    plant.step();
   }
   static sim::PlantSettings settings(bool ground, int variant) {
     sim::PlantSettings s;
@@ -40,7 +59,7 @@ struct PlantFixture {
 
 void BM_PlantStepInAir(benchmark::State& state) {
   PlantFixture f(false);
-  for (auto _ : state) f.plant.step();
+  for (auto _ : state) f.step(state);
   state.counters["realtime_factor"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * 1e-3, benchmark::Counter::kIsRate);
 }
@@ -58,14 +77,15 @@ void BM_PlantStepInAirVariant(benchmark::State& state) {
                                  "no momentum projection",
                                  "every limit in the world at every step"};
   PlantFixture f(false, static_cast<int>(state.range(0)));
-  for (auto _ : state) f.plant.step();
+  for (auto _ : state) f.step(state);
   state.SetLabel(labels[state.range(0)]);
 }
 BENCHMARK(BM_PlantStepInAirVariant)->DenseRange(1, 6);
 
 void BM_PlantSecondInAir(benchmark::State& state) {
   PlantFixture f(false);
-  for (auto _ : state) f.plant.step(1000);
+  for (auto _ : state)
+    for (int i = 0; i < 1000; ++i) f.step(state);
   state.counters["realtime_factor"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
@@ -73,7 +93,7 @@ BENCHMARK(BM_PlantSecondInAir)->Unit(benchmark::kMillisecond);
 
 void BM_PlantStepOnGround(benchmark::State& state) {
   PlantFixture f(true);
-  for (auto _ : state) f.plant.step();
+  for (auto _ : state) f.step(state);
   state.counters["realtime_factor"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * 1e-3, benchmark::Counter::kIsRate);
 }
