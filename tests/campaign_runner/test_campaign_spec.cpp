@@ -38,6 +38,20 @@ const char* kMinimal = R"({"format": "jetsim-campaign/1", "name": "m",
     {"name": "b", "scenario": "scenarios/paper-right-arm-fault-with-references.json"}]}],
   "seeds": [3, 1]})";
 
+/// kMinimal with the first occurrence of `what` replaced by `with`.
+std::string replaced(const std::string& what, const std::string& with) {
+  std::string s = kMinimal;
+  s.replace(s.find(what), what.size(), with);
+  return s;
+}
+
+/// kMinimal with `extra` top-level keys added before its closing brace.
+std::string extended(const std::string& extra) {
+  std::string s = kMinimal;
+  s.insert(s.size() - 1, extra);
+  return s;
+}
+
 }  // namespace
 
 TEST(CampaignSpec, Icra2023ExpandsToFortyNamedRuns) {
@@ -95,47 +109,29 @@ TEST(CampaignSpec, BadInputNamesTheKeyPath) {
               HasSubstr("format: expected \"jetsim-campaign/1\""));
   EXPECT_THAT(parseError(R"({"format": "jetsim-campaign/1", "cases": [], "seeds": [1]})"),
               HasSubstr("cases: expected at least one element"));
-  std::string bad = kMinimal;
-  bad.replace(bad.find("\"scenario\""), 10, "\"scenari\"");
-  EXPECT_THAT(parseError(bad), HasSubstr("c.json: cases[0].variants[0].scenari: unknown key"));
-  bad = kMinimal;
-  bad.replace(bad.find("[3, 1]"), 6, "[1, -2]");
-  EXPECT_THAT(parseError(bad), HasSubstr("seeds[1]: expected an integer"));
-  bad = kMinimal;
-  bad.replace(bad.find("[3, 1]"), 6, "[1, 1]");
-  EXPECT_THAT(parseError(bad), HasSubstr("seeds: duplicate seeds"));
-  bad = kMinimal;
-  bad.replace(bad.find("\"name\": \"b\""), 11, "\"name\": \"a\"");
-  EXPECT_THAT(parseError(bad), HasSubstr("cases[0].variants[1].name: duplicate variant name 'a'"));
-  bad = kMinimal;
-  bad.replace(bad.find("paper-right-arm-fault.json"), 26, "no-such-scenario.json");
-  EXPECT_THAT(parseError(bad), HasSubstr("cases[0].variants[0].scenario: file not found"));
-  bad = kMinimal;
-  bad.replace(bad.find("\"arm\""), 5, "\"arm--x\"");
-  EXPECT_THAT(parseError(bad), HasSubstr("cases[0].name: expected a name"));
-  bad = kMinimal;
-  bad.insert(bad.size() - 1, R"(, "set": ["duration_s"])");
-  EXPECT_THAT(parseError(bad), HasSubstr("set[0]: expected \"key.path=value\""));
-  bad = kMinimal;
-  bad.insert(bad.size() - 1, R"(, "sweeps": [{"name": "x", "key": "faults.0.t_s"}])");
-  EXPECT_THAT(parseError(bad), HasSubstr("sweeps[0].values: missing"));
-  bad = kMinimal;
-  bad.insert(bad.size() - 1, R"(, "sweeps": [{"name": "x"}])");
-  EXPECT_THAT(parseError(bad), HasSubstr("sweeps[0]: expected either"));
-  bad = kMinimal;
-  bad.insert(bad.size() - 1, R"(, "report": {"post_fault_window_s": -1})");
-  EXPECT_THAT(parseError(bad), HasSubstr("report.post_fault_window_s: value -1 out of range"));
+  EXPECT_THAT(parseError(replaced("\"scenario\"", "\"scenari\"")),
+              HasSubstr("c.json: cases[0].variants[0].scenari: unknown key"));
+  EXPECT_THAT(parseError(replaced("[3, 1]", "[1, -2]")), HasSubstr("seeds[1]: expected an integer"));
+  EXPECT_THAT(parseError(replaced("[3, 1]", "[1, 1]")), HasSubstr("seeds: duplicate seeds"));
+  EXPECT_THAT(parseError(replaced("\"name\": \"b\"", "\"name\": \"a\"")),
+              HasSubstr("cases[0].variants[1].name: duplicate variant name 'a'"));
+  EXPECT_THAT(parseError(replaced("paper-right-arm-fault.json", "no-such-scenario.json")),
+              HasSubstr("cases[0].variants[0].scenario: file not found"));
+  EXPECT_THAT(parseError(replaced("\"arm\"", "\"arm--x\"")), HasSubstr("cases[0].name: expected a name"));
+  EXPECT_THAT(parseError(extended(R"(, "set": ["duration_s"])")), HasSubstr("set[0]: expected \"key.path=value\""));
+  EXPECT_THAT(parseError(extended(R"(, "sweeps": [{"name": "x", "key": "faults.0.t_s"}])")),
+              HasSubstr("sweeps[0].values: missing"));
+  EXPECT_THAT(parseError(extended(R"(, "sweeps": [{"name": "x"}])")), HasSubstr("sweeps[0]: expected either"));
+  EXPECT_THAT(parseError(extended(R"(, "report": {"post_fault_window_s": -1})")),
+              HasSubstr("report.post_fault_window_s: value -1 out of range"));
 }
 
 TEST(CampaignSpec, ScenarioErrorsOfARunNameTheRunAndTheKey) {
-  std::string bad = kMinimal;
-  bad.insert(bad.size() - 1, R"(, "set": ["duration_x=20"])");
-  const std::string e = parseError(bad);
+  const std::string e = parseError(extended(R"(, "set": ["duration_x=20"])"));
   EXPECT_THAT(e, HasSubstr("c.json: run arm--a--seed03"));
   EXPECT_THAT(e, HasSubstr("duration_x"));
-  bad = kMinimal;
-  bad.insert(bad.size() - 1, R"(, "sweeps": [{"name": "jet", "key": "faults.0.jet", "values": [1, 9]}])");
-  EXPECT_THAT(parseError(bad), HasSubstr("run arm--jet=9--a--seed03"));
+  EXPECT_THAT(parseError(extended(R"(, "sweeps": [{"name": "jet", "key": "faults.0.jet", "values": [1, 9]}])")),
+              HasSubstr("run arm--jet=9--a--seed03"));
 }
 
 TEST(CampaignSpec, ShardsPartitionTheRuns) {

@@ -203,22 +203,20 @@ Campaign parseCampaign(const std::string& json_text, const std::string& source, 
 
   if (doc.contains("report")) {
     const json& rep = doc["report"];
+    auto optionalNumber = [&](const json& obj, const std::string& path, const char* key, double& field, double lo,
+                              double hi) {
+      if (obj.contains(key)) field = r.number(obj[key], Reader::child(path, key), lo, hi);
+    };
     r.object(rep, "report", {"post_fault_window_s", "paper", "detection_tolerance_s", "shutdown_tolerance_s"});
-    if (rep.contains("post_fault_window_s"))
-      c.report.post_fault_window_s = r.number(rep["post_fault_window_s"], "report.post_fault_window_s", 0.01, 1e6);
-    if (rep.contains("detection_tolerance_s"))
-      c.report.detection_tolerance_s = r.number(rep["detection_tolerance_s"], "report.detection_tolerance_s", 0, 1e3);
-    if (rep.contains("shutdown_tolerance_s"))
-      c.report.shutdown_tolerance_s = r.number(rep["shutdown_tolerance_s"], "report.shutdown_tolerance_s", 0, 1e3);
+    optionalNumber(rep, "report", "post_fault_window_s", c.report.post_fault_window_s, 0.01, 1e6);
+    optionalNumber(rep, "report", "detection_tolerance_s", c.report.detection_tolerance_s, 0, 1e3);
+    optionalNumber(rep, "report", "shutdown_tolerance_s", c.report.shutdown_tolerance_s, 0, 1e3);
     if (rep.contains("paper")) {
       const json& p = rep["paper"];
       r.object(p, "report.paper", {"detection_s", "shutdown_s", "survival_rate"});
-      if (p.contains("detection_s"))
-        c.report.paper_detection_s = r.number(p["detection_s"], "report.paper.detection_s", 0, 1e3);
-      if (p.contains("shutdown_s"))
-        c.report.paper_shutdown_s = r.number(p["shutdown_s"], "report.paper.shutdown_s", 0, 1e3);
-      if (p.contains("survival_rate"))
-        c.report.paper_survival_rate = r.number(p["survival_rate"], "report.paper.survival_rate", 0, 1);
+      optionalNumber(p, "report.paper", "detection_s", c.report.paper_detection_s, 0, 1e3);
+      optionalNumber(p, "report.paper", "shutdown_s", c.report.paper_shutdown_s, 0, 1e3);
+      optionalNumber(p, "report.paper", "survival_rate", c.report.paper_survival_rate, 0, 1);
     }
   }
 
