@@ -601,6 +601,7 @@ void SimulationHost::loop() {
       if (--step_budget_ == 0 || !session_ || session_->finished() || run_closed_) {
         step_budget_ = 0;
         publishStatus();
+        writeSummary();  // before the answer: a client reading summary.json next sees this step's state
         const HostStatus st = status();
         if (step_done_)
           step_done_({{"id", step_id_},
@@ -612,7 +613,6 @@ void SimulationHost::loop() {
                       {"run_id", st.run_id}},
                      std::nullopt);
         step_done_ = nullptr;
-        writeSummary();
       }
       continue;
     }
