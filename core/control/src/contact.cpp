@@ -1,6 +1,8 @@
 #include "jetsim/control/contact.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "jetsim/common/error.hpp"
@@ -62,7 +64,9 @@ void ContactWrenchConstraints::mixedRows(const Mat3& R_WS, Eigen::MatrixXd& C_W)
 double ContactWrenchConstraints::worstViolation(const Mat3& R_WS, const Vec6& w_W) const {
   Vec6 w_S;
   w_S << R_WS.transpose() * w_W.head<3>(), R_WS.transpose() * w_W.tail<3>();
-  return (C_S_ * w_S - d_).maxCoeff();
+  double worst = -std::numeric_limits<double>::infinity();  // row by row: no temporary vector
+  for (Eigen::Index i = 0; i < C_S_.rows(); ++i) worst = std::max(worst, C_S_.row(i).dot(w_S) - d_[i]);
+  return worst;
 }
 
 ContactPhase ContactState::update(double fz_left_N, double fz_right_N) {

@@ -1,5 +1,6 @@
 #include "jetsim/control/flight_controller.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -97,6 +98,20 @@ void FlightControllerSettings::validate() const {
   requirePositive(schedule.ramp_s, "schedule.ramp_s");
   requireNonNegative(schedule.hold_s, "schedule.hold_s");
   requireNonNegative(thrust_bound_decay_rate, "thrust_bound_decay_rate");
+  requireNonNegative(weight_feet_velocity, "weight_feet_velocity");
+  requireNonNegative(weight_contact_rate, "weight_contact_rate");
+  requirePositive(contact_rate_max, "contact_rate_max");
+  requireNonNegative(takeoff_epsilon_step, "takeoff_epsilon_step");
+  requireNonNegative(takeoff_force_threshold_N, "takeoff_force_threshold_N");
+  requireNonNegative(contact_rate_deadzone, "contact_rate_deadzone");
+  contact.validate();
+  requireNonNegative(settle_epsilon_step, "settle_epsilon_step");
+  requireNonNegative(settle_idle_thrust_N, "settle_idle_thrust_N");
+  requireNonNegative(settle_rate_max, "settle_rate_max");
+  requireNonNegative(weight_contact_jet_moment, "weight_contact_jet_moment");
+  requireNonNegative(contact_jet_moment_gain, "contact_jet_moment_gain");
+  requireNonNegative(weight_feet_level, "weight_feet_level");
+  requireNonNegative(feet_level_gain, "feet_level_gain");
   requirePositive(Ts, "Ts");
   requirePositive(gravity, "gravity");
   qp.validate();
@@ -111,7 +126,9 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
       nj_(model.dofs()),
       n_(K_ + nj_),
       dyn_(model, settings.gravity),
-      solver_(settings.qp) {
+      solver_(settings.qp),
+      contact_rows_(settings.contact),
+      solver_c_(settings.qp) {
   settings_.validate();
   if (K_ == 0) throwInputError("FlightController", "model '" + model.name + "' has no jets");
   m_ = dyn_.totalMass();
@@ -141,6 +158,34 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   task_B_ = Eigen::MatrixXd::Zero(6, n_);
   bJ_H_ = Eigen::MatrixXd::Zero(3, nj_);
   u_ = Eigen::VectorXd::Zero(n_);
+
+  // contact phase: u = (Ṫ, ḟ_c (left 6, right 6), ṡ), friction/CoP rows on both feet
+  if (auto l = model.frameIndex(settings_.left_sole_frame)) sole_frame_[0] = *l;
+  if (auto r = model.frameIndex(settings_.right_sole_frame)) sole_frame_[1] = *r;
+  nc_ = K_ + 12 + nj_;
+  const int rows = 2 * contact_rows_.rows();
+  problem_c_.resize(nc_, rows);
+  problem_c_.addSlice("T_dot", 0, K_);
+  problem_c_.addSlice("f_c_dot", K_, 12);
+  problem_c_.addSlice("s_dot", K_ + 12, nj_);
+  solver_c_.resize(nc_, rows);
+  u_c_ = Eigen::VectorXd::Zero(nc_);
+  task_Bc_ = Eigen::MatrixXd::Zero(6, nc_);
+  for (int i = 0; i < 2; ++i) {
+    J_F_[i] = dynamics::Jacobian::Zero(6, 6 + nj_);
+    C_W_[i] = Eigen::MatrixXd::Zero(contact_rows_.rows(), 6);
+  }
+  Lambda_c_ = dynamics::Jacobian::Zero(6, 6 + nj_);
+  arm_rate_ = dynamics::Jacobian3::Zero(3, 6 + nj_);
+  holds_sole_ = Eigen::VectorXi::Zero(nj_);
+  if (hasFeet()) {  // the joints between the base and a sole: their Jacobian columns are not zero
+    dyn_.setConfiguration(Configuration::zero(nj_));
+    for (int i = 0; i < 2; ++i) {
+      dyn_.frameJacobian(sole_frame_[i], J_F_[i]);
+      for (int j = 0; j < nj_; ++j)
+        if (J_F_[i].col(6 + j).norm() > 0.0) holds_sole_[j] = 1;
+    }
+  }
 }
 
 void FlightController::initJointLimits() {
@@ -177,6 +222,11 @@ void FlightController::reset(const signals::SensorReadings& readings) {
   T_max_eff_ = T_max_;
   warm_ = false;
   solver_.clearWarmStart();
+  u_c_.setZero();
+  f_c_.setZero();
+  warm_c_ = was_in_contact_ = contact_ = false;
+  solver_c_.clearWarmStart();
+  eps_to_ = eps_land_ = row_violation_ = 0.0;
   initialized_ = true;
 }
 
@@ -185,22 +235,53 @@ void FlightController::reset(const signals::SensorReadings& readings) {
 void FlightController::step(double t, const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
                             const FlightReferences& references, signals::ActuatorCommand& out,
                             FlightDiagnostics& diag) {
+  step(t, readings, jet_status, references, ContactCommand{}, out, diag);
+}
+
+void FlightController::step(double t, const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
+                            const FlightReferences& references, const ContactCommand& contact,
+                            signals::ActuatorCommand& out, FlightDiagnostics& diag) {
   if (readings.nJoints() != nj_ || readings.nJets() != K_ || readings.s_dot.size() != nj_ || jet_status.size() != K_ ||
       references.s_d.size() != nj_)
     throwInputError("FlightController::step", "readings, jet_status or references have the wrong size");
+  if ((contact.both_feet || contact.feet_level > 0.0) && !hasFeet())
+    throwInputError("FlightController::step", "the model has no sole frames '" + settings_.left_sole_frame + "' and '" +
+                                                  settings_.right_sole_frame + "' for the contact phase");
   if (!initialized_) reset(readings);
 
-  readState(readings);                                   // q, ν, T → dynamics (A, Λ, J_CMM, I_c)
-  buildLinearMomentumTask(references);                   // §4.2, rows 0–2
-  buildAttitudeTask(references);                         // §4.4, rows 3–5
-  const double W_mom = updateFaultSchedule(jet_status);  // §4.8: τ_f, W_mom, T_max^eff
-  assembleCost(references, W_mom);                       // §4.5–§4.6
-  assembleBounds();                                      // §4.7
-  solveAndApply();                                       // §4.9
-
+  readState(readings);  // q, ν, T → dynamics (A, Λ, J_CMM, I_c)
+  contact_ = contact.both_feet;
+  if (contact_ && !was_in_contact_) {  // contact begins: f̂_c from the measured vertical forces (§4.11)
+    f_c_.setZero();
+    f_c_[2] = std::max(readings.wrench_feet_W[signals::kLeftFoot][2], settings_.contact.fz_min_N);
+    f_c_[8] = std::max(readings.wrench_feet_W[signals::kRightFoot][2], settings_.contact.fz_min_N);
+    warm_c_ = false;
+    eps_to_ = eps_land_ = 0.0;
+  }
+  if (!contact_) eps_to_ = eps_land_ = 0.0;
+  if (contact_ && settings_.contact_wrench_from_measurement) {
+    f_c_.head<6>() = readings.wrench_feet_W[signals::kLeftFoot];
+    f_c_.tail<6>() = readings.wrench_feet_W[signals::kRightFoot];
+  }
+  if (hasFeet()) updateFeet(contact_ || contact.feet_level > 0.0);  // sole poses, Jacobians, A_c, Λ_c
+  buildLinearMomentumTask(references);                              // §4.2, rows 0–2
+  buildAttitudeTask(references);                                    // §4.4, rows 3–5
+  const double W_mom = updateFaultSchedule(jet_status);             // §4.8: τ_f, W_mom, T_max^eff
   if (out.nJets() != K_ || out.nJoints() != nj_) out.resize(nj_, K_);
-  out.thrust_rate_Nps = u_.head(K_);
-  out.joint_velocity = u_.tail(nj_);
+  if (contact_) {
+    assembleContactProblem(references, W_mom, contact);  // §4.11
+    solveContact(contact);
+    out.thrust_rate_Nps = u_c_.head(K_);
+    out.joint_velocity = u_c_.tail(nj_);
+  } else {
+    assembleCost(references, W_mom);  // §4.5–§4.6
+    if (contact.feet_level > 0.0) addFeetLevelling(contact.feet_level);
+    assembleBounds();  // §4.7
+    solveAndApply();   // §4.9
+    out.thrust_rate_Nps = u_.head(K_);
+    out.joint_velocity = u_.tail(nj_);
+  }
+  was_in_contact_ = contact_;
   writeDiagnostics(t, references, W_mom, diag);
 }
 
@@ -229,6 +310,7 @@ void FlightController::buildLinearMomentumTask(const FlightReferences& ref) {
   const Vec3 l_d_dot = m_ * ref.p_d_ddot;
   const Vec3 l_d_ddot = m_ * ref.p_d_dddot;
   Vec3 l_dot_est = A.topRows<3>() * T_;
+  if (contact_) l_dot_est += wrench_c_.head<3>();  // + A_c f̂_c (§4.11; Λ_c has no linear rows)
   l_dot_est.z() -= m_ * settings_.gravity;
 
   task_B_.block(0, 0, 3, K_) = A.topRows<3>();
@@ -251,7 +333,9 @@ void FlightController::buildAttitudeTask(const FlightReferences& ref) {
   const Vec3& w = omega_body_;
 
   const Vec3 bL = I0_ * w;
-  const Vec3 bL_dot = bR_w * (A.bottomRows<3>() * T_) - w.cross(bL);
+  Vec3 torque = A.bottomRows<3>() * T_;
+  if (contact_) torque += wrench_c_.tail<3>();  // + A_c f̂_c (§4.11)
+  const Vec3 bL_dot = bR_w * torque - w.cross(bL);
   const Vec3 bL_d = I0_ * ref.omega_d;  // ᵇL̇_d = ᵇL̈_d = 0 (spec §4.4)
   const Mat3 E = ref.R_d.transpose() * R_B;
   const Vec3 psi = skv(E);
@@ -264,8 +348,14 @@ void FlightController::buildAttitudeTask(const FlightReferences& ref) {
   const Vec3 sigma = R_B * (w.cross(w.cross(bL)) + 2.0 * w.cross(bL_dot) + w_dot.cross(bL));
 
   task_B_.block(3, 0, 3, K_).noalias() = bR_w * A.bottomRows<3>();
-  task_B_.block(3, K_, 3, nj_).noalias() = bR_w * Lambda.block(3, 6, 3, nj_);
-  task_b_.tail<3>() = bR_w * (Lambda.block(3, 0, 3, 6) * nu_.head<6>() - sigma) - bL_ddot_star_;
+  if (contact_) {  // Λ + Λ_c
+    task_B_.block(3, K_, 3, nj_).noalias() = bR_w * (Lambda.block(3, 6, 3, nj_) + Lambda_c_.block(3, 6, 3, nj_));
+    task_b_.tail<3>() =
+        bR_w * ((Lambda.block(3, 0, 3, 6) + Lambda_c_.block(3, 0, 3, 6)) * nu_.head<6>() - sigma) - bL_ddot_star_;
+  } else {
+    task_B_.block(3, K_, 3, nj_).noalias() = bR_w * Lambda.block(3, 6, 3, nj_);
+    task_b_.tail<3>() = bR_w * (Lambda.block(3, 0, 3, 6) * nu_.head<6>() - sigma) - bL_ddot_star_;
+  }
 
   bJ_H_.noalias() = bR_w * J_CMM.block(3, 6, 3, nj_);
 }
@@ -358,6 +448,16 @@ void FlightController::writeDiagnostics(double t, const FlightReferences& ref, d
   Vec6 residual = task_b_;
   residual.noalias() += task_B_ * u_;
   diag.task_residual = residual.norm();
+  diag.contact_qp = contact_;
+  diag.contact_wrench = f_c_;
+  diag.contact_row_violation = row_violation_;
+  for (int i = 0; i < 2; ++i)
+    diag.sole_tilt_rad[i] = hasFeet() ? std::acos(std::clamp(X_F_[i].R(2, 2), -1.0, 1.0)) : 0.0;
+  if (contact_) {
+    Vec6 residual_c = task_b_;
+    residual_c.noalias() += task_Bc_ * u_c_;
+    diag.task_residual = residual_c.norm();
+  }
   diag.qp_status = last_status_;
   diag.qp_iterations = last_iterations_;
   diag.qp_solve_time_us = last_time_us_;

@@ -27,6 +27,8 @@ constexpr ManeuverEntry kManeuvers[] = {
     {Maneuver::Right, "right", {0, 1, 0, 0, 0, 0}},
     {Maneuver::YawLeft, "yaw_left", {0, 0, 0, 0, 0, 1}},
     {Maneuver::YawRight, "yaw_right", {0, 0, 0, 0, 0, -1}},
+    {Maneuver::TakeOff, "takeoff", {0, 0, 0, 0, 0, 0, true, false}},
+    {Maneuver::Land, "land", {0, 0, 0, 0, 0, 0, false, true}},
 };
 
 Mat3 rotationZ(double yaw) {
@@ -76,6 +78,15 @@ void ReferenceGeneratorSettings::validate() const {
     requireNonNegative(where, "step_m", step_m[i]);
     requireNonNegative(where, "step_rpy_deg", step_rpy_deg[i]);
   }
+  for (int i = 0; i < 3; ++i)
+    if (!(ground_box_min_m[i] <= 0.0 && ground_box_max_m[i] >= 0.0))
+      throwInputError(where + ".ground_box", "expected min <= 0 <= max on every axis");
+  requireNonNegative(where, "landing_gain", landing_gain);
+  if (!(feet_level_start_m > feet_level_full_m && feet_level_full_m >= 0.0))
+    throwInputError(where + ".feet_level_start_m", "expected feet_level_start_m > feet_level_full_m >= 0");
+  requirePositive(where, "landing_speed_min", landing_speed_min);
+  if (!(landing_speed_max >= landing_speed_min))
+    throwInputError(where + ".landing_speed_max", "expected landing_speed_max >= landing_speed_min");
   requireNonNegative(where, "fault_slowdown_rate", fault_slowdown_rate);
   requireNonNegative(where, "fault_slowdown_s", fault_slowdown_s);
   requireNonNegative(where, "roll_limit_deg", roll_limit_deg);
@@ -180,6 +191,8 @@ void ReferenceGenerator::reset(const Vec3& com, const Mat3& R_WB, const Eigen::V
   omega_filter_.reset(tmp3_);
   joint_filter_.reset(s0);
   R_s_ = rotationFromRpy(raw_.rpy_ref);
+  p_land_ = com;
+  in_contact_ = landing_ = false;
   initialized_ = true;
 }
 
@@ -211,6 +224,11 @@ void ReferenceGenerator::clearWaypoints() {
 
 void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::VectorXi& jet_status,
                               FlightReferences& out) {
+  step(t, pilot, jet_status, GroundInput{}, out);
+}
+
+void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::VectorXi& jet_status,
+                              const GroundInput& ground, FlightReferences& out) {
   if (!initialized_) throwInputError("reference generator", "step() before reset()");
   const ReferenceGeneratorSettings& S = settings_;
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -248,6 +266,17 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
     const Vec3 buttons(pilot.forward, pilot.lateral, pilot.up);
     raw_.p_ref += rotationZ(rpy[2]) * dp.cwiseProduct(buttons);
   }
+  if (pilot.land) landing_ = true;
+  if (pilot.takeoff || pilot.forward || pilot.lateral || pilot.up || pilot.yaw || waypoints) landing_ = false;
+  if (landing_ && !ground.in_contact) {
+    const double v =
+        std::clamp(S.landing_gain * std::max(ground.clearance_m, 0.0), S.landing_speed_min, S.landing_speed_max);
+    raw_.p_ref.z() -= v * S.Ts;
+  }
+  feet_level_ = 0.0;
+  if (landing_ && !ground.in_contact)
+    feet_level_ = std::clamp((S.feet_level_start_m - ground.clearance_m) / (S.feet_level_start_m - S.feet_level_full_m),
+                             0.0, 1.0);
   rpy[0] = std::clamp(rpy[0], -S.roll_limit_deg * kDeg, S.roll_limit_deg * kDeg);
   rpy[1] = std::clamp(rpy[1], S.pitch_min_deg * kDeg, S.pitch_max_deg * kDeg);
   raw_.s_d = s0_;
@@ -266,6 +295,16 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
         }
     }
   }
+
+  if (ground.in_contact) {
+    if (!in_contact_) {  // touchdown (or the first step standing): stand where the CoM is
+      p_land_ = ground.com;
+      raw_.p_ref = ground.com;
+    }
+    rpy[0] = rpy[1] = 0.0;
+    raw_.p_ref = raw_.p_ref.cwiseMax(p_land_ + S.ground_box_min_m).cwiseMin(p_land_ + S.ground_box_max_m);
+  }
+  in_contact_ = ground.in_contact;
 
   // ---- smoothing (§5.2) ----
   tmp3_ = raw_.p_ref;

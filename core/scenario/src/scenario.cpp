@@ -391,7 +391,8 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
 
   if (doc.contains("initial_state")) {
     const json& is = doc["initial_state"];
-    r.object(is, "initial_state", {"posture", "base_position_m", "base_rpy_deg"});
+    r.object(is, "initial_state", {"posture", "base_position_m", "base_rpy_deg", "on_ground"});
+    if (is.contains("on_ground")) sc.initial.on_ground = r.boolean(is["on_ground"], "initial_state.on_ground");
     if (is.contains("posture"))
       sc.initial.posture =
           resolvePath(r, r.text(is["posture"], "initial_state.posture"), "initial_state.posture", base_dir);
@@ -425,6 +426,9 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
     if (w.contains("gravity_mps2"))
       sc.plant.world.gravity = r.number(w["gravity_mps2"], "world.gravity_mps2", 0.0, 100.0);
   }
+
+  if (sc.initial.on_ground && !sc.plant.world.ground)
+    r.fail("initial_state.on_ground", "a robot standing at t = 0 needs \"world\": {\"ground\": true}");
 
   if (doc.contains("detector")) {
     const json& d = doc["detector"];

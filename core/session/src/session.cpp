@@ -16,10 +16,11 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-constexpr double kMaxTiltDeg = 45.0;    // |roll|, |pitch| limit of survival
-constexpr double kMaxComError = 1.0;    // [m]
-constexpr double kMaxComDrop = 2.0;     // [m] below the initial CoM height ("touched the ground" proxy)
-constexpr double kLastWindow_s = 10.0;  // mean over the last 10 s
+constexpr double kMaxTiltDeg = 45.0;             // |roll|, |pitch| limit of survival
+constexpr double kMaxComError = 1.0;             // [m]
+constexpr double kMaxComDrop = 2.0;              // [m] below the initial CoM height ("touched the ground" proxy)
+constexpr double kLastWindow_s = 10.0;           // mean over the last 10 s
+constexpr double kTouchdownClearance_m = 0.005;  // landing: soles this close to the ground are standing
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -28,6 +29,37 @@ double percentile(std::vector<double> v, double p) {
   const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
   const std::size_t hi = std::min(lo + 1, v.size() - 1);
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+/// Lowest point of the robot's box, sphere and cylinder colliders at q (world z); +∞ without colliders.
+double lowestColliderZ(const model::RobotModel& m, const Configuration& q) {
+  dynamics::FloatingBaseDynamics kin(m);
+  kin.setConfiguration(q);
+  double z_min = std::numeric_limits<double>::infinity();
+  for (std::size_t b = 0; b < m.bodies.size(); ++b)
+    for (const model::Geometry& g : m.bodies[b].collisions) {
+      const SE3 X = kin.bodyPose(static_cast<int>(b)) * g.X_BG;
+      switch (g.type) {
+        case model::Geometry::Type::Sphere:
+          z_min = std::min(z_min, X.p.z() - g.radius);
+          break;
+        case model::Geometry::Type::Box:
+          for (int c = 0; c < 8; ++c) {
+            const Vec3 corner(c & 1 ? 0.5 : -0.5, c & 2 ? 0.5 : -0.5, c & 4 ? 0.5 : -0.5);
+            z_min = std::min(z_min, X.act(corner.cwiseProduct(g.box_size)).z());
+          }
+          break;
+        case model::Geometry::Type::Cylinder: {
+          const Vec3 axis = X.R.col(2);
+          const double rim = g.radius * std::sqrt(std::max(0.0, 1.0 - axis.z() * axis.z()));
+          for (double end : {-0.5, 0.5}) z_min = std::min(z_min, (X.p + end * g.length * axis).z() - rim);
+          break;
+        }
+        case model::Geometry::Type::Mesh:
+          break;
+      }
+    }
+  return z_min;
 }
 
 bool isActuatorOrSensorFault(signals::FaultKind kind) {
@@ -80,12 +112,23 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   if (!scenario_.initial.posture.empty()) q0.s = model::readPosture(scenario_.initial.posture, m);
   q0.p_WB = scenario_.initial.base_position_m;
   q0.R_WB = rotationFromRpy(scenario_.initial.base_rpy_deg * kDegToRad);
-  const Eigen::VectorXd T0 = dynamics::staticBalanceThrusts(m, q0, scenario_.plant.world.gravity);
-  for (int k = 0; k < K_; ++k)
-    if (!(T0[k] >= 0.0 && T0[k] <= m.jets[static_cast<std::size_t>(k)].max_thrust_N))
-      throwInputError(scenario_.source + ": initial_state",
-                      "no feasible hover at the initial state (static-balance thrust of jet " + std::to_string(k) +
-                          " is " + std::to_string(T0[k]) + " N)");
+  ground_on_ = scenario_.plant.world.ground;
+  Eigen::VectorXd T0 = Eigen::VectorXd::Zero(K_);
+  if (scenario_.initial.on_ground) {  // standing, jets at 0 N: the lowest collider 1 mm above the ground
+    q0.p_WB.z() = 0.0;
+    const double z_low = lowestColliderZ(m, q0);
+    if (!std::isfinite(z_low))
+      throwInputError(scenario_.source + ": initial_state.on_ground",
+                      "the robot has no box, sphere or cylinder collider");
+    q0.p_WB.z() = -z_low;
+  } else {
+    T0 = dynamics::staticBalanceThrusts(m, q0, scenario_.plant.world.gravity);
+    for (int k = 0; k < K_; ++k)
+      if (!(T0[k] >= 0.0 && T0[k] <= m.jets[static_cast<std::size_t>(k)].max_thrust_N))
+        throwInputError(scenario_.source + ": initial_state",
+                        "no feasible hover at the initial state (static-balance thrust of jet " + std::to_string(k) +
+                            " is " + std::to_string(T0[k]) + " N)");
+  }
   {
     dynamics::FloatingBaseDynamics dyn(m);
     dyn.update(q0, T0);
@@ -154,6 +197,25 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
 
   plant_->sense(readings_);
   detector_->reset(readings_.thrust_N);
+
+  if (ground_on_) {
+    kinematics_ = std::make_unique<dynamics::FloatingBaseDynamics>(m);
+    q_meas_ = q0;
+    const std::string* soles[2] = {&scenario_.plant.left_foot_frame, &scenario_.plant.right_foot_frame};
+    for (int i = 0; i < 2; ++i) {
+      const auto f = m.frameIndex(*soles[i]);
+      if (!f)
+        throwInputError(scenario_.source + ": world.ground",
+                        "the robot has no sole frame '" + *soles[i] + "' (the ground phases need both)");
+      sole_frame_[i] = *f;
+    }
+    kinematics_->setConfiguration(q0);
+    for (int i = 0; i < 2; ++i) sole_start_[i] = kinematics_->framePose(sole_frame_[i]).p;
+    clearance_prev_ = std::min(sole_start_[0].z(), sole_start_[1].z());
+    ground_summary_.enabled = true;
+    ground_summary_.started_on_ground = scenario_.initial.on_ground;
+    if (scenario_.initial.on_ground) contact_state_.startStanding();
+  }
 
   first_onset_ = Eigen::VectorXd::Constant(K_, std::numeric_limits<double>::infinity());
   rearm_.assign(static_cast<std::size_t>(K_), 0);
@@ -318,14 +380,77 @@ bool Session::tick() {
         pilot_.roll += p.roll;
         pilot_.pitch += p.pitch;
         pilot_.yaw += p.yaw;
+        pilot_.takeoff = pilot_.takeoff || p.takeoff;
+        pilot_.land = pilot_.land || p.land;
       }
     for (int* b : {&pilot_.forward, &pilot_.lateral, &pilot_.up, &pilot_.roll, &pilot_.pitch, &pilot_.yaw})
       *b = std::clamp(*b, -1, 1);
   }
-  reference_generator_->step(t, pilot_, status_, references_);
+  if (ground_on_) {  // contact state from the measured feet forces, sole clearance from the measured joints
+    if (steps_ == 0 && scenario_.initial.on_ground)  // no physics step yet, so no contact force: the weight
+      for (Vec6& w : readings_.wrench_feet_W) {      // of a robot placed standing rests on both soles
+        w.setZero();
+        w[2] = 0.5 * controller_->dynamics().totalMass() * scenario_.plant.world.gravity;
+      }
+    q_meas_.p_WB = readings_.p_WB;
+    q_meas_.R_WB = readings_.R_WB;
+    q_meas_.s = readings_.s;
+    kinematics_->setConfiguration(q_meas_);
+    const SE3 X_L = kinematics_->framePose(sole_frame_[0]), X_R = kinematics_->framePose(sole_frame_[1]);
+    contact_state_.update(readings_.wrench_feet_W[signals::kLeftFoot][2],
+                          readings_.wrench_feet_W[signals::kRightFoot][2]);
+    ground_.in_contact = contact_state_.oneFootOrMore();
+    ground_.com = kinematics_->com();
+    ground_.clearance_m = std::min(X_L.p.z(), X_R.p.z());
+    frame_.sole_tilt_deg[0] = std::acos(std::clamp(X_L.R(2, 2), -1.0, 1.0)) * kRadToDeg;
+    frame_.sole_tilt_deg[1] = std::acos(std::clamp(X_R.R(2, 2), -1.0, 1.0)) * kRadToDeg;
+    Summary::Ground& g = ground_summary_;
+    const bool flying = contact_state_.phase() == control::ContactPhase::Flight;
+    if (g.started_on_ground && !g.liftoff_t_s) {
+      if (flying) {
+        g.liftoff_t_s = t;
+      } else {
+        for (int i = 0; i < 2; ++i) {
+          const Vec3 p = i == 0 ? X_L.p : X_R.p;
+          g.feet_slip_before_liftoff_m = std::max(g.feet_slip_before_liftoff_m, (p - sole_start_[i]).head<2>().norm());
+        }
+      }
+    }
+    if (was_flying_ && !flying && reference_generator_->landing() && !g.touchdown_t_s) {  // the landing's touchdown
+      g.touchdown_t_s = t;
+      g.touchdown_speed_mps = (clearance_prev_ - ground_.clearance_m) * scenario_.rates.control_hz;
+      g.touchdown_sole_tilt_deg[0] = frame_.sole_tilt_deg[0];
+      g.touchdown_sole_tilt_deg[1] = frame_.sole_tilt_deg[1];
+    }
+    for (int i = 0; i < 2; ++i)
+      if (readings_.wrench_feet_W[i][2] > 3.5)
+        g.max_row_violation_meas = std::max(
+            g.max_row_violation_meas,
+            controller_->contactConstraints().worstViolation((i == 0 ? X_L : X_R).R, readings_.wrench_feet_W[i]));
+    was_flying_ = flying;
+    clearance_prev_ = ground_.clearance_m;
+    frame_.contact_phase = static_cast<int>(contact_state_.phase());
+    frame_.foot_wrench = readings_.wrench_feet_W;
+    frame_.sole_clearance_m = ground_.clearance_m;
+  }
+  reference_generator_->step(t, pilot_, status_, ground_, references_);
+  // landing: soles within kTouchdownClearance of the ground count as standing, so the contact QP can move
+  // the weight onto them (hovering on the ground, the jets carry nearly all of it and the measured forces
+  // flicker around the contact threshold)
+  contact_cmd_.both_feet = contact_state_.bothFeet() || (ground_on_ && reference_generator_->landing() &&
+                                                         ground_.clearance_m < kTouchdownClearance_m);
+  contact_cmd_.takeoff = pilot_.takeoff;
+  contact_cmd_.settle = reference_generator_->landing() && contact_cmd_.both_feet;
+  contact_cmd_.feet_level = reference_generator_->feetLevel();
+  frame_.landing = reference_generator_->landing();
+  frame_.takeoff = pilot_.takeoff;
 
   const auto t_start = std::chrono::steady_clock::now();
-  controller_->step(t, readings_, status_, references_, command_, diag_);
+  controller_->step(t, readings_, status_, references_, contact_cmd_, command_, diag_);
+  frame_.foot_wrench_cmd = diag_.contact_wrench;
+  if (diag_.contact_qp)
+    ground_summary_.max_row_violation_cmd =
+        std::max(ground_summary_.max_row_violation_cmd, diag_.contact_row_violation);
   const auto t_end = std::chrono::steady_clock::now();
   plant_->apply(command_);
   plant_->step(n_physics_);
@@ -381,6 +506,12 @@ bool Session::tick() {
     fail("CoM error reached 1 m at t = " + std::to_string(t) + " s");
   else if (frame_.com.z() < z0_ - kMaxComDrop)
     fail("CoM fell more than 2 m below its initial height at t = " + std::to_string(t) + " s");
+  else if (ground_on_) {
+    const int b = plant_->nonFootGroundContact();
+    if (b >= 0)
+      fail("body '" + model_->bodies[static_cast<std::size_t>(b)].name +
+           "' touched the ground at t = " + std::to_string(t) + " s");
+  }
 
   wall_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   if (steps_ >= total_steps_) finished_ = true;
@@ -422,6 +553,7 @@ Summary Session::summary() const {
   s.qp_median_us = percentile(qp_us_, 0.5);
   s.qp_p99_us = percentile(qp_us_, 0.99);
   s.controller_step_median_us = percentile(step_us_, 0.5);
+  s.ground = ground_summary_;
   return s;
 }
 

@@ -211,6 +211,17 @@ void Plant::projectMomentum() {
   h_O_ = h_target;
 }
 
+int Plant::nonFootGroundContact() const {
+  for (int b : contact_bodies_) {
+    if (robot_.contact(b).points == 0) continue;
+    bool foot = false;
+    for (int f : foot_frame_)
+      if (f >= 0 && model_.frames[static_cast<std::size_t>(f)].body == b) foot = true;
+    if (!foot) return b;
+  }
+  return -1;
+}
+
 Vec6 Plant::footWrench(int frame) const {
   Vec6 w = Vec6::Zero();
   if (frame < 0) return w;

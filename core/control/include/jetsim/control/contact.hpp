@@ -69,6 +69,11 @@ class ContactState {
   bool oneFootOrMore() const { return phase_ != ContactPhase::Flight; }  // oneFootIsInContact
   bool landed() const { return landed_; }                                // contact back after a flight
   bool hasFlown() const { return flown_; }
+  /// Starts standing on both feet (a robot placed on the ground at t = 0 has not flown).
+  void startStanding() {
+    phase_ = ContactPhase::BothFeet;
+    flown_ = landed_ = false;
+  }
   void reset() { *this = ContactState(threshold_N_); }
 
  private:

@@ -25,6 +25,7 @@
 #include <Eigen/Core>
 
 #include "jetsim/common/spatial.hpp"
+#include "jetsim/control/contact.hpp"
 #include "jetsim/control/input_bounds.hpp"
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "jetsim/model/robot_model.hpp"
@@ -80,6 +81,37 @@ struct FlightControllerSettings {
   /// ignored: weight_momentum is the nominal weight.
   WeightSchedule schedule{};
   double thrust_bound_decay_rate = 10.0;  ///< [1/s] faulty jet: T_max,k^eff = T_max,k·exp(−rate·τ_f)
+  // ---- contact phase (§4.11) -----------------------------------------------------------------------
+  double weight_feet_velocity = 150.0;  ///< ‖J_F ν(ṡ)‖² of both soles while standing
+  /// While standing, the joints between the base and the soles are held (ṡ bounds 0): the spec's feet
+  /// velocity task then only sees the base. Moving the legs against the measured base motion, with the
+  /// plant's velocity servo on stiff contacts, rocked the robot off its soles during the take-off ramp.
+  bool hold_legs_in_contact = true;
+  double weight_contact_rate = 0.001;      ///< ½‖ḟ_c‖²
+  double contact_rate_max = 100.0;         ///< [N/s, N m/s] |ḟ_c,i| bound of every component
+  double takeoff_epsilon_step = 0.05;      ///< ε_to increment per step while taking off
+  double takeoff_force_threshold_N = 2.5;  ///< take-off drives f̂_z down while both exceed this
+  double contact_rate_deadzone = 1e-5;     ///< |ḟ_c,i*| below this is not integrated
+  /// f̂_c each step: true = the measured feet wrenches (this project's default: the plant's joint servo
+  /// carries the measured wrenches and does not track a commanded one, so an integrated f̂_c drifts away
+  /// from the real ground force); false = the spec's integral of ḟ_c*, reset from the measured vertical
+  /// forces when contact begins.
+  bool contact_wrench_from_measurement = true;
+  /// Friction-cone, torsional and CoP rows imposed on f̂_c + Ts ḟ_c (this project puts them in the
+  /// momentum QP: the plant's joint servo carries the measured contact wrenches, it does not choose them).
+  ContactWrenchSettings contact{};
+  /// w·½‖A_ω (Ṫ + k T)‖² while standing: the jets' moment about the CoM decays at rate k. With f̂_c
+  /// measured, the ground answers any jet moment at once, so without this term the split of the moment
+  /// between jets and ground is unobservable to the momentum task and drifts until a sole tips.
+  double weight_contact_jet_moment = 100.0;
+  double contact_jet_moment_gain = 5.0;  ///< [1/s] k
+  double settle_epsilon_step = 0.05;     ///< ε_land increment per step while the weight moves to the feet
+  double settle_rate_max = 40.0;         ///< [N/s] the vertical ground-force rate a settling step asks for, per foot
+  double settle_idle_thrust_N = 2.0;     ///< settling ends when every jet is at or below this thrust [N]
+  std::string left_sole_frame = "l_sole", right_sole_frame = "r_sole";
+  // ---- feet levelling before a touchdown (this project's landing task) ------------------------------
+  double weight_feet_level = 200.0;  ///< ‖P_xy(J_F,ω ν(ṡ)) − k φ‖² per sole, scaled by ContactCommand::feet_level
+  double feet_level_gain = 4.0;  ///< [1/s] k: sole tilt φ = z_F × e_z decays at this rate
   // ---- timing / model ------------------------------------------------------------------------------
   double Ts = 0.01;       ///< [s] control period (τ_f increment)
   double gravity = 9.81;  ///< [m/s²]
@@ -101,6 +133,14 @@ struct FlightReferences {
   Eigen::VectorXd s_d;            ///< [rad] desired joint positions (n_joints)
 };
 
+/// What the caller knows about the ground this step (the contact state machine lives in the session).
+struct ContactCommand {
+  bool both_feet = false;   ///< feetContactIsActive: the contact QP (39 variables for the 23-DoF robot) runs
+  bool takeoff = false;     ///< the take-off button: drive the ground forces down, the jets up (§4.11)
+  bool settle = false;      ///< after a touchdown: drive the ground forces up until the jets are at idle
+  double feet_level = 0.0;  ///< [0, 1] weight scale of the feet-levelling task (flight only)
+};
+
 struct FlightDiagnostics {
   double t = 0.0;
   double linear_momentum_error = 0.0;   ///< ‖l − m ṗ_d‖ [kg m/s] (paper Fig. momentum error)
@@ -113,7 +153,12 @@ struct FlightDiagnostics {
   double qp_solve_time_us = 0.0;
   double weight_momentum = 0.0;  ///< W_mom used this step
   double tau_f = 0.0;            ///< fault timer after this step [s]
-  long qp_failures = 0;          ///< total failed solves since construction
+  bool contact_qp = false;       ///< the contact QP ran this step
+  /// f̂_c after this step: the integrated commanded feet wrenches (left 6, right 6; mixed, about the soles)
+  Eigen::Matrix<double, 12, 1> contact_wrench = Eigen::Matrix<double, 12, 1>::Zero();
+  double contact_row_violation = 0.0;    ///< max (C f̂_c − d) over the contact rows (≤ 0: all hold)
+  double sole_tilt_rad[2] = {0.0, 0.0};  ///< angle between each sole's normal and the world vertical
+  long qp_failures = 0;                  ///< total failed solves since construction
 };
 
 class FlightController {
@@ -134,6 +179,19 @@ class FlightController {
   /// (resized if needed: size it beforehand for allocation-free use).
   void step(double t, const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
             const FlightReferences& references, signals::ActuatorCommand& out, FlightDiagnostics& diag);
+  /// The same with the ground: contact.both_feet selects the contact QP (u = (Ṫ, ḟ_c, ṡ), §4.11) and
+  /// integrates f̂_c (reset from the measured feet forces when contact begins).
+  void step(double t, const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
+            const FlightReferences& references, const ContactCommand& contact, signals::ActuatorCommand& out,
+            FlightDiagnostics& diag);
+  /// False when the model has no sole frames (the contact QP is then unavailable).
+  bool hasFeet() const { return sole_frame_[0] >= 0 && sole_frame_[1] >= 0; }
+  const qp::Problem& contactProblem() const { return problem_c_; }
+  const Eigen::VectorXd& contactSolution() const { return u_c_; }
+  /// Contact-QP task rows [Ã B̃] (6×(K+12+n)) and δ̃ of the last contact step.
+  const Eigen::MatrixXd& contactTaskMatrix() const { return task_Bc_; }
+  const Eigen::Matrix<double, 12, 1>& contactWrench() const { return f_c_; }
+  const ContactWrenchConstraints& contactConstraints() const { return contact_rows_; }
 
   // ---- inspection (tests, dashboard) --------------------------------------------------------------
   const FlightControllerSettings& settings() const { return settings_; }
@@ -162,6 +220,12 @@ class FlightController {
   void solveAndApply();
   void writeDiagnostics(double t, const FlightReferences& ref, double W_mom, FlightDiagnostics& diag) const;
   void initJointLimits();
+  // contact phase (contact_phase.cpp)
+  void updateFeet(bool jacobians);
+  void addContactTerms();
+  void assembleContactProblem(const FlightReferences& ref, double W_mom, const ContactCommand& contact);
+  void solveContact(const ContactCommand& contact);
+  void addFeetLevelling(double scale);
 
   const model::RobotModel& model_;
   FlightControllerSettings settings_;
@@ -196,6 +260,27 @@ class FlightController {
   int last_iterations_ = 0;
   double last_time_us_ = 0.0;
   Eigen::VectorXd u_;
+  // contact phase
+  int sole_frame_[2] = {-1, -1};
+  int nc_ = 0;  // K + 12 + nj
+  ContactWrenchConstraints contact_rows_;
+  qp::Problem problem_c_;
+  qp::ActiveSetSolver solver_c_;
+  bool warm_c_ = false, was_in_contact_ = false;
+  bool contact_ = false;  // this step's extra terms are on
+  Eigen::VectorXd u_c_;
+  Eigen::MatrixXd task_Bc_;                                                  // 6×nc
+  Eigen::Matrix<double, 12, 1> f_c_ = Eigen::Matrix<double, 12, 1>::Zero();  // f̂_c
+  dynamics::Jacobian J_F_[2];                                                // sole Jacobians (6×nv)
+  SE3 X_F_[2];                                                               // sole poses
+  Eigen::Matrix<double, 6, 12> A_c_ = Eigen::Matrix<double, 6, 12>::Zero();
+  Vec6 wrench_c_ = Vec6::Zero();  // A_c f̂_c
+  dynamics::Jacobian Lambda_c_;   // Λ_c (6×nv)
+  dynamics::Jacobian3 arm_rate_;  // J_F,lin − J_G (3×nv)
+  Eigen::MatrixXd C_W_[2];        // mixed-wrench rows of each sole
+  double eps_to_ = 0.0, eps_land_ = 0.0;
+  Eigen::VectorXi holds_sole_;  // per joint: 1 if it moves a sole relative to the base (held while standing)
+  double row_violation_ = 0.0;
 };
 
 }  // namespace jetsim::control

@@ -36,17 +36,29 @@ struct PilotInput {
   int lateral = 0;  ///< ml: +1 along +y of the yaw frame
   int up = 0;       ///< mu: +1 up
   int roll = 0, pitch = 0, yaw = 0;
-  bool any() const { return forward || lateral || up || roll || pitch || yaw; }
+  bool takeoff = false;  ///< the take-off button (spec §5.3 "R1"): ground forces down, jets up
+  bool land = false;     ///< starts a landing (latched until take-off or a translation/yaw button)
+  bool any() const { return forward || lateral || up || roll || pitch || yaw || takeoff || land; }
+};
+
+/// What the generator knows about the ground this step.
+struct GroundInput {
+  bool in_contact = false;   ///< one foot or more on the ground (spec §5.1 clamps)
+  Vec3 com = Vec3::Zero();   ///< [m] measured CoM (the standing reference p_land after a touchdown)
+  double clearance_m = 1e9;  ///< [m] height of the lowest sole above the ground
 };
 
 /// Named maneuvers of the service and the scenarios' timeline. The paper's "forward" is mf = −1 (the
 /// robot's front faces −x of its base frame, spec §5.3); "left" is ml = −1; "yaw_left" is ry = +1
 /// (counter-clockwise seen from above; the paper's +70° yaw).
-enum class Maneuver { Hover, Up, Down, Forward, Backward, Left, Right, YawLeft, YawRight };
+/// "takeoff" holds the take-off button; "land" starts a landing: the CoM reference descends at
+/// v = clamp(landing_gain · clearance, landing_speed_min, landing_speed_max), and on the ground it is held
+/// at the touchdown CoM (the session then levels the feet and moves the weight onto them).
+enum class Maneuver { Hover, Up, Down, Forward, Backward, Left, Right, YawLeft, YawRight, TakeOff, Land };
 
 /// The buttons a maneuver holds.
 PilotInput pilotInput(Maneuver maneuver);
-/// "up", "down", "forward", "backward", "left", "right", "yaw_left", "yaw_right", "hover".
+/// "up", "down", "forward", "backward", "left", "right", "yaw_left", "yaw_right", "hover", "takeoff", "land".
 std::string_view maneuverName(Maneuver maneuver);
 /// Parses a maneuver name; returns false when unknown.
 bool parseManeuver(std::string_view name, Maneuver& out);
@@ -90,6 +102,15 @@ struct ReferenceGeneratorSettings {
   double omega_settling_s = 0.05;                     ///< minimum-jerk T of ω_d
   double rotation_gain = 1.0;                         ///< k_R of the SO(3) smoother
   std::vector<PostFaultReference> post_fault;         ///< empty: the paper's "without references"
+  // ground (spec §5.1): on one foot or more roll_ref = pitch_ref = 0 and p_ref stays in p_land + box
+  Vec3 ground_box_min_m = Vec3(-0.02, -0.02, -0.01), ground_box_max_m = Vec3(0.02, 0.02, 0.25);
+  // landing (this project): descent speed of the raw CoM reference from the sole clearance
+  double landing_gain = 0.6;        ///< [1/s] v = gain · clearance, clamped to the range below
+  double landing_speed_min = 0.15;  ///< [m/s]
+  double landing_speed_max = 0.4;   ///< [m/s]
+  /// The feet-levelling task (flight_controller.hpp) fades in while landing from this sole clearance
+  /// down to the second one, where it has its full weight [m].
+  double feet_level_start_m = 1.0, feet_level_full_m = 0.4;
   void validate() const;  ///< positive periods and steps, ordered limits; throws InputError naming the field
 };
 
@@ -139,6 +160,13 @@ class ReferenceGenerator {
   /// One control step at time t (Appendix C steps 6–7): raw references from the buttons and the per-jet
   /// status, then smoothing. Writes every field of `out` (s_d resized beforehand by the caller).
   void step(double t, const PilotInput& pilot, const Eigen::VectorXi& jet_status, FlightReferences& out);
+  /// The same with the ground state (contact clamps, landing descent).
+  void step(double t, const PilotInput& pilot, const Eigen::VectorXi& jet_status, const GroundInput& ground,
+            FlightReferences& out);
+  /// A landing is under way (or finished: the robot stands), until take-off or a translation/yaw button.
+  bool landing() const { return landing_; }
+  /// Weight scale [0, 1] of the feet-levelling task this step (0 unless landing in the air).
+  double feetLevel() const { return feet_level_; }
 
   const RawReferences& raw() const { return raw_; }
   const ReferenceGeneratorSettings& settings() const { return settings_; }
@@ -156,6 +184,9 @@ class ReferenceGenerator {
   Eigen::VectorXd tmp3_, tmpj_;
   std::vector<Waypoint> waypoints_;  // reserved capacity(); [0] is the start point
   int waypoint_count_ = 0;
+  Vec3 p_land_ = Vec3::Zero();
+  bool in_contact_ = false, landing_ = false;
+  double feet_level_ = 0.0;
 };
 
 }  // namespace jetsim::control

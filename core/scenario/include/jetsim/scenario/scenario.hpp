@@ -79,6 +79,9 @@ struct InitialState {
   std::string posture;  ///< resolved posture file; empty = all joints at 0
   Vec3 base_position_m = Vec3(0.0, 0.0, 5.0);
   Vec3 base_rpy_deg = Vec3::Zero();
+  /// Standing: the base height is chosen so the lowest collider touches the ground (base_position_m z
+  /// is ignored), the jets start at 0 N; needs world.ground. Otherwise the robot hovers at t = 0.
+  bool on_ground = false;
 };
 
 struct Rates {

@@ -12,6 +12,7 @@
 // (these scenarios have no ground). A run stops at the first tick that violates one of these.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -113,6 +114,13 @@ struct TelemetryFrame {
   int qp_iterations = 0;
   double qp_solve_time_us = 0.0;
   double controller_step_us = 0.0;  ///< wall time of controller.step
+  // ground (scenarios with world.ground)
+  int contact_phase = 0;  ///< 0 flight, 1 one foot, 2 both feet (from the measured feet forces)
+  std::array<Vec6, 2> foot_wrench{Vec6::Zero(), Vec6::Zero()};  ///< measured (left, right), world axes, about the soles
+  Eigen::Matrix<double, 12, 1> foot_wrench_cmd = Eigen::Matrix<double, 12, 1>::Zero();  ///< f̂_c of the contact QP
+  double sole_tilt_deg[2] = {0.0, 0.0};  ///< angle of each sole's normal to the vertical
+  double sole_clearance_m = 0.0;         ///< height of the lowest sole origin
+  bool landing = false, takeoff = false;
 };
 
 struct FaultRecord {
@@ -146,6 +154,18 @@ struct Summary {
   long qp_solves = 0, qp_failures = 0;
   double qp_median_us = 0.0, qp_p99_us = 0.0;
   double controller_step_median_us = 0.0;
+  /// Ground phases (only for scenarios with world.ground).
+  struct Ground {
+    bool enabled = false;
+    bool started_on_ground = false;
+    std::optional<double> liftoff_t_s;        ///< first flight step after standing
+    double feet_slip_before_liftoff_m = 0.0;  ///< max horizontal sole displacement before lift-off
+    std::optional<double> touchdown_t_s;      ///< first contact of a landing (after a flight)
+    double touchdown_speed_mps = 0.0;         ///< downward speed of the lowest sole at touchdown
+    double touchdown_sole_tilt_deg[2] = {0.0, 0.0};
+    double max_row_violation_cmd = 0.0;   ///< max (C f̂_c − d) over contact steps (≤ 0: every row held)
+    double max_row_violation_meas = 0.0;  ///< the same rows on the measured wrenches of feet in contact
+  } ground;
 };
 
 class Session {
@@ -214,6 +234,18 @@ class Session {
   signals::SensorReadings readings_;
   signals::ActuatorCommand command_;
   control::FlightDiagnostics diag_;
+  // ground
+  bool ground_on_ = false;
+  std::unique_ptr<dynamics::FloatingBaseDynamics> kinematics_;  // measured configuration → CoM, soles
+  Configuration q_meas_;
+  int sole_frame_[2] = {-1, -1};
+  Vec3 sole_start_[2] = {Vec3::Zero(), Vec3::Zero()};
+  control::ContactState contact_state_;
+  control::ContactCommand contact_cmd_;
+  control::GroundInput ground_;
+  double clearance_prev_ = 0.0;
+  bool was_flying_ = false;
+  Summary::Ground ground_summary_;
   Eigen::VectorXi status_;
   TelemetryFrame frame_;
 

@@ -118,6 +118,9 @@ class Plant {
   BulletRobot& bullet() { return robot_; }
   const FaultInjector& faults() const { return injector_; }
   const Eigen::VectorXd& jointTorques() const { return servo_.torque(); }
+  /// A body other than the two feet (the bodies of the foot frames) touching the ground after the last
+  /// step, or −1.
+  int nonFootGroundContact() const;
 
  private:
   void applyJetForces();

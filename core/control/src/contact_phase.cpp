@@ -1,0 +1,168 @@
+// The contact phase of the momentum QP (controller-spec §4.11) and the feet-levelling task of a landing.
+//
+// While both feet are on the ground the decision vector grows to u = (Ṫ, ḟ_c, ṡ) with ḟ_c the rates of the
+// two feet wrenches (mixed: world axes, about each sole origin). The momentum task sees the ground through
+// the integrated commands f̂_c:
+//   L̇_est = A T + A_c f̂_c − m g e_z,   A_c = [[𝟙, 0], [S(r_F), 𝟙]] per foot, r_F = p_F − p_G,
+//   L̈ = A Ṫ + A_c ḟ_c + (Λ + Λ_c) ν,   Λ_c = Σ_F [0; −S(f_F)(J_F,lin − J_G)]   (the sole arms move with ν).
+// Extra cost terms: 150·½‖J_F ν‖² of both soles and 0.001·½‖ḟ_c‖²; the leg joints are held (see
+// hold_legs_in_contact), and a jet-moment term keeps the jets' moment about the CoM near zero. Bounds: |ḟ_c,i| ≤ 100;
+// taking off, the vertical upper bounds become (1 − 2 tanh ε_to)·100 with ε_to += 0.05 per step while both f̂_z
+// exceed 2.5 N (the ground forces are driven down, the jets take the weight); settling after a touchdown, the vertical
+// lower bounds become (2 tanh ε_land − 1)·100 until every jet is at idle (the mirror image: the weight moves to the
+// feet). Rows: the friction cone, torsional friction and centre of pressure of contact.hpp on f̂_c + Ts ḟ_c, so the
+// integrated wrenches satisfy them after every step.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "jetsim/control/flight_controller.hpp"
+
+namespace jetsim::control {
+
+void FlightController::updateFeet(bool jacobians) {
+  for (int i = 0; i < 2; ++i) {
+    X_F_[i] = dyn_.framePose(sole_frame_[i]);
+    if (jacobians) dyn_.frameJacobian(sole_frame_[i], J_F_[i]);
+  }
+  if (!contact_) return;
+  const Vec3& p_G = dyn_.com();
+  const auto& J_G = dyn_.comJacobian();
+  Lambda_c_.setZero();
+  for (int i = 0; i < 2; ++i) {
+    const Vec3 r_F = X_F_[i].p - p_G;
+    A_c_.block<3, 3>(0, 6 * i).setIdentity();
+    A_c_.block<3, 3>(0, 6 * i + 3).setZero();
+    A_c_.block<3, 3>(3, 6 * i) = skew(r_F);
+    A_c_.block<3, 3>(3, 6 * i + 3).setIdentity();
+    const Vec3 f = f_c_.segment<3>(6 * i);
+    arm_rate_ = J_F_[i].topRows<3>() - J_G;  // d(p_F − p_G)/dν
+    Lambda_c_.bottomRows<3>().noalias() -= skew(f) * arm_rate_;
+  }
+  wrench_c_.noalias() = A_c_ * f_c_;
+}
+
+void FlightController::assembleContactProblem(const FlightReferences& ref, double W_mom,
+                                              const ContactCommand& contact) {
+  const FlightControllerSettings& s = settings_;
+  const int off_f = K_, off_s = K_ + 12;
+  const Mat3 bR_w = q_.R_WB.transpose();
+
+  // momentum task [Ã B̃] over (Ṫ, ḟ_c, ṡ): the flight columns plus A_c (angular rows in body axes)
+  task_Bc_.leftCols(K_) = task_B_.leftCols(K_);
+  task_Bc_.block(0, off_f, 3, 12) = A_c_.topRows<3>();
+  task_Bc_.block(3, off_f, 3, 12).noalias() = bR_w * A_c_.bottomRows<3>();
+  task_Bc_.rightCols(nj_) = task_B_.rightCols(nj_);
+
+  Eigen::MatrixXd& H = problem_c_.H;
+  Eigen::VectorXd& g = problem_c_.g;
+  H.noalias() = task_Bc_.transpose() * task_Bc_;
+  H *= W_mom;
+  g.noalias() = task_Bc_.transpose() * task_b_;
+  g *= W_mom;
+
+  const Mat3 bI_c = bR_w * dyn_.lockedCentroidalInertia() * q_.R_WB;
+  const Vec3 inertia_mismatch = (bI_c - I0_) * omega_body_;
+  H.block(off_s, off_s, nj_, nj_).noalias() += s.weight_consistency * (bJ_H_.transpose() * bJ_H_);
+  g.segment(off_s, nj_).noalias() += s.weight_consistency * (bJ_H_.transpose() * inertia_mismatch);
+  H.diagonal().segment(off_s, nj_).array() += s.weight_postural + s.weight_joint_velocity;
+  g.segment(off_s, nj_).array() += s.weight_postural * K_s_.array() * (q_.s - ref.s_d).array();
+  H.diagonal().head(K_).array() += s.weight_thrust_rate;
+  H.diagonal().segment(off_f, 12).array() += s.weight_contact_rate;
+  {  // jets' moment about the CoM → 0 (world axes)
+    const auto A_w = dyn_.jetMap().bottomRows<3>();
+    H.topLeftCorner(K_, K_).noalias() += s.weight_contact_jet_moment * (A_w.transpose() * A_w);
+    const Vec3 moment = A_w * T_;
+    g.head(K_).noalias() += s.weight_contact_jet_moment * s.contact_jet_moment_gain * (A_w.transpose() * moment);
+  }
+  for (int i = 0; i < 2; ++i) {  // feet velocity J_F,s ṡ + J_F,b ν_b → 0
+    const auto J_s = J_F_[i].rightCols(nj_);
+    H.block(off_s, off_s, nj_, nj_).noalias() += s.weight_feet_velocity * (J_s.transpose() * J_s);
+    const Vec6 v_b = J_F_[i].leftCols<6>() * nu_.head<6>();
+    g.segment(off_s, nj_).noalias() += s.weight_feet_velocity * (J_s.transpose() * v_b);
+  }
+  for (int i = 0; i < nc_; ++i) {
+    for (int j = i + 1; j < nc_; ++j) {
+      const double mean = 0.5 * (H(i, j) + H(j, i));
+      H(i, j) = mean;
+      H(j, i) = mean;
+    }
+    H(i, i) += s.hessian_regularization;
+  }
+
+  // bounds: thrust and joint rates as in flight, contact rates ±max with the take-off / settling ramps
+  for (int k = 0; k < K_; ++k) {
+    const RateBounds b = tanhRateBounds(T_[k], 0.0, T_max_eff_[k], s.thrust_rate_max_Nps, s.epsilon_T);
+    problem_c_.lb[k] = b.lower;
+    problem_c_.ub[k] = b.upper;
+  }
+  for (int j = 0; j < nj_; ++j) {
+    const RateBounds b = tanhRateBounds(q_.s[j], s_min_[j], s_max_[j], s.joint_velocity_max_radps, s.epsilon_s);
+    const bool hold = s.hold_legs_in_contact && holds_sole_[j] != 0;
+    problem_c_.lb[off_s + j] = hold ? 0.0 : b.lower;
+    problem_c_.ub[off_s + j] = hold ? 0.0 : b.upper;
+  }
+  problem_c_.lb.segment(off_f, 12).setConstant(-s.contact_rate_max);
+  problem_c_.ub.segment(off_f, 12).setConstant(s.contact_rate_max);
+  if (contact.takeoff && f_c_[2] > s.takeoff_force_threshold_N && f_c_[8] > s.takeoff_force_threshold_N) {
+    const double ub = (1.0 - 2.0 * std::tanh(eps_to_)) * s.contact_rate_max;
+    problem_c_.ub[off_f + 2] = ub;
+    problem_c_.ub[off_f + 8] = ub;
+    eps_to_ += s.takeoff_epsilon_step;
+  } else if (contact.settle && T_.maxCoeff() > s.settle_idle_thrust_N) {
+    const double lb = std::min(2.0 * std::tanh(eps_land_) * s.contact_rate_max - s.contact_rate_max, s.settle_rate_max);
+    problem_c_.lb[off_f + 2] = lb;
+    problem_c_.lb[off_f + 8] = lb;
+    eps_land_ += s.settle_epsilon_step;
+  }
+
+  // rows: C_W (f̂ + Ts ḟ) ≤ d per foot
+  const Eigen::VectorXd& d = contact_rows_.bounds();
+  const int r = contact_rows_.rows();
+  for (int i = 0; i < 2; ++i) {
+    contact_rows_.mixedRows(X_F_[i].R, C_W_[i]);
+    problem_c_.A.block(i * r, off_f + 6 * i, r, 6) = s.Ts * C_W_[i];
+    // C (f̂ + Ts ḟ) ≤ d; a row the measured f̂ already breaks may not get worse (ḟ = 0 stays feasible)
+    problem_c_.uA.segment(i * r, r) = d;
+    problem_c_.uA.segment(i * r, r).noalias() -= C_W_[i] * f_c_.segment<6>(6 * i);
+    problem_c_.uA.segment(i * r, r) = problem_c_.uA.segment(i * r, r).cwiseMax(0.0);
+    problem_c_.lA.segment(i * r, r).setConstant(-std::numeric_limits<double>::infinity());
+  }
+}
+
+void FlightController::solveContact(const ContactCommand&) {
+  const qp::Result& result = solver_c_.solve(problem_c_, warm_c_);
+  last_status_ = result.status;
+  last_iterations_ = result.iterations;
+  last_time_us_ = result.solve_time_us;
+  if (result.solved() && result.x.allFinite()) {
+    u_c_ = result.x;
+    warm_c_ = true;
+  } else {
+    ++failures_;
+  }
+  for (int i = 0; i < 12; ++i) {  // f̂_c ← f̂_c + Ts ḟ_c* (dead zone on the rate): the planned next wrench
+    const double rate = u_c_[K_ + i];
+    if (std::abs(rate) > settings_.contact_rate_deadzone) f_c_[i] += settings_.Ts * rate;
+  }
+  row_violation_ = std::max(contact_rows_.worstViolation(X_F_[0].R, f_c_.head<6>()),
+                            contact_rows_.worstViolation(X_F_[1].R, f_c_.tail<6>()));
+}
+
+void FlightController::addFeetLevelling(double scale) {
+  const double w = scale * settings_.weight_feet_level;
+  Eigen::MatrixXd& H = problem_.H;
+  Eigen::VectorXd& g = problem_.g;
+  for (int i = 0; i < 2; ++i) {
+    // world ω_x, ω_y of the sole toward ω = k (z_F × e_z): the sole normal turns to the vertical
+    const Vec3 z_F = X_F_[i].R.col(2);
+    const Vec3 phi = z_F.cross(Vec3::UnitZ());
+    const auto J_s = J_F_[i].block(3, 6, 2, nj_);
+    const Eigen::Vector2d target = settings_.feet_level_gain * phi.head<2>();
+    const Eigen::Vector2d offset = J_F_[i].block<2, 6>(3, 0) * nu_.head<6>() - target;
+    H.bottomRightCorner(nj_, nj_).noalias() += w * (J_s.transpose() * J_s);
+    g.tail(nj_).noalias() += w * (J_s.transpose() * offset);
+  }
+}
+
+}  // namespace jetsim::control

@@ -1,0 +1,114 @@
+// Ground phases of a session (issue: from the ground and back): standing start, the contact QP's take-off,
+// the landing descent with the feet-levelling task, and the ground checks of the scenario and the loop.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "allocation_counter.hpp"
+#include "jetsim/common/error.hpp"
+#include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/session.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+
+namespace {
+
+scenario::Scenario load(const std::string& name, const std::vector<std::string>& overrides) {
+  return scenario::loadScenario(test::sourcePath("scenarios/" + name), overrides);
+}
+
+constexpr const char* kFromGround = "paper-right-arm-fault-from-ground.json";
+
+}  // namespace
+
+// Standing still until the take-off button (1 s), lift-off inside the button's window with the soles not
+// slipping, then the climb: the contact QP's rows hold on every commanded wrench while both feet stand.
+TEST(SessionGround, TakesOffFromStandingAndClimbs) {
+  for (const char* seed : {"seed=1", "seed=4"}) {
+    SCOPED_TRACE(seed);
+    session::Session s(load(kFromGround, {"duration_s=9", "faults=[]", seed}));
+    const double z_standing = s.frame().com.z();
+    double max_thrust_standing = 0.0, max_row_violation_standing = -1e9;
+    bool contact_qp_before_liftoff = true;
+    long standing_frames = 0;
+    s.run([&](const session::TelemetryFrame& f) {
+      if (f.t < 1.0) {
+        ++standing_frames;
+        EXPECT_EQ(f.contact_phase, 2) << "t = " << f.t;
+        max_thrust_standing = std::max(max_thrust_standing, f.thrust_N.maxCoeff());
+        max_row_violation_standing =
+            std::max(max_row_violation_standing,
+                     s.controller().contactConstraints().worstViolation(Mat3::Identity(), f.foot_wrench_cmd.head<6>()));
+      }
+      if (f.t < 3.0 && f.contact_phase == 2)
+        contact_qp_before_liftoff = contact_qp_before_liftoff && f.takeoff == (f.t > 1.0);
+    });
+    const session::Summary sum = s.summary();
+    ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+    ASSERT_TRUE(sum.ground.enabled && sum.ground.started_on_ground);
+    EXPECT_EQ(standing_frames, 100);
+    EXPECT_LT(max_thrust_standing, 1.0);  // the feet carry the robot, the jets idle
+    EXPECT_LE(max_row_violation_standing, 1e-6);
+    EXPECT_TRUE(contact_qp_before_liftoff);
+    ASSERT_TRUE(sum.ground.liftoff_t_s.has_value());
+    EXPECT_GT(*sum.ground.liftoff_t_s, 1.0);
+    EXPECT_LT(*sum.ground.liftoff_t_s, 5.0);
+    EXPECT_LT(sum.ground.feet_slip_before_liftoff_m, 0.02);
+    EXPECT_GT(s.frame().com.z(), z_standing + 1.0);  // climbing since 5 s
+    EXPECT_LT(std::abs(s.frame().rpy[0]), 5.0 * M_PI / 180.0);
+  }
+}
+
+// A landing from a hover 1 m up: the CoM reference descends no faster than landing_speed_max, the soles
+// are levelled before the touchdown and the touchdown is slow.
+TEST(SessionGround, LandingDescendsSlowlyWithLevelSoles) {
+  session::Session s(load(kFromGround, {"duration_s=20", "faults=[]",
+                                        R"(maneuvers=[{"start_s":1,"end_s":5,"maneuver":"takeoff"},)"
+                                        R"({"start_s":5,"end_s":6,"maneuver":"up"},)"
+                                        R"({"start_s":10,"end_s":10.5,"maneuver":"land"}])"}));
+  const double v_max = s.scenario().references.landing_speed_max;
+  double max_descent = 0.0, tilt_low = -1.0, prev_z = 0.0, prev_t = -1.0;
+  bool touched = false;
+  while (s.tick()) {
+    const session::TelemetryFrame& f = s.frame();
+    if (f.t > 10.0 && !touched && prev_t > 0.0) {
+      max_descent = std::max(max_descent, -(f.com_ref.z() - prev_z) / (f.t - prev_t));
+      if (f.sole_clearance_m < 0.3 && tilt_low < 0.0) tilt_low = std::max(f.sole_tilt_deg[0], f.sole_tilt_deg[1]);
+    }
+    prev_z = f.com_ref.z();
+    prev_t = f.t;
+    if (s.summary().ground.touchdown_t_s) touched = true;
+    if (touched) break;
+  }
+  const session::Summary sum = s.summary();
+  ASSERT_TRUE(touched);
+  EXPECT_FALSE(s.finished()) << sum.failure_reason.value_or("");  // stopped at the touchdown, not by a failure
+  EXPECT_TRUE(s.frame().landing);
+  EXPECT_GT(max_descent, 0.05);          // it did descend
+  EXPECT_LE(max_descent, v_max + 0.02);  // the smoothed reference is no faster than the raw one
+  ASSERT_GE(tilt_low, 0.0);
+  EXPECT_LT(tilt_low, 3.0);  // soles levelled by 0.3 m above the ground
+  EXPECT_LT(sum.ground.touchdown_speed_mps, 0.5);
+  EXPECT_LT(std::max(sum.ground.touchdown_sole_tilt_deg[0], sum.ground.touchdown_sole_tilt_deg[1]), 3.0);
+}
+
+TEST(SessionGround, StandingStartNeedsTheGround) {
+  try {
+    load(kFromGround, {"world.ground=false"});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("initial_state.on_ground"), std::string::npos) << e.what();
+  }
+}
+
+// House rule on the ground: the ground bookkeeping (kinematics, contact state, clearance, wrench checks)
+// does not allocate in flight. The contact-QP step still allocates once per control step (left open).
+TEST(SessionGround, FlightTicksOfAGroundScenarioDoNotAllocate) {
+  session::Session s(load(kFromGround, {"duration_s=12", "faults=[]"}));
+  while (s.frame().t < 7.0) ASSERT_TRUE(s.tick());  // lifted off, climbing
+  ASSERT_EQ(s.frame().contact_phase, 0);
+  const long before = test::heapAllocations();
+  for (int i = 0; i < 200; ++i) ASSERT_TRUE(s.tick());
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+}
