@@ -68,7 +68,7 @@ constexpr const char* kOpenApi = R"json({
         "speed": {"$ref": "#/components/schemas/Speed"}}},
       "TrajectoryRequest": {"oneOf": [
         {"type": "object", "required": ["maneuver"], "additionalProperties": false, "properties": {
-          "maneuver": {"type": "string", "enum": ["up", "down", "forward", "backward", "left", "right", "yaw_left", "yaw_right", "hover"]},
+          "maneuver": {"type": "string", "enum": ["up", "down", "forward", "backward", "left", "right", "yaw_left", "yaw_right", "hover", "takeoff", "land"]},
           "duration_s": {"type": "number", "exclusiveMinimum": 0, "maximum": 3600, "description": "required except for hover"}}},
         {"type": "object", "required": ["waypoints"], "additionalProperties": false, "properties": {
           "waypoints": {"type": "array", "minItems": 1, "maxItems": 63, "items": {"type": "object", "required": ["t_s", "com_m"],
