@@ -102,13 +102,12 @@ TEST(SessionGround, StandingStartNeedsTheGround) {
   }
 }
 
-// House rule on the ground: the ground bookkeeping (kinematics, contact state, clearance, wrench checks)
-// does not allocate in flight. The contact-QP step still allocates once per control step (left open).
-TEST(SessionGround, FlightTicksOfAGroundScenarioDoNotAllocate) {
-  session::Session s(load(kFromGround, {"duration_s=12", "faults=[]"}));
-  while (s.frame().t < 7.0) ASSERT_TRUE(s.tick());  // lifted off, climbing
-  ASSERT_EQ(s.frame().contact_phase, 0);
+// House rule on the ground: standing, taking off, lifting off and flying do not allocate.
+TEST(SessionGround, TickDoesNotAllocateOnTheGround) {
+  session::Session s(load(kFromGround, {"duration_s=9", "faults=[]"}));
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(s.tick());
   const long before = test::heapAllocations();
-  for (int i = 0; i < 200; ++i) ASSERT_TRUE(s.tick());
+  for (int i = 0; i < 650; ++i) ASSERT_TRUE(s.tick());  // 0.5–7 s: standing, take-off, lift-off, climb
   EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_EQ(s.frame().contact_phase, 0);
 }

@@ -349,9 +349,10 @@ void FlightController::buildAttitudeTask(const FlightReferences& ref) {
 
   task_B_.block(3, 0, 3, K_).noalias() = bR_w * A.bottomRows<3>();
   if (contact_) {  // Λ + Λ_c
-    task_B_.block(3, K_, 3, nj_).noalias() = bR_w * (Lambda.block(3, 6, 3, nj_) + Lambda_c_.block(3, 6, 3, nj_));
-    task_b_.tail<3>() =
-        bR_w * ((Lambda.block(3, 0, 3, 6) + Lambda_c_.block(3, 0, 3, 6)) * nu_.head<6>() - sigma) - bL_ddot_star_;
+    task_B_.block(3, K_, 3, nj_).noalias() = bR_w * Lambda.block(3, 6, 3, nj_);
+    task_B_.block(3, K_, 3, nj_).noalias() += bR_w * Lambda_c_.block(3, 6, 3, nj_);
+    const Vec3 base_rate = Lambda.block<3, 6>(3, 0) * nu_.head<6>() + Lambda_c_.block<3, 6>(3, 0) * nu_.head<6>();
+    task_b_.tail<3>() = bR_w * (base_rate - sigma) - bL_ddot_star_;
   } else {
     task_B_.block(3, K_, 3, nj_).noalias() = bR_w * Lambda.block(3, 6, 3, nj_);
     task_b_.tail<3>() = bR_w * (Lambda.block(3, 0, 3, 6) * nu_.head<6>() - sigma) - bL_ddot_star_;

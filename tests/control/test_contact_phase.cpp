@@ -1,0 +1,181 @@
+// The contact phase of the flight controller (spec §4.11, contact_phase.cpp): the task columns of the ground
+// against finite differences of the momentum rate, the take-off and settling ramps, held legs, the contact
+// rows on the planned wrench, and no allocation per step.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "allocation_counter.hpp"
+#include "jetsim/control/flight_controller.hpp"
+#include "jetsim/dynamics/floating_base_dynamics.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+using control::ContactCommand;
+using control::FlightController;
+
+namespace {
+
+struct Standing {
+  const model::RobotModel& m = test::defaultRobot();
+  signals::SensorReadings r{m.dofs(), static_cast<int>(m.jets.size())};
+  control::FlightReferences ref;
+  Eigen::VectorXi status = Eigen::VectorXi::Zero(static_cast<int>(m.jets.size()));
+  signals::ActuatorCommand out{m.dofs(), static_cast<int>(m.jets.size())};
+  control::FlightDiagnostics diag;
+  double weight = 0.0;
+
+  Standing() {
+    r.s = test::initialPosture(m);
+    r.p_WB = Vec3(0.0, 0.0, 0.6);
+    dynamics::FloatingBaseDynamics dyn(m);
+    Configuration q = Configuration::zero(m.dofs());
+    q.p_WB = r.p_WB;
+    q.s = r.s;
+    dyn.setConfiguration(q);
+    weight = dyn.totalMass() * 9.81;
+    for (Vec6& w : r.wrench_feet_W) {
+      w.setZero();
+      w[2] = 0.5 * weight;
+    }
+    ref.p_d = dyn.com();
+    ref.s_d = r.s;
+  }
+};
+
+/// World angular momentum rate about the CoM from jets and feet at configuration q: Σ r_k × a_k T_k +
+/// Σ_F ((p_F − p_G) × f_F + τ_F).
+Vec3 angularRate(const model::RobotModel& m, const Configuration& q, const Eigen::VectorXd& T,
+                 const Eigen::Matrix<double, 12, 1>& f) {
+  dynamics::FloatingBaseDynamics dyn(m);
+  dyn.update(q, T);
+  Vec3 rate = dyn.jetMap().bottomRows<3>() * T;
+  const char* soles[2] = {"l_sole", "r_sole"};
+  for (int i = 0; i < 2; ++i) {
+    const Vec3 p = dyn.framePose(*m.frameIndex(soles[i])).p;
+    rate += (p - dyn.com()).cross(f.segment<3>(6 * i)) + f.segment<3>(6 * i + 3);
+  }
+  return rate;
+}
+
+}  // namespace
+
+// Angular rows of the contact task, ṡ columns: R_B · row = (Λ + Λ_c)_s, the derivative of the momentum rate
+// A T + A_c f along each joint at fixed T and f. ḟ columns: identity (linear) and [S(r_F), 𝟙] (angular).
+TEST(ContactPhase, TaskColumnsMatchFiniteDifferencesOfTheMomentumRate) {
+  Standing st;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (int j = 0; j < st.m.dofs(); ++j) st.r.s[j] += u(rng);
+  st.r.R_WB = rotationFromRpy(Vec3(0.05, -0.1, 0.3));
+  for (int k = 0; k < st.r.nJets(); ++k) st.r.thrust_N[k] = 20.0 + 10.0 * k;
+  st.r.wrench_feet_W[0] << 3.0, -2.0, 150.0, 1.0, -2.0, 0.5;
+  st.r.wrench_feet_W[1] << -1.0, 4.0, 180.0, -1.5, 2.5, -0.3;
+  FlightController c(st.m);
+  ContactCommand contact;
+  contact.both_feet = true;
+  c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
+  ASSERT_TRUE(st.diag.contact_qp);
+
+  Configuration q = Configuration::zero(st.m.dofs());
+  q.p_WB = st.r.p_WB;
+  q.R_WB = st.r.R_WB;
+  q.s = st.r.s;
+  Eigen::Matrix<double, 12, 1> f;
+  f << st.r.wrench_feet_W[0], st.r.wrench_feet_W[1];
+  const Eigen::MatrixXd& B = c.contactTaskMatrix();
+  const int K = st.r.nJets(), off_s = K + 12;
+  const double h = 1e-6;
+  double worst = 0.0, scale = 0.0;
+  for (int j = 0; j < st.m.dofs(); ++j) {
+    Configuration qp = q, qm = q;
+    qp.s[j] += h;
+    qm.s[j] -= h;
+    const Vec3 fd = (angularRate(st.m, qp, st.r.thrust_N, f) - angularRate(st.m, qm, st.r.thrust_N, f)) / (2.0 * h);
+    const Vec3 column = q.R_WB * B.block<3, 1>(3, off_s + j);
+    worst = std::max(worst, (column - fd).norm());
+    scale = std::max(scale, fd.norm());
+  }
+  EXPECT_GT(scale, 1.0);  // the ground and the jets do move the rate
+  EXPECT_LT(worst, 1e-5 * scale);
+
+  // ḟ columns
+  dynamics::FloatingBaseDynamics dyn(st.m);
+  dyn.update(q, st.r.thrust_N);
+  for (int i = 0; i < 2; ++i) {
+    const Vec3 r_F = dyn.framePose(*st.m.frameIndex(i == 0 ? "l_sole" : "r_sole")).p - dyn.com();
+    EXPECT_LT((B.block<3, 3>(0, K + 6 * i) - Mat3::Identity()).norm(), 1e-12);
+    EXPECT_LT((q.R_WB * B.block<3, 3>(3, K + 6 * i) - skew(r_F)).norm(), 1e-9);
+    EXPECT_LT((q.R_WB * B.block<3, 3>(3, K + 6 * i + 3) - Mat3::Identity()).norm(), 1e-9);
+  }
+}
+
+// Taking off: the vertical rate bounds go negative after ~11 steps (1 − 2 tanh(0.05 k) < 0), the planned
+// ground forces fall and the jets' rates rise; the legs are held; the planned wrenches keep every row.
+TEST(ContactPhase, TakeOffDrivesTheGroundForcesDownAndTheJetsUp) {
+  Standing st;
+  FlightController c(st.m);
+  ContactCommand contact;
+  contact.both_feet = true;
+  contact.takeoff = true;
+  for (int k = 0; k < 20; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
+  const qp::Problem& p = c.contactProblem();
+  const int K = st.r.nJets();
+  EXPECT_LT(p.ub[K + 2], -40.0);  // (1 − 2 tanh(0.95))·100 = −48
+  EXPECT_LT(p.ub[K + 8], -40.0);
+  const Eigen::VectorXd& u = c.contactSolution();
+  EXPECT_LE(u[K + 2], p.ub[K + 2] + 1e-9);
+  EXPECT_LT(c.contactWrench()[2], st.r.wrench_feet_W[0][2]);  // the planned next force is lower
+  EXPECT_GT(u.head(K).sum(), 50.0);                           // the jets spool up [N/s]
+  for (int j = 0; j < st.m.dofs(); ++j) {
+    const std::string& name = st.m.joints[static_cast<std::size_t>(j)].name;
+    const bool leg = name.find("hip") != std::string::npos || name.find("knee") != std::string::npos ||
+                     name.find("ankle") != std::string::npos;
+    if (leg) {
+      EXPECT_EQ(st.out.joint_velocity[j], 0.0) << name;
+    }
+  }
+  EXPECT_LE(st.diag.contact_row_violation, 1e-9);
+
+  // without the button the vertical bounds are the symmetric ±100
+  FlightController c2(st.m);
+  contact.takeoff = false;
+  c2.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
+  EXPECT_DOUBLE_EQ(c2.contactProblem().ub[K + 2], 100.0);
+  EXPECT_DOUBLE_EQ(c2.contactProblem().lb[K + 2], -100.0);
+}
+
+// Settling after a touchdown: the vertical lower bounds turn positive while a jet is above idle, and are
+// the symmetric −100 again once every jet is at idle.
+TEST(ContactPhase, SettlingMovesTheWeightToTheFeetUntilTheJetsIdle) {
+  Standing st;
+  for (int k = 0; k < st.r.nJets(); ++k) st.r.thrust_N[k] = 60.0;  // jets and feet carry the weight together
+  for (Vec6& w : st.r.wrench_feet_W) w[2] = 0.5 * (st.weight - 240.0);
+  FlightController c(st.m);
+  ContactCommand contact;
+  contact.both_feet = true;
+  contact.settle = true;
+  for (int k = 0; k < 30; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
+  const int K = st.r.nJets();
+  EXPECT_GT(c.contactProblem().lb[K + 2], 0.0);
+  EXPECT_LE(c.contactProblem().lb[K + 2], c.settings().settle_rate_max + 1e-12);
+  EXPECT_GE(c.contactSolution()[K + 2], c.contactProblem().lb[K + 2] - 1e-9);
+  EXPECT_LT(c.contactSolution().head(K).sum(), 0.0);  // the jets throttle down
+  st.r.thrust_N.setConstant(1.0);                     // at idle
+  c.step(0.3, st.r, st.status, st.ref, contact, st.out, st.diag);
+  EXPECT_DOUBLE_EQ(c.contactProblem().lb[K + 2], -100.0);
+}
+
+// House rule: a contact step does not allocate after the first.
+TEST(ContactPhase, ContactStepsDoNotAllocate) {
+  Standing st;
+  FlightController c(st.m);
+  ContactCommand contact;
+  contact.both_feet = true;
+  contact.takeoff = true;
+  for (int k = 0; k < 3; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
+  const long before = test::heapAllocations();
+  for (int k = 3; k < 40; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+}
