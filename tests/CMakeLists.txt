@@ -87,6 +87,12 @@ add_executable(test_references_campaign campaign/test_references_campaign.cpp)
 target_link_libraries(test_references_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
 gtest_discover_tests(test_references_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
 
+# Ground phases over seeds 1-10: the paper's fault scenarios from the ground, and the healthy landing
+# (label "long").
+add_executable(test_ground_campaign campaign/test_ground_campaign.cpp)
+target_link_libraries(test_ground_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
+gtest_discover_tests(test_ground_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+
 # Campaigns (issue 9, core/campaign): campaign files, runner, resume, shards and merge, report on tiny runs
 # (label unit); the reduced paper campaign through `jetsim campaign` with its gnuplot figures (label long).
 jetsim_test(test_campaign_runner

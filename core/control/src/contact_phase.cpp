@@ -109,6 +109,11 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
     problem_c_.ub[off_f + 2] = ub;
     problem_c_.ub[off_f + 8] = ub;
     eps_to_ += s.takeoff_epsilon_step;
+  } else if (contact.settle && s.settle_thrust_decay_rate > 0.0) {
+    for (int k = 0; k < K_; ++k) {  // Ṫ = −r T, inside the tanh bounds
+      const double rate = std::clamp(-s.settle_thrust_decay_rate * T_[k], problem_c_.lb[k], problem_c_.ub[k]);
+      problem_c_.lb[k] = problem_c_.ub[k] = rate;
+    }
   } else if (contact.settle && T_.maxCoeff() > s.settle_idle_thrust_N) {
     const double lb = std::min(2.0 * std::tanh(eps_land_) * s.contact_rate_max - s.contact_rate_max, s.settle_rate_max);
     problem_c_.lb[off_f + 2] = lb;

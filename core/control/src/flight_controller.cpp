@@ -108,6 +108,7 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(settle_epsilon_step, "settle_epsilon_step");
   requireNonNegative(settle_idle_thrust_N, "settle_idle_thrust_N");
   requireNonNegative(settle_rate_max, "settle_rate_max");
+  requireNonNegative(settle_thrust_decay_rate, "settle_thrust_decay_rate");
   requireNonNegative(weight_contact_jet_moment, "weight_contact_jet_moment");
   requireNonNegative(contact_jet_moment_gain, "contact_jet_moment_gain");
   requireNonNegative(weight_feet_level, "weight_feet_level");

@@ -199,9 +199,37 @@ void readNoise(const Reader& r, const json& j, sim::PlantSettings& p) {
 void readController(const Reader& r, const json& j, control::FlightControllerSettings& c) {
   const std::string path = "controller";
   r.object(j, path,
-           {"weight_momentum", "weight_consistency", "weight_postural", "weight_joint_velocity", "weight_thrust_rate",
-            "hessian_regularization", "thrust_rate_max_Nps", "joint_velocity_max_radps", "epsilon_T", "epsilon_s",
-            "thrust_bound_decay_rate", "K_P", "K_D", "K_O", "c0", "c1", "schedule"});
+           {"weight_momentum",
+            "weight_consistency",
+            "weight_postural",
+            "weight_joint_velocity",
+            "weight_thrust_rate",
+            "hessian_regularization",
+            "thrust_rate_max_Nps",
+            "joint_velocity_max_radps",
+            "epsilon_T",
+            "epsilon_s",
+            "thrust_bound_decay_rate",
+            "K_P",
+            "K_D",
+            "K_O",
+            "c0",
+            "c1",
+            "schedule",
+            "weight_feet_velocity",
+            "weight_contact_rate",
+            "contact_rate_max",
+            "takeoff_epsilon_step",
+            "takeoff_force_threshold_N",
+            "contact_wrench_from_measurement",
+            "hold_legs_in_contact",
+            "weight_contact_jet_moment",
+            "contact_jet_moment_gain",
+            "settle_thrust_decay_rate",
+            "settle_rate_max",
+            "settle_idle_thrust_N",
+            "weight_feet_level",
+            "feet_level_gain"});
   auto nonneg = [&](const char* key, double& out) {
     if (j.contains(key)) out = r.nonNegative(j[key], Reader::child(path, key));
   };
@@ -227,6 +255,24 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
   vec("K_D", c.K_D);
   vec("c0", c.c0);
   vec("c1", c.c1);
+  // ground phases (docs/ground.md)
+  nonneg("weight_feet_velocity", c.weight_feet_velocity);
+  nonneg("weight_contact_rate", c.weight_contact_rate);
+  pos("contact_rate_max", c.contact_rate_max);
+  nonneg("takeoff_epsilon_step", c.takeoff_epsilon_step);
+  nonneg("takeoff_force_threshold_N", c.takeoff_force_threshold_N);
+  if (j.contains("contact_wrench_from_measurement"))
+    c.contact_wrench_from_measurement =
+        r.boolean(j["contact_wrench_from_measurement"], path + ".contact_wrench_from_measurement");
+  if (j.contains("hold_legs_in_contact"))
+    c.hold_legs_in_contact = r.boolean(j["hold_legs_in_contact"], path + ".hold_legs_in_contact");
+  nonneg("weight_contact_jet_moment", c.weight_contact_jet_moment);
+  nonneg("contact_jet_moment_gain", c.contact_jet_moment_gain);
+  nonneg("settle_thrust_decay_rate", c.settle_thrust_decay_rate);
+  nonneg("settle_rate_max", c.settle_rate_max);
+  nonneg("settle_idle_thrust_N", c.settle_idle_thrust_N);
+  nonneg("weight_feet_level", c.weight_feet_level);
+  nonneg("feet_level_gain", c.feet_level_gain);
   if (j.contains("schedule")) {
     const json& s = j["schedule"];
     const std::string sp = path + ".schedule";
@@ -274,7 +320,8 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
   r.object(j, path,
            {"post_fault", "step_m", "step_rpy_deg", "fault_slowdown_rate", "fault_slowdown_s", "roll_limit_deg",
             "pitch_min_deg", "pitch_max_deg", "com_settling_s", "jerk_settling_s", "joint_settling_s",
-            "omega_settling_s", "rotation_gain"});
+            "omega_settling_s", "rotation_gain", "landing_gain", "landing_speed_min", "landing_speed_max",
+            "feet_level_start_m", "feet_level_full_m"});
   control::ReferenceGeneratorSettings& g = sc.references;
   auto nonneg = [&](const char* key, double& out) {
     if (j.contains(key)) out = r.nonNegative(j[key], Reader::child(path, key));
@@ -294,6 +341,11 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
   nonnegVec("step_rpy_deg", g.step_rpy_deg);
   nonneg("fault_slowdown_rate", g.fault_slowdown_rate);
   nonneg("fault_slowdown_s", g.fault_slowdown_s);
+  nonneg("landing_gain", g.landing_gain);
+  pos("landing_speed_min", g.landing_speed_min);
+  pos("landing_speed_max", g.landing_speed_max);
+  nonneg("feet_level_start_m", g.feet_level_start_m);
+  nonneg("feet_level_full_m", g.feet_level_full_m);
   if (j.contains("roll_limit_deg")) g.roll_limit_deg = r.number(j["roll_limit_deg"], path + ".roll_limit_deg", 0, 90);
   if (j.contains("pitch_min_deg")) g.pitch_min_deg = r.number(j["pitch_min_deg"], path + ".pitch_min_deg", -90, 90);
   if (j.contains("pitch_max_deg")) g.pitch_max_deg = r.number(j["pitch_max_deg"], path + ".pitch_max_deg", -90, 90);

@@ -20,6 +20,7 @@ constexpr double kMaxTiltDeg = 45.0;             // |roll|, |pitch| limit of sur
 constexpr double kMaxComError = 1.0;             // [m]
 constexpr double kMaxComDrop = 2.0;              // [m] below the initial CoM height ("touched the ground" proxy)
 constexpr double kLastWindow_s = 10.0;           // mean over the last 10 s
+constexpr double kMonitorThrust_N = 10.0;        // jets of a standing start are monitored above this thrust
 constexpr double kTouchdownClearance_m = 0.005;  // landing: soles this close to the ground are standing
 
 double percentile(std::vector<double> v, double p) {
@@ -219,6 +220,7 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
 
   first_onset_ = Eigen::VectorXd::Constant(K_, std::numeric_limits<double>::infinity());
   rearm_.assign(static_cast<std::size_t>(K_), 0);
+  monitored_.assign(static_cast<std::size_t>(K_), scenario_.initial.on_ground ? 0 : 1);
   faults_seen_ = 0;
   faults_.reserve(scenario_.faults.size() + 64);
   detection_.reserve(scenario_.faults.size() + 64);
@@ -350,6 +352,14 @@ bool Session::tick() {
       detector_->rearm(k, readings_.thrust_N[k]);
       rearm_[static_cast<std::size_t>(k)] = 0;
     }
+  // a robot that starts standing has its jets off: below kMonitorThrust_N the thrust-to-RPM map is so steep
+  // that 0.1 N of thrust noise reads as thousands of RPM, so each jet is monitored from the first time it
+  // carries more than that (a fault while it is still spooling up from 0 N goes unseen)
+  for (int k = 0; k < K_; ++k)
+    if (!monitored_[static_cast<std::size_t>(k)]) {
+      detector_->rearm(k, readings_.thrust_N[k]);
+      if (readings_.thrust_N[k] > kMonitorThrust_N) monitored_[static_cast<std::size_t>(k)] = 1;
+    }
   const auto& health = detector_->update(t, readings_.rpm, command_.thrust_rate_Nps);  // previous command
   for (int k = 0; k < K_; ++k) {
     const fault::JetDiagnostics& d = health[static_cast<std::size_t>(k)];
@@ -416,9 +426,12 @@ bool Session::tick() {
         }
       }
     }
+    // downward sole speed of the last steps (the touchdown step itself is already slowed by the contact)
+    descent_mps_[descent_next_] = (clearance_prev_ - ground_.clearance_m) * scenario_.rates.control_hz;
+    descent_next_ = (descent_next_ + 1) % descent_mps_.size();
     if (was_flying_ && !flying && reference_generator_->landing() && !g.touchdown_t_s) {  // the landing's touchdown
       g.touchdown_t_s = t;
-      g.touchdown_speed_mps = (clearance_prev_ - ground_.clearance_m) * scenario_.rates.control_hz;
+      g.touchdown_speed_mps = *std::max_element(descent_mps_.begin(), descent_mps_.end());
       g.touchdown_sole_tilt_deg[0] = frame_.sole_tilt_deg[0];
       g.touchdown_sole_tilt_deg[1] = frame_.sole_tilt_deg[1];
     }
@@ -440,7 +453,7 @@ bool Session::tick() {
   contact_cmd_.both_feet = contact_state_.bothFeet() || (ground_on_ && reference_generator_->landing() &&
                                                          ground_.clearance_m < kTouchdownClearance_m);
   contact_cmd_.takeoff = pilot_.takeoff;
-  contact_cmd_.settle = reference_generator_->landing() && contact_cmd_.both_feet;
+  contact_cmd_.settle = reference_generator_->landing() && contact_cmd_.both_feet && contact_state_.oneFootOrMore();
   contact_cmd_.feet_level = reference_generator_->feetLevel();
   frame_.landing = reference_generator_->landing();
   frame_.takeoff = pilot_.takeoff;

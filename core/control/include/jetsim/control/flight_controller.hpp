@@ -108,6 +108,9 @@ struct FlightControllerSettings {
   double settle_epsilon_step = 0.05;     ///< ε_land increment per step while the weight moves to the feet
   double settle_rate_max = 40.0;         ///< [N/s] the vertical ground-force rate a settling step asks for, per foot
   double settle_idle_thrust_N = 2.0;     ///< settling ends when every jet is at or below this thrust [N]
+  /// [1/s] > 0: settling fixes Ṫ_k = −rate·T_k (every jet decays alike, so the jets' moment pattern of the
+  /// hover is kept while the ground takes the weight); 0: the ground-force ramp above instead.
+  double settle_thrust_decay_rate = 0.4;
   std::string left_sole_frame = "l_sole", right_sole_frame = "r_sole";
   // ---- feet levelling before a touchdown (this project's landing task) ------------------------------
   double weight_feet_level = 200.0;  ///< ‖P_xy(J_F,ω ν(ṡ)) − k φ‖² per sole, scaled by ContactCommand::feet_level

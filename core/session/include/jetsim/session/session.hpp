@@ -244,6 +244,8 @@ class Session {
   control::ContactCommand contact_cmd_;
   control::GroundInput ground_;
   double clearance_prev_ = 0.0;
+  std::array<double, 5> descent_mps_{};  // downward sole speed of the last 5 control steps
+  std::size_t descent_next_ = 0;
   bool was_flying_ = false;
   Summary::Ground ground_summary_;
   Eigen::VectorXi status_;
@@ -254,6 +256,7 @@ class Session {
   std::vector<DetectionRecord> detection_;
   Eigen::VectorXd first_onset_;  // per jet, +inf until its first fault
   std::vector<char> rearm_;      // per jet: a `clear` was applied, re-arm its detector at the next tick
+  std::vector<char> monitored_;  // per jet: the detector watches it (a standing start: once above 10 N)
   std::size_t faults_seen_ = 0;  // scheduled fault events already looked at for `clear`
   std::vector<double> qp_us_, step_us_;
   long false_alarms_ = 0, qp_failures_ = 0;

@@ -1,0 +1,101 @@
+// Ground phases over seeds 1–10 (docs/ground.md; label long, ./test.sh runs it):
+//   - the paper's fault scenarios from the ground: survive, lift off between 1 and 5 s with the soles
+//     slipping < 2 cm, no false alarm, status 1 within 0.30 ± 0.06 s of the fault (the hover campaign's
+//     window; hover gives 0.28 s for the right arm and 0.31 s for the left back), status 2 within 1.0 s;
+//   - takeoff-hover-land.json: touchdown slower than 0.5 m/s with both soles within 3° of level, no body but
+//     the feet on the ground (a survival check of the session), and at the end 3 s standing on both feet,
+//     still (the CoM moves < 1 cm) with every jet at idle (≤ 2 N).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "campaign_support.hpp"
+#include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/session.hpp"
+#include "test_support.hpp"
+
+using namespace jetsim;
+
+namespace {
+
+using Case = test::CampaignCase;
+
+session::Session* makeSession(const Case& c) {
+  return new session::Session(
+      scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario), {"seed=" + std::to_string(c.seed)}));
+}
+
+class FromGroundCampaign : public testing::TestWithParam<Case> {};
+class LandingCampaign : public testing::TestWithParam<Case> {};
+
+}  // namespace
+
+TEST_P(FromGroundCampaign, Run) {
+  std::unique_ptr<session::Session> s(makeSession(GetParam()));
+  s->run();
+  const session::Summary sum = s->summary();
+  ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  ASSERT_TRUE(sum.ground.liftoff_t_s.has_value());
+  std::printf("[%s seed %d] lift-off %.2f s, slip %.4f m, status 1 after %.2f s, status 2 after %.2f s\n",
+              GetParam().scenario.c_str(), GetParam().seed, *sum.ground.liftoff_t_s,
+              sum.ground.feet_slip_before_liftoff_m,
+              sum.detection[0].status1_t_s.value_or(-1.0) - sum.detection[0].onset_s,
+              sum.detection[0].status2_t_s.value_or(-1.0) - sum.detection[0].onset_s);
+  EXPECT_GT(*sum.ground.liftoff_t_s, 1.0);
+  EXPECT_LT(*sum.ground.liftoff_t_s, 5.0);
+  EXPECT_LT(sum.ground.feet_slip_before_liftoff_m, 0.02);
+  EXPECT_EQ(sum.false_alarms, 0);
+  ASSERT_EQ(sum.detection.size(), 1u);
+  const session::DetectionRecord& d = sum.detection[0];
+  ASSERT_TRUE(d.status1_t_s && d.status2_t_s);
+  EXPECT_NEAR(*d.status1_t_s - d.onset_s, 0.30, 0.06 + 1e-9);
+  EXPECT_LT(*d.status2_t_s - d.onset_s, 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(PaperFromGround, FromGroundCampaign, testing::ValuesIn([] {
+                           std::vector<Case> cases = test::seedsOneToTen("paper-right-arm-fault-from-ground.json");
+                           for (const Case& c : test::seedsOneToTen("paper-left-back-fault-from-ground.json"))
+                             cases.push_back(c);
+                           return cases;
+                         }()),
+                         test::campaignCaseName);
+
+TEST_P(LandingCampaign, Run) {
+  std::unique_ptr<session::Session> s(makeSession(GetParam()));
+  const double t_end = s->scenario().duration_s;
+  bool standing = true;
+  double max_thrust_end = 0.0;
+  Vec3 com_start = Vec3::Zero();
+  bool have_start = false;
+  double drift = 0.0;
+  s->run([&](const session::TelemetryFrame& f) {
+    if (f.t < t_end - 3.0) return;
+    standing = standing && f.contact_phase == 2;
+    max_thrust_end = std::max(max_thrust_end, f.thrust_N.maxCoeff());
+    if (!have_start) {
+      com_start = f.com;
+      have_start = true;
+    }
+    drift = std::max(drift, (f.com - com_start).norm());
+  });
+  const session::Summary sum = s->summary();
+  ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  ASSERT_TRUE(sum.ground.touchdown_t_s.has_value());
+  std::printf(
+      "[%s seed %d] touchdown %.2f s at %.3f m/s, soles %.2f / %.2f deg; last 3 s: CoM moves %.4f m, "
+      "thrust <= %.2f N\n",
+      GetParam().scenario.c_str(), GetParam().seed, *sum.ground.touchdown_t_s, sum.ground.touchdown_speed_mps,
+      sum.ground.touchdown_sole_tilt_deg[0], sum.ground.touchdown_sole_tilt_deg[1], drift, max_thrust_end);
+  EXPECT_LT(sum.ground.touchdown_speed_mps, 0.5);
+  EXPECT_LT(sum.ground.touchdown_sole_tilt_deg[0], 3.0);
+  EXPECT_LT(sum.ground.touchdown_sole_tilt_deg[1], 3.0);
+  EXPECT_TRUE(standing);
+  EXPECT_LT(drift, 0.01);
+  EXPECT_LE(max_thrust_end, 2.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(HealthyLanding, LandingCampaign,
+                         testing::ValuesIn(test::seedsOneToTen("takeoff-hover-land.json")), test::campaignCaseName);
