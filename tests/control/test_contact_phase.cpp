@@ -146,18 +146,28 @@ TEST(ContactPhase, TakeOffDrivesTheGroundForcesDownAndTheJetsUp) {
   EXPECT_DOUBLE_EQ(c2.contactProblem().lb[K + 2], -100.0);
 }
 
-// Settling after a touchdown: the vertical lower bounds turn positive while a jet is above idle, and are
-// the symmetric −100 again once every jet is at idle.
+// Settling after a touchdown (default): every jet decays alike, Ṫ_k = −0.4 T_k, while the momentum task
+// moves the planned ground forces up. The alternative (settle_thrust_decay_rate = 0): the vertical lower
+// bounds of the ground-force rates turn positive while a jet is above idle, and are the symmetric −100 again
+// once every jet is at idle.
 TEST(ContactPhase, SettlingMovesTheWeightToTheFeetUntilTheJetsIdle) {
   Standing st;
   for (int k = 0; k < st.r.nJets(); ++k) st.r.thrust_N[k] = 60.0;  // jets and feet carry the weight together
   for (Vec6& w : st.r.wrench_feet_W) w[2] = 0.5 * (st.weight - 240.0);
-  FlightController c(st.m);
+  const int K = st.r.nJets();
   ContactCommand contact;
   contact.both_feet = true;
   contact.settle = true;
+  {
+    FlightController c(st.m);
+    for (int k = 0; k < 5; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
+    for (int k = 0; k < K; ++k) EXPECT_NEAR(st.out.thrust_rate_Nps[k], -0.4 * 60.0, 1e-9);
+    EXPECT_GT(c.contactSolution()[K + 2] + c.contactSolution()[K + 8], 0.0);  // the feet take the weight
+  }
+  control::FlightControllerSettings ramp;
+  ramp.settle_thrust_decay_rate = 0.0;
+  FlightController c(st.m, ramp);
   for (int k = 0; k < 30; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
-  const int K = st.r.nJets();
   EXPECT_GT(c.contactProblem().lb[K + 2], 0.0);
   EXPECT_LE(c.contactProblem().lb[K + 2], c.settings().settle_rate_max + 1e-12);
   EXPECT_GE(c.contactSolution()[K + 2], c.contactProblem().lb[K + 2] - 1e-9);
@@ -178,4 +188,45 @@ TEST(ContactPhase, ContactStepsDoNotAllocate) {
   const long before = test::heapAllocations();
   for (int k = 3; k < 40; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
   EXPECT_EQ(test::heapAllocations() - before, 0);
+}
+
+// Landing in the air: with the base rolled 8°, the feet-levelling task turns both soles toward level
+// through the legs, which get their landing limits (an ankle at its §4.7 limit may still move on).
+TEST(ContactPhase, LandingLevelsTheSolesWithWiderLegLimits) {
+  Standing st;
+  st.r.R_WB = rotationFromRpy(Vec3(8.0 * M_PI / 180.0, 0.0, 0.0));
+  for (int k = 0; k < st.r.nJets(); ++k) st.r.thrust_N[k] = 0.25 * st.weight;
+  for (Vec6& w : st.r.wrench_feet_W) w.setZero();
+  int ankle = -1;
+  for (int j = 0; j < st.m.dofs(); ++j)
+    if (st.m.joints[static_cast<std::size_t>(j)].name == "l_ankle_roll") ankle = j;
+  ASSERT_GE(ankle, 0);
+  FlightController plain(st.m);
+  st.r.s[ankle] = plain.jointUpperLimits()[ankle];  // at the flight limit
+  ContactCommand contact;
+  plain.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
+  const double ub_flight = plain.problem().ub[st.r.nJets() + ankle];
+
+  FlightController c(st.m);
+  contact.feet_level = 1.0;
+  contact.landing = true;
+  c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
+  EXPECT_LT(ub_flight, 0.05);  // pinned at the §4.7 limit
+  EXPECT_GT(c.problem().ub[st.r.nJets() + ankle], 0.5);
+
+  // the commanded joint rates turn each sole normal toward the vertical
+  dynamics::FloatingBaseDynamics dyn(st.m);
+  Configuration q = Configuration::zero(st.m.dofs());
+  q.p_WB = st.r.p_WB;
+  q.R_WB = st.r.R_WB;
+  q.s = st.r.s;
+  dyn.setConfiguration(q);
+  for (const char* sole : {"l_sole", "r_sole"}) {
+    const int f = *st.m.frameIndex(sole);
+    dynamics::Jacobian J(6, st.m.nv());
+    dyn.frameJacobian(f, J);
+    const Vec3 omega = J.block(3, 6, 3, st.m.dofs()) * st.out.joint_velocity;
+    const Vec3 phi = dyn.framePose(f).R.col(2).cross(Vec3::UnitZ());
+    EXPECT_GT(omega.dot(phi), 0.1 * phi.norm()) << sole;  // [rad/s] toward level
+  }
 }

@@ -97,7 +97,8 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
     problem_c_.ub[k] = b.upper;
   }
   for (int j = 0; j < nj_; ++j) {
-    const RateBounds b = tanhRateBounds(q_.s[j], s_min_[j], s_max_[j], s.joint_velocity_max_radps, s.epsilon_s);
+    const RateBounds b = tanhRateBounds(q_.s[j], landing_ ? s_min_land_[j] : s_min_[j],
+                                        landing_ ? s_max_land_[j] : s_max_[j], s.joint_velocity_max_radps, s.epsilon_s);
     const bool hold = s.hold_legs_in_contact && holds_sole_[j] != 0;
     problem_c_.lb[off_s + j] = hold ? 0.0 : b.lower;
     problem_c_.ub[off_s + j] = hold ? 0.0 : b.upper;
@@ -168,6 +169,12 @@ void FlightController::addFeetLevelling(double scale) {
     H.bottomRightCorner(nj_, nj_).noalias() += w * (J_s.transpose() * J_s);
     g.tail(nj_).noalias() += w * (J_s.transpose() * offset);
   }
+  // both soles at one height: ż_L − ż_R → −k (z_L − z_R) (a tilted base puts one hip lower than the other)
+  const auto dz_s = J_F_[0].block(2, 6, 1, nj_) - J_F_[1].block(2, 6, 1, nj_);
+  const double dz_offset = (J_F_[0].block<1, 6>(2, 0) - J_F_[1].block<1, 6>(2, 0)).dot(nu_.head<6>()) +
+                           settings_.feet_level_gain * (X_F_[0].p.z() - X_F_[1].p.z());
+  H.bottomRightCorner(nj_, nj_).noalias() += w * (dz_s.transpose() * dz_s);
+  g.tail(nj_).noalias() += (w * dz_offset) * dz_s.transpose();
 }
 
 }  // namespace jetsim::control

@@ -113,6 +113,8 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(contact_jet_moment_gain, "contact_jet_moment_gain");
   requireNonNegative(weight_feet_level, "weight_feet_level");
   requireNonNegative(feet_level_gain, "feet_level_gain");
+  if (!(landing_leg_limit_scale > 0.0 && landing_leg_limit_scale <= 1.0))
+    throwInputError(kWhere, "landing_leg_limit_scale: expected a fraction in (0, 1]");
   requirePositive(Ts, "Ts");
   requirePositive(gravity, "gravity");
   qp.validate();
@@ -187,6 +189,15 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
         if (J_F_[i].col(6 + j).norm() > 0.0) holds_sole_[j] = 1;
     }
   }
+  s_min_land_ = s_min_;
+  s_max_land_ = s_max_;
+  for (int j = 0; j < nj_; ++j) {
+    const model::Joint& joint = model_.joints[static_cast<std::size_t>(j)];
+    if (!holds_sole_[j] || !(joint.lower > -1e100 && joint.upper < 1e100)) continue;
+    const double mid = 0.5 * (joint.lower + joint.upper), half = 0.5 * (joint.upper - joint.lower);
+    s_min_land_[j] = std::min(s_min_[j], mid - settings_.landing_leg_limit_scale * half);
+    s_max_land_[j] = std::max(s_max_[j], mid + settings_.landing_leg_limit_scale * half);
+  }
 }
 
 void FlightController::initJointLimits() {
@@ -252,6 +263,7 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
 
   readState(readings);  // q, ν, T → dynamics (A, Λ, J_CMM, I_c)
   contact_ = contact.both_feet;
+  landing_ = contact.landing;
   if (contact_ && !was_in_contact_) {  // contact begins: f̂_c from the measured vertical forces (§4.11)
     f_c_.setZero();
     f_c_[2] = std::max(readings.wrench_feet_W[signals::kLeftFoot][2], settings_.contact.fz_min_N);
@@ -417,7 +429,8 @@ void FlightController::assembleBounds() {
     problem_.ub[k] = b.upper;
   }
   for (int j = 0; j < nj_; ++j) {
-    const RateBounds b = tanhRateBounds(q_.s[j], s_min_[j], s_max_[j], s.joint_velocity_max_radps, s.epsilon_s);
+    const RateBounds b = tanhRateBounds(q_.s[j], landing_ ? s_min_land_[j] : s_min_[j],
+                                        landing_ ? s_max_land_[j] : s_max_[j], s.joint_velocity_max_radps, s.epsilon_s);
     problem_.lb[K_ + j] = b.lower;
     problem_.ub[K_ + j] = b.upper;
   }

@@ -300,8 +300,12 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
     if (!in_contact_) {  // touchdown (or the first step standing): stand where the CoM is
       p_land_ = ground.com;
       raw_.p_ref = ground.com;
+      rpy_land_ = ground.rpy;
     }
-    rpy[0] = rpy[1] = 0.0;
+    // spec §5.1: level on the ground; after a failure the base stands as it touched down (it flew
+    // tilted, the legs levelled the soles)
+    rpy[0] = any_fault ? rpy_land_[0] : 0.0;
+    rpy[1] = any_fault ? rpy_land_[1] : 0.0;
     raw_.p_ref = raw_.p_ref.cwiseMax(p_land_ + S.ground_box_min_m).cwiseMin(p_land_ + S.ground_box_max_m);
   }
   in_contact_ = ground.in_contact;

@@ -412,6 +412,7 @@ bool Session::tick() {
     ground_.in_contact = contact_state_.oneFootOrMore();
     ground_.com = kinematics_->com();
     ground_.clearance_m = std::min(X_L.p.z(), X_R.p.z());
+    ground_.rpy = rpyFromRotation(readings_.R_WB);
     frame_.sole_tilt_deg[0] = std::acos(std::clamp(X_L.R(2, 2), -1.0, 1.0)) * kRadToDeg;
     frame_.sole_tilt_deg[1] = std::acos(std::clamp(X_R.R(2, 2), -1.0, 1.0)) * kRadToDeg;
     Summary::Ground& g = ground_summary_;
@@ -455,6 +456,7 @@ bool Session::tick() {
   contact_cmd_.takeoff = pilot_.takeoff;
   contact_cmd_.settle = reference_generator_->landing() && contact_cmd_.both_feet && contact_state_.oneFootOrMore();
   contact_cmd_.feet_level = reference_generator_->feetLevel();
+  contact_cmd_.landing = reference_generator_->landing();
   frame_.landing = reference_generator_->landing();
   frame_.takeoff = pilot_.takeoff;
 

@@ -115,6 +115,9 @@ struct FlightControllerSettings {
   // ---- feet levelling before a touchdown (this project's landing task) ------------------------------
   double weight_feet_level = 200.0;  ///< ‖P_xy(J_F,ω ν(ṡ)) − k φ‖² per sole, scaled by ContactCommand::feet_level
   double feet_level_gain = 4.0;  ///< [1/s] k: sole tilt φ = z_F × e_z decays at this rate
+  /// While landing, the joints between the base and the soles get this fraction of the model's limits
+  /// instead of the §4.7 ones (legs ×0.2 keep the feet from levelling under a base tilted by a failure).
+  double landing_leg_limit_scale = 0.9;
   // ---- timing / model ------------------------------------------------------------------------------
   double Ts = 0.01;       ///< [s] control period (τ_f increment)
   double gravity = 9.81;  ///< [m/s²]
@@ -142,6 +145,7 @@ struct ContactCommand {
   bool takeoff = false;     ///< the take-off button: drive the ground forces down, the jets up (§4.11)
   bool settle = false;      ///< after a touchdown: drive the ground forces up until the jets are at idle
   double feet_level = 0.0;  ///< [0, 1] weight scale of the feet-levelling task (flight only)
+  bool landing = false;     ///< a landing is under way: the legs get their landing limits
 };
 
 struct FlightDiagnostics {
@@ -282,6 +286,8 @@ class FlightController {
   dynamics::Jacobian3 arm_rate_;  // J_F,lin − J_G (3×nv)
   Eigen::MatrixXd C_W_[2];        // mixed-wrench rows of each sole
   double eps_to_ = 0.0, eps_land_ = 0.0;
+  Eigen::VectorXd s_min_land_, s_max_land_;  // joint limits while landing
+  bool landing_ = false;
   Eigen::VectorXi holds_sole_;  // per joint: 1 if it moves a sole relative to the base (held while standing)
   double row_violation_ = 0.0;
 };

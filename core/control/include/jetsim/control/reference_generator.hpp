@@ -46,6 +46,7 @@ struct GroundInput {
   bool in_contact = false;   ///< one foot or more on the ground (spec §5.1 clamps)
   Vec3 com = Vec3::Zero();   ///< [m] measured CoM (the standing reference p_land after a touchdown)
   double clearance_m = 1e9;  ///< [m] height of the lowest sole above the ground
+  Vec3 rpy = Vec3::Zero();   ///< [rad] measured base roll, pitch, yaw (held on the ground after a failure)
 };
 
 /// Named maneuvers of the service and the scenarios' timeline. The paper's "forward" is mf = −1 (the
@@ -186,6 +187,7 @@ class ReferenceGenerator {
   int waypoint_count_ = 0;
   Vec3 p_land_ = Vec3::Zero();
   bool in_contact_ = false, landing_ = false;
+  Vec3 rpy_land_ = Vec3::Zero();
   double feet_level_ = 0.0;
 };
 
