@@ -146,7 +146,7 @@ TEST(ContactPhase, TakeOffDrivesTheGroundForcesDownAndTheJetsUp) {
   EXPECT_DOUBLE_EQ(c2.contactProblem().lb[K + 2], -100.0);
 }
 
-// Settling after a touchdown (default): every jet decays alike, Ṫ_k = −0.4 T_k, while the momentum task
+// Settling after a touchdown (default): every jet decays alike, Ṫ_k = −r T_k (r = settle_thrust_decay_rate), while the momentum task
 // moves the planned ground forces up. The alternative (settle_thrust_decay_rate = 0): the vertical lower
 // bounds of the ground-force rates turn positive while a jet is above idle, and are the symmetric −100 again
 // once every jet is at idle.
@@ -161,7 +161,7 @@ TEST(ContactPhase, SettlingMovesTheWeightToTheFeetUntilTheJetsIdle) {
   {
     FlightController c(st.m);
     for (int k = 0; k < 5; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
-    for (int k = 0; k < K; ++k) EXPECT_NEAR(st.out.thrust_rate_Nps[k], -0.4 * 60.0, 1e-9);
+    for (int k = 0; k < K; ++k) EXPECT_NEAR(st.out.thrust_rate_Nps[k], -c.settings().settle_thrust_decay_rate * 60.0, 1e-9);
     EXPECT_GT(c.contactSolution()[K + 2] + c.contactSolution()[K + 8], 0.0);  // the feet take the weight
   }
   control::FlightControllerSettings ramp;
