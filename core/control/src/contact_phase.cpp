@@ -136,7 +136,7 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
   }
 }
 
-void FlightController::solveContact(const ContactCommand&) {
+void FlightController::solveContact() {
   const qp::Result& result = solver_c_.solve(problem_c_, warm_c_);
   last_status_ = result.status;
   last_iterations_ = result.iterations;

@@ -283,7 +283,7 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   if (out.nJets() != K_ || out.nJoints() != nj_) out.resize(nj_, K_);
   if (contact_) {
     assembleContactProblem(references, W_mom, contact);  // §4.11
-    solveContact(contact);
+    solveContact();
     out.thrust_rate_Nps = u_c_.head(K_);
     out.joint_velocity = u_c_.tail(nj_);
   } else {

@@ -231,7 +231,7 @@ class FlightController {
   void updateFeet(bool jacobians);
   void addContactTerms();
   void assembleContactProblem(const FlightReferences& ref, double W_mom, const ContactCommand& contact);
-  void solveContact(const ContactCommand& contact);
+  void solveContact();
   void addFeetLevelling(double scale);
 
   const model::RobotModel& model_;
