@@ -137,16 +137,7 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
 }
 
 void FlightController::solveContact() {
-  const qp::Result& result = solver_c_.solve(problem_c_, warm_c_);
-  last_status_ = result.status;
-  last_iterations_ = result.iterations;
-  last_time_us_ = result.solve_time_us;
-  if (result.solved() && result.x.allFinite()) {
-    u_c_ = result.x;
-    warm_c_ = true;
-  } else {
-    ++failures_;
-  }
+  solveKeepingLast(solver_c_, problem_c_, warm_c_, u_c_);
   for (int i = 0; i < 12; ++i) {  // f̂_c ← f̂_c + Ts ḟ_c* (dead zone on the rate): the planned next wrench
     const double rate = u_c_[K_ + i];
     if (std::abs(rate) > settings_.contact_rate_deadzone) f_c_[i] += settings_.Ts * rate;

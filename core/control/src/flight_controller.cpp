@@ -289,8 +289,8 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   } else {
     assembleCost(references, W_mom);  // §4.5–§4.6
     if (contact.feet_level > 0.0) addFeetLevelling(contact.feet_level);
-    assembleBounds();  // §4.7
-    solveAndApply();   // §4.9
+    assembleBounds();                                // §4.7
+    solveKeepingLast(solver_, problem_, warm_, u_);  // §4.9
     out.thrust_rate_Nps = u_.head(K_);
     out.joint_velocity = u_.tail(nj_);
   }
@@ -436,15 +436,17 @@ void FlightController::assembleBounds() {
   }
 }
 
-// §4.9: warm-started solve; on failure the previous u is kept and the failure counted.
-void FlightController::solveAndApply() {
-  const qp::Result& result = solver_.solve(problem_, warm_);
+// §4.9: warm-started solve; on failure the previous u is kept and the failure counted. Shared by the
+// flight and the contact QP (each with its own solver, warm flag and solution).
+void FlightController::solveKeepingLast(qp::ActiveSetSolver& solver, const qp::Problem& problem, bool& warm,
+                                        Eigen::VectorXd& u) {
+  const qp::Result& result = solver.solve(problem, warm);
   last_status_ = result.status;
   last_iterations_ = result.iterations;
   last_time_us_ = result.solve_time_us;
   if (result.solved() && result.x.allFinite()) {
-    u_ = result.x;
-    warm_ = true;
+    u = result.x;
+    warm = true;
   } else {
     ++failures_;
   }

@@ -224,7 +224,7 @@ class FlightController {
   double updateFaultSchedule(const Eigen::VectorXi& jet_status);
   void assembleCost(const FlightReferences& ref, double W_mom);
   void assembleBounds();
-  void solveAndApply();
+  void solveKeepingLast(qp::ActiveSetSolver& solver, const qp::Problem& problem, bool& warm, Eigen::VectorXd& u);
   void writeDiagnostics(double t, const FlightReferences& ref, double W_mom, FlightDiagnostics& diag) const;
   void initJointLimits();
   // contact phase (contact_phase.cpp)
