@@ -12,7 +12,8 @@ ARG JETSIM_PACKAGES="cmake g++ pkg-config \
   libboost-dev \
   libosmesa6-dev libpng-dev libjpeg-dev ffmpeg libavcodec-dev libavformat-dev libavutil-dev libswscale-dev \
   nodejs npm chromium fonts-liberation \
-  gnuplot-nox"
+  gnuplot-nox \
+  python3 python3-yaml"
 ARG JETSIM_RUN_TESTS=1
 
 RUN apt-get update \

@@ -11,6 +11,7 @@ JETSIM_PACKAGES=(
   libosmesa6-dev libpng-dev libjpeg-dev ffmpeg libavcodec-dev libavformat-dev libavutil-dev libswscale-dev
   nodejs npm chromium fonts-liberation
   gnuplot-nox
+  python3 python3-yaml
 )
 
 jetsim_missing_packages() {

@@ -102,4 +102,11 @@ add_dependencies(test_campaign_runner jetsim)  # the CLI test runs the built pro
 add_executable(test_smoke_campaign campaign_runner/test_smoke_campaign.cpp)
 target_link_libraries(test_smoke_campaign PRIVATE jetsim_test_support GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
 gtest_discover_tests(test_smoke_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+# docker/campaign-job.yaml without a cluster: each completion index's container command, run here with the
+# reduced campaign, then the merge (python3-yaml reads the manifest).
+find_program(JETSIM_PYTHON python3 REQUIRED)
+add_test(NAME k8s_campaign_job
+  COMMAND ${JETSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/campaign_runner/k8s_job_test.py
+          --jetsim $<TARGET_FILE:jetsim> --root ${JETSIM_SOURCE_DIR})
+set_tests_properties(k8s_campaign_job PROPERTIES LABELS long TIMEOUT 300)
 add_dependencies(test_smoke_campaign jetsim)
