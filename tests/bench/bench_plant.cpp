@@ -50,7 +50,9 @@ struct PlantFixture {
     s.world.ground = ground;
     if (variant == 1) s.world.joint_limits = false;
     if (variant == 2) s.world.solver_iterations = 10;
-    if (variant == 3) s.servo.period_s = 0.01;
+    if (variant == 3) s.servo.period_s = 0.001;
+    if (variant == 7) s.world.predict_motion = true;
+    if (variant == 8) s.world.solver_residual_threshold = 0.0;
     if (variant == 5) s.momentum_projection = false;
     if (variant == 6) s.world.joint_limit_gating = false;
     return s;
@@ -66,21 +68,24 @@ void BM_PlantStepInAir(benchmark::State& state) {
 BENCHMARK(BM_PlantStepInAir);
 
 // Where the time goes: 1 = without Bullet's joint-limit constraints, 2 = 10 solver iterations instead of
-// 50, 3 = joint servo at 100 Hz instead of 1 kHz, 4 = joints driven into their limits, 5 = without the
-// momentum projection, 6 = without gating the limit rows (every limit constraint in every step).
+// 50, 3 = joint servo at 1 kHz in the air instead of 100 Hz, 4 = joints driven into their limits,
+// 5 = without the momentum projection, 6 = without gating the limit rows (every limit constraint in every
+// step), 7 = with Bullet's motion prediction, 8 = the constraint solver without its early stop.
 void BM_PlantStepInAirVariant(benchmark::State& state) {
   static const char* labels[] = {"default",
                                  "no joint limits",
                                  "10 solver iterations",
-                                 "servo at 100 Hz",
+                                 "servo at 1 kHz",
                                  "joints driven into their limits",
                                  "no momentum projection",
-                                 "every limit in the world at every step"};
+                                 "every limit in the world at every step",
+                                 "with Bullet's motion prediction",
+                                 "solver without early stop"};
   PlantFixture f(false, static_cast<int>(state.range(0)));
   for (auto _ : state) f.step(state);
   state.SetLabel(labels[state.range(0)]);
 }
-BENCHMARK(BM_PlantStepInAirVariant)->DenseRange(1, 6);
+BENCHMARK(BM_PlantStepInAirVariant)->DenseRange(1, 8);
 
 void BM_PlantSecondInAir(benchmark::State& state) {
   PlantFixture f(false);

@@ -21,14 +21,10 @@ inline std::string campaignCaseName(const testing::TestParamInfo<CampaignCase>& 
   return name + "_seed" + std::to_string(info.param.seed);
 }
 
-/// The scenario with seeds 1 to 10, but for those in `except`.
-inline std::vector<CampaignCase> seedsOneToTen(const std::string& scenario, const std::vector<int>& except = {}) {
+/// The scenario with seeds 1 to 10.
+inline std::vector<CampaignCase> seedsOneToTen(const std::string& scenario) {
   std::vector<CampaignCase> out;
-  for (int seed = 1; seed <= 10; ++seed) {
-    bool skip = false;
-    for (int e : except) skip = skip || e == seed;
-    if (!skip) out.push_back({scenario, seed});
-  }
+  for (int seed = 1; seed <= 10; ++seed) out.push_back({scenario, seed});
   return out;
 }
 

@@ -106,17 +106,12 @@ TEST_P(PaperCampaign, Run) {
   }
 }
 
-// Quarantined: seed 9 of the right-arm fault without references. After that fault the left-arm jet runs at
-// T_max (160 N) and the right back jet near its 220 N; at the end of the descent (28 s) and in the yaw
-// maneuver the attitude is lost (roll 45 deg at 32.2 s). Measured over seeds 1-40 of this scenario, 38 of
-// 40 survive with the plant's momentum projection (seeds 9 and 24 fail) and 38 of 40 with Bullet's
-// integrator alone (36 and 38): the case is marginal on the default robot, and which seeds fail depends
-// on round-off-level differences. With the post-fault references the same fault survives seeds 1-20.
-INSTANTIATE_TEST_SUITE_P(RightArm, PaperCampaign,
-                         testing::ValuesIn(test::seedsOneToTen("paper-right-arm-fault.json", {9})),
+// Seed 9 of the right-arm fault without references used to be quarantined here: with the joint servo at
+// 1 kHz in the air it lost its attitude at 32.2 s (38 of seeds 1-40 survived). With the servo at the
+// spec's 100 Hz (torques held for the 10 physics steps) seeds 1-40 of this fault survive with and without
+// the references (docs/campaign.md), so all ten seeds are back.
+INSTANTIATE_TEST_SUITE_P(RightArm, PaperCampaign, testing::ValuesIn(test::seedsOneToTen("paper-right-arm-fault.json")),
                          test::campaignCaseName);
-INSTANTIATE_TEST_SUITE_P(DISABLED_RightArmMarginal, PaperCampaign,
-                         testing::Values(test::CampaignCase{"paper-right-arm-fault.json", 9}), test::campaignCaseName);
 INSTANTIATE_TEST_SUITE_P(LeftBack, PaperCampaign, testing::ValuesIn(test::seedsOneToTen("paper-left-back-fault.json")),
                          test::campaignCaseName);
 INSTANTIATE_TEST_SUITE_P(Nominal, PaperCampaign, testing::ValuesIn(test::seedsOneToTen("nominal-flight.json")),

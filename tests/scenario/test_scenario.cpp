@@ -83,7 +83,8 @@ TEST(Scenario, ReadsEverySection) {
     "faults": [{"t_s": 1.5, "jet": 3, "kind": "partial", "fraction": 0.4},
                {"t_s": 0.5, "jet": 0, "kind": "rpm_sensor", "rpm_mode": "zero"}],
     "sensor_noise": {"rpm": 50, "thrust_N": 0.5},
-    "rates": {"control_hz": 50, "physics_hz": 1000}, "world": {"ground": true, "gravity_mps2": 9.8, "momentum_projection": false},
+    "rates": {"control_hz": 50, "physics_hz": 1000}, "world": {"ground": true, "gravity_mps2": 9.8, "momentum_projection": false,
+              "servo_period_s": 0.005, "servo_contact_period_s": 0.002},
     "detector": {"rpm_threshold": 4000, "window": 10},
     "controller": {"weight_momentum": 20, "K_P": [10, 11, 12], "schedule": {"alpha": 5}})"));
   EXPECT_EQ(s.seed, 7u);
@@ -99,6 +100,8 @@ TEST(Scenario, ReadsEverySection) {
   EXPECT_DOUBLE_EQ(s.plant.noise.thrust_N, 0.5);
   EXPECT_EQ(s.rates.physicsStepsPerControl(), 20);
   EXPECT_FALSE(s.plant.momentum_projection);
+  EXPECT_DOUBLE_EQ(s.plant.servo.period_s, 0.005);
+  EXPECT_DOUBLE_EQ(s.plant.servo.contact_period_s, 0.002);
   EXPECT_DOUBLE_EQ(s.controller.Ts, 0.02);
   EXPECT_TRUE(s.plant.world.ground);
   EXPECT_DOUBLE_EQ(s.controller.gravity, 9.8);
@@ -139,6 +142,10 @@ TEST(ScenarioBadInput, EachClassNamesFileAndKeyPath) {
        "scenarios/x.json: controller.weight_momentum: expected a number"},
       {withTopLevel(R"("rates": {"control_hz": 300, "physics_hz": 1000})"),
        "scenarios/x.json: rates: physics_hz: must be a whole multiple"},
+      {withTopLevel(R"("world": {"servo_period_s": 0.0025})"),
+       "scenarios/x.json: joint_servo: period_s (0.002500 s) must be a whole multiple of the physics step"},
+      {withTopLevel(R"("world": {"servo_contact_period_s": 0})"),
+       "scenarios/x.json: world.servo_contact_period_s: value 0 out of range"},
       {withTopLevel(R"("seed": -3)"), "scenarios/x.json: seed: value -3 out of range"},
       {withTopLevel(R"("initial_state": {"base_rpy_deg": [95, 0, 0]})"),
        "scenarios/x.json: initial_state.base_rpy_deg[0]: value out of range"},

@@ -94,11 +94,14 @@ struct LimitRun {
   int crossed_without_rows = 0;  // a joint ended a step beyond a limit whose rows were not in the world
 };
 
-LimitRun gatedAgainstAlways(int solver_iterations, int steps) {
+/// residual_threshold: the solver's early stop (BulletWorldSettings::solver_residual_threshold); 0 runs
+/// every iteration.
+LimitRun gatedAgainstAlways(int solver_iterations, int steps, double residual_threshold) {
   const model::RobotModel& m = test::defaultRobot();
   BulletWorldSettings gated = freeSpaceWithLimits(), always = freeSpaceWithLimits();
   always.joint_limit_gating = false;
   gated.solver_iterations = always.solver_iterations = solver_iterations;
+  gated.solver_residual_threshold = always.solver_residual_threshold = residual_threshold;
   BulletRobot a(m, gated), b(m, always);
   Configuration q0 = Configuration::zero(m.dofs());
   q0.s = test::initialPosture(m);
@@ -148,8 +151,9 @@ TEST(BulletLimitGating, SameMotionAsEveryLimitAlwaysInTheWorld) {
   // of one arm pinned at their limits at once, even 400 iterations leave the coupled limit rows
   // unconverged, the solves differ with the set of rows present, and the runs, chaotic under these
   // torques, drift apart; at the default 50 iterations that happens sooner. That case is checked for
-  // the limits holding below.)
-  const LimitRun r = gatedAgainstAlways(400, 300);
+  // the limits holding below.) Run to convergence means without the early stop: it ends the iterations
+  // once no row changes by more than 1e-8, and the two solves then stop at different points.
+  const LimitRun r = gatedAgainstAlways(400, 300, 0.0);
   EXPECT_GT(r.max_active, r.min_active + 10);  // limits were hit
   EXPECT_GT(r.rises, 5);
   EXPECT_GT(r.falls, 0);
@@ -159,7 +163,8 @@ TEST(BulletLimitGating, SameMotionAsEveryLimitAlwaysInTheWorld) {
 }
 
 TEST(BulletLimitGating, LimitsHoldAsWellAsWithEveryLimitInTheWorld) {
-  const LimitRun r = gatedAgainstAlways(BulletWorldSettings{}.solver_iterations, 3000);
+  const LimitRun r = gatedAgainstAlways(BulletWorldSettings{}.solver_iterations, 3000,
+                                        BulletWorldSettings{}.solver_residual_threshold);
   EXPECT_GT(r.max_active, 0);
   EXPECT_LT(r.overshoot[0], r.overshoot[1] + 0.01);  // Bullet's limits are soft under 50 N m either way
   EXPECT_LT(r.overshoot[0], 0.1);

@@ -110,7 +110,7 @@ TEST(BulletNoAllocation, StepsInGroundContact) {
   EXPECT_EQ(n, 0);
 }
 
-// The whole plant loop: faults due, turbines, jet forces, the 1 kHz joint servo, Bullet, and sense().
+// The whole plant loop: faults due, turbines, jet forces, the joint servo, Bullet, and sense().
 #include "jetsim/sim/plant.hpp"
 
 namespace {

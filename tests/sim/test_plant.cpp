@@ -315,6 +315,90 @@ TEST(Plant, StandsOnTheGroundWithJetsOff) {
   EXPECT_GT(r.wrench_feet_W[1][2], 50.0);
 }
 
+/// Steps (1-based) after which the servo's torque command changed, over `steps` steps.
+std::vector<int> torqueChangeSteps(sim::Plant& plant, int steps) {
+  std::vector<int> out;
+  Eigen::VectorXd before = plant.jointTorques();
+  for (int i = 1; i <= steps; ++i) {
+    plant.step();
+    if (plant.jointTorques() != before) out.push_back(i);
+    before = plant.jointTorques();
+  }
+  return out;
+}
+
+TEST(Plant, ServoRunsAt100HzInTheAirAnd1kHzOnTheGround) {
+  const model::RobotModel& m = test::defaultRobot();
+  signals::ActuatorCommand cmd = zeroCommand(m);
+  for (int j = 0; j < m.dofs(); ++j) cmd.joint_velocity[j] = 0.3 * std::sin(1.0 + j);  // keeps torques moving
+  {  // in the air: the torque is held for 10 steps; the first step after reset updates
+    sim::Plant plant(m, airSettings(9.81));
+    plant.reset(hoverPosture(m, 5.0), Velocity::Zero(m.nv()), Eigen::VectorXd::Constant(4, 110.0));
+    plant.apply(cmd);
+    const std::vector<int> changes = torqueChangeSteps(plant, 100);
+    ASSERT_GE(changes.size(), 9u);  // the commands really move the torques
+    for (int k : changes) EXPECT_EQ((k - 1) % 10, 0) << "torque changed after step " << k;
+  }
+  {  // standing on the ground: every step
+    sim::PlantSettings s;
+    sim::Plant plant(m, s);
+    Configuration q0 = hoverPosture(m, 0.0);
+    q0.p_WB.z() = -lowestCollisionZ(m, q0) + 0.001;
+    plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
+    plant.apply(zeroCommand(m));
+    plant.step(300);  // standing, feet in contact
+    ASSERT_GE(plant.bullet().contact(m.frames[*m.frameIndex("l_sole")].body).points, 1);
+    plant.apply(cmd);
+    const std::vector<int> changes = torqueChangeSteps(plant, 50);
+    EXPECT_GE(changes.size(), 45u);
+    int held_for_10 = 0;
+    for (std::size_t i = 1; i < changes.size(); ++i) held_for_10 += changes[i] - changes[i - 1] >= 10;
+    EXPECT_EQ(held_for_10, 0);
+  }
+}
+
+/// Base pose, joint positions and both feet wrenches over a drop onto the ground with the joints moving.
+std::vector<double> dropTrace(bool predict_motion, double residual_threshold) {
+  const model::RobotModel& m = test::defaultRobot();
+  sim::PlantSettings s;
+  s.world.predict_motion = predict_motion;
+  s.world.solver_residual_threshold = residual_threshold;
+  sim::Plant plant(m, s);
+  Configuration q0 = hoverPosture(m, 0.0);
+  q0.p_WB.z() = -lowestCollisionZ(m, q0) + 0.03;  // 3 cm fall
+  plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
+  signals::ActuatorCommand cmd = zeroCommand(m);
+  for (int j = 0; j < m.dofs(); ++j) cmd.joint_velocity[j] = 0.2 * std::sin(2.0 + j);
+  plant.apply(cmd);
+  signals::SensorReadings r;
+  std::vector<double> out;
+  Configuration q;
+  Velocity nu;
+  for (int c = 0; c < 100; ++c) {
+    plant.step(10);
+    plant.state(q, nu);
+    plant.sense(r);
+    for (int i = 0; i < 3; ++i) out.push_back(q.p_WB[i]);
+    for (int i = 0; i < m.dofs(); ++i) out.push_back(q.s[i]);
+    for (int f = 0; f < 2; ++f)
+      for (int i = 0; i < 6; ++i) out.push_back(r.wrench_feet_W[f][i]);
+  }
+  return out;
+}
+
+TEST(Plant, SkippingBulletsMotionPredictionChangesNothing) {
+  const auto with = dropTrace(true, 1e-16), without = dropTrace(false, 1e-16);
+  ASSERT_EQ(with.size(), without.size());
+  EXPECT_EQ(0, std::memcmp(with.data(), without.data(), with.size() * sizeof(double)));
+  // the comparison can see a change: the solver's early stop moves the contact forces
+  const auto full = dropTrace(false, 0.0);
+  EXPECT_NE(0, std::memcmp(full.data(), without.data(), full.size() * sizeof(double)));
+  double fz_max = 0.0;  // and the feet really landed (left foot f_z of each sample)
+  const std::size_t n = static_cast<std::size_t>(test::defaultRobot().dofs()), stride = 3 + n + 12;
+  for (std::size_t i = 3 + n + 2; i < without.size(); i += stride) fz_max = std::max(fz_max, without[i]);
+  EXPECT_GT(fz_max, 100.0);
+}
+
 std::vector<double> trace(std::uint64_t seed) {
   const model::RobotModel& m = test::defaultRobot();
   sim::PlantSettings s = airSettings(9.81);
@@ -384,3 +468,27 @@ TEST(Plant, MomentumProjectionRefusesBulletsRk4) {
 }
 
 }  // namespace
+
+TEST(Plant, ServoPeriodsMustBeWholeMultiplesOfThePhysicsStep) {
+  auto message = [](const sim::PlantSettings& s) {
+    try {
+      sim::Plant(test::defaultRobot(), s);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  sim::PlantSettings s;
+  s.servo.period_s = 0.0025;
+  EXPECT_NE(message(s).find("period_s (0.002500 s) must be a whole multiple of the physics step"), std::string::npos)
+      << message(s);
+  s = sim::PlantSettings{};
+  s.servo.contact_period_s = 0.0005;
+  EXPECT_NE(message(s).find("contact_period_s"), std::string::npos) << message(s);
+  s.servo.contact_period_s = -1.0;
+  EXPECT_NE(message(s).find("contact_period_s must be > 0"), std::string::npos) << message(s);
+  s = sim::PlantSettings{};
+  s.servo.period_s = 0.005;
+  s.servo.contact_period_s = 0.002;
+  EXPECT_EQ(message(s), "no error");
+}

@@ -56,9 +56,22 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
 
   Eigen::MatrixXd& H = problem_c_.H;
   Eigen::VectorXd& g = problem_c_.g;
-  H.noalias() = task_Bc_.transpose() * task_Bc_;
+  // settling: the linear rows are the ground's (standing feet carry any force the task would ask the jets
+  // for), the angular rows fade with the jets' share of the weight (their authority over the attitude)
+  task_Bw_ = task_Bc_;
+  task_bw_ = task_b_;
+  if (contact.settle) {
+    const double share = std::clamp(dyn_.jetMap().row(2).dot(T_) / (m_ * s.gravity), 0.0, 1.0);
+    const double w_a = std::sqrt(std::pow(share, s.settle_momentum_fade_power));
+    const double w_l = std::sqrt(s.settle_linear_weight_scale) * w_a;
+    task_Bw_.topRows<3>() *= w_l;
+    task_bw_.head<3>() *= w_l;
+    task_Bw_.bottomRows<3>() *= w_a;
+    task_bw_.tail<3>() *= w_a;
+  }
+  H.noalias() = task_Bw_.transpose() * task_Bw_;
   H *= W_mom;
-  g.noalias() = task_Bc_.transpose() * task_b_;
+  g.noalias() = task_Bw_.transpose() * task_bw_;
   g *= W_mom;
 
   const Mat3 bI_c = bR_w * dyn_.lockedCentroidalInertia() * q_.R_WB;

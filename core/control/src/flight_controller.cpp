@@ -109,6 +109,8 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(settle_idle_thrust_N, "settle_idle_thrust_N");
   requireNonNegative(settle_rate_max, "settle_rate_max");
   requireNonNegative(settle_thrust_decay_rate, "settle_thrust_decay_rate");
+  requireNonNegative(settle_momentum_fade_power, "settle_momentum_fade_power");
+  requireNonNegative(settle_linear_weight_scale, "settle_linear_weight_scale");
   requireNonNegative(weight_contact_jet_moment, "weight_contact_jet_moment");
   requireNonNegative(contact_jet_moment_gain, "contact_jet_moment_gain");
   requireNonNegative(weight_feet_level, "weight_feet_level");
@@ -174,6 +176,7 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   solver_c_.resize(nc_, rows);
   u_c_ = Eigen::VectorXd::Zero(nc_);
   task_Bc_ = Eigen::MatrixXd::Zero(6, nc_);
+  task_Bw_ = Eigen::MatrixXd::Zero(6, nc_);
   for (int i = 0; i < 2; ++i) {
     J_F_[i] = dynamics::Jacobian::Zero(6, 6 + nj_);
     C_W_[i] = Eigen::MatrixXd::Zero(contact_rows_.rows(), 6);

@@ -296,6 +296,7 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
     }
   }
 
+  bool level_hold = false;
   if (ground.in_contact) {
     if (!in_contact_) {  // touchdown (or the first step standing): stand where the CoM is
       p_land_ = ground.com;
@@ -306,6 +307,12 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
     // tilted, the legs levelled the soles)
     rpy[0] = any_fault ? rpy_land_[0] : 0.0;
     rpy[1] = any_fault ? rpy_land_[1] : 0.0;
+    level_hold =
+        landing_ && S.stand_on_level_soles && std::isfinite(ground.level_roll) && std::isfinite(ground.level_pitch);
+    if (level_hold) {
+      rpy[0] = ground.level_roll;
+      rpy[1] = ground.level_pitch;
+    }
     raw_.p_ref = raw_.p_ref.cwiseMax(p_land_ + S.ground_box_min_m).cwiseMin(p_land_ + S.ground_box_max_m);
   }
   in_contact_ = ground.in_contact;
@@ -323,6 +330,7 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
   out.s_d = joint_filter_.position();
 
   const Mat3 R_ref = rotationFromRpy(rpy);
+  if (level_hold) R_s_ = R_ref;  // standing after a landing: the level-sole attitude itself (it is measured)
   const Vec3 omega_s = -S.rotation_gain * skv(R_ref.transpose() * R_s_);
   out.R_d = R_s_;
   tmp3_ = omega_s;

@@ -226,6 +226,8 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
             "weight_contact_jet_moment",
             "contact_jet_moment_gain",
             "settle_thrust_decay_rate",
+            "settle_momentum_fade_power",
+            "settle_linear_weight_scale",
             "settle_rate_max",
             "settle_idle_thrust_N",
             "weight_feet_level",
@@ -269,6 +271,8 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
   nonneg("weight_contact_jet_moment", c.weight_contact_jet_moment);
   nonneg("contact_jet_moment_gain", c.contact_jet_moment_gain);
   nonneg("settle_thrust_decay_rate", c.settle_thrust_decay_rate);
+  nonneg("settle_momentum_fade_power", c.settle_momentum_fade_power);
+  nonneg("settle_linear_weight_scale", c.settle_linear_weight_scale);
   nonneg("settle_rate_max", c.settle_rate_max);
   nonneg("settle_idle_thrust_N", c.settle_idle_thrust_N);
   nonneg("weight_feet_level", c.weight_feet_level);
@@ -321,7 +325,7 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
            {"post_fault", "step_m", "step_rpy_deg", "fault_slowdown_rate", "fault_slowdown_s", "roll_limit_deg",
             "pitch_min_deg", "pitch_max_deg", "com_settling_s", "jerk_settling_s", "joint_settling_s",
             "omega_settling_s", "rotation_gain", "landing_gain", "landing_speed_min", "landing_speed_max",
-            "feet_level_start_m", "feet_level_full_m"});
+            "feet_level_start_m", "feet_level_full_m", "stand_on_level_soles"});
   control::ReferenceGeneratorSettings& g = sc.references;
   auto nonneg = [&](const char* key, double& out) {
     if (j.contains(key)) out = r.nonNegative(j[key], Reader::child(path, key));
@@ -346,6 +350,8 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
   pos("landing_speed_max", g.landing_speed_max);
   nonneg("feet_level_start_m", g.feet_level_start_m);
   nonneg("feet_level_full_m", g.feet_level_full_m);
+  if (j.contains("stand_on_level_soles"))
+    g.stand_on_level_soles = r.boolean(j["stand_on_level_soles"], path + ".stand_on_level_soles");
   if (j.contains("roll_limit_deg")) g.roll_limit_deg = r.number(j["roll_limit_deg"], path + ".roll_limit_deg", 0, 90);
   if (j.contains("pitch_min_deg")) g.pitch_min_deg = r.number(j["pitch_min_deg"], path + ".pitch_min_deg", -90, 90);
   if (j.contains("pitch_max_deg")) g.pitch_max_deg = r.number(j["pitch_max_deg"], path + ".pitch_max_deg", -90, 90);
@@ -471,8 +477,13 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
 
   if (doc.contains("world")) {
     const json& w = doc["world"];
-    r.object(w, "world", {"ground", "gravity_mps2", "momentum_projection"});
+    r.object(w, "world", {"ground", "gravity_mps2", "momentum_projection", "servo_period_s", "servo_contact_period_s"});
     if (w.contains("ground")) sc.plant.world.ground = r.boolean(w["ground"], "world.ground");
+    if (w.contains("servo_period_s"))
+      sc.plant.servo.period_s = r.number(w["servo_period_s"], "world.servo_period_s", 1e-6, 1.0);
+    if (w.contains("servo_contact_period_s"))
+      sc.plant.servo.contact_period_s =
+          r.number(w["servo_contact_period_s"], "world.servo_contact_period_s", 1e-6, 1.0);
     if (w.contains("momentum_projection"))
       sc.plant.momentum_projection = r.boolean(w["momentum_projection"], "world.momentum_projection");
     if (w.contains("gravity_mps2"))

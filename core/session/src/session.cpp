@@ -22,6 +22,7 @@ constexpr double kMaxComDrop = 2.0;              // [m] below the initial CoM he
 constexpr double kLastWindow_s = 10.0;           // mean over the last 10 s
 constexpr double kMonitorThrust_N = 10.0;        // jets of a standing start are monitored above this thrust
 constexpr double kTouchdownClearance_m = 0.005;  // landing: soles this close to the ground are standing
+constexpr double kSettleClearance_m = 0.03;      // settling: a sole rocking up by less than this is standing
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -413,6 +414,13 @@ bool Session::tick() {
     ground_.com = kinematics_->com();
     ground_.clearance_m = std::min(X_L.p.z(), X_R.p.z());
     ground_.rpy = rpyFromRotation(readings_.R_WB);
+    {  // the base attitude with level soles: R_WB turned by the rotation taking the mean sole normal to e_z
+      const Vec3 n = (X_L.R.col(2) + X_R.R.col(2)).normalized();
+      const Mat3 R_level = Eigen::Quaterniond::FromTwoVectors(n, Vec3::UnitZ()).toRotationMatrix() * readings_.R_WB;
+      const Vec3 rpy_level = rpyFromRotation(R_level);
+      ground_.level_roll = rpy_level[0];
+      ground_.level_pitch = rpy_level[1];
+    }
     frame_.sole_tilt_deg[0] = std::acos(std::clamp(X_L.R(2, 2), -1.0, 1.0)) * kRadToDeg;
     frame_.sole_tilt_deg[1] = std::acos(std::clamp(X_R.R(2, 2), -1.0, 1.0)) * kRadToDeg;
     Summary::Ground& g = ground_summary_;
@@ -451,10 +459,15 @@ bool Session::tick() {
   // landing: soles within kTouchdownClearance of the ground count as standing, so the contact QP can move
   // the weight onto them (hovering on the ground, the jets carry nearly all of it and the measured forces
   // flicker around the contact threshold)
-  contact_cmd_.both_feet = contact_state_.bothFeet() || (ground_on_ && reference_generator_->landing() &&
-                                                         ground_.clearance_m < kTouchdownClearance_m);
+  // once settling, a landing stays on the contact QP while the soles are near the ground: the robot rocks
+  // from foot to foot as the weight comes onto the legs, and the flight QP would spool the jets back up
+  const bool landing = ground_on_ && reference_generator_->landing();
+  if (!landing) settling_ = false;
+  contact_cmd_.both_feet = contact_state_.bothFeet() || (landing && ground_.clearance_m < kTouchdownClearance_m) ||
+                           (settling_ && ground_.clearance_m < kSettleClearance_m);
   contact_cmd_.takeoff = pilot_.takeoff;
-  contact_cmd_.settle = reference_generator_->landing() && contact_cmd_.both_feet && contact_state_.oneFootOrMore();
+  contact_cmd_.settle = landing && contact_cmd_.both_feet && (contact_state_.oneFootOrMore() || settling_);
+  if (contact_cmd_.settle) settling_ = true;
   contact_cmd_.feet_level = reference_generator_->feetLevel();
   contact_cmd_.landing = reference_generator_->landing();
   frame_.landing = reference_generator_->landing();

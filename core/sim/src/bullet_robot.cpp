@@ -90,6 +90,28 @@ class ReservingMultiBodySolver : public btMultiBodyConstraintSolver {
   }
 };
 
+/// The multibody world, optionally without its unconstrained-motion prediction (see
+/// BulletWorldSettings::predict_motion): Bullet predicts every multibody's positions and the colliders'
+/// interpolation transforms each step for continuous collision detection of rigid bodies, which this
+/// world has none of; discrete collision detection and the multibody integration do not read them.
+class PlantWorld : public btMultiBodyDynamicsWorld {
+ public:
+  PlantWorld(btDispatcher* dispatcher, btBroadphaseInterface* broadphase, btMultiBodyConstraintSolver* solver,
+             btCollisionConfiguration* config, bool predict_motion)
+      : btMultiBodyDynamicsWorld(dispatcher, broadphase, solver, config), predict_motion_(predict_motion) {}
+
+ protected:
+  void predictUnconstraintMotion(btScalar timeStep) override {
+    if (predict_motion_)
+      btMultiBodyDynamicsWorld::predictUnconstraintMotion(timeStep);
+    else
+      btDiscreteDynamicsWorld::predictUnconstraintMotion(timeStep);  // rigid bodies only (there are none)
+  }
+
+ private:
+  bool predict_motion_;
+};
+
 }  // namespace
 
 void BulletWorldSettings::validate() const {
@@ -102,6 +124,9 @@ void BulletWorldSettings::validate() const {
     throwInputError(where + ".ground_friction", "must be a finite coefficient >= 0, got " + num(ground_friction));
   if (!std::isfinite(ground_restitution) || ground_restitution < 0.0 || ground_restitution > 1.0)
     throwInputError(where + ".ground_restitution", "must be in [0, 1], got " + num(ground_restitution));
+  if (!std::isfinite(solver_residual_threshold) || solver_residual_threshold < 0.0)
+    throwInputError(where + ".solver_residual_threshold",
+                    "must be a finite squared residual >= 0, got " + num(solver_residual_threshold));
   if (solver_iterations < 1)
     throwInputError(where + ".solver_iterations", "must be >= 1, got " + std::to_string(solver_iterations));
 }
@@ -147,10 +172,9 @@ struct BulletRobot::Impl {
     world.reset();
   }
 
-  void updateKinematics() {
-    mb->forwardKinematics(world_to_local, local_origin);
-    mb->updateCollisionObjectWorldTransforms(world_to_local, local_origin);
-  }
+  /// Colliders to the multibody's current state. Bullet's update fills world_to_local and local_origin
+  /// with the same forward-kinematics pass, so the pose cache can be read from them afterwards.
+  void updateCollisionTransforms() { mb->updateCollisionObjectWorldTransforms(world_to_local, local_origin); }
 };
 
 BulletRobot::BulletRobot(const model::RobotModel& model, const BulletWorldSettings& settings)
@@ -221,11 +245,12 @@ BulletRobot::BulletRobot(const model::RobotModel& model, const BulletWorldSettin
   im.dispatcher = std::make_unique<btCollisionDispatcher>(im.collision_config.get());
   im.broadphase = std::make_unique<btDbvtBroadphase>();
   im.solver = std::make_unique<ReservingMultiBodySolver>();
-  im.world = std::make_unique<btMultiBodyDynamicsWorld>(im.dispatcher.get(), im.broadphase.get(), im.solver.get(),
-                                                        im.collision_config.get());
+  im.world = std::make_unique<PlantWorld>(im.dispatcher.get(), im.broadphase.get(), im.solver.get(),
+                                          im.collision_config.get(), settings_.predict_motion);
   im.world->setGravity(btVector3(0.0, 0.0, -settings_.gravity));
   btContactSolverInfo& info = im.world->getSolverInfo();
   info.m_numIterations = settings_.solver_iterations;
+  info.m_leastSquaresResidualThreshold = settings_.solver_residual_threshold;
   info.m_solverMode |= SOLVER_USE_WARMSTARTING;  // makes the solver write impulses back to the manifold points
   im.world->addMultiBody(im.mb.get());
 
@@ -396,9 +421,29 @@ void BulletRobot::setState(const Configuration& q, const Velocity& nu) {
     mb.setJointPos(k, q.s[j]);
     mb.setJointVel(k, nu[6 + j]);
   }
-  impl_->updateKinematics();
-  updatePoseCache();
+  impl_->updateCollisionTransforms();
+  updatePoseCache(/*kinematics_done=*/true);
   // pending frame forces carry lever arms of the old state
+  for (int b = 0; b < nb_; ++b) {
+    pending_force_W_[b].setZero();
+    pending_torque_W_[b].setZero();
+    has_pending_[b] = 0;
+  }
+}
+
+void BulletRobot::moveBase(const SE3& X_delta, const Vec3& v_B, const Vec3& omega_B) {
+  if (!X_delta.R.allFinite() || !X_delta.p.allFinite() || !v_B.allFinite() || !omega_B.allFinite())
+    throwInputError("BulletRobot::moveBase", "non-finite motion");
+  btMultiBody& mb = *impl_->mb;
+  for (SE3& X : X_WB_) X = X_delta * X;
+  const SE3& X_WB = X_WB_[0];
+  const Vec3 r = X_WB.R * c_B_[0];  // base CoM offset, world axes
+  mb.setBasePos(btVec(X_WB.p + r));
+  mb.setWorldToBaseRot(quatOf(X_WB.R * R_BL_[0]).inverse());
+  mb.setBaseOmega(btVec(omega_B));
+  mb.setBaseVel(btVec(v_B + omega_B.cross(r)));
+  const btTransform T_delta = btPose(X_delta);
+  for (auto& col : impl_->colliders) col->setWorldTransform(T_delta * col->getWorldTransform());
   for (int b = 0; b < nb_; ++b) {
     pending_force_W_[b].setZero();
     pending_torque_W_[b].setZero();
@@ -429,12 +474,12 @@ const SE3& BulletRobot::bodyPose(int body) const {
   return X_WB_[body];
 }
 
-void BulletRobot::updatePoseCache() {
+void BulletRobot::updatePoseCache(bool kinematics_done) {
   // One forward-kinematics pass gives every Bullet link frame L (index b = link + 1, 0 = base):
   // world_to_local[b] is the rotation world → L, local_origin[b] the position of L (the CoM).
   // Then X_WB = X_WL X_LB with X_LB = (R_BLᵀ, −R_BLᵀ c_B): R_WB = R_WL R_BLᵀ, p_WB = p_WL − R_WB c_B.
   Impl& im = *impl_;
-  im.mb->forwardKinematics(im.world_to_local, im.local_origin);
+  if (!kinematics_done) im.mb->forwardKinematics(im.world_to_local, im.local_origin);
   for (int b = 0; b < nb_; ++b) {
     const Mat3 R_WL = fromBt(btMatrix3x3(im.world_to_local[b].inverse()));
     SE3& X = X_WB_[b];

@@ -15,6 +15,7 @@ void JointServoSettings::validate() const {
   positive(torque_limit_Nm, "torque_limit_Nm");
   positive(torque_rate_limit_Nmps, "torque_rate_limit_Nmps");
   positive(period_s, "period_s");
+  positive(contact_period_s, "contact_period_s");
   if (!(k_i >= 0.0)) throwInputError("joint_servo", "k_i must be >= 0");
   if (!(k_i_contact >= 0.0)) throwInputError("joint_servo", "k_i_contact must be >= 0");
   if (!(torque_weight >= 0.0) || !(regularization >= 0.0))
@@ -44,9 +45,9 @@ void JointServo::reset() {
 }
 
 const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, const Velocity& nu,
-                                          const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext,
+                                          const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext, double Ts,
                                           bool in_contact) {
-  const double Ts = settings_.period_s;
+  if (!(Ts > 0.0)) throwInputError("joint_servo", "update interval must be > 0, got " + std::to_string(Ts));
   const double E_max = settings_.integral_limit_rad;
   // 1. integral of the previous error (forward Euler), saturated
   E_v_ = (E_v_ + Ts * e_v_prev_).cwiseMax(-E_max).cwiseMin(E_max);

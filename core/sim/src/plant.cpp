@@ -31,11 +31,15 @@ void PlantSettings::validate() const {
     throwInputError("plant",
                     "momentum_projection assumes Bullet's semi-implicit (leapfrog) integrator: turn it "
                     "off to use world.rk4");
-  const double ratio = servo.period_s / world.dt;
-  if (std::abs(ratio - std::round(ratio)) > 1e-9 || std::round(ratio) < 1)
-    throwInputError("joint_servo", "period_s (" + std::to_string(servo.period_s) +
-                                       " s) must be a whole multiple of the physics step dt (" +
-                                       std::to_string(world.dt) + " s)");
+  const std::pair<const char*, double> periods[] = {{"period_s", servo.period_s},
+                                                    {"contact_period_s", servo.contact_period_s}};
+  for (const auto& [name, period] : periods) {
+    const double ratio = period / world.dt;
+    if (std::abs(ratio - std::round(ratio)) > 1e-9 || std::round(ratio) < 1)
+      throwInputError("joint_servo", std::string(name) + " (" + std::to_string(period) +
+                                         " s) must be a whole multiple of the physics step dt (" +
+                                         std::to_string(world.dt) + " s)");
+  }
 }
 
 namespace {
@@ -57,6 +61,7 @@ Plant::Plant(const model::RobotModel& model, const PlantSettings& settings)
       injector_(turbines_, rpm_),
       noise_(settings_.seed) {
   servo_ratio_ = static_cast<int>(std::lround(settings_.servo.period_s / settings_.world.dt));
+  servo_contact_ratio_ = static_cast<int>(std::lround(settings_.servo.contact_period_s / settings_.world.dt));
   const std::string* names[2] = {&settings_.left_foot_frame, &settings_.right_foot_frame};
   for (int i = 0; i < 2; ++i)
     if (auto f = model.frameIndex(*names[i])) foot_frame_[i] = *f;
@@ -84,6 +89,7 @@ void Plant::reset(const Configuration& q, const Velocity& nu, const Eigen::Vecto
     throwInputError("plant reset", "state sizes do not match the robot (" + std::to_string(model_.dofs()) +
                                        " joints, " + std::to_string(model_.jets.size()) + " jets)");
   k_ = 0;
+  k_servo_ = -1;
   have_h_ = false;
   noise_.reseed(settings_.seed);
   rpm_.reset();
@@ -100,6 +106,7 @@ void Plant::reset(const Configuration& q, const Velocity& nu, const Eigen::Vecto
     robot_.generalizedAcceleration(nu_dot_);
     robot_.setState(q, nu - 0.5 * settings_.world.dt * nu_dot_);
     servo_.reset();
+    k_servo_ = -1;  // the first step updates the servo again, from the stored state
   }
 }
 
@@ -138,14 +145,24 @@ void Plant::updateServo() {
     Q_ext_.noalias() += J_.topRows<3>().transpose() * c.force_W;
     Q_ext_.noalias() += J_.bottomRows<3>().transpose() * c.torque_W;
   }
-  robot_.setJointTorques(servo_.update(dyn_, nu_, s_dot_ref_, Q_ext_, in_contact));
+  const double Ts = k_servo_ < 0 ? settings_.world.dt : static_cast<double>(k_ - k_servo_) * settings_.world.dt;
+  k_servo_ = k_;
+  robot_.setJointTorques(servo_.update(dyn_, nu_, s_dot_ref_, Q_ext_, Ts, in_contact));
+}
+
+bool Plant::servoDue() const {
+  if (k_servo_ < 0) return true;
+  bool touching = false;
+  for (int b : contact_bodies_)
+    if (robot_.contact(b).points > 0) touching = true;
+  return k_ - k_servo_ >= (touching ? servo_contact_ratio_ : servo_ratio_);
 }
 
 void Plant::step() {
   injector_.applyDue(time());
   turbines_.step(settings_.world.dt);
   applyJetForces();
-  if (k_ % servo_ratio_ == 0) updateServo();
+  if (servoDue()) updateServo();
   if (settings_.momentum_projection) beginMomentumStep();
   robot_.step();
   ++k_;
@@ -205,9 +222,10 @@ void Plant::projectMomentum() {
   B.bottomRows<3>() = A.leftCols<6>().bottomRows<3>() + skew(c) * A.leftCols<6>().topRows<3>();
   const Vec6 d_nu = B.partialPivLu().solve(h_target - h_O);
   nu_.head<6>() += d_nu;
-  q_.p_WB += dt * d_nu.head<3>();
-  q_.R_WB = expSO3(dt * d_nu.tail<3>()) * q_.R_WB;
-  robot_.setState(q_, nu_);
+  // the base pose moves by dt·Δν_b (rotation about the base origin), and the whole robot with it
+  SE3 X_delta{expSO3(dt * d_nu.tail<3>()), Vec3::Zero()};
+  X_delta.p = q_.p_WB + dt * d_nu.head<3>() - X_delta.R * q_.p_WB;
+  robot_.moveBase(X_delta, nu_.segment<3>(0), nu_.segment<3>(3));
   h_O_ = h_target;
 }
 

@@ -110,7 +110,15 @@ struct FlightControllerSettings {
   double settle_idle_thrust_N = 2.0;     ///< settling ends when every jet is at or below this thrust [N]
   /// [1/s] > 0: settling fixes Ṫ_k = −rate·T_k (every jet decays alike, so the jets' moment pattern of the
   /// hover is kept while the ground takes the weight); 0: the ground-force ramp above instead.
-  double settle_thrust_decay_rate = 0.4;
+  double settle_thrust_decay_rate = 1.0;
+  /// Settling: the momentum task's angular rows are weighted by (jets' share of the weight)^power — the
+  /// jets' authority over the attitude vanishes as they throttle down, and the QP then only moved the arms
+  /// against the measured ground wrench, which rocked the robot from foot to foot (0: no fade).
+  double settle_momentum_fade_power = 0.5;
+  /// Settling: the linear rows get this fraction of the angular rows' weight. Standing, the feet carry any
+  /// force; with the jets fixed, the linear rows asked the arms to tilt the jets against every measured
+  /// ground-force transient.
+  double settle_linear_weight_scale = 0.0;
   std::string left_sole_frame = "l_sole", right_sole_frame = "r_sole";
   // ---- feet levelling before a touchdown (this project's landing task) ------------------------------
   double weight_feet_level = 200.0;  ///< ‖P_xy(J_F,ω ν(ṡ)) − k φ‖² per sole, scaled by ContactCommand::feet_level
@@ -276,7 +284,9 @@ class FlightController {
   bool warm_c_ = false, was_in_contact_ = false;
   bool contact_ = false;  // this step's extra terms are on
   Eigen::VectorXd u_c_;
-  Eigen::MatrixXd task_Bc_;                                                  // 6×nc
+  Eigen::MatrixXd task_Bc_;  // 6×nc
+  Eigen::MatrixXd task_Bw_;  // 6×nc, rows weighted (settling)
+  Vec6 task_bw_ = Vec6::Zero();
   Eigen::Matrix<double, 12, 1> f_c_ = Eigen::Matrix<double, 12, 1>::Zero();  // f̂_c
   dynamics::Jacobian J_F_[2];                                                // sole Jacobians (6×nv)
   SE3 X_F_[2];                                                               // sole poses

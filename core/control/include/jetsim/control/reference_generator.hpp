@@ -19,6 +19,8 @@
 // Allocation-free after construction (waypoint storage is reserved; setWaypoints copies into it).
 #pragma once
 
+#include <limits>
+
 #include <string>
 #include <string_view>
 #include <vector>
@@ -47,6 +49,9 @@ struct GroundInput {
   Vec3 com = Vec3::Zero();   ///< [m] measured CoM (the standing reference p_land after a touchdown)
   double clearance_m = 1e9;  ///< [m] height of the lowest sole above the ground
   Vec3 rpy = Vec3::Zero();   ///< [rad] measured base roll, pitch, yaw (held on the ground after a failure)
+  /// [rad] roll and pitch of the base orientation with which the soles would lie flat: the measured base
+  /// orientation turned by the rotation that takes the mean sole normal to the vertical. NaN: unknown.
+  double level_roll = std::numeric_limits<double>::quiet_NaN(), level_pitch = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Named maneuvers of the service and the scenarios' timeline. The paper's "forward" is mf = −1 (the
@@ -112,6 +117,9 @@ struct ReferenceGeneratorSettings {
   /// The feet-levelling task (flight_controller.hpp) fades in while landing from this sole clearance
   /// down to the second one, where it has its full weight [m].
   double feet_level_start_m = 1.0, feet_level_full_m = 0.4;
+  /// On the ground after a landing, the roll/pitch reference is the attitude with level soles
+  /// (GroundInput::level_roll/pitch) instead of 0, taken without the rotational smoother.
+  bool stand_on_level_soles = true;
   void validate() const;  ///< positive periods and steps, ordered limits; throws InputError naming the field
 };
 

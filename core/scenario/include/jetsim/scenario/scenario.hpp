@@ -29,7 +29,10 @@
 //                      "thrust_N", "contact_force_N", "rpm"}   standard deviations, ≥ 0 (default 0)
 //     "rates": {"control_hz": 100, "physics_hz": 1000}       physics_hz a whole multiple of control_hz
 //     "world": {"ground": false, "gravity_mps2": 9.81,      (ground contact is off by default: flight)
-//               "momentum_projection": true}            (sim::PlantSettings, plant.hpp)
+//               "momentum_projection": true,            (sim::PlantSettings, plant.hpp)
+//               "servo_period_s": 0.01,                 joint servo period in the air and while a body
+//               "servo_contact_period_s": 0.001}        touches the ground (joint_servo.hpp); whole
+//                                                       multiples of the physics step
 //     "detector": {"rpm_threshold", "confirmation_time_s", "window"}
 //     "maneuvers": [ {"start_s": 5, "end_s": 10, "maneuver": "up"} ]   the pilot's timeline (spec §5.3):
 //                                             the maneuver's buttons are held while start_s < t < end_s;

@@ -247,6 +247,7 @@ class Session {
   std::array<double, 5> descent_mps_{};  // downward sole speed of the last 5 control steps
   std::size_t descent_next_ = 0;
   bool was_flying_ = false;
+  bool settling_ = false;  // a landing's settle has begun (cleared when the landing ends)
   Summary::Ground ground_summary_;
   Eigen::VectorXi status_;
   TelemetryFrame frame_;

@@ -106,6 +106,13 @@ struct BulletWorldSettings {
   bool joint_damping = true;        // apply −d·ṡ with d = model.joints[i].damping [N m s/rad]
   bool rk4 = false;                 // btMultiBody::useRK4Integration instead of semi-implicit Euler (see top)
   int solver_iterations = 50;       // sequential-impulse iterations for contacts and limits [-], ≥ 1
+  // The solver stops early once an iteration changes no row by more than √threshold (Bullet's squared
+  // residual, in the rows' velocity units: 1e-16 → 1e-8 m/s or rad/s); 0 = always solver_iterations.
+  double solver_residual_threshold = 1e-16;
+  // Bullet's per-step prediction of the multibody's positions and collider interpolation transforms, which
+  // only continuous collision detection of rigid bodies reads; this world has none, so it is skipped
+  // (true restores it; runs are bit-identical either way, tests/sim/test_bullet_robot.cpp).
+  bool predict_motion = false;
 
   /// Throws InputError naming the bad field and its value.
   void validate() const;
@@ -142,6 +149,11 @@ class BulletRobot {
   /// Discards pending addForceAtFrame forces (their lever arms belong to the old state); the held joint
   /// torques stay. Throws InputError on wrong sizes or non-finite values.
   void setState(const Configuration& q, const Velocity& nu);
+  /// Moves the whole robot rigidly: every body pose X becomes X_delta · X (joint positions unchanged), and
+  /// sets the base twist (v_B, ω_B) (joint rates unchanged). Equivalent to setState with the moved base pose
+  /// and that twist, without a forward-kinematics pass: the cached body poses and the colliders are moved
+  /// by X_delta instead. Same pending-force rule as setState.
+  void moveBase(const SE3& X_delta, const Vec3& v_B, const Vec3& omega_B);
   /// Reads the state back. q.s and ν are resized only if their sizes are wrong (then they allocate).
   void getState(Configuration& q, Velocity& nu) const;
 
@@ -187,7 +199,9 @@ class BulletRobot {
   void applyInputsToBullet(bool with_gravity);
   void collectContacts();
   void updateLimitRows();  // adds the limits of joints near a limit to the world, removes the others
-  void updatePoseCache();  // X_WB_ from Bullet's current state (one forward-kinematics pass)
+  // X_WB_ from Bullet's current state: one forward-kinematics pass, or none when the link frames were just
+  // computed (kinematics_done: Impl::world_to_local and local_origin are current)
+  void updatePoseCache(bool kinematics_done = false);
 
   const model::RobotModel& model_;
   BulletWorldSettings settings_;

@@ -1,7 +1,7 @@
 // Low-level joint velocity servo of the plant (controller-spec §4.10, flight version).
 //
 // The flight controller commands joint velocities ṡ*; the robot's joints are torque driven. Every servo
-// period (default 1 ms) this servo
+// period (in the air 10 ms, as in the spec; 1 ms while a body touches the ground) this servo
 //   1. integrates the velocity error with forward Euler, E_v ← clamp(E_v + Ts·(ṡ − ṡ*)_(previous), ±50°);
 //   2. asks for the joint acceleration s̈* = −(k_p ė_v + k_i E_v) (k_i_contact on the ground);
 //   3. finds the torque whose forward-dynamics joint acceleration is closest to it,
@@ -37,11 +37,14 @@ struct JointServoSettings {
   double torque_rate_limit_Nmps = 300.0;            // [N m/s]
   double torque_weight = 1e-3;                      // w_τ of the torque QP
   double regularization = 1e-4;                     // added to the Hessian
-  // [s] servo period (a multiple of the physics step). The paper's torque loop runs at the controller's
-  // 100 Hz; here it runs with every 1 ms physics step: standing on the ground with the spec's gains and the
-  // torques held for 10 ms, the ankle loop oscillated and the robot fell within 3 s
-  // (tests/sim/test_plant.cpp, StandsOnTheGroundWithJetsOff, checks standing at the defaults).
-  double period_s = 0.001;
+  // [s] servo period in the air (a multiple of the physics step): the spec's torque loop runs with the
+  // controller at 100 Hz and its torques are held for the 10 physics steps in between.
+  double period_s = 0.01;
+  // [s] servo period while any body touches the ground. Standing on the soles with the spec's gains and the
+  // torques held for 10 ms, the ankle loop oscillated and the robot fell within 3 s, so on the ground the
+  // servo runs with every 1 ms physics step (tests/sim/test_plant.cpp, StandsOnTheGroundWithJetsOff, checks
+  // standing at the defaults).
+  double contact_period_s = 0.001;
   void validate() const;  // throws InputError naming the field
 };
 
@@ -50,11 +53,12 @@ class JointServo {
   JointServo(const model::RobotModel& model, const JointServoSettings& settings);
 
   void reset();
-  /// One servo update. `dyn` must hold the current configuration (setConfiguration called); `nu` is the
-  /// current velocity; `Q_ext` the generalized external force (nv), e.g. Σ J_kᵀ f_k of the jets and the
-  /// measured contact wrenches; `in_contact` selects k_i_contact instead of k_i.
+  /// One servo update, `Ts` [s] after the previous one (the integral and the rate limit use it). `dyn`
+  /// must hold the current configuration (setConfiguration called); `nu` is the current velocity; `Q_ext`
+  /// the generalized external force (nv), e.g. Σ J_kᵀ f_k of the jets and the measured contact wrenches;
+  /// `in_contact` selects k_i_contact instead of k_i.
   const Eigen::VectorXd& update(dynamics::FloatingBaseDynamics& dyn, const Velocity& nu,
-                                const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext,
+                                const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext, double Ts,
                                 bool in_contact = false);
   const Eigen::VectorXd& torque() const { return tau_cmd_; }
   const Eigen::VectorXd& velocityErrorIntegral() const { return E_v_; }

@@ -7,7 +7,8 @@
 // One physics step (dt, default 1 ms) starting at t_k = k·dt:
 //   1. faults due at t_k are applied;
 //   2. every turbine integrates its held thrust-rate command over dt (fault overlays inside);
-//   3. every servo period (default 1 ms) the joint servo computes torques from the state at t_k, the
+//   3. every servo period (10 ms in the air, 1 ms while a body touches the ground; the first step after
+//      reset always updates) the joint servo computes torques from the state at t_k, the
 //      held joint velocity setpoint, the jet forces and the contact wrenches of the last step (the
 //      robot's force/torque sensing); torques are held in between;
 //   4. each jet's force T_k a_k acts at its frame origin (a_k = R_WJ · axis, spec §1.3);
@@ -125,6 +126,7 @@ class Plant {
  private:
   void applyJetForces();
   void updateServo();
+  bool servoDue() const;     // whether step k_ updates the servo (see the header comment)
   void beginMomentumStep();  // records q_n and the external wrench about O of the coming step
   void projectMomentum();    // after the step: the base correction of the header comment
   Vec6 footWrench(int frame) const;
@@ -139,7 +141,9 @@ class Plant {
   FaultInjector injector_;
   GaussianNoise noise_;
   long k_ = 0;
-  int servo_ratio_ = 10;
+  int servo_ratio_ = 10;         // physics steps per servo update in the air
+  int servo_contact_ratio_ = 1;  // ... while a body touches the ground
+  long k_servo_ = -1;            // step of the last servo update (-1: none since reset)
   int foot_frame_[2] = {-1, -1};
   Configuration q_;
   Velocity nu_, nu_dot_;
