@@ -196,6 +196,22 @@ void readNoise(const Reader& r, const json& j, sim::PlantSettings& p) {
   r.validated(p.noise, path);
 }
 
+/// The optional keys of one JSON object: each setter keeps the default when its key is absent.
+struct OptionalKeys {
+  const Reader& r;
+  const json& j;
+  const std::string& path;
+  void nonneg(const char* key, double& out) const {
+    if (j.contains(key)) out = r.nonNegative(j[key], Reader::child(path, key));
+  }
+  void pos(const char* key, double& out) const {
+    if (j.contains(key)) out = r.positive(j[key], Reader::child(path, key));
+  }
+  void flag(const char* key, bool& out) const {
+    if (j.contains(key)) out = r.boolean(j[key], Reader::child(path, key));
+  }
+};
+
 void readController(const Reader& r, const json& j, control::FlightControllerSettings& c) {
   const std::string path = "controller";
   r.object(j, path,
@@ -232,51 +248,43 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
             "settle_idle_thrust_N",
             "weight_feet_level",
             "feet_level_gain"});
-  auto nonneg = [&](const char* key, double& out) {
-    if (j.contains(key)) out = r.nonNegative(j[key], Reader::child(path, key));
-  };
-  auto pos = [&](const char* key, double& out) {
-    if (j.contains(key)) out = r.positive(j[key], Reader::child(path, key));
-  };
+  const OptionalKeys keys{r, j, path};
   auto vec = [&](const char* key, Vec3& out) {
     if (j.contains(key)) out = r.positiveVec3(j[key], Reader::child(path, key));
   };
-  nonneg("weight_momentum", c.weight_momentum);
-  nonneg("weight_consistency", c.weight_consistency);
-  nonneg("weight_postural", c.weight_postural);
-  nonneg("weight_joint_velocity", c.weight_joint_velocity);
-  nonneg("weight_thrust_rate", c.weight_thrust_rate);
-  pos("hessian_regularization", c.hessian_regularization);
-  pos("thrust_rate_max_Nps", c.thrust_rate_max_Nps);
-  pos("joint_velocity_max_radps", c.joint_velocity_max_radps);
-  pos("epsilon_T", c.epsilon_T);
-  pos("epsilon_s", c.epsilon_s);
-  nonneg("thrust_bound_decay_rate", c.thrust_bound_decay_rate);
-  pos("K_O", c.K_O);
+  keys.nonneg("weight_momentum", c.weight_momentum);
+  keys.nonneg("weight_consistency", c.weight_consistency);
+  keys.nonneg("weight_postural", c.weight_postural);
+  keys.nonneg("weight_joint_velocity", c.weight_joint_velocity);
+  keys.nonneg("weight_thrust_rate", c.weight_thrust_rate);
+  keys.pos("hessian_regularization", c.hessian_regularization);
+  keys.pos("thrust_rate_max_Nps", c.thrust_rate_max_Nps);
+  keys.pos("joint_velocity_max_radps", c.joint_velocity_max_radps);
+  keys.pos("epsilon_T", c.epsilon_T);
+  keys.pos("epsilon_s", c.epsilon_s);
+  keys.nonneg("thrust_bound_decay_rate", c.thrust_bound_decay_rate);
+  keys.pos("K_O", c.K_O);
   vec("K_P", c.K_P);
   vec("K_D", c.K_D);
   vec("c0", c.c0);
   vec("c1", c.c1);
   // ground phases (docs/ground.md)
-  nonneg("weight_feet_velocity", c.weight_feet_velocity);
-  nonneg("weight_contact_rate", c.weight_contact_rate);
-  pos("contact_rate_max", c.contact_rate_max);
-  nonneg("takeoff_epsilon_step", c.takeoff_epsilon_step);
-  nonneg("takeoff_force_threshold_N", c.takeoff_force_threshold_N);
-  if (j.contains("contact_wrench_from_measurement"))
-    c.contact_wrench_from_measurement =
-        r.boolean(j["contact_wrench_from_measurement"], path + ".contact_wrench_from_measurement");
-  if (j.contains("hold_legs_in_contact"))
-    c.hold_legs_in_contact = r.boolean(j["hold_legs_in_contact"], path + ".hold_legs_in_contact");
-  nonneg("weight_contact_jet_moment", c.weight_contact_jet_moment);
-  nonneg("contact_jet_moment_gain", c.contact_jet_moment_gain);
-  nonneg("settle_thrust_decay_rate", c.settle_thrust_decay_rate);
-  nonneg("settle_momentum_fade_power", c.settle_momentum_fade_power);
-  nonneg("settle_linear_weight_scale", c.settle_linear_weight_scale);
-  nonneg("settle_rate_max", c.settle_rate_max);
-  nonneg("settle_idle_thrust_N", c.settle_idle_thrust_N);
-  nonneg("weight_feet_level", c.weight_feet_level);
-  nonneg("feet_level_gain", c.feet_level_gain);
+  keys.nonneg("weight_feet_velocity", c.weight_feet_velocity);
+  keys.nonneg("weight_contact_rate", c.weight_contact_rate);
+  keys.pos("contact_rate_max", c.contact_rate_max);
+  keys.nonneg("takeoff_epsilon_step", c.takeoff_epsilon_step);
+  keys.nonneg("takeoff_force_threshold_N", c.takeoff_force_threshold_N);
+  keys.flag("contact_wrench_from_measurement", c.contact_wrench_from_measurement);
+  keys.flag("hold_legs_in_contact", c.hold_legs_in_contact);
+  keys.nonneg("weight_contact_jet_moment", c.weight_contact_jet_moment);
+  keys.nonneg("contact_jet_moment_gain", c.contact_jet_moment_gain);
+  keys.nonneg("settle_thrust_decay_rate", c.settle_thrust_decay_rate);
+  keys.nonneg("settle_momentum_fade_power", c.settle_momentum_fade_power);
+  keys.nonneg("settle_linear_weight_scale", c.settle_linear_weight_scale);
+  keys.nonneg("settle_rate_max", c.settle_rate_max);
+  keys.nonneg("settle_idle_thrust_N", c.settle_idle_thrust_N);
+  keys.nonneg("weight_feet_level", c.weight_feet_level);
+  keys.nonneg("feet_level_gain", c.feet_level_gain);
   if (j.contains("schedule")) {
     const json& s = j["schedule"];
     const std::string sp = path + ".schedule";
@@ -327,12 +335,7 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
             "omega_settling_s", "rotation_gain", "landing_gain", "landing_speed_min", "landing_speed_max",
             "feet_level_start_m", "feet_level_full_m", "stand_on_level_soles"});
   control::ReferenceGeneratorSettings& g = sc.references;
-  auto nonneg = [&](const char* key, double& out) {
-    if (j.contains(key)) out = r.nonNegative(j[key], Reader::child(path, key));
-  };
-  auto pos = [&](const char* key, double& out) {
-    if (j.contains(key)) out = r.positive(j[key], Reader::child(path, key));
-  };
+  const OptionalKeys keys{r, j, path};
   auto nonnegVec = [&](const char* key, Vec3& out) {
     if (!j.contains(key)) return;
     out = r.vec3(j[key], Reader::child(path, key));
@@ -343,25 +346,24 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
   };
   nonnegVec("step_m", g.step_m);
   nonnegVec("step_rpy_deg", g.step_rpy_deg);
-  nonneg("fault_slowdown_rate", g.fault_slowdown_rate);
-  nonneg("fault_slowdown_s", g.fault_slowdown_s);
-  nonneg("landing_gain", g.landing_gain);
-  pos("landing_speed_min", g.landing_speed_min);
-  pos("landing_speed_max", g.landing_speed_max);
-  nonneg("feet_level_start_m", g.feet_level_start_m);
-  nonneg("feet_level_full_m", g.feet_level_full_m);
-  if (j.contains("stand_on_level_soles"))
-    g.stand_on_level_soles = r.boolean(j["stand_on_level_soles"], path + ".stand_on_level_soles");
+  keys.nonneg("fault_slowdown_rate", g.fault_slowdown_rate);
+  keys.nonneg("fault_slowdown_s", g.fault_slowdown_s);
+  keys.nonneg("landing_gain", g.landing_gain);
+  keys.pos("landing_speed_min", g.landing_speed_min);
+  keys.pos("landing_speed_max", g.landing_speed_max);
+  keys.nonneg("feet_level_start_m", g.feet_level_start_m);
+  keys.nonneg("feet_level_full_m", g.feet_level_full_m);
+  keys.flag("stand_on_level_soles", g.stand_on_level_soles);
   if (j.contains("roll_limit_deg")) g.roll_limit_deg = r.number(j["roll_limit_deg"], path + ".roll_limit_deg", 0, 90);
   if (j.contains("pitch_min_deg")) g.pitch_min_deg = r.number(j["pitch_min_deg"], path + ".pitch_min_deg", -90, 90);
   if (j.contains("pitch_max_deg")) g.pitch_max_deg = r.number(j["pitch_max_deg"], path + ".pitch_max_deg", -90, 90);
   if (g.pitch_min_deg > g.pitch_max_deg)
     r.fail(path + ".pitch_min_deg", "must not exceed pitch_max_deg (" + numberText(g.pitch_max_deg) + ")");
-  pos("com_settling_s", g.com_settling_s);
-  pos("jerk_settling_s", g.jerk_settling_s);
-  pos("joint_settling_s", g.joint_settling_s);
-  pos("omega_settling_s", g.omega_settling_s);
-  nonneg("rotation_gain", g.rotation_gain);
+  keys.pos("com_settling_s", g.com_settling_s);
+  keys.pos("jerk_settling_s", g.jerk_settling_s);
+  keys.pos("joint_settling_s", g.joint_settling_s);
+  keys.pos("omega_settling_s", g.omega_settling_s);
+  keys.nonneg("rotation_gain", g.rotation_gain);
   if (j.contains("post_fault")) {
     const json& files = j["post_fault"];
     const std::string fp = path + ".post_fault";
