@@ -76,6 +76,12 @@ int cmdRefgen(const std::vector<std::string>& args) {
       if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 9)
         throwInputError("jetsim refgen: --max-iter", "expected a non-negative integer, got '" + s + "'");
       settings.max_iterations = std::stoi(s);
+    } else if (a == "--landing") {
+      settings.landing = true;
+    } else if (a == "--landing-com-box-m") {
+      settings.landing_com_box_m = parseNumber(a, value("--landing-com-box-m"));
+    } else if (a == "--landing-sole-tilt-deg") {
+      settings.landing_sole_tilt_rad = parseNumber(a, value("--landing-sole-tilt-deg")) * M_PI / 180.0;
     } else if (a == "--verbose") {
       settings.print_level = 5;
     } else {
@@ -107,7 +113,14 @@ int cmdRefgen(const std::vector<std::string>& args) {
             << sol.status << " in " << sol.iterations << " iterations, " << std::setprecision(3) << sol.solve_time_s
             << " s\n  |L_dot| = " << sol.L_dot.norm() << ", clearances self " << sol.self_collision_min_m << " m, cone "
             << sol.exhaust_cone_min_m << " m, det(C C^T) " << sol.manipulability_initial << " -> "
-            << sol.manipulability_final << "\n  wrote " << out << "\n";
+            << sol.manipulability_final << "\n";
+  if (settings.landing) {
+    const auto geo = problem.landingGeometry(sol.x);
+    std::cout << "  landing: sole tilts " << geo.sole_tilt_rad[0] * 180.0 / M_PI << " / "
+              << geo.sole_tilt_rad[1] * 180.0 / M_PI << " deg, CoM offset " << geo.com_offset_m.x() << ", "
+              << geo.com_offset_m.y() << " m\n";
+  }
+  std::cout << "  wrote " << out << "\n";
   return sol.success ? 0 : 4;
 }
 
@@ -118,10 +131,13 @@ const CommandRegistration kRegistration{
      "         [--urdf FILE] [--config REFGEN.json] [--initial-posture FILE] [--epsilon E]\n"
      "         [--regularization W] [--thrust-margin M]\n"
      "         [--tilt-range-deg D] [--max-iter N] [--verbose]\n"
+     "         [--landing [--landing-com-box-m B] [--landing-sole-tilt-deg D]]\n"
      "      offline reference generator: hovering posture, attitude and thrusts with one jet lost (or none),\n"
      "      solved with Ipopt; ROBOT_DIR holds model.urdf (or --urdf), jets.json, joints.json, refgen.json;\n"
      "      --thrust-margin M: healthy jets T <= (1 - M) T_max (default 0.1; 0 = the spec's T_max), so that the\n"
      "      controller keeps thrust authority; --tilt-range-deg D: roll, pitch within D of the initial guess (50)\n"
+     "      --landing: a landing posture: both soles level (within D, 0.5 deg) and at one height, the CoM\n"
+     "      within B (0.01 m) of the soles' centre along x and y, the legs over 0.9 of their range\n"
      "      exit code 0 solved, 4 Ipopt did not succeed (the file is written anyway), 1 bad input\n",
      cmdRefgen, 30}};
 }  // namespace

@@ -111,6 +111,60 @@ TEST(ContactPhase, TaskColumnsMatchFiniteDifferencesOfTheMomentumRate) {
   }
 }
 
+/// (p_G − c)_xy at q, c = ½ Σ_F (p_F + R_F c_S), c_S the centre of the controller's CoP rectangle.
+Eigen::Vector2d comOverSoles(const model::RobotModel& m, const Configuration& q, const Vec3& c_S) {
+  dynamics::FloatingBaseDynamics dyn(m);
+  dyn.setConfiguration(q);
+  Vec3 c = Vec3::Zero();
+  for (const char* sole : {"l_sole", "r_sole"}) {
+    const SE3 X = dyn.framePose(*m.frameIndex(sole));
+    c += 0.5 * (X.p + X.R * c_S);
+  }
+  return (dyn.com() - c).head<2>();
+}
+
+// The landing's feet-centring task: its joint columns are the derivatives of (p_G − c)_xy along each joint
+// (the CoM moves with the legs' mass, the sole centres with the soles' position and rotation).
+TEST(ContactPhase, FeetCentringColumnsMatchFiniteDifferences) {
+  Standing st;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int j = 0; j < st.m.dofs(); ++j) st.r.s[j] += u(rng);
+  st.r.R_WB = rotationFromRpy(Vec3(0.1, -0.05, 0.4));
+  for (Vec6& w : st.r.wrench_feet_W) w.setZero();  // in the air
+  control::FlightControllerSettings settings;
+  settings.weight_feet_centring = 200.0;  // off by default
+  FlightController c(st.m, settings);
+  ContactCommand contact;
+  contact.landing = true;
+  contact.feet_level = 1.0;
+  c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
+  ASSERT_FALSE(st.diag.contact_qp);
+
+  Configuration q = Configuration::zero(st.m.dofs());
+  q.p_WB = st.r.p_WB;
+  q.R_WB = st.r.R_WB;
+  q.s = st.r.s;
+  const control::ContactWrenchSettings& cs = c.contactConstraints().settings();
+  const Vec3 c_S(0.5 * (cs.cop_x_min_m + cs.cop_x_max_m), 0.5 * (cs.cop_y_min_m + cs.cop_y_max_m), 0.0);
+  const auto& J = c.feetCentringJacobian();
+  ASSERT_EQ(J.cols(), 6 + st.m.dofs());
+  const double h = 1e-6;
+  double worst = 0.0, scale = 0.0;
+  for (int j = 0; j < st.m.dofs(); ++j) {
+    Configuration qp = q, qm = q;
+    qp.s[j] += h;
+    qm.s[j] -= h;
+    const Eigen::Vector2d fd = (comOverSoles(st.m, qp, c_S) - comOverSoles(st.m, qm, c_S)) / (2.0 * h);
+    worst = std::max(worst, (J.col(6 + j) - fd).norm());
+    scale = std::max(scale, fd.norm());
+  }
+  EXPECT_GT(scale, 0.1);  // the legs do move the soles under the CoM
+  EXPECT_LT(worst, 1e-6 * scale);
+  // a translation of the base moves CoM and soles alike
+  EXPECT_LT(J.leftCols<3>().norm(), 1e-9);
+}
+
 // Taking off: the vertical rate bounds go negative after ~11 steps (1 − 2 tanh(0.05 k) < 0), the planned
 // ground forces fall and the jets' rates rise; the legs are held; the planned wrenches keep every row.
 TEST(ContactPhase, TakeOffDrivesTheGroundForcesDownAndTheJetsUp) {
@@ -146,8 +200,8 @@ TEST(ContactPhase, TakeOffDrivesTheGroundForcesDownAndTheJetsUp) {
   EXPECT_DOUBLE_EQ(c2.contactProblem().lb[K + 2], -100.0);
 }
 
-// Settling after a touchdown (default): every jet decays alike, Ṫ_k = −r T_k (r = settle_thrust_decay_rate), while the momentum task
-// moves the planned ground forces up. The alternative (settle_thrust_decay_rate = 0): the vertical lower
+// Settling after a touchdown (default): every jet decays alike, Ṫ_k = −r T_k (r = settle_thrust_decay_rate), while the
+// momentum task moves the planned ground forces up. The alternative (settle_thrust_decay_rate = 0): the vertical lower
 // bounds of the ground-force rates turn positive while a jet is above idle, and are the symmetric −100 again
 // once every jet is at idle.
 TEST(ContactPhase, SettlingMovesTheWeightToTheFeetUntilTheJetsIdle) {
@@ -161,7 +215,8 @@ TEST(ContactPhase, SettlingMovesTheWeightToTheFeetUntilTheJetsIdle) {
   {
     FlightController c(st.m);
     for (int k = 0; k < 5; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
-    for (int k = 0; k < K; ++k) EXPECT_NEAR(st.out.thrust_rate_Nps[k], -c.settings().settle_thrust_decay_rate * 60.0, 1e-9);
+    for (int k = 0; k < K; ++k)
+      EXPECT_NEAR(st.out.thrust_rate_Nps[k], -c.settings().settle_thrust_decay_rate * 60.0, 1e-9);
     EXPECT_GT(c.contactSolution()[K + 2] + c.contactSolution()[K + 8], 0.0);  // the feet take the weight
   }
   control::FlightControllerSettings ramp;

@@ -21,7 +21,7 @@ Eigen::VectorXd randomFeasiblePoint(optim::ReferenceProblem& p, std::mt19937& rn
       x[i] = std::clamp(x[i] + spread * half * u(rng), p.lower()[i], p.upper()[i]);
     }
     p.constraints(x, g);
-    if ((g.tail(g.size() - 1).array() > 0.0).all()) return x;
+    if ((g.segment(1, p.landingRowOffset() - 1).array() > 0.0).all()) return x;  // the collision rows
   }
   ADD_FAILURE() << "no collision-free random point found";
   return p.x0();
@@ -36,46 +36,58 @@ Eigen::VectorXd stepSizes(const optim::ReferenceProblem& p) {
 
 }  // namespace
 
+// Also with the landing rows (sole normals, sole heights, CoM over the soles' centre).
 TEST(ReferenceDerivatives, ConstraintJacobianMatchesCentralDifferences) {
   const auto& in = test::defaultInputs();
   std::mt19937 rng(7);
-  for (const auto failed : test::failureCases(in.model)) {
-    auto p = test::makeProblem(in, failed);
-    const Eigen::VectorXd h = stepSizes(*p);
-    for (int trial = 0; trial < 3; ++trial) {
-      const Eigen::VectorXd x = randomFeasiblePoint(*p, rng, 0.5);
-      Eigen::MatrixXd J;
-      p->constraintJacobian(x, J);
-      Eigen::MatrixXd J_fd(p->ng(), p->nx());
-      Eigen::VectorXd gp, gm;
-      for (int c = 0; c < p->nx(); ++c) {
-        Eigen::VectorXd xp = x, xm = x;
-        xp[c] += h[c];
-        xm[c] -= h[c];
-        p->constraints(xp, gp);
-        p->constraints(xm, gm);
-        J_fd.col(c) = (gp - gm) / (2.0 * h[c]);
+  for (const bool landing : {false, true})
+    for (const auto failed : test::failureCases(in.model)) {
+      optim::ReferenceSettings settings;
+      settings.landing = landing;
+      auto p = test::makeProblem(in, failed, settings);
+      if (landing) {
+        EXPECT_EQ(p->ng(), p->landingRowOffset() + optim::ReferenceProblem::kLandingRows);
       }
-      // Row-wise relative error; rows that are constant (spheres on one rigid body) must be zero.
-      for (int r = 0; r < p->ng(); ++r) {
-        const double scale = J_fd.row(r).cwiseAbs().maxCoeff();
-        const double err = (J.row(r) - J_fd.row(r)).cwiseAbs().maxCoeff();
-        if (scale < 1e-9) {
-          EXPECT_LT(err, 1e-7) << test::caseName(in.model, failed) << " row " << r;
-        } else {
-          EXPECT_LT(err / scale, 1e-5) << test::caseName(in.model, failed) << " row " << r;
+      const Eigen::VectorXd h = stepSizes(*p);
+      for (int trial = 0; trial < 3; ++trial) {
+        const Eigen::VectorXd x = randomFeasiblePoint(*p, rng, 0.5);
+        Eigen::MatrixXd J;
+        p->constraintJacobian(x, J);
+        Eigen::MatrixXd J_fd(p->ng(), p->nx());
+        Eigen::VectorXd gp, gm;
+        for (int c = 0; c < p->nx(); ++c) {
+          Eigen::VectorXd xp = x, xm = x;
+          xp[c] += h[c];
+          xm[c] -= h[c];
+          p->constraints(xp, gp);
+          p->constraints(xm, gm);
+          J_fd.col(c) = (gp - gm) / (2.0 * h[c]);
+        }
+        // Row-wise relative error; rows that are constant (spheres on one rigid body) must be zero.
+        for (int r = 0; r < p->ng(); ++r) {
+          const double scale = J_fd.row(r).cwiseAbs().maxCoeff();
+          const double err = (J.row(r) - J_fd.row(r)).cwiseAbs().maxCoeff();
+          if (scale < 1e-9) {
+            EXPECT_LT(err, 1e-7) << test::caseName(in.model, failed) << " row " << r;
+          } else {
+            EXPECT_LT(err / scale, 1e-5) << test::caseName(in.model, failed) << " row " << r;
+          }
+        }
+        // The declared sparsity covers every nonzero.
+        Eigen::MatrixXd outside = J_fd;
+        for (const auto& [r, c] : p->jacobianStructure()) outside(r, c) = 0.0;
+        for (int r = 0; r < p->ng(); ++r)
+          EXPECT_LT(outside.row(r).cwiseAbs().maxCoeff(), 1e-7 * std::max(1.0, J_fd.row(r).cwiseAbs().maxCoeff()))
+              << test::caseName(in.model, failed) << " row " << r;
+        // A test that cannot pass trivially: the balance row and some collision rows move, and so do the
+        // landing rows (a leg joint turns a sole, the CoM moves with every joint).
+        EXPECT_GT(J_fd.row(0).norm(), 1.0);
+        if (landing) {
+          for (int r = p->landingRowOffset(); r < p->ng(); ++r)
+            EXPECT_GT(J_fd.row(r).norm(), 1e-3) << test::caseName(in.model, failed) << " landing row " << r;
         }
       }
-      // The declared sparsity covers every nonzero.
-      Eigen::MatrixXd outside = J_fd;
-      for (const auto& [r, c] : p->jacobianStructure()) outside(r, c) = 0.0;
-      for (int r = 0; r < p->ng(); ++r)
-        EXPECT_LT(outside.row(r).cwiseAbs().maxCoeff(), 1e-7 * std::max(1.0, J_fd.row(r).cwiseAbs().maxCoeff()))
-            << test::caseName(in.model, failed) << " row " << r;
-      // A test that cannot pass trivially: the balance row and some collision rows move.
-      EXPECT_GT(J_fd.row(0).norm(), 1.0);
     }
-  }
 }
 
 TEST(ReferenceDerivatives, CostGradientMatchesCentralDifferences) {

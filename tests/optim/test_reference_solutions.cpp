@@ -172,3 +172,24 @@ TEST(ReferenceSolutions, DerivativesAtTheSolution) {
   const Solved& s = solved(in, 2);
   EXPECT_EQ(optim::ipoptDerivativeCheckErrors(*s.problem, s.solution.x, 1e-5), 0);
 }
+
+// Landing posture (`refgen --landing`) of the healthy robot: Ipopt succeeds, the soles end level and at one
+// height, the CoM inside its box over the soles' centre, the robot still balances and is collision free. (With one jet
+// lost Ipopt does not find a landing posture for this robot: docs/ground.md, "Landing".)
+TEST(ReferenceSolutions, LandingPostureOfTheHealthyRobot) {
+  const auto& in = test::defaultInputs();
+  optim::ReferenceSettings settings;
+  settings.landing = true;
+  auto p = test::makeProblem(in, std::nullopt, settings);
+  const optim::ReferenceSolution sol = optim::solveReference(*p);
+  ASSERT_TRUE(sol.success) << sol.status;
+  const optim::ReferenceProblem::LandingGeometry geo = p->landingGeometry(sol.x);
+  const double tilt_max = std::asin(std::sqrt(2.0) * std::sin(settings.landing_sole_tilt_rad)) + 1e-6;
+  EXPECT_LE(geo.sole_tilt_rad[0], tilt_max);
+  EXPECT_LE(geo.sole_tilt_rad[1], tilt_max);
+  EXPECT_LE(std::abs(geo.height_difference_m), 1e-3 + 1e-7);
+  EXPECT_LE(geo.com_offset_m.cwiseAbs().maxCoeff(), settings.landing_com_box_m + 1e-7);
+  EXPECT_LE(sol.L_dot.squaredNorm(), settings.epsilon * (1.0 + 1e-6));
+  EXPECT_GE(sol.self_collision_min_m, -1e-7);
+  EXPECT_GE(sol.exhaust_cone_min_m, -1e-7);
+}

@@ -93,6 +93,33 @@ TEST(SessionGround, LandingDescendsSlowlyWithLevelSoles) {
   EXPECT_LT(std::max(sum.ground.touchdown_sole_tilt_deg[0], sum.ground.touchdown_sole_tilt_deg[1]), 3.0);
 }
 
+// The feet-centring task of a landing moves the soles under the CoM before the touchdown: hovering, the CoM
+// sits about 3 cm behind the soles' centre. Without the task (its default, weight 0: the check's counter-case)
+// it touches down there; weight 200 takes a quarter of that off; weight 1000 with gain 3 puts the CoM within a
+// few millimetres of the centre.
+TEST(SessionGround, LandingCentresTheSolesUnderTheCoM) {
+  const char* settings[3][2] = {{"seed=1", "seed=1"},
+                                {"controller.weight_feet_centring=200", "controller.feet_centring_gain=2"},
+                                {"controller.weight_feet_centring=1000", "controller.feet_centring_gain=3"}};
+  double offset[3] = {-1.0, -1.0, -1.0};
+  for (int i = 0; i < 3; ++i) {
+    session::Session s(load(kFromGround, {"duration_s=20", "faults=[]",
+                                          R"(maneuvers=[{"start_s":1,"end_s":5,"maneuver":"takeoff"},)"
+                                          R"({"start_s":5,"end_s":6,"maneuver":"up"},)"
+                                          R"({"start_s":10,"end_s":10.5,"maneuver":"land"}])",
+                                          settings[i][0], settings[i][1]}));
+    while (s.tick() && !s.summary().ground.touchdown_t_s) {
+    }
+    ASSERT_TRUE(s.summary().ground.touchdown_t_s) << s.summary().failure_reason.value_or("");
+    EXPECT_LT(std::max(s.summary().ground.touchdown_sole_tilt_deg[0], s.summary().ground.touchdown_sole_tilt_deg[1]),
+              3.0);
+    offset[i] = s.summary().ground.touchdown_com_offset_m;
+  }
+  EXPECT_GT(offset[0], 0.02);
+  EXPECT_LT(offset[1], 0.85 * offset[0]);
+  EXPECT_LT(offset[2], 0.006);
+}
+
 TEST(SessionGround, StandingStartNeedsTheGround) {
   try {
     load(kFromGround, {"world.ground=false"});

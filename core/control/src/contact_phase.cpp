@@ -179,6 +179,25 @@ void FlightController::addFeetLevelling(double scale) {
                            settings_.feet_level_gain * (X_F_[0].p.z() - X_F_[1].p.z());
   H.bottomRightCorner(nj_, nj_).noalias() += w * (dz_s.transpose() * dz_s);
   g.tail(nj_).noalias() += (w * dz_offset) * dz_s.transpose();
+
+  // the CoM over the soles: d/dt (p_G − c)_xy → −k (p_G − c)_xy, c = ½ Σ (p_F + R_F c_S)
+  const double w_c = scale * settings_.weight_feet_centring;
+  if (w_c <= 0.0) return;
+  const ContactWrenchSettings& cs = contact_rows_.settings();
+  const Vec3 c_S(0.5 * (cs.cop_x_min_m + cs.cop_x_max_m), 0.5 * (cs.cop_y_min_m + cs.cop_y_max_m), 0.0);
+  centring_J_ = dyn_.comJacobian().topRows<2>();
+  Vec3 c = Vec3::Zero();
+  for (int i = 0; i < 2; ++i) {
+    const Vec3 r = X_F_[i].R * c_S;  // v_c = v_F + ω_F × r
+    c += 0.5 * (X_F_[i].p + r);
+    centring_J_.noalias() -= 0.5 * J_F_[i].topRows<2>();
+    centring_J_.noalias() += 0.5 * skew(r).topRows<2>() * J_F_[i].bottomRows<3>();
+  }
+  const auto J_s = centring_J_.rightCols(nj_);
+  const Eigen::Vector2d offset =
+      centring_J_.leftCols<6>() * nu_.head<6>() + settings_.feet_centring_gain * (dyn_.com() - c).head<2>();
+  H.bottomRightCorner(nj_, nj_).noalias() += w_c * (J_s.transpose() * J_s);
+  g.tail(nj_).noalias() += w_c * (J_s.transpose() * offset);
 }
 
 }  // namespace jetsim::control

@@ -115,6 +115,8 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(contact_jet_moment_gain, "contact_jet_moment_gain");
   requireNonNegative(weight_feet_level, "weight_feet_level");
   requireNonNegative(feet_level_gain, "feet_level_gain");
+  requireNonNegative(weight_feet_centring, "weight_feet_centring");
+  requireNonNegative(feet_centring_gain, "feet_centring_gain");
   if (!(landing_leg_limit_scale > 0.0 && landing_leg_limit_scale <= 1.0))
     throwInputError(kWhere, "landing_leg_limit_scale: expected a fraction in (0, 1]");
   requirePositive(Ts, "Ts");
@@ -183,6 +185,7 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   }
   Lambda_c_ = dynamics::Jacobian::Zero(6, 6 + nj_);
   arm_rate_ = dynamics::Jacobian3::Zero(3, 6 + nj_);
+  centring_J_.setZero(2, 6 + nj_);
   holds_sole_ = Eigen::VectorXi::Zero(nj_);
   if (hasFeet()) {  // the joints between the base and a sole: their Jacobian columns are not zero
     dyn_.setConfiguration(Configuration::zero(nj_));

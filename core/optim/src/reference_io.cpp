@@ -282,6 +282,7 @@ std::string referenceJson(ReferenceProblem& problem, const ReferenceSolution& so
                     "the manipulability grows like T^12, so the unmodified optimum puts every healthy jet at "
                     "T_max and leaves the controller no thrust margin"},
                    {"gravity_mps2", s.gravity},
+                   {"landing", s.landing},
                    {"self_collision_constraints", problem.selfCollisionCount()},
                    {"exhaust_cone_constraints", problem.coneCount()}};
   // Initial guess and bounds, so that a reader can see what moved and what is at a bound.
@@ -301,6 +302,16 @@ std::string referenceJson(ReferenceProblem& problem, const ReferenceSolution& so
   for (const ConeLineWorld& l : problem.coneLines(x))
     lines.push_back({{"jet", l.jet}, {"origin_m", vecJson(l.origin_W)}, {"direction", vecJson(l.direction_W)}});
   j["cone_lines"] = lines;
+  if (s.landing) {
+    const ReferenceProblem::LandingGeometry geo = problem.landingGeometry(x);
+    j["landing"] = {{"soles", json::array({s.landing_soles[0], s.landing_soles[1]})},
+                    {"sole_centre_in_sole_frame_m", vecJson(s.landing_sole_centre_S)},
+                    {"sole_tilt_rad", json::array({geo.sole_tilt_rad[0], geo.sole_tilt_rad[1]})},
+                    {"sole_height_difference_m", geo.height_difference_m},
+                    {"com_offset_m", json::array({geo.com_offset_m.x(), geo.com_offset_m.y()})},
+                    {"com_box_m", s.landing_com_box_m},
+                    {"leg_range", s.landing_leg_range}};
+  }
   return j.dump(2) + "\n";
 }
 

@@ -71,6 +71,13 @@ void ReferenceSettings::validate(const std::string& where) const {
   if (max_iterations < 0) throwInputError(where, "max_iterations must be ≥ 0");
   if (!std::isfinite(thrust_margin) || thrust_margin < 0.0 || thrust_margin >= 1.0)
     throwInputError(where, "thrust_margin must be in [0, 1)");
+  if (landing) {
+    positive("landing_sole_tilt_rad", landing_sole_tilt_rad);
+    positive("landing_com_box_m", landing_com_box_m);
+    if (!(landing_leg_range > 0.0 && landing_leg_range <= 1.0))
+      throwInputError(where, "landing_leg_range must be in (0, 1]");
+    if (!landing_sole_centre_S.allFinite()) throwInputError(where, "landing_sole_centre_S must be finite");
+  }
 }
 
 // Spec §6.4, generalised: the authors' code has two cases (right-arm jet, left-back jet). Base table [deg]
@@ -227,7 +234,28 @@ ReferenceProblem::ReferenceProblem(const model::RobotModel& model, const Referen
   // (27 N, 6% of m g; an arm jet rises by up to 21 N). The back-jet failure bounds it from above: the three
   // healthy jets must still lift m g with tilted axes (1 − 439/540 = 19% even with vertical jets; Ipopt does
   // not converge at 0.15). The closed loop is insensitive between 0.08 and 0.12.
-  const auto [s_lo, s_hi] = referenceJointBounds(model, failed_jet);
+  auto [s_lo, s_hi] = referenceJointBounds(model, failed_jet);
+  if (settings_.landing) {  // the soles: frames, and the legs' landing range (the joints that move a sole)
+    for (int i = 0; i < 2; ++i) {
+      const auto f = model.frameIndex(settings_.landing_soles[i]);
+      if (!f)
+        throwInputError(where, "landing sole '" + settings_.landing_soles[i] + "' is not a frame of " + model.source);
+      sole_frame_[i] = *f;
+      sole_body_[i] = model.frames[*f].body;
+      J_n_sole_[i].setZero(3, nx_);
+      J_p_sole_[i].setZero(3, nx_);
+      J_c_sole_[i].setZero(3, nx_);
+    }
+    J_G_.setZero(3, nx_);
+    for (int j = 0; j < n_; ++j) {
+      if (!ancestor(j, sole_body_[0]) && !ancestor(j, sole_body_[1])) continue;
+      const double lo = model.joints[j].lower, hi = model.joints[j].upper;
+      if (!(std::isfinite(lo) && std::isfinite(hi) && hi - lo < 1e3)) continue;
+      const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+      s_lo[j] = std::min(s_lo[j], mid - settings_.landing_leg_range * half);
+      s_hi[j] = std::max(s_hi[j], mid + settings_.landing_leg_range * half);
+    }
+  }
   x_l_.resize(nx_);
   x_u_.resize(nx_);
   x_l_.segment(kJoints, n_) = s_lo;
@@ -286,6 +314,24 @@ ReferenceProblem::ReferenceProblem(const model::RobotModel& model, const Referen
   int row = 1;
   for (const Pair& pr : pairs_) addRow(row++, spheres_[pr.a].body, spheres_[pr.b].body);
   for (const Cone& cn : cones_) addRow(row++, lines_[cn.line].body, spheres_[cn.sphere].body);
+  if (settings_.landing) {
+    const double tilt = std::sin(settings_.landing_sole_tilt_rad), box = settings_.landing_com_box_m;
+    for (int i = 0; i < 2; ++i)
+      for (int c = 0; c < 2; ++c) {
+        g_l_[row] = -tilt;
+        g_u_[row] = tilt;
+        addRow(row++, sole_body_[i], sole_body_[i]);
+      }
+    g_l_[row] = -1e-3;  // soles at one height within a millimetre
+    g_u_[row] = 1e-3;
+    addRow(row++, sole_body_[0], sole_body_[1]);
+    for (int c = 0; c < 2; ++c) {  // the CoM moves with every joint
+      g_l_[row] = -box;
+      g_u_[row] = box;
+      for (int k = kRpy; k < kJoints + n_; ++k) structure_.emplace_back(row, k);
+      ++row;
+    }
+  }
 }
 
 Configuration ReferenceProblem::configuration(const Eigen::VectorXd& x) const {
@@ -300,6 +346,10 @@ std::vector<double> ReferenceProblem::constraintRadiusSquared() const {
   std::vector<double> r2{1.0};
   for (const Pair& pr : pairs_) r2.push_back(std::pow(spheres_[pr.a].radius + spheres_[pr.b].radius, 2));
   for (const Cone& cn : cones_) r2.push_back(std::pow(spheres_[cn.sphere].radius, 2));
+  if (settings_.landing) {  // normals dimensionless; heights and offsets in centimetres
+    for (int r = 0; r < 4; ++r) r2.push_back(1.0);
+    for (int r = 0; r < 3; ++r) r2.push_back(1e-2);
+  }
   return r2;
 }
 
@@ -344,6 +394,22 @@ void ReferenceProblem::update(const Eigen::VectorXd& x) {
     u_line_[l] = X.R * lines_[l].direction_F;
     pointJacobianX(lines_[l].body, p_line_[l], J_line_p_[l]);
     vectorJacobianX(lines_[l].body, u_line_[l], J_line_u_[l]);
+  }
+  if (settings_.landing) {
+    for (int i = 0; i < 2; ++i) {
+      const SE3 X = dyn_.framePose(sole_frame_[i]);
+      n_sole_[i] = X.R.col(2);
+      p_sole_[i] = X.p;
+      c_sole_[i] = X.act(settings_.landing_sole_centre_S);
+      vectorJacobianX(sole_body_[i], n_sole_[i], J_n_sole_[i]);
+      pointJacobianX(sole_body_[i], p_sole_[i], J_p_sole_[i]);
+      pointJacobianX(sole_body_[i], c_sole_[i], J_c_sole_[i]);
+    }
+    // D_j p_G = z_j × (Σ_{b below j} m_b c_b − μ_j p_j) / m; a world rotation about the base turns p_G − p_B
+    J_G_.setZero();
+    J_G_.block<3, 3>(0, kPosition).setIdentity();
+    J_G_.block<3, 3>(0, kRpy) = -skew(p_G_ - p_B_) * E_;
+    for (int j = 0; j < n_; ++j) J_G_.col(kJoints + j) = z_[j].cross(Mc_[j] - mu_[j] * p_[j]) / m_;
   }
 }
 
@@ -494,6 +560,16 @@ void ReferenceProblem::constraints(const Eigen::VectorXd& x, Eigen::VectorXd& g)
     const double rho = spheres_[cn.sphere].radius;
     g[row++] = d.squaredNorm() - t * t - rho * rho;  // dᵀ (𝟙 − u uᵀ) d − ρ²
   }
+  if (settings_.landing) {
+    for (int i = 0; i < 2; ++i) {
+      g[row++] = n_sole_[i].x();
+      g[row++] = n_sole_[i].y();
+    }
+    g[row++] = p_sole_[0].z() - p_sole_[1].z();
+    const Vec3 e = p_G_ - 0.5 * (c_sole_[0] + c_sole_[1]);
+    g[row++] = e.x();
+    g[row++] = e.y();
+  }
 }
 
 void ReferenceProblem::momentumRateJacobian(const Eigen::VectorXd& x, Eigen::Matrix<double, 6, Eigen::Dynamic>& dL) {
@@ -530,6 +606,15 @@ void ReferenceProblem::constraintJacobian(const Eigen::VectorXd& x, Eigen::Matri
     J.row(row++) = 2.0 * (d - t * u).transpose() * (J_line_p_[cn.line] - J_sphere_[cn.sphere]) -
                    2.0 * t * d.transpose() * J_line_u_[cn.line];
   }
+  if (settings_.landing) {
+    for (int i = 0; i < 2; ++i) {
+      J.row(row++) = J_n_sole_[i].row(0);
+      J.row(row++) = J_n_sole_[i].row(1);
+    }
+    J.row(row++) = J_p_sole_[0].row(2) - J_p_sole_[1].row(2);
+    J.row(row++) = J_G_.row(0) - 0.5 * (J_c_sole_[0].row(0) + J_c_sole_[1].row(0));
+    J.row(row++) = J_G_.row(1) - 0.5 * (J_c_sole_[0].row(1) + J_c_sole_[1].row(1));
+  }
   // Base translation never enters a constraint; clear round-off there so the dense form matches the structure.
   J.leftCols<3>().setZero();
 }
@@ -551,6 +636,16 @@ std::pair<double, double> ReferenceProblem::minimumClearances(const Eigen::Vecto
     cone = std::min(cone, perp.norm() - spheres_[cn.sphere].radius);
   }
   return {self, cone};
+}
+
+ReferenceProblem::LandingGeometry ReferenceProblem::landingGeometry(const Eigen::VectorXd& x) {
+  LandingGeometry out;
+  if (!settings_.landing) return out;
+  update(x);
+  for (int i = 0; i < 2; ++i) out.sole_tilt_rad[i] = std::acos(std::clamp(n_sole_[i].z(), -1.0, 1.0));
+  out.height_difference_m = p_sole_[0].z() - p_sole_[1].z();
+  out.com_offset_m = (p_G_ - 0.5 * (c_sole_[0] + c_sole_[1])).head<2>();
+  return out;
 }
 
 std::vector<SphereWorld> ReferenceProblem::spheres(const Eigen::VectorXd& x) {

@@ -247,7 +247,9 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
             "settle_rate_max",
             "settle_idle_thrust_N",
             "weight_feet_level",
-            "feet_level_gain"});
+            "feet_level_gain",
+            "weight_feet_centring",
+            "feet_centring_gain"});
   const OptionalKeys keys{r, j, path};
   auto vec = [&](const char* key, Vec3& out) {
     if (j.contains(key)) out = r.positiveVec3(j[key], Reader::child(path, key));
@@ -285,6 +287,8 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
   keys.nonneg("settle_idle_thrust_N", c.settle_idle_thrust_N);
   keys.nonneg("weight_feet_level", c.weight_feet_level);
   keys.nonneg("feet_level_gain", c.feet_level_gain);
+  keys.nonneg("weight_feet_centring", c.weight_feet_centring);
+  keys.nonneg("feet_centring_gain", c.feet_centring_gain);
   if (j.contains("schedule")) {
     const json& s = j["schedule"];
     const std::string sp = path + ".schedule";

@@ -37,7 +37,10 @@ CsvLog::CsvLog(const std::string& path, int n_jets, const std::vector<std::strin
   for (int k = 1; k <= n_jets_; ++k) std::fprintf(file_, ",thrust_true_N_%d", k);
   for (const std::string& name : joint_names) std::fprintf(file_, ",q_%s_rad", name.c_str());
   for (const std::string& name : joint_names) std::fprintf(file_, ",q_ref_%s_rad", name.c_str());
-  std::fputs(",contact_phase,landing,takeoff,sole_clearance_m,sole_tilt_l_deg,sole_tilt_r_deg", file_);
+  std::fputs(
+      ",contact_phase,landing,takeoff,sole_clearance_m,sole_tilt_l_deg,sole_tilt_r_deg,com_sole_l_dx_m,com_sole_l_dy_m,"
+      "com_sole_r_dx_m,com_sole_r_dy_m",
+      file_);
   for (const char* source : {"", "cmd_"})
     for (const char* foot : {"l", "r"})
       std::fprintf(file_,
@@ -73,8 +76,9 @@ void CsvLog::write(const TelemetryFrame& f) {
     std::fprintf(file_, ",%.9g", j < f.joint_positions.size() ? f.joint_positions[j] : 0.0);
   for (int j = 0; j < n_joints_; ++j)
     std::fprintf(file_, ",%.9g", j < f.joint_references.size() ? f.joint_references[j] : 0.0);
-  std::fprintf(file_, ",%d,%d,%d,%.6g,%.4g,%.4g", f.contact_phase, f.landing ? 1 : 0, f.takeoff ? 1 : 0,
-               f.sole_clearance_m, f.sole_tilt_deg[0], f.sole_tilt_deg[1]);
+  std::fprintf(file_, ",%d,%d,%d,%.6g,%.4g,%.4g,%.5g,%.5g,%.5g,%.5g", f.contact_phase, f.landing ? 1 : 0,
+               f.takeoff ? 1 : 0, f.sole_clearance_m, f.sole_tilt_deg[0], f.sole_tilt_deg[1], f.com_sole_offset_m[0],
+               f.com_sole_offset_m[1], f.com_sole_offset_m[2], f.com_sole_offset_m[3]);
   for (int i = 0; i < 2; ++i)
     for (int c = 0; c < 6; ++c) std::fprintf(file_, ",%.6g", f.foot_wrench[static_cast<std::size_t>(i)][c]);
   for (int c = 0; c < 12; ++c) std::fprintf(file_, ",%.6g", f.foot_wrench_cmd[c]);
@@ -114,16 +118,18 @@ std::string summaryJson(const Summary& s) {
   j["controller_step_median_us"] = s.controller_step_median_us;
   if (s.ground.enabled) {
     const Summary::Ground& g = s.ground;
-    j["ground"] = {{"started_on_ground", g.started_on_ground},
-                   {"liftoff_t_s", optionalTime(g.liftoff_t_s)},
-                   {"feet_slip_before_liftoff_m", g.feet_slip_before_liftoff_m},
-                   {"touchdown_t_s", optionalTime(g.touchdown_t_s)},
-                   {"touchdown_speed_mps", g.touchdown_t_s ? nlohmann::ordered_json(g.touchdown_speed_mps) : nullptr},
-                   {"touchdown_sole_tilt_deg", g.touchdown_t_s ? nlohmann::ordered_json({g.touchdown_sole_tilt_deg[0],
-                                                                                         g.touchdown_sole_tilt_deg[1]})
-                                                               : nullptr},
-                   {"max_contact_row_violation_cmd", g.max_row_violation_cmd},
-                   {"max_contact_row_violation_meas", g.max_row_violation_meas}};
+    j["ground"] = {
+        {"started_on_ground", g.started_on_ground},
+        {"liftoff_t_s", optionalTime(g.liftoff_t_s)},
+        {"feet_slip_before_liftoff_m", g.feet_slip_before_liftoff_m},
+        {"touchdown_t_s", optionalTime(g.touchdown_t_s)},
+        {"touchdown_speed_mps", g.touchdown_t_s ? nlohmann::ordered_json(g.touchdown_speed_mps) : nullptr},
+        {"touchdown_sole_tilt_deg",
+         g.touchdown_t_s ? nlohmann::ordered_json({g.touchdown_sole_tilt_deg[0], g.touchdown_sole_tilt_deg[1]})
+                         : nullptr},
+        {"touchdown_com_offset_m", g.touchdown_t_s ? nlohmann::ordered_json(g.touchdown_com_offset_m) : nullptr},
+        {"max_contact_row_violation_cmd", g.max_row_violation_cmd},
+        {"max_contact_row_violation_meas", g.max_row_violation_meas}};
   }
   return j.dump(2) + "\n";
 }

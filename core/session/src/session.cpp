@@ -421,6 +421,16 @@ bool Session::tick() {
       ground_.level_roll = rpy_level[0];
       ground_.level_pitch = rpy_level[1];
     }
+    {
+      const control::ContactWrenchSettings& cs = controller_->contactConstraints().settings();
+      const Vec3 c_S(0.5 * (cs.cop_x_min_m + cs.cop_x_max_m), 0.5 * (cs.cop_y_min_m + cs.cop_y_max_m), 0.0);
+      for (int i = 0; i < 2; ++i) {
+        const SE3& X = i == 0 ? X_L : X_R;
+        const Vec3 c = X.p + X.R * c_S;
+        frame_.com_sole_offset_m[2 * i] = ground_.com.x() - c.x();
+        frame_.com_sole_offset_m[2 * i + 1] = ground_.com.y() - c.y();
+      }
+    }
     frame_.sole_tilt_deg[0] = std::acos(std::clamp(X_L.R(2, 2), -1.0, 1.0)) * kRadToDeg;
     frame_.sole_tilt_deg[1] = std::acos(std::clamp(X_R.R(2, 2), -1.0, 1.0)) * kRadToDeg;
     Summary::Ground& g = ground_summary_;
@@ -443,6 +453,8 @@ bool Session::tick() {
       g.touchdown_speed_mps = *std::max_element(descent_mps_.begin(), descent_mps_.end());
       g.touchdown_sole_tilt_deg[0] = frame_.sole_tilt_deg[0];
       g.touchdown_sole_tilt_deg[1] = frame_.sole_tilt_deg[1];
+      const double* d = frame_.com_sole_offset_m;  // p_G − ½ (c_L + c_R)
+      g.touchdown_com_offset_m = std::hypot(0.5 * (d[0] + d[2]), 0.5 * (d[1] + d[3]));
     }
     for (int i = 0; i < 2; ++i)
       if (readings_.wrench_feet_W[i][2] > 3.5)

@@ -123,6 +123,13 @@ struct FlightControllerSettings {
   // ---- feet levelling before a touchdown (this project's landing task) ------------------------------
   double weight_feet_level = 200.0;  ///< ‖P_xy(J_F,ω ν(ṡ)) − k φ‖² per sole, scaled by ContactCommand::feet_level
   double feet_level_gain = 4.0;  ///< [1/s] k: sole tilt φ = z_F × e_z decays at this rate
+  /// Feet under the CoM before a touchdown (scaled by ContactCommand::feet_level like the levelling):
+  /// ‖P_xy (J_G − J_c) ν(ṡ) + k (p_G − c)‖², c the mid-point of the two soles' CoP-rectangle centres. A base
+  /// tilted by a failure swings the legs off the vertical below the CoM; standing, the CoM must be over the soles.
+  /// Off by default (0): it did not change how often a healthy landing stands, and after a failure its leg
+  /// motion upset the three-jet balance during the descent (docs/ground.md, "Landing").
+  double weight_feet_centring = 0.0;
+  double feet_centring_gain = 2.0;  ///< [1/s] k
   /// While landing, the joints between the base and the soles get this fraction of the model's limits
   /// instead of the §4.7 ones (legs ×0.2 keep the feet from levelling under a base tilted by a failure).
   double landing_leg_limit_scale = 0.9;
@@ -205,6 +212,8 @@ class FlightController {
   const Eigen::VectorXd& contactSolution() const { return u_c_; }
   /// Contact-QP task rows [Ã B̃] (6×(K+12+n)) and δ̃ of the last contact step.
   const Eigen::MatrixXd& contactTaskMatrix() const { return task_Bc_; }
+  /// d(p_G − c)_xy/dν of the last landing step's feet-centring task (2 × (6 + n), world axes).
+  const Eigen::Matrix<double, 2, Eigen::Dynamic>& feetCentringJacobian() const { return centring_J_; }
   const Eigen::Matrix<double, 12, 1>& contactWrench() const { return f_c_; }
   const ContactWrenchConstraints& contactConstraints() const { return contact_rows_; }
 
@@ -291,10 +300,11 @@ class FlightController {
   dynamics::Jacobian J_F_[2];                                                // sole Jacobians (6×nv)
   SE3 X_F_[2];                                                               // sole poses
   Eigen::Matrix<double, 6, 12> A_c_ = Eigen::Matrix<double, 6, 12>::Zero();
-  Vec6 wrench_c_ = Vec6::Zero();  // A_c f̂_c
-  dynamics::Jacobian Lambda_c_;   // Λ_c (6×nv)
-  dynamics::Jacobian3 arm_rate_;  // J_F,lin − J_G (3×nv)
-  Eigen::MatrixXd C_W_[2];        // mixed-wrench rows of each sole
+  Vec6 wrench_c_ = Vec6::Zero();                         // A_c f̂_c
+  dynamics::Jacobian Lambda_c_;                          // Λ_c (6×nv)
+  dynamics::Jacobian3 arm_rate_;                         // J_F,lin − J_G (3×nv)
+  Eigen::Matrix<double, 2, Eigen::Dynamic> centring_J_;  // d(p_G − c)_xy/dν of the feet-centring task
+  Eigen::MatrixXd C_W_[2];                               // mixed-wrench rows of each sole
   double eps_to_ = 0.0, eps_land_ = 0.0;
   Eigen::VectorXd s_min_land_, s_max_land_;  // joint limits while landing
   bool landing_ = false;

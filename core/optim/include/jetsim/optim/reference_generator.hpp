@@ -79,6 +79,16 @@ struct ReferenceSettings {
   double tolerance = 1e-8;             // Ipopt tol (scaled NLP error)
   double constraint_tolerance = 1e-9;  // Ipopt constr_viol_tol (unscaled)
   int print_level = 0;                 // Ipopt print_level (0 = silent)
+  // Landing posture (this project, not in the spec): with `landing`, rows keep both soles level (their
+  // normals' x, y components within ±sin(landing_sole_tilt_rad)), at one height and the CoM over the mid-point
+  // c of the soles' centres (|(p_G − c)_x|, |(p_G − c)_y| ≤ landing_com_box_m); the joints that move a sole get
+  // landing_leg_range of their model range about its middle instead of the §6.4 leg bounds.
+  bool landing = false;
+  std::string landing_soles[2] = {"l_sole", "r_sole"};
+  Vec3 landing_sole_centre_S = Vec3(0.025, 0.0025, 0.0);  // sole centre in the sole frame: the controller's CoP box
+  double landing_sole_tilt_rad = 0.5 * M_PI / 180.0;
+  double landing_com_box_m = 0.01;
+  double landing_leg_range = 0.9;
   void validate(const std::string& where) const;
 };
 
@@ -124,8 +134,14 @@ class ReferenceProblem {
   /// The pose of the base and joints that x describes (world = the chosen world frame at x₀).
   Configuration configuration(const Eigen::VectorXd& x) const;
 
-  // ---- constraints: row 0 = ‖L̇‖², then self-collision pairs, then cone lines ------------------------
-  int ng() const { return 1 + static_cast<int>(pairs_.size()) + static_cast<int>(cones_.size()); }
+  // ---- constraints: row 0 = ‖L̇‖², then self-collision pairs, then cone lines, then (landing) the sole
+  // normals' x, y (left, right), the soles' height difference z_L − z_R and (p_G − c)_x, (p_G − c)_y ---------
+  static constexpr int kLandingRows = 7;
+  int ng() const {
+    return 1 + static_cast<int>(pairs_.size()) + static_cast<int>(cones_.size()) +
+           (settings_.landing ? kLandingRows : 0);
+  }
+  int landingRowOffset() const { return 1 + static_cast<int>(pairs_.size()) + static_cast<int>(cones_.size()); }
   int selfCollisionCount() const { return static_cast<int>(pairs_.size()); }
   int coneCount() const { return static_cast<int>(cones_.size()); }
   const Eigen::VectorXd& constraintLower() const { return g_l_; }
@@ -157,6 +173,13 @@ class ReferenceProblem {
   const std::vector<int>& manipulabilityJoints() const { return c_joints_; }
   /// min over pairs of ‖c_a − c_b‖ − ρ_a − ρ_b, and min over (line, sphere) of distance − ρ [m].
   std::pair<double, double> minimumClearances(const Eigen::VectorXd& x);
+  /// Landing: the soles' tilts [rad] and the CoM's horizontal offset from c [m] at x (zeros without landing).
+  struct LandingGeometry {
+    double sole_tilt_rad[2] = {0.0, 0.0};
+    double height_difference_m = 0.0;
+    Eigen::Vector2d com_offset_m = Eigen::Vector2d::Zero();
+  };
+  LandingGeometry landingGeometry(const Eigen::VectorXd& x);
   std::vector<SphereWorld> spheres(const Eigen::VectorXd& x);
   std::vector<ConeLineWorld> coneLines(const Eigen::VectorXd& x);
 
@@ -215,6 +238,9 @@ class ReferenceProblem {
   std::vector<Vec3> c_sphere_;              // sphere centres (world)
   std::vector<Vec3> p_line_, u_line_;       // line points and directions (world)
   std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> J_sphere_, J_line_p_, J_line_u_;
+  int sole_frame_[2] = {-1, -1}, sole_body_[2] = {-1, -1};
+  Vec3 n_sole_[2], p_sole_[2], c_sole_[2];  // landing: sole normals, origins, centres (world)
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J_n_sole_[2], J_p_sole_[2], J_c_sole_[2], J_G_;
 };
 
 /// Outcome of one Ipopt solve.

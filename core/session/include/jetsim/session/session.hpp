@@ -120,6 +120,9 @@ struct TelemetryFrame {
   Eigen::Matrix<double, 12, 1> foot_wrench_cmd = Eigen::Matrix<double, 12, 1>::Zero();  ///< f̂_c of the contact QP
   double sole_tilt_deg[2] = {0.0, 0.0};  ///< angle of each sole's normal to the vertical
   double sole_clearance_m = 0.0;         ///< height of the lowest sole origin
+  /// (p_G − c_F)_xy, world axes: the CoM's horizontal offset from each sole's CoP-rectangle centre c_F
+  /// (left x, y, right x, y)
+  double com_sole_offset_m[4] = {0.0, 0.0, 0.0, 0.0};
   bool landing = false, takeoff = false;
 };
 
@@ -163,6 +166,8 @@ struct Summary {
     std::optional<double> touchdown_t_s;      ///< first contact of a landing (after a flight)
     double touchdown_speed_mps = 0.0;         ///< downward speed of the lowest sole at touchdown
     double touchdown_sole_tilt_deg[2] = {0.0, 0.0};
+    /// horizontal distance of the CoM from the mid-point of the soles' CoP-rectangle centres at touchdown
+    double touchdown_com_offset_m = 0.0;
     double max_row_violation_cmd = 0.0;   ///< max (C f̂_c − d) over contact steps (≤ 0: every row held)
     double max_row_violation_meas = 0.0;  ///< the same rows on the measured wrenches of feet in contact
   } ground;
