@@ -42,6 +42,13 @@ struct Standing {
     ref.p_d = dyn.com();
     ref.s_d = r.s;
   }
+  /// Joints moved by uniform noise in ±spread (seeded), base turned to rpy.
+  void perturb(unsigned seed, double spread, const Vec3& rpy) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-spread, spread);
+    for (int j = 0; j < m.dofs(); ++j) r.s[j] += u(rng);
+    r.R_WB = rotationFromRpy(rpy);
+  }
 };
 
 /// World angular momentum rate about the CoM from jets and feet at configuration q: Σ r_k × a_k T_k +
@@ -59,16 +66,38 @@ Vec3 angularRate(const model::RobotModel& m, const Configuration& q, const Eigen
   return rate;
 }
 
+Configuration measuredConfiguration(const signals::SensorReadings& r) {
+  Configuration q = Configuration::zero(static_cast<int>(r.s.size()));
+  q.p_WB = r.p_WB;
+  q.R_WB = r.R_WB;
+  q.s = r.s;
+  return q;
+}
+
+/// Central differences (step 1e-6) of value(q) along each joint against column(j): {worst error, largest
+/// derivative}.
+template <class Value, class Column>
+std::pair<double, double> jointColumnsAgainstCentralDifferences(const Configuration& q, Value value, Column column) {
+  const double h = 1e-6;
+  double worst = 0.0, scale = 0.0;
+  for (int j = 0; j < q.s.size(); ++j) {
+    Configuration qp = q, qm = q;
+    qp.s[j] += h;
+    qm.s[j] -= h;
+    const auto fd = ((value(qp) - value(qm)) / (2.0 * h)).eval();
+    worst = std::max(worst, (column(j) - fd).norm());
+    scale = std::max(scale, fd.norm());
+  }
+  return {worst, scale};
+}
+
 }  // namespace
 
 // Angular rows of the contact task, ṡ columns: R_B · row = (Λ + Λ_c)_s, the derivative of the momentum rate
 // A T + A_c f along each joint at fixed T and f. ḟ columns: identity (linear) and [S(r_F), 𝟙] (angular).
 TEST(ContactPhase, TaskColumnsMatchFiniteDifferencesOfTheMomentumRate) {
   Standing st;
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(-0.2, 0.2);
-  for (int j = 0; j < st.m.dofs(); ++j) st.r.s[j] += u(rng);
-  st.r.R_WB = rotationFromRpy(Vec3(0.05, -0.1, 0.3));
+  st.perturb(7, 0.2, Vec3(0.05, -0.1, 0.3));
   for (int k = 0; k < st.r.nJets(); ++k) st.r.thrust_N[k] = 20.0 + 10.0 * k;
   st.r.wrench_feet_W[0] << 3.0, -2.0, 150.0, 1.0, -2.0, 0.5;
   st.r.wrench_feet_W[1] << -1.0, 4.0, 180.0, -1.5, 2.5, -0.3;
@@ -78,25 +107,14 @@ TEST(ContactPhase, TaskColumnsMatchFiniteDifferencesOfTheMomentumRate) {
   c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
   ASSERT_TRUE(st.diag.contact_qp);
 
-  Configuration q = Configuration::zero(st.m.dofs());
-  q.p_WB = st.r.p_WB;
-  q.R_WB = st.r.R_WB;
-  q.s = st.r.s;
+  const Configuration q = measuredConfiguration(st.r);
   Eigen::Matrix<double, 12, 1> f;
   f << st.r.wrench_feet_W[0], st.r.wrench_feet_W[1];
   const Eigen::MatrixXd& B = c.contactTaskMatrix();
   const int K = st.r.nJets(), off_s = K + 12;
-  const double h = 1e-6;
-  double worst = 0.0, scale = 0.0;
-  for (int j = 0; j < st.m.dofs(); ++j) {
-    Configuration qp = q, qm = q;
-    qp.s[j] += h;
-    qm.s[j] -= h;
-    const Vec3 fd = (angularRate(st.m, qp, st.r.thrust_N, f) - angularRate(st.m, qm, st.r.thrust_N, f)) / (2.0 * h);
-    const Vec3 column = q.R_WB * B.block<3, 1>(3, off_s + j);
-    worst = std::max(worst, (column - fd).norm());
-    scale = std::max(scale, fd.norm());
-  }
+  const auto [worst, scale] = jointColumnsAgainstCentralDifferences(
+      q, [&](const Configuration& x) { return angularRate(st.m, x, st.r.thrust_N, f); },
+      [&](int j) { return Vec3(q.R_WB * B.block<3, 1>(3, off_s + j)); });
   EXPECT_GT(scale, 1.0);  // the ground and the jets do move the rate
   EXPECT_LT(worst, 1e-5 * scale);
 
@@ -127,10 +145,7 @@ Eigen::Vector2d comOverSoles(const model::RobotModel& m, const Configuration& q,
 // (the CoM moves with the legs' mass, the sole centres with the soles' position and rotation).
 TEST(ContactPhase, FeetCentringColumnsMatchFiniteDifferences) {
   Standing st;
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-0.3, 0.3);
-  for (int j = 0; j < st.m.dofs(); ++j) st.r.s[j] += u(rng);
-  st.r.R_WB = rotationFromRpy(Vec3(0.1, -0.05, 0.4));
+  st.perturb(11, 0.3, Vec3(0.1, -0.05, 0.4));
   for (Vec6& w : st.r.wrench_feet_W) w.setZero();  // in the air
   control::FlightControllerSettings settings;
   settings.weight_feet_centring = 200.0;  // off by default
@@ -141,24 +156,13 @@ TEST(ContactPhase, FeetCentringColumnsMatchFiniteDifferences) {
   c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
   ASSERT_FALSE(st.diag.contact_qp);
 
-  Configuration q = Configuration::zero(st.m.dofs());
-  q.p_WB = st.r.p_WB;
-  q.R_WB = st.r.R_WB;
-  q.s = st.r.s;
   const control::ContactWrenchSettings& cs = c.contactConstraints().settings();
   const Vec3 c_S(0.5 * (cs.cop_x_min_m + cs.cop_x_max_m), 0.5 * (cs.cop_y_min_m + cs.cop_y_max_m), 0.0);
   const auto& J = c.feetCentringJacobian();
   ASSERT_EQ(J.cols(), 6 + st.m.dofs());
-  const double h = 1e-6;
-  double worst = 0.0, scale = 0.0;
-  for (int j = 0; j < st.m.dofs(); ++j) {
-    Configuration qp = q, qm = q;
-    qp.s[j] += h;
-    qm.s[j] -= h;
-    const Eigen::Vector2d fd = (comOverSoles(st.m, qp, c_S) - comOverSoles(st.m, qm, c_S)) / (2.0 * h);
-    worst = std::max(worst, (J.col(6 + j) - fd).norm());
-    scale = std::max(scale, fd.norm());
-  }
+  const auto [worst, scale] = jointColumnsAgainstCentralDifferences(
+      measuredConfiguration(st.r), [&](const Configuration& x) { return comOverSoles(st.m, x, c_S); },
+      [&](int j) { return Eigen::Vector2d(J.col(6 + j)); });
   EXPECT_GT(scale, 0.1);  // the legs do move the soles under the CoM
   EXPECT_LT(worst, 1e-6 * scale);
   // a translation of the base moves CoM and soles alike
