@@ -249,6 +249,23 @@ TEST(ContactPhase, ContactStepsDoNotAllocate) {
   EXPECT_EQ(test::heapAllocations() - before, 0);
 }
 
+// Nor do landing steps in the air with the feet levelling and centring.
+TEST(ContactPhase, LandingStepsDoNotAllocate) {
+  Standing st;
+  for (Vec6& w : st.r.wrench_feet_W) w.setZero();
+  control::FlightControllerSettings settings;
+  settings.weight_feet_centring = 200.0;
+  FlightController c(st.m, settings);
+  ContactCommand contact;
+  contact.landing = true;
+  contact.feet_level = 0.5;
+  for (int k = 0; k < 3; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
+  const long before = test::heapAllocations();
+  for (int k = 3; k < 40; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_GT(c.feetCentringJacobian().norm(), 0.1);  // the task ran
+}
+
 // Landing in the air: with the base rolled 8°, the feet-levelling task turns both soles toward level
 // through the legs, which get their landing limits (an ankle at its §4.7 limit may still move on).
 TEST(ContactPhase, LandingLevelsTheSolesWithWiderLegLimits) {

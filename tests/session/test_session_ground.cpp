@@ -138,3 +138,19 @@ TEST(SessionGround, TickDoesNotAllocateOnTheGround) {
   EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_EQ(s.frame().contact_phase, 0);
 }
+
+// Nor does a landing: descent with the feet levelling and centring, touchdown, settling.
+TEST(SessionGround, TickDoesNotAllocateWhileLanding) {
+  session::Session s(load(kFromGround, {"duration_s=16", "faults=[]", "controller.weight_feet_centring=200",
+                                        R"(maneuvers=[{"start_s":1,"end_s":5,"maneuver":"takeoff"},)"
+                                        R"({"start_s":5,"end_s":6,"maneuver":"up"},)"
+                                        R"({"start_s":8,"end_s":8.5,"maneuver":"land"}])"}));
+  for (int i = 0; i < 790; ++i) ASSERT_TRUE(s.tick());  // to 7.9 s
+  const long before = test::heapAllocations();
+  while (s.tick()) {
+  }
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  ASSERT_TRUE(s.summary().ground.touchdown_t_s);
+  EXPECT_FALSE(s.summary().failure_reason) << *s.summary().failure_reason;
+  EXPECT_EQ(s.frame().contact_phase, 2);  // standing at the end
+}

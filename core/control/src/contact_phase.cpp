@@ -174,7 +174,8 @@ void FlightController::addFeetLevelling(double scale) {
     g.tail(nj_).noalias() += w * (J_s.transpose() * offset);
   }
   // both soles at one height: ż_L − ż_R → −k (z_L − z_R) (a tilted base puts one hip lower than the other)
-  const auto dz_s = J_F_[0].block(2, 6, 1, nj_) - J_F_[1].block(2, 6, 1, nj_);
+  Eigen::RowVectorXd& dz_s = level_dz_;
+  dz_s = J_F_[0].block(2, 6, 1, nj_) - J_F_[1].block(2, 6, 1, nj_);
   const double dz_offset = (J_F_[0].block<1, 6>(2, 0) - J_F_[1].block<1, 6>(2, 0)).dot(nu_.head<6>()) +
                            settings_.feet_level_gain * (X_F_[0].p.z() - X_F_[1].p.z());
   H.bottomRightCorner(nj_, nj_).noalias() += w * (dz_s.transpose() * dz_s);

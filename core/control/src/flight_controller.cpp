@@ -186,6 +186,7 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   Lambda_c_ = dynamics::Jacobian::Zero(6, 6 + nj_);
   arm_rate_ = dynamics::Jacobian3::Zero(3, 6 + nj_);
   centring_J_.setZero(2, 6 + nj_);
+  level_dz_.setZero(nj_);
   holds_sole_ = Eigen::VectorXi::Zero(nj_);
   if (hasFeet()) {  // the joints between the base and a sole: their Jacobian columns are not zero
     dyn_.setConfiguration(Configuration::zero(nj_));

@@ -304,6 +304,7 @@ class FlightController {
   dynamics::Jacobian Lambda_c_;                          // Λ_c (6×nv)
   dynamics::Jacobian3 arm_rate_;                         // J_F,lin − J_G (3×nv)
   Eigen::Matrix<double, 2, Eigen::Dynamic> centring_J_;  // d(p_G − c)_xy/dν of the feet-centring task
+  Eigen::RowVectorXd level_dz_;                          // d(z_L − z_R)/dṡ of the feet-levelling task
   Eigen::MatrixXd C_W_[2];                               // mixed-wrench rows of each sole
   double eps_to_ = 0.0, eps_land_ = 0.0;
   Eigen::VectorXd s_min_land_, s_max_land_;  // joint limits while landing
