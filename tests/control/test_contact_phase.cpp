@@ -156,8 +156,7 @@ TEST(ContactPhase, FeetCentringColumnsMatchFiniteDifferences) {
   c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
   ASSERT_FALSE(st.diag.contact_qp);
 
-  const control::ContactWrenchSettings& cs = c.contactConstraints().settings();
-  const Vec3 c_S(0.5 * (cs.cop_x_min_m + cs.cop_x_max_m), 0.5 * (cs.cop_y_min_m + cs.cop_y_max_m), 0.0);
+  const Vec3 c_S = c.contactConstraints().settings().copCentre();
   const auto& J = c.feetCentringJacobian();
   ASSERT_EQ(J.cols(), 6 + st.m.dofs());
   const auto [worst, scale] = jointColumnsAgainstCentralDifferences(

@@ -184,8 +184,7 @@ void FlightController::addFeetLevelling(double scale) {
   // the CoM over the soles: d/dt (p_G − c)_xy → −k (p_G − c)_xy, c = ½ Σ (p_F + R_F c_S)
   const double w_c = scale * settings_.weight_feet_centring;
   if (w_c <= 0.0) return;
-  const ContactWrenchSettings& cs = contact_rows_.settings();
-  const Vec3 c_S(0.5 * (cs.cop_x_min_m + cs.cop_x_max_m), 0.5 * (cs.cop_y_min_m + cs.cop_y_max_m), 0.0);
+  const Vec3 c_S = contact_rows_.settings().copCentre();
   centring_J_ = dyn_.comJacobian().topRows<2>();
   Vec3 c = Vec3::Zero();
   for (int i = 0; i < 2; ++i) {

@@ -422,8 +422,7 @@ bool Session::tick() {
       ground_.level_pitch = rpy_level[1];
     }
     {
-      const control::ContactWrenchSettings& cs = controller_->contactConstraints().settings();
-      const Vec3 c_S(0.5 * (cs.cop_x_min_m + cs.cop_x_max_m), 0.5 * (cs.cop_y_min_m + cs.cop_y_max_m), 0.0);
+      const Vec3 c_S = controller_->contactConstraints().settings().copCentre();
       for (int i = 0; i < 2; ++i) {
         const SE3& X = i == 0 ? X_L : X_R;
         const Vec3 c = X.p + X.R * c_S;

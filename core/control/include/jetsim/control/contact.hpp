@@ -33,6 +33,8 @@ struct ContactWrenchSettings {
   double cop_x_min_m = -0.07, cop_x_max_m = 0.12;  // sole rectangle in the sole frame [m]
   double cop_y_min_m = -0.045, cop_y_max_m = 0.05;
   void validate() const;  // throws InputError naming the field
+  /// Centre of the sole rectangle, in the sole frame.
+  Vec3 copCentre() const { return Vec3(0.5 * (cop_x_min_m + cop_x_max_m), 0.5 * (cop_y_min_m + cop_y_max_m), 0.0); }
 };
 
 /// Rows C (rows × 6) and bounds d of C w ≤ d for one foot: 1 + sides + 2 + 4 rows.
