@@ -150,12 +150,15 @@ void Plant::updateServo() {
   robot_.setJointTorques(servo_.update(dyn_, nu_, s_dot_ref_, Q_ext_, Ts, in_contact));
 }
 
+bool Plant::touchingGround() const {
+  for (int b : contact_bodies_)
+    if (robot_.contact(b).points > 0) return true;
+  return false;
+}
+
 bool Plant::servoDue() const {
   if (k_servo_ < 0) return true;
-  bool touching = false;
-  for (int b : contact_bodies_)
-    if (robot_.contact(b).points > 0) touching = true;
-  return k_ - k_servo_ >= (touching ? servo_contact_ratio_ : servo_ratio_);
+  return k_ - k_servo_ >= (touchingGround() ? servo_contact_ratio_ : servo_ratio_);
 }
 
 void Plant::step() {
@@ -188,11 +191,10 @@ void Plant::beginMomentumStep() {
 }
 
 void Plant::projectMomentum() {
-  for (int b : contact_bodies_)
-    if (robot_.contact(b).points > 0) {
-      have_h_ = false;
-      return;
-    }
+  if (touchingGround()) {
+    have_h_ = false;
+    return;
+  }
   robot_.getState(q_, nu_);
   // q_{n+1/2}: the configuration the half-step velocities belong to
   q_mid_.p_WB = 0.5 * (q_start_.p_WB + q_.p_WB);
