@@ -4,7 +4,10 @@
 //     window; hover gives 0.28 s for the right arm and 0.31 s for the left back), status 2 within 1.0 s;
 //   - takeoff-hover-land.json, seeds 1-20: touchdown slower than 0.5 m/s with both soles within 3° of level
 //     in every seed; at the end 3 s standing on both feet, still (the CoM moves < 1 cm), with every jet at
-//     idle (≤ 2 N) and no body but the feet on the ground in at least 18 of the 20 (see the test).
+//     idle (≤ 2 N) and no body but the feet on the ground in at least 18 of the 20 (see the test);
+//   - land-after-failure-*.json (each of the four jets), seeds 1-10: the issue's criteria (touchdown slower
+//     than 0.7 m/s, both soles within 5° of level, no fall for 5 s after the touchdown) are met in 25 of the
+//     40; the test guards that level (at least 23), issue 10 stays open.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -134,4 +137,42 @@ TEST(HealthyLanding, SeedsOneToTwenty) {
               n);
   RecordProperty("stood", stood);
   EXPECT_GE(stood, 18);
+}
+
+// land-after-failure-{left-arm,right-arm,left-back,right-back}.json over seeds 1-10 against the issue's
+// criteria for a landing after a failure. Not met in every run yet (docs/ground.md "Landing after a failure"):
+// in 25 of the 40 runs (15 of 20 arm, 10 of 20 back) the robot touches down within the limits and stands 5 s;
+// the others touch down tilted after an unsteady three-jet descent or tip over within 5 s. The test guards
+// that level (at least 23) and prints every run.
+TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
+  int met = 0;
+  for (const char* jet : {"left-arm", "right-arm", "left-back", "right-back"}) {
+    int met_jet = 0;
+    for (int seed = 1; seed <= 10; ++seed) {
+      std::unique_ptr<session::Session> s(makeSession({std::string("land-after-failure-") + jet + ".json", seed}));
+      s->run([](const session::TelemetryFrame&) {});
+      const session::Summary sum = s->summary();
+      char line[400];
+      bool ok = false;
+      if (!sum.ground.touchdown_t_s) {
+        std::snprintf(line, sizeof line, "%s seed %d: no touchdown (%s)", jet, seed,
+                      sum.failure_reason.value_or("").c_str());
+      } else {
+        const double t_d = *sum.ground.touchdown_t_s;
+        const double stood = (sum.survived ? s->scenario().duration_s : sum.sim_duration_s) - t_d;
+        const double tilt = std::max(sum.ground.touchdown_sole_tilt_deg[0], sum.ground.touchdown_sole_tilt_deg[1]);
+        ok = sum.ground.touchdown_speed_mps < 0.7 && tilt < 5.0 && stood >= 5.0;
+        std::snprintf(line, sizeof line,
+                      "%s seed %d: touchdown %.2f s at %.3f m/s, soles within %.1f deg, stands %.2f s: %s", jet, seed,
+                      t_d, sum.ground.touchdown_speed_mps, tilt, stood, ok ? "met" : "NOT MET");
+      }
+      std::printf("[land-after-failure] %s\n", line);
+      met_jet += ok;
+    }
+    std::printf("[land-after-failure] %s: %d of 10 met\n", jet, met_jet);
+    met += met_jet;
+  }
+  std::printf("[land-after-failure] %d of 40 met\n", met);
+  RecordProperty("met", met);
+  EXPECT_GE(met, 23);
 }

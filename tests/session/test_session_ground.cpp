@@ -154,3 +154,55 @@ TEST(SessionGround, TickDoesNotAllocateWhileLanding) {
   EXPECT_FALSE(s.summary().failure_reason) << *s.summary().failure_reason;
   EXPECT_EQ(s.frame().contact_phase, 2);  // standing at the end
 }
+
+namespace {
+
+/// Ticks a landing after a failure to touchdown + 5 s; returns the seconds it stood after the touchdown (< 0:
+/// no touchdown).
+double secondsStandingAfterTouchdown(session::Session& s) {
+  while (s.tick() && !s.summary().ground.touchdown_t_s) {
+  }
+  if (!s.summary().ground.touchdown_t_s) return -1.0;
+  const double t_d = *s.summary().ground.touchdown_t_s;
+  while (s.frame().t < t_d + 5.0 && s.tick()) {
+  }
+  return s.frame().t - t_d;
+}
+
+}  // namespace
+
+// With a jet lost the CoM stands 9-15 cm off the soles' centre at touchdown. The healthy settle's uniform
+// throttle-down tips the robot over a sole edge within about 2 s; the shared settle (the default) keeps the
+// jets' moment about the soles' centre equal to the weight's and stops the throttle-down as a sole's CoP nears
+// its edge, and the robot stands through the 5 s. Two seeds, each against its counter-case.
+TEST(SessionGround, SharedSettleStandsAfterAFailure) {
+  for (const char* seed : {"seed=1", "seed=4"}) {
+    SCOPED_TRACE(seed);
+    session::Session shared(load("land-after-failure-right-arm.json", {seed}));
+    const double t_shared = secondsStandingAfterTouchdown(shared);
+    EXPECT_GE(t_shared, 5.0) << shared.summary().failure_reason.value_or("");
+    EXPECT_LT(std::max(shared.summary().ground.touchdown_sole_tilt_deg[0],
+                       shared.summary().ground.touchdown_sole_tilt_deg[1]),
+              5.0);
+    EXPECT_LT(shared.summary().ground.touchdown_speed_mps, 0.7);
+
+    session::Session uniform(
+        load("land-after-failure-right-arm.json", {seed, "controller.settle_share_after_fault=false"}));
+    const double t_uniform = secondsStandingAfterTouchdown(uniform);
+    EXPECT_GT(t_uniform, 0.0);
+    EXPECT_LT(t_uniform, 3.0);  // the run ended early: the robot fell
+  }
+}
+
+// Nor does the shared settle of a landing after a failure.
+TEST(SessionGround, TickDoesNotAllocateWhileSharingTheLoad) {
+  session::Session s(load("land-after-failure-left-arm.json", {"duration_s=26"}));
+  for (int i = 0; i < 1500; ++i) ASSERT_TRUE(s.tick());  // to 15 s: the fault, the post-fault hover
+  const long before = test::heapAllocations();
+  while (s.tick()) {
+  }
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  ASSERT_TRUE(s.summary().ground.touchdown_t_s);
+  EXPECT_FALSE(s.summary().failure_reason) << *s.summary().failure_reason;
+  EXPECT_GT(s.frame().thrust_N.maxCoeff(), 20.0);  // the jets still carry part of the weight
+}

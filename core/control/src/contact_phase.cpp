@@ -12,6 +12,8 @@
 // lower bounds become (2 tanh ε_land − 1)·100 until every jet is at idle (the mirror image: the weight moves to the
 // feet). Rows: the friction cone, torsional friction and centre of pressure of contact.hpp on f̂_c + Ts ḟ_c, so the
 // integrated wrenches satisfy them after every step.
+// Settling with a jet lost, the shared settle (addSharedSettle) replaces the fixed decay: the jets' moment about
+// the soles' centre follows the weight's, and the throttle-down stops as a sole's CoP nears its edge.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -19,6 +21,11 @@
 #include "jetsim/control/flight_controller.hpp"
 
 namespace jetsim::control {
+
+namespace {
+constexpr double kSharedSettleLoadN = 10.0;               // a sole carrying less has no meaningful CoP
+constexpr double kSharedSettleRatioTimeConstant_s = 0.2;  // low pass of the measured CoP ratio
+}  // namespace
 
 void FlightController::updateFeet(bool jacobians) {
   for (int i = 0; i < 2; ++i) {
@@ -82,7 +89,10 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
   g.segment(off_s, nj_).array() += s.weight_postural * K_s_.array() * (q_.s - ref.s_d).array();
   H.diagonal().head(K_).array() += s.weight_thrust_rate;
   H.diagonal().segment(off_f, 12).array() += s.weight_contact_rate;
-  {  // jets' moment about the CoM → 0 (world axes)
+  const bool shared = contact.settle && fault_at_contact_ && s.settle_share_after_fault;
+  if (shared) {
+    addSharedSettle();
+  } else {  // jets' moment about the CoM → 0 (world axes)
     const auto A_w = dyn_.jetMap().bottomRows<3>();
     H.topLeftCorner(K_, K_).noalias() += s.weight_contact_jet_moment * (A_w.transpose() * A_w);
     const Vec3 moment = A_w * T_;
@@ -112,7 +122,7 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
   for (int j = 0; j < nj_; ++j) {
     const RateBounds b = tanhRateBounds(q_.s[j], landing_ ? s_min_land_[j] : s_min_[j],
                                         landing_ ? s_max_land_[j] : s_max_[j], s.joint_velocity_max_radps, s.epsilon_s);
-    const bool hold = s.hold_legs_in_contact && holds_sole_[j] != 0;
+    const bool hold = (s.hold_legs_in_contact && holds_sole_[j] != 0) || (shared && s.settle_shared_holds_posture);
     problem_c_.lb[off_s + j] = hold ? 0.0 : b.lower;
     problem_c_.ub[off_s + j] = hold ? 0.0 : b.upper;
   }
@@ -123,6 +133,8 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
     problem_c_.ub[off_f + 2] = ub;
     problem_c_.ub[off_f + 8] = ub;
     eps_to_ += s.takeoff_epsilon_step;
+  } else if (shared) {
+    // Ṫ inside the tanh bounds only: the shared-settle terms choose the throttle-down
   } else if (contact.settle && s.settle_thrust_decay_rate > 0.0) {
     for (int k = 0; k < K_; ++k) {  // Ṫ = −r T, inside the tanh bounds
       const double rate = std::clamp(-s.settle_thrust_decay_rate * T_[k], problem_c_.lb[k], problem_c_.ub[k]);
@@ -147,6 +159,64 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
     problem_c_.uA.segment(i * r, r) = problem_c_.uA.segment(i * r, r).cwiseMax(0.0);
     problem_c_.lA.segment(i * r, r).setConstant(-std::numeric_limits<double>::infinity());
   }
+}
+
+void FlightController::addSharedSettle() {
+  const FlightControllerSettings& s = settings_;
+  const ContactWrenchSettings& cs = contact_rows_.settings();
+  const Vec3 c_S = cs.copCentre();
+  const double half_x = 0.5 * (cs.cop_x_max_m - cs.cop_x_min_m), half_y = 0.5 * (cs.cop_y_max_m - cs.cop_y_min_m);
+  // the worst CoP ratio of a loaded sole (the wrenches the controller sees), low-passed: touchdown impacts
+  double ratio = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const Vec3 f_S = X_F_[i].R.transpose() * f_c_.segment<3>(6 * i);
+    const Vec3 tau_S = X_F_[i].R.transpose() * f_c_.segment<3>(6 * i + 3);
+    if (f_S.z() < kSharedSettleLoadN) continue;
+    const double dx = -tau_S.y() / f_S.z() - c_S.x(), dy = tau_S.x() / f_S.z() - c_S.y();
+    ratio = std::max({ratio, std::abs(dx) / half_x, std::abs(dy) / half_y});
+  }
+  const double a = s.Ts / (s.Ts + kSharedSettleRatioTimeConstant_s);
+  settle_ratio_ += a * (ratio - settle_ratio_);
+  settle_sigma_ =
+      std::clamp((s.settle_cop_ratio_hi - settle_ratio_) / (s.settle_cop_ratio_hi - s.settle_cop_ratio_lo), 0.0, 1.0);
+
+  // c: the mid-point of the soles' CoP-rectangle centres
+  Vec3 c = Vec3::Zero();
+  for (int i = 0; i < 2; ++i) c += 0.5 * (X_F_[i].p + X_F_[i].R * c_S);
+
+  Eigen::MatrixXd& H = problem_c_.H;
+  Eigen::VectorXd& g = problem_c_.g;
+  const auto& A = dyn_.jetMap();
+  const auto& Lambda = dyn_.jetMapDerivative();  // d(A T)/dt at fixed T = Λ ν
+  // x, y: the jets' moment about c → the weight's moment about c (the soles' load then acts at c, whatever
+  // its size): B Ṫ + Λ_B ν + k (B T − M_g) → 0
+  const Vec3 r_G = dyn_.com() - c;
+  jet_moment_c_ = A.bottomRows<3>();
+  jet_moment_c_.noalias() += skew(r_G) * A.topRows<3>();
+  jet_moment_c_rate_ = Lambda.bottomRows<3>();
+  jet_moment_c_rate_.noalias() += skew(r_G) * Lambda.topRows<3>();
+  const Vec3 moment_error = jet_moment_c_ * T_ - r_G.cross(Vec3(0.0, 0.0, m_ * s.gravity));
+  const auto B_xy = jet_moment_c_.topRows<2>();
+  const auto L_s = jet_moment_c_rate_.block(0, 6, 2, nj_);
+  const Eigen::Vector2d rest =
+      jet_moment_c_rate_.topLeftCorner<2, 6>() * nu_.head<6>() + s.settle_cop_gain * moment_error.head<2>();
+  const double w = s.weight_settle_cop;
+  const int off_s = K_ + 12;
+  H.topLeftCorner(K_, K_).noalias() += w * (B_xy.transpose() * B_xy);
+  H.block(0, off_s, K_, nj_).noalias() += w * (B_xy.transpose() * L_s);
+  H.block(off_s, 0, nj_, K_).noalias() += w * (L_s.transpose() * B_xy);
+  H.block(off_s, off_s, nj_, nj_).noalias() += w * (L_s.transpose() * L_s);
+  g.head(K_).noalias() += w * (B_xy.transpose() * rest);
+  g.segment(off_s, nj_).noalias() += w * (L_s.transpose() * rest);
+  // yaw: the jets' moment about the CoM decays as in the healthy settle
+  const auto A_z = A.row(5);
+  H.topLeftCorner(K_, K_).noalias() += s.weight_contact_jet_moment * (A_z.transpose() * A_z);
+  g.head(K_).noalias() += (s.weight_contact_jet_moment * s.contact_jet_moment_gain * A_z.dot(T_)) * A_z.transpose();
+  // the jets' vertical force decays at σ r
+  const auto e_z = A.row(2);
+  H.topLeftCorner(K_, K_).noalias() += s.weight_settle_decay * (e_z.transpose() * e_z);
+  g.head(K_).noalias() +=
+      (s.weight_settle_decay * settle_sigma_ * s.settle_thrust_decay_rate * e_z.dot(T_)) * e_z.transpose();
 }
 
 void FlightController::solveContact() {

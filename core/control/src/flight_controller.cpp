@@ -117,6 +117,12 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(feet_level_gain, "feet_level_gain");
   requireNonNegative(weight_feet_centring, "weight_feet_centring");
   requireNonNegative(feet_centring_gain, "feet_centring_gain");
+  requireNonNegative(weight_settle_cop, "weight_settle_cop");
+  requireNonNegative(settle_cop_gain, "settle_cop_gain");
+  requireNonNegative(weight_settle_decay, "weight_settle_decay");
+  requireNonNegative(settle_cop_ratio_lo, "settle_cop_ratio_lo");
+  if (!(settle_cop_ratio_hi > settle_cop_ratio_lo))
+    throwInputError(kWhere, "settle_cop_ratio_hi must exceed settle_cop_ratio_lo");
   if (!(landing_leg_limit_scale > 0.0 && landing_leg_limit_scale <= 1.0))
     throwInputError(kWhere, "landing_leg_limit_scale: expected a fraction in (0, 1]");
   requirePositive(Ts, "Ts");
@@ -187,6 +193,8 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   arm_rate_ = dynamics::Jacobian3::Zero(3, 6 + nj_);
   centring_J_.setZero(2, 6 + nj_);
   level_dz_.setZero(nj_);
+  jet_moment_c_.setZero(3, K_);
+  jet_moment_c_rate_ = dynamics::Jacobian3::Zero(3, 6 + nj_);
   holds_sole_ = Eigen::VectorXi::Zero(nj_);
   if (hasFeet()) {  // the joints between the base and a sole: their Jacobian columns are not zero
     dyn_.setConfiguration(Configuration::zero(nj_));
@@ -245,7 +253,8 @@ void FlightController::reset(const signals::SensorReadings& readings) {
   f_c_.setZero();
   warm_c_ = was_in_contact_ = contact_ = false;
   solver_c_.clearWarmStart();
-  eps_to_ = eps_land_ = row_violation_ = 0.0;
+  eps_to_ = eps_land_ = row_violation_ = settle_ratio_ = 0.0;
+  fault_at_contact_ = false;
   initialized_ = true;
 }
 
@@ -276,9 +285,12 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
     f_c_[2] = std::max(readings.wrench_feet_W[signals::kLeftFoot][2], settings_.contact.fz_min_N);
     f_c_[8] = std::max(readings.wrench_feet_W[signals::kRightFoot][2], settings_.contact.fz_min_N);
     warm_c_ = false;
-    eps_to_ = eps_land_ = 0.0;
+    eps_to_ = eps_land_ = settle_ratio_ = 0.0;
+    // the shared settle is for a jet lost before this contact, not for an alarm raised later on the ground
+    // (at idle thrust the detector's RPM test can flag a healthy jet)
+    fault_at_contact_ = (jet_status.array() != 0).any();
   }
-  if (!contact_) eps_to_ = eps_land_ = 0.0;
+  if (!contact_) eps_to_ = eps_land_ = settle_ratio_ = 0.0;
   if (contact_ && settings_.contact_wrench_from_measurement) {
     f_c_.head<6>() = readings.wrench_feet_W[signals::kLeftFoot];
     f_c_.tail<6>() = readings.wrench_feet_W[signals::kRightFoot];

@@ -246,6 +246,13 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
             "settle_linear_weight_scale",
             "settle_rate_max",
             "settle_idle_thrust_N",
+            "settle_share_after_fault",
+            "weight_settle_cop",
+            "settle_cop_gain",
+            "weight_settle_decay",
+            "settle_cop_ratio_lo",
+            "settle_cop_ratio_hi",
+            "settle_shared_holds_posture",
             "weight_feet_level",
             "feet_level_gain",
             "weight_feet_centring",
@@ -285,6 +292,13 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
   keys.nonneg("settle_linear_weight_scale", c.settle_linear_weight_scale);
   keys.nonneg("settle_rate_max", c.settle_rate_max);
   keys.nonneg("settle_idle_thrust_N", c.settle_idle_thrust_N);
+  keys.flag("settle_share_after_fault", c.settle_share_after_fault);
+  keys.nonneg("weight_settle_cop", c.weight_settle_cop);
+  keys.nonneg("settle_cop_gain", c.settle_cop_gain);
+  keys.nonneg("weight_settle_decay", c.weight_settle_decay);
+  keys.nonneg("settle_cop_ratio_lo", c.settle_cop_ratio_lo);
+  keys.nonneg("settle_cop_ratio_hi", c.settle_cop_ratio_hi);
+  keys.flag("settle_shared_holds_posture", c.settle_shared_holds_posture);
   keys.nonneg("weight_feet_level", c.weight_feet_level);
   keys.nonneg("feet_level_gain", c.feet_level_gain);
   keys.nonneg("weight_feet_centring", c.weight_feet_centring);

@@ -119,6 +119,25 @@ struct FlightControllerSettings {
   /// force; with the jets fixed, the linear rows asked the arms to tilt the jets against every measured
   /// ground-force transient.
   double settle_linear_weight_scale = 0.0;
+  /// Settling with a jet lost (a jet status ≠ 0 when the contact began): the three jets' hover posture leaves the CoM
+  /// 9–15 cm off the soles' centre, so a uniform throttle-down tips the robot over a sole edge. Instead the jets carry
+  /// the share of the weight the soles cannot balance:
+  ///  - jets' moment about c (the mid-point of the soles' CoP-rectangle centres; world x, y) → the weight's
+  ///    moment about c, so that the soles' load acts at c whatever its size:
+  ///    w_c·½‖P_xy (B Ṫ + Λ_B ν + k (B T − M_g))‖², B = A_ω + S(p_G − c) A_l, Λ_B = Λ_ω + S(p_G − c) Λ_l (the
+  ///    jets move with the arms), M_g = (p_G − c) × m g e_z; the yaw row keeps the jets' moment about the CoM
+  ///    decaying as in the healthy settle (weight_contact_jet_moment);
+  ///  - the jets' vertical force decays at σ·r: w_d·½(e_zᵀ A_l (Ṫ + σ r T))², σ = 1 while the worst loaded
+  ///    sole's measured CoP (low-passed, 0.2 s) stays within ratio_lo of the rectangle's half-extent from its
+  ///    centre, 0 beyond ratio_hi (the throttle-down stops), linear in between.
+  /// false: the healthy settle (fixed Ṫ = −r T) after a failure too.
+  bool settle_share_after_fault = true;
+  double weight_settle_cop = 300.0;         ///< w_c
+  double settle_cop_gain = 5.0;             ///< [1/s] k
+  double weight_settle_decay = 1.0;         ///< w_d
+  double settle_cop_ratio_lo = 0.3;         ///< [-] ratio_lo
+  double settle_cop_ratio_hi = 0.6;         ///< [-] ratio_hi (> ratio_lo)
+  bool settle_shared_holds_posture = true;  ///< every joint held (ṡ = 0): only the thrusts share the load
   std::string left_sole_frame = "l_sole", right_sole_frame = "r_sole";
   // ---- feet levelling before a touchdown (this project's landing task) ------------------------------
   double weight_feet_level = 200.0;  ///< ‖P_xy(J_F,ω ν(ṡ)) − k φ‖² per sole, scaled by ContactCommand::feet_level
@@ -250,6 +269,9 @@ class FlightController {
   void assembleContactProblem(const FlightReferences& ref, double W_mom, const ContactCommand& contact);
   void solveContact();
   void addFeetLevelling(double scale);
+  /// Settling with a jet lost: the jets keep the share of the weight the soles cannot balance
+  /// (FlightControllerSettings::settle_share_after_fault); sets settle_sigma_.
+  void addSharedSettle();
 
   const model::RobotModel& model_;
   FlightControllerSettings settings_;
@@ -311,6 +333,11 @@ class FlightController {
   bool landing_ = false;
   Eigen::VectorXi holds_sole_;  // per joint: 1 if it moves a sole relative to the base (held while standing)
   double row_violation_ = 0.0;
+  bool fault_at_contact_ = false;                          // a jet status ≠ 0 when this contact began
+  Eigen::Matrix<double, 3, Eigen::Dynamic> jet_moment_c_;  // B: jets' moment about c per unit thrust
+  dynamics::Jacobian3 jet_moment_c_rate_;                  // d(B T)/dν at fixed T
+  double settle_sigma_ = 1.0;                              // σ of the shared settle this step
+  double settle_ratio_ = 0.0;                              // low-passed worst CoP ratio of the shared settle
 };
 
 }  // namespace jetsim::control
