@@ -43,6 +43,7 @@ optim::ReferenceFiles robotFiles(const std::string& robot) {
 int cmdRefgen(const std::vector<std::string>& args) {
   std::string robot, failed, out, urdf, config, posture;
   bool have_failed = false;
+  std::string landing_flag;  // a landing option given (it needs --landing)
   optim::ReferenceSettings settings;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -80,8 +81,10 @@ int cmdRefgen(const std::vector<std::string>& args) {
       settings.landing = true;
     } else if (a == "--landing-com-box-m") {
       settings.landing_com_box_m = parseNumber(a, value("--landing-com-box-m"));
+      landing_flag = a;
     } else if (a == "--landing-sole-tilt-deg") {
       settings.landing_sole_tilt_rad = parseNumber(a, value("--landing-sole-tilt-deg")) * M_PI / 180.0;
+      landing_flag = a;
     } else if (a == "--verbose") {
       settings.print_level = 5;
     } else {
@@ -91,6 +94,8 @@ int cmdRefgen(const std::vector<std::string>& args) {
   if (robot.empty()) throwInputError("jetsim refgen", "missing --robot ROBOT_DIR_OR_SCENARIO");
   if (!have_failed) throwInputError("jetsim refgen", "missing --failed-jet JET_NAME (or none)");
   if (out.empty()) throwInputError("jetsim refgen", "missing --out FILE.json");
+  if (!landing_flag.empty() && !settings.landing)
+    throwInputError("jetsim refgen", landing_flag + " applies to a landing posture only: add --landing");
   settings.validate("jetsim refgen");
 
   optim::ReferenceFiles files = robotFiles(robot);

@@ -115,6 +115,8 @@ TEST(RefgenCli, BadArgumentsGiveAClearError) {
        "thrust_margin must be in [0, 1)"},
       {"refgen --robot " + test::sourcePath("scenarios/robots/iRonCub-Mk1_1") + " --failed-jet none --out " + out,
        "no URDF"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing-com-box-m 0.03",
+       "--landing-com-box-m applies to a landing posture only: add --landing"},
   };
   for (const Case& c : cases) {
     const test::CliRun r = test::runJetsim(c.args);
