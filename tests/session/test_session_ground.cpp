@@ -185,12 +185,16 @@ TEST(SessionGround, SharedSettleStandsAfterAFailure) {
                        shared.summary().ground.touchdown_sole_tilt_deg[1]),
               5.0);
     EXPECT_LT(shared.summary().ground.touchdown_speed_mps, 0.7);
+    EXPECT_TRUE(shared.frame().shared_settle);  // 5 s after the touchdown the jets still share the load
+    EXPECT_GE(shared.frame().settle_sigma, 0.0);
+    EXPECT_LE(shared.frame().settle_sigma, 1.0);
 
     session::Session uniform(
         load("land-after-failure-right-arm.json", {seed, "controller.settle_share_after_fault=false"}));
     const double t_uniform = secondsStandingAfterTouchdown(uniform);
     EXPECT_GT(t_uniform, 0.0);
     EXPECT_LT(t_uniform, 3.0);  // the run ended early: the robot fell
+    EXPECT_FALSE(uniform.frame().shared_settle);
   }
 }
 

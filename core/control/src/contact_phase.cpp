@@ -90,6 +90,7 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
   H.diagonal().head(K_).array() += s.weight_thrust_rate;
   H.diagonal().segment(off_f, 12).array() += s.weight_contact_rate;
   const bool shared = contact.settle && fault_at_contact_ && s.settle_share_after_fault;
+  shared_settle_ = shared;
   if (shared) {
     addSharedSettle();
   } else {  // jets' moment about the CoM → 0 (world axes)

@@ -254,7 +254,7 @@ void FlightController::reset(const signals::SensorReadings& readings) {
   warm_c_ = was_in_contact_ = contact_ = false;
   solver_c_.clearWarmStart();
   eps_to_ = eps_land_ = row_violation_ = settle_ratio_ = 0.0;
-  fault_at_contact_ = false;
+  fault_at_contact_ = shared_settle_ = false;
   initialized_ = true;
 }
 
@@ -290,7 +290,10 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
     // (at idle thrust the detector's RPM test can flag a healthy jet)
     fault_at_contact_ = (jet_status.array() != 0).any();
   }
-  if (!contact_) eps_to_ = eps_land_ = settle_ratio_ = 0.0;
+  if (!contact_) {
+    eps_to_ = eps_land_ = settle_ratio_ = 0.0;
+    shared_settle_ = false;
+  }
   if (contact_ && settings_.contact_wrench_from_measurement) {
     f_c_.head<6>() = readings.wrench_feet_W[signals::kLeftFoot];
     f_c_.tail<6>() = readings.wrench_feet_W[signals::kRightFoot];
@@ -487,6 +490,8 @@ void FlightController::writeDiagnostics(double t, const FlightReferences& ref, d
   diag.contact_qp = contact_;
   diag.contact_wrench = f_c_;
   diag.contact_row_violation = row_violation_;
+  diag.shared_settle = shared_settle_;
+  diag.settle_sigma = shared_settle_ ? settle_sigma_ : 0.0;
   for (int i = 0; i < 2; ++i)
     diag.sole_tilt_rad[i] = hasFeet() ? std::acos(std::clamp(X_F_[i].R(2, 2), -1.0, 1.0)) : 0.0;
   if (contact_) {

@@ -198,6 +198,8 @@ struct FlightDiagnostics {
   /// f̂_c after this step: the integrated commanded feet wrenches (left 6, right 6; mixed, about the soles)
   Eigen::Matrix<double, 12, 1> contact_wrench = Eigen::Matrix<double, 12, 1>::Zero();
   double contact_row_violation = 0.0;    ///< max (C f̂_c − d) over the contact rows (≤ 0: all hold)
+  bool shared_settle = false;            ///< this step settled with the shared settle (a jet lost)
+  double settle_sigma = 0.0;             ///< its throttle-down factor σ ∈ [0, 1] (0 when not sharing)
   double sole_tilt_rad[2] = {0.0, 0.0};  ///< angle between each sole's normal and the world vertical
   long qp_failures = 0;                  ///< total failed solves since construction
 };
@@ -333,6 +335,7 @@ class FlightController {
   bool landing_ = false;
   Eigen::VectorXi holds_sole_;  // per joint: 1 if it moves a sole relative to the base (held while standing)
   double row_violation_ = 0.0;
+  bool shared_settle_ = false;                             // the shared settle ran this step
   bool fault_at_contact_ = false;                          // a jet status ≠ 0 when this contact began
   Eigen::Matrix<double, 3, Eigen::Dynamic> jet_moment_c_;  // B: jets' moment about c per unit thrust
   dynamics::Jacobian3 jet_moment_c_rate_;                  // d(B T)/dν at fixed T

@@ -123,6 +123,8 @@ struct TelemetryFrame {
   /// (p_G − c_F)_xy, world axes: the CoM's horizontal offset from each sole's CoP-rectangle centre c_F
   /// (left x, y, right x, y)
   double com_sole_offset_m[4] = {0.0, 0.0, 0.0, 0.0};
+  bool shared_settle = false;  ///< the controller's shared settle ran (a landing after a failure)
+  double settle_sigma = 0.0;   ///< its throttle-down factor σ
   bool landing = false, takeoff = false;
 };
 
