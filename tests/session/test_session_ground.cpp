@@ -210,3 +210,24 @@ TEST(SessionGround, TickDoesNotAllocateWhileSharingTheLoad) {
   EXPECT_FALSE(s.summary().failure_reason) << *s.summary().failure_reason;
   EXPECT_GT(s.frame().thrust_N.maxCoeff(), 20.0);  // the jets still carry part of the weight
 }
+
+// A healthy landing raises no alarm: settling, a jet throttled below 10 N leaves the detector's watch as on a
+// standing start (before, the thrust noise at idle flagged healthy jets for 3725 steps of seed 1). A jet lost
+// in flight stays flagged through its landing.
+TEST(SessionGround, LandingRaisesNoFalseAlarmAtIdle) {
+  for (const char* seed : {"seed=1", "seed=2"}) {
+    SCOPED_TRACE(seed);
+    session::Session s(load("takeoff-hover-land.json", {seed}));
+    while (s.tick()) {
+    }
+    ASSERT_TRUE(s.summary().ground.touchdown_t_s);
+    EXPECT_EQ(s.summary().false_alarms, 0);
+    EXPECT_LT(s.frame().thrust_N.maxCoeff(), 2.0);  // at idle
+  }
+  session::Session lost(load("land-after-failure-right-arm.json", {"duration_s=25"}));
+  while (lost.tick()) {
+  }
+  ASSERT_TRUE(lost.summary().ground.touchdown_t_s);
+  EXPECT_EQ(lost.summary().false_alarms, 0);
+  EXPECT_EQ(lost.frame().status[1], 2);  // the right arm jet, shut down at 9 s
+}

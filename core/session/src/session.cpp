@@ -355,12 +355,17 @@ bool Session::tick() {
     }
   // a robot that starts standing has its jets off: below kMonitorThrust_N the thrust-to-RPM map is so steep
   // that 0.1 N of thrust noise reads as thousands of RPM, so each jet is monitored from the first time it
-  // carries more than that (a fault while it is still spooling up from 0 N goes unseen)
-  for (int k = 0; k < K_; ++k)
-    if (!monitored_[static_cast<std::size_t>(k)]) {
+  // carries more than that (a fault while it is still spooling up from 0 N goes unseen). Settling after a
+  // landing, a healthy jet throttled below it leaves the watch the same way (at idle on the ground the same
+  // noise flagged healthy jets); a jet already flagged stays watched
+  for (int k = 0; k < K_; ++k) {
+    char& watched = monitored_[static_cast<std::size_t>(k)];
+    if (watched && settling_ && status_[k] == 0 && readings_.thrust_N[k] < kMonitorThrust_N) watched = 0;
+    if (!watched) {
       detector_->rearm(k, readings_.thrust_N[k]);
-      if (readings_.thrust_N[k] > kMonitorThrust_N) monitored_[static_cast<std::size_t>(k)] = 1;
+      if (readings_.thrust_N[k] > kMonitorThrust_N) watched = 1;
     }
+  }
   const auto& health = detector_->update(t, readings_.rpm, command_.thrust_rate_Nps);  // previous command
   for (int k = 0; k < K_; ++k) {
     const fault::JetDiagnostics& d = health[static_cast<std::size_t>(k)];
