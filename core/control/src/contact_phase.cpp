@@ -93,11 +93,8 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
   shared_settle_ = shared;
   if (shared) {
     addSharedSettle();
-  } else {  // jets' moment about the CoM → 0 (world axes)
-    const auto A_w = dyn_.jetMap().bottomRows<3>();
-    H.topLeftCorner(K_, K_).noalias() += s.weight_contact_jet_moment * (A_w.transpose() * A_w);
-    const Vec3 moment = A_w * T_;
-    g.head(K_).noalias() += s.weight_contact_jet_moment * s.contact_jet_moment_gain * (A_w.transpose() * moment);
+  } else {
+    addJetMomentDecay(3, 3);  // jets' moment about the CoM → 0 (world axes)
   }
   for (int i = 0; i < 2; ++i) {  // feet velocity J_F,s ṡ + J_F,b ν_b → 0
     const auto J_s = J_F_[i].rightCols(nj_);
@@ -162,6 +159,15 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
   }
 }
 
+void FlightController::addJetMomentDecay(int first_row, int rows) {
+  const FlightControllerSettings& s = settings_;
+  const auto A_w = dyn_.jetMap().middleRows(first_row, rows);
+  problem_c_.H.topLeftCorner(K_, K_).noalias() += s.weight_contact_jet_moment * (A_w.transpose() * A_w);
+  jet_moment_.head(rows).noalias() = A_w * T_;
+  problem_c_.g.head(K_).noalias() +=
+      s.weight_contact_jet_moment * s.contact_jet_moment_gain * (A_w.transpose() * jet_moment_.head(rows));
+}
+
 void FlightController::addSharedSettle() {
   const FlightControllerSettings& s = settings_;
   const ContactWrenchSettings& cs = contact_rows_.settings();
@@ -210,9 +216,7 @@ void FlightController::addSharedSettle() {
   g.head(K_).noalias() += w * (B_xy.transpose() * rest);
   g.segment(off_s, nj_).noalias() += w * (L_s.transpose() * rest);
   // yaw: the jets' moment about the CoM decays as in the healthy settle
-  const auto A_z = A.row(5);
-  H.topLeftCorner(K_, K_).noalias() += s.weight_contact_jet_moment * (A_z.transpose() * A_z);
-  g.head(K_).noalias() += (s.weight_contact_jet_moment * s.contact_jet_moment_gain * A_z.dot(T_)) * A_z.transpose();
+  addJetMomentDecay(5, 1);
   // the jets' vertical force decays at σ r
   const auto e_z = A.row(2);
   H.topLeftCorner(K_, K_).noalias() += s.weight_settle_decay * (e_z.transpose() * e_z);

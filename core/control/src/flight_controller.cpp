@@ -285,7 +285,7 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
     f_c_[2] = std::max(readings.wrench_feet_W[signals::kLeftFoot][2], settings_.contact.fz_min_N);
     f_c_[8] = std::max(readings.wrench_feet_W[signals::kRightFoot][2], settings_.contact.fz_min_N);
     warm_c_ = false;
-    eps_to_ = eps_land_ = settle_ratio_ = 0.0;
+    eps_to_ = eps_land_ = 0.0;
     // the shared settle is for a jet lost before this contact, not for an alarm raised later on the ground
     // (at idle thrust the detector's RPM test can flag a healthy jet)
     fault_at_contact_ = (jet_status.array() != 0).any();

@@ -492,8 +492,8 @@ bool Session::tick() {
   const auto t_start = std::chrono::steady_clock::now();
   controller_->step(t, readings_, status_, references_, contact_cmd_, command_, diag_);
   frame_.foot_wrench_cmd = diag_.contact_wrench;
-  frame_.shared_settle = diag_.contact_qp && diag_.shared_settle;
-  frame_.settle_sigma = frame_.shared_settle ? diag_.settle_sigma : 0.0;
+  frame_.shared_settle = diag_.shared_settle;  // false (σ 0) whenever the contact QP did not run
+  frame_.settle_sigma = diag_.settle_sigma;
   if (diag_.contact_qp)
     ground_summary_.max_row_violation_cmd =
         std::max(ground_summary_.max_row_violation_cmd, diag_.contact_row_violation);

@@ -274,6 +274,9 @@ class FlightController {
   /// Settling with a jet lost: the jets keep the share of the weight the soles cannot balance
   /// (FlightControllerSettings::settle_share_after_fault); sets settle_sigma_.
   void addSharedSettle();
+  /// w·½‖A_r (Ṫ + k T)‖² over rows [first_row, first_row + rows) of the jet map (weight_contact_jet_moment,
+  /// contact_jet_moment_gain): the jets' moment about the CoM decays while standing.
+  void addJetMomentDecay(int first_row, int rows);
 
   const model::RobotModel& model_;
   FlightControllerSettings settings_;
@@ -338,9 +341,10 @@ class FlightController {
   bool shared_settle_ = false;                             // the shared settle ran this step
   bool fault_at_contact_ = false;                          // a jet status ≠ 0 when this contact began
   Eigen::Matrix<double, 3, Eigen::Dynamic> jet_moment_c_;  // B: jets' moment about c per unit thrust
-  dynamics::Jacobian3 jet_moment_c_rate_;                  // d(B T)/dν at fixed T
-  double settle_sigma_ = 1.0;                              // σ of the shared settle this step
-  double settle_ratio_ = 0.0;                              // low-passed worst CoP ratio of the shared settle
+  dynamics::Jacobian3 jet_moment_c_rate_;
+  Vec3 jet_moment_ = Vec3::Zero();  // A_r T of addJetMomentDecay                  // d(B T)/dν at fixed T
+  double settle_sigma_ = 1.0;       // σ of the shared settle this step
+  double settle_ratio_ = 0.0;       // low-passed worst CoP ratio of the shared settle
 };
 
 }  // namespace jetsim::control
