@@ -358,14 +358,16 @@ TEST(Plant, ServoRunsAt100HzInTheAirAnd1kHzOnTheGround) {
 }
 
 /// Base pose, joint positions and both feet wrenches over a drop onto the ground with the joints moving.
-std::vector<double> dropTrace(bool predict_motion, double residual_threshold) {
+std::vector<double> dropTrace(bool predict_motion, double residual_threshold, bool skip_far_collision = true,
+                              double fall_m = 0.03, long* detections_skipped = nullptr) {
   const model::RobotModel& m = test::defaultRobot();
   sim::PlantSettings s;
   s.world.predict_motion = predict_motion;
   s.world.solver_residual_threshold = residual_threshold;
+  s.world.skip_far_collision = skip_far_collision;
   sim::Plant plant(m, s);
   Configuration q0 = hoverPosture(m, 0.0);
-  q0.p_WB.z() = -lowestCollisionZ(m, q0) + 0.03;  // 3 cm fall
+  q0.p_WB.z() = -lowestCollisionZ(m, q0) + fall_m;
   plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
   signals::ActuatorCommand cmd = zeroCommand(m);
   for (int j = 0; j < m.dofs(); ++j) cmd.joint_velocity[j] = 0.2 * std::sin(2.0 + j);
@@ -383,6 +385,7 @@ std::vector<double> dropTrace(bool predict_motion, double residual_threshold) {
     for (int f = 0; f < 2; ++f)
       for (int i = 0; i < 6; ++i) out.push_back(r.wrench_feet_W[f][i]);
   }
+  if (detections_skipped) *detections_skipped = plant.bullet().collisionDetectionsSkipped();
   return out;
 }
 
@@ -397,6 +400,40 @@ TEST(Plant, SkippingBulletsMotionPredictionChangesNothing) {
   const std::size_t n = static_cast<std::size_t>(test::defaultRobot().dofs()), stride = 3 + n + 12;
   for (std::size_t i = 3 + n + 2; i < without.size(); i += stride) fz_max = std::max(fz_max, without[i]);
   EXPECT_GT(fz_max, 100.0);
+}
+
+TEST(Plant, SkippingFarCollisionDetectionChangesNothing) {
+  // a 0.5 m fall (about 0.32 s): the soles are more than 10 cm above the ground for most of it
+  long skipped = 0, skipped_never = 0;
+  const auto with = dropTrace(false, 1e-16, true, 0.5, &skipped);
+  const auto without = dropTrace(false, 1e-16, false, 0.5, &skipped_never);
+  EXPECT_EQ(skipped_never, 0);
+  EXPECT_GT(skipped, 200);  // the skip happened: about 0.29 s of the fall is above the clearance
+  EXPECT_LT(skipped, 400);  // and stopped before touchdown
+  ASSERT_EQ(with.size(), without.size());
+  EXPECT_EQ(0, std::memcmp(with.data(), without.data(), with.size() * sizeof(double)));
+  double fz_max = 0.0;  // the feet really landed (left foot f_z of each sample)
+  const std::size_t n = static_cast<std::size_t>(test::defaultRobot().dofs()), stride = 3 + n + 12;
+  for (std::size_t i = 3 + n + 2; i < with.size(); i += stride) fz_max = std::max(fz_max, with[i]);
+  EXPECT_GT(fz_max, 100.0);
+}
+
+TEST(Plant, CollisionDetectionIsSkippedOnlyFarFromTheGround) {
+  const model::RobotModel& m = test::defaultRobot();
+  sim::Plant plant(m, sim::PlantSettings{});
+  Configuration q0 = hoverPosture(m, 0.0);
+  const double lowest = lowestCollisionZ(m, q0);
+  // 5 cm above the ground: every step detects
+  q0.p_WB.z() = -lowest + 0.05;
+  plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
+  const long before = plant.bullet().collisionDetectionsSkipped();
+  plant.step(20);
+  EXPECT_EQ(plant.bullet().collisionDetectionsSkipped(), before);
+  // 2 m above: every step skips
+  q0.p_WB.z() = -lowest + 2.0;
+  plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
+  plant.step(20);
+  EXPECT_EQ(plant.bullet().collisionDetectionsSkipped(), before + 20);
 }
 
 std::vector<double> trace(std::uint64_t seed) {

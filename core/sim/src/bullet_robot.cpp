@@ -100,6 +100,17 @@ class PlantWorld : public btMultiBodyDynamicsWorld {
              btCollisionConfiguration* config, bool predict_motion)
       : btMultiBodyDynamicsWorld(dispatcher, broadphase, solver, config), predict_motion_(predict_motion) {}
 
+  /// Whether the next step runs collision detection (see BulletRobot::step).
+  void setCollisionDetection(bool on) { collision_detection_ = on; }
+  void performDiscreteCollisionDetection() override {
+    if (collision_detection_) btMultiBodyDynamicsWorld::performDiscreteCollisionDetection();
+  }
+
+  /// The link frames of the multibody's end-of-step state: integrateMultiBodyTransforms fills these with
+  /// the forward-kinematics pass it places the colliders with (rotation world → link, link origin).
+  const btAlignedObjectArray<btQuaternion>& stepWorldToLocal() const { return m_scratch_world_to_local; }
+  const btAlignedObjectArray<btVector3>& stepLocalOrigin() const { return m_scratch_local_origin; }
+
  protected:
   void predictUnconstraintMotion(btScalar timeStep) override {
     if (predict_motion_)
@@ -110,6 +121,7 @@ class PlantWorld : public btMultiBodyDynamicsWorld {
 
  private:
   bool predict_motion_;
+  bool collision_detection_ = true;
 };
 
 }  // namespace
@@ -137,7 +149,7 @@ struct BulletRobot::Impl {
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
   std::unique_ptr<ReservingMultiBodySolver> solver;
-  std::unique_ptr<btMultiBodyDynamicsWorld> world;
+  std::unique_ptr<PlantWorld> world;
   std::unique_ptr<btMultiBody> mb;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::unique_ptr<btSphereShape> placeholder_shape;
@@ -147,6 +159,10 @@ struct BulletRobot::Impl {
   std::vector<double> limit_lower, limit_upper;
   std::vector<double> limit_rate_before;  // joint rate at the previous step (acceleration estimate)
   std::vector<char> limit_in_world;       // limits[i] is in the world (see BulletRobot::updateLimitRows)
+  // colliders with a shape (not placeholders) and their bounding spheres in the collider frame
+  std::vector<const btCollisionObject*> solid_colliders;
+  std::vector<btVector3> solid_centre;
+  std::vector<double> solid_radius;
   std::unique_ptr<btStaticPlaneShape> ground_shape;
   std::unique_ptr<btCollisionObject> ground;
 
@@ -311,6 +327,11 @@ BulletRobot::BulletRobot(const model::RobotModel& model, const BulletWorldSettin
       collider_shape = im.placeholder_shape.get();
     } else {
       has_colliders_[b] = 1;
+      btVector3 centre;
+      btScalar radius;
+      compound->getBoundingSphere(centre, radius);
+      im.solid_centre.push_back(centre);
+      im.solid_radius.push_back(radius);
       im.shapes.push_back(std::move(compound));
     }
     auto col = std::make_unique<btMultiBodyLinkCollider>(im.mb.get(), b - 1);
@@ -324,6 +345,7 @@ BulletRobot::BulletRobot(const model::RobotModel& model, const BulletWorldSettin
       im.mb->setBaseCollider(col.get());
     else
       im.mb->getLink(b - 1).m_collider = col.get();
+    if (!placeholder) im.solid_colliders.push_back(col.get());
     im.colliders.push_back(std::move(col));
   }
   if (settings_.ground) {
@@ -480,11 +502,25 @@ void BulletRobot::updatePoseCache(bool kinematics_done) {
   // Then X_WB = X_WL X_LB with X_LB = (R_BLᵀ, −R_BLᵀ c_B): R_WB = R_WL R_BLᵀ, p_WB = p_WL − R_WB c_B.
   Impl& im = *impl_;
   if (!kinematics_done) im.mb->forwardKinematics(im.world_to_local, im.local_origin);
+  posesFromLinkFrames(im.world_to_local, im.local_origin);
+}
+
+void BulletRobot::updatePoseCacheAfterStep() {
+  const PlantWorld& w = *impl_->world;
+  if (w.stepWorldToLocal().size() != nb_ || w.stepLocalOrigin().size() != nb_) {
+    updatePoseCache();
+    return;
+  }
+  posesFromLinkFrames(w.stepWorldToLocal(), w.stepLocalOrigin());
+}
+
+template <typename Rotations, typename Origins>
+void BulletRobot::posesFromLinkFrames(const Rotations& world_to_local, const Origins& local_origin) {
   for (int b = 0; b < nb_; ++b) {
-    const Mat3 R_WL = fromBt(btMatrix3x3(im.world_to_local[b].inverse()));
+    const Mat3 R_WL = fromBt(btMatrix3x3(world_to_local[b].inverse()));
     SE3& X = X_WB_[b];
     X.R = R_WL * R_BL_[b].transpose();
-    X.p = fromBt(im.local_origin[b]) - X.R * c_B_[b];
+    X.p = fromBt(local_origin[b]) - X.R * c_B_[b];
   }
 }
 
@@ -542,9 +578,14 @@ void BulletRobot::step() {
     if (has_colliders_[b]) origin_W_[b] = X_WB_[b].p;
   applyInputsToBullet(false);
   updateLimitRows();
-  impl_->world->stepSimulation(settings_.dt, 0, settings_.dt);
-  impl_->mb->clearForcesAndTorques();
-  updatePoseCache();
+  Impl& im = *impl_;
+  const bool detect = collisionDetectionNeeded();
+  im.world->setCollisionDetection(detect);
+  detections_skipped_ += detect ? 0 : 1;
+  detected_once_ = detected_once_ || detect;
+  im.world->stepSimulation(settings_.dt, 0, settings_.dt);
+  im.mb->clearForcesAndTorques();
+  updatePoseCacheAfterStep();
   for (int b = 0; b < nb_; ++b) {
     pending_force_W_[b].setZero();
     pending_torque_W_[b].setZero();
@@ -552,6 +593,23 @@ void BulletRobot::step() {
   }
   collectContacts();
   time_ += settings_.dt;
+}
+
+bool BulletRobot::collisionDetectionNeeded() const {
+  // The first detection creates the robot–ground pairs (the plane's bounding box spans the world, so
+  // they never change afterwards); skipping a later one changes nothing while no contact point
+  // persists and no collider can be within contact distance of the ground.
+  if (!settings_.skip_far_collision || !detected_once_) return true;
+  const Impl& im = *impl_;
+  if (!im.ground) return false;  // robot colliders meet the ground only (self-collision is off)
+  btDispatcher* dispatcher = im.world->getDispatcher();
+  for (int i = 0; i < dispatcher->getNumManifolds(); ++i)
+    if (dispatcher->getManifoldByIndexInternal(i)->getNumContacts() > 0) return true;
+  for (std::size_t i = 0; i < im.solid_colliders.size(); ++i) {
+    const btTransform& X = im.solid_colliders[i]->getWorldTransform();
+    if ((X * im.solid_centre[i]).z() - im.solid_radius[i] < kFarCollisionClearance) return true;
+  }
+  return false;
 }
 
 bool BulletRobot::limitRowsInWorld(int joint) const {

@@ -79,6 +79,12 @@
 //   about half the placeholders (the broadphase updates and self-overlap tests scale with them): 10
 //   instead of 22 for the default robot, whose only real colliders are the two soles.
 //   Robot colliders are filtered to meet static objects only (the ground); self-collision is off.
+//   Far from the ground a step skips Bullet's collision detection (settings.skip_far_collision): once the
+//   first detection has made the robot–ground pairs (the plane's bounding box spans the world, so the pair
+//   set never changes afterwards), a detection finds nothing and changes nothing while no manifold holds a
+//   contact point and every collider's bounding sphere is more than kFarCollisionClearance (10 cm, well
+//   above Bullet's contact thresholds of a few mm) above z = 0. Runs are bit-identical with and without
+//   the skip (tests/sim); without a ground, every detection after the first is skipped.
 //   Contact output per body: force and torque (about the body-frame origin) summed over the contact
 //   points of the last step, from the solver's impulses (normal + two friction directions) / dt.
 #pragma once
@@ -103,9 +109,9 @@ struct BulletWorldSettings {
   double ground_restitution = 0.0;  // restitution [-], in [0, 1] (robot colliders have 1; Bullet multiplies)
   bool joint_limits = true;         // finite model limits as btMultiBodyJointLimitConstraint
   bool joint_limit_gating = true;   // limit rows only near a limit (see "Joint limits"); false = always
-  bool joint_damping = true;        // apply −d·ṡ with d = model.joints[i].damping [N m s/rad]
-  bool rk4 = false;                 // btMultiBody::useRK4Integration instead of semi-implicit Euler (see top)
-  int solver_iterations = 50;       // sequential-impulse iterations for contacts and limits [-], ≥ 1
+  bool joint_damping = true;             // apply −d·ṡ with d = model.joints[i].damping [N m s/rad]
+  bool rk4 = false;                      // btMultiBody::useRK4Integration instead of semi-implicit Euler (see top)
+  int solver_iterations = 50;            // sequential-impulse iterations for contacts and limits [-], ≥ 1
   // The solver stops early once an iteration changes no row by more than √threshold (Bullet's squared
   // residual, in the rows' velocity units: 1e-16 → 1e-8 m/s or rad/s); 0 = always solver_iterations.
   double solver_residual_threshold = 1e-16;
@@ -113,6 +119,9 @@ struct BulletWorldSettings {
   // only continuous collision detection of rigid bodies reads; this world has none, so it is skipped
   // (true restores it; runs are bit-identical either way, tests/sim/test_bullet_robot.cpp).
   bool predict_motion = false;
+  // Skip a step's collision detection while no contact point persists and every collider is more than
+  // BulletRobot::kFarCollisionClearance above the ground (see "Contact"); false detects every step.
+  bool skip_far_collision = true;
 
   /// Throws InputError naming the bad field and its value.
   void validate() const;
@@ -127,11 +136,12 @@ struct BodyContact {
 
 class BulletRobot {
  public:
-  static constexpr double kMinMass = 1e-6;              // [kg]    floor for link masses handed to Bullet
-  static constexpr double kMinInertia = 1e-10;          // [kg m²] floor for principal moments handed to Bullet
-  static constexpr double kLimitRowMargin = 0.04;       // [rad] gap below which a joint's limit rows are built
-  static constexpr double kLimitRowAcceleration = 1e4;  // [rad/s²] times dt² added to that margin
-  static constexpr double kLimitRowStepsAhead = 4.0;    // [steps] of the joint's rate added to that margin
+  static constexpr double kMinMass = 1e-6;               // [kg]    floor for link masses handed to Bullet
+  static constexpr double kMinInertia = 1e-10;           // [kg m²] floor for principal moments handed to Bullet
+  static constexpr double kLimitRowMargin = 0.04;        // [rad] gap below which a joint's limit rows are built
+  static constexpr double kLimitRowAcceleration = 1e4;   // [rad/s²] times dt² added to that margin
+  static constexpr double kLimitRowStepsAhead = 4.0;     // [steps] of the joint's rate added to that margin
+  static constexpr double kFarCollisionClearance = 0.1;  // [m] lowest collider bound above which detection is skipped
 
   /// Builds the world and the multibody; the robot starts at q = (0, I, 0), ν = 0. `model` must outlive
   /// this object. Throws InputError for invalid settings or a model Bullet cannot represent.
@@ -172,14 +182,17 @@ class BulletRobot {
   const BodyContact& contact(int body) const;
   /// Joint-limit constraints in the world during the last step (see "Joint limits" above).
   int activeLimitConstraints() const { return active_limits_; }
+  /// Steps since construction whose collision detection was skipped (settings.skip_far_collision).
+  long collisionDetectionsSkipped() const { return detections_skipped_; }
   /// Whether joint `joint`'s limit rows were in the world during the last step (false without a limit).
   bool limitRowsInWorld(int joint) const;
   /// Takes every limit out of the world and forgets the rate history (see "Joint limits").
   void resetLimitRows();
 
   // ---- Reference quantities computed by Bullet ---------------------------------------------------
-  /// Pose of a body frame as Bullet has it (for checking the model mapping). Cached: computed by one
-  /// forward-kinematics pass after every setState() and step(), so this is a lookup.
+  /// Pose of a body frame as Bullet has it (for checking the model mapping). Cached: after setState()
+  /// from the collider update's forward-kinematics pass, after step() from the link frames the step
+  /// placed the colliders with (no extra pass), so this is a lookup.
   const SE3& bodyPose(int body) const;
   /// M(q) in the mixed representation from Bullet's own articulated-body pass: columns of M⁻¹ from
   /// calcAccelerationDeltasMultiDof with unit generalized forces, inverted, then Tᵀ M_bullet T.
@@ -202,12 +215,19 @@ class BulletRobot {
   // X_WB_ from Bullet's current state: one forward-kinematics pass, or none when the link frames were just
   // computed (kinematics_done: Impl::world_to_local and local_origin are current)
   void updatePoseCache(bool kinematics_done = false);
+  // X_WB_ after a step, from the link frames the step placed the colliders with (no extra pass)
+  void updatePoseCacheAfterStep();
+  template <typename Rotations, typename Origins>
+  void posesFromLinkFrames(const Rotations& world_to_local, const Origins& local_origin);
+  bool collisionDetectionNeeded() const;  // see BulletWorldSettings::skip_far_collision
 
   const model::RobotModel& model_;
   BulletWorldSettings settings_;
   int nb_ = 0, nj_ = 0, nv_ = 0;
   double time_ = 0.0;
   int active_limits_ = 0;
+  bool detected_once_ = false;  // a step has run collision detection (it creates the ground pairs)
+  long detections_skipped_ = 0;
   std::unique_ptr<Impl> impl_;
 
   // model ↔ Bullet maps and the per-body Bullet frame X_BL = (R_BL_, c_B_)
