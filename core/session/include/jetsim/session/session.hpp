@@ -210,6 +210,8 @@ class Session {
   const model::RobotModel& robot() const { return *model_; }
   sim::Plant& plant() { return *plant_; }
   const control::FlightController& controller() const { return *controller_; }
+  /// The actuator command the last tick handed to the plant.
+  const signals::ActuatorCommand& command() const { return command_; }
 
  private:
   void handle(const SessionCommand& command);
