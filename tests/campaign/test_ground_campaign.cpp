@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "campaign_support.hpp"
 #include "jetsim/scenario/scenario.hpp"
@@ -139,19 +140,21 @@ TEST(HealthyLanding, SeedsOneToTwenty) {
   EXPECT_GE(stood, 18);
 }
 
-// land-after-failure-{left-arm,right-arm,left-back,right-back}.json over seeds 1-10 against the issue's
-// criteria for a landing after a failure. Not met in every run yet (docs/ground.md "Landing after a failure"):
-// in 25 of the 40 runs (15 of 20 arm, 10 of 20 back) the robot touches down within the limits and stands 5 s;
-// the others touch down tilted after an unsteady three-jet descent or tip over within 5 s. The test guards
-// that level (at least 23) and prints every run.
-TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
+namespace {
+
+/// land-after-failure-<jet>.json over the four jets and seeds 1-10 with `override` (may be empty): how many
+/// runs meet the criteria for a landing after a failure; prints every run under `tag`.
+int failureLandingsMet(const std::string& override, const char* tag) {
   int met = 0;
   for (const char* jet : {"left-arm", "right-arm", "left-back", "right-back"}) {
     int met_jet = 0;
     for (int seed = 1; seed <= 10; ++seed) {
-      std::unique_ptr<session::Session> s(makeSession({std::string("land-after-failure-") + jet + ".json", seed}));
-      s->run([](const session::TelemetryFrame&) {});
-      const session::Summary sum = s->summary();
+      std::vector<std::string> overrides{"seed=" + std::to_string(seed)};
+      if (!override.empty()) overrides.push_back(override);
+      session::Session s(scenario::loadScenario(
+          test::sourcePath(std::string("scenarios/land-after-failure-") + jet + ".json"), overrides));
+      s.run([](const session::TelemetryFrame&) {});
+      const session::Summary sum = s.summary();
       char line[400];
       bool ok = false;
       if (!sum.ground.touchdown_t_s) {
@@ -159,20 +162,37 @@ TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
                       sum.failure_reason.value_or("").c_str());
       } else {
         const double t_d = *sum.ground.touchdown_t_s;
-        const double stood = (sum.survived ? s->scenario().duration_s : sum.sim_duration_s) - t_d;
+        const double stood = (sum.survived ? s.scenario().duration_s : sum.sim_duration_s) - t_d;
         const double tilt = std::max(sum.ground.touchdown_sole_tilt_deg[0], sum.ground.touchdown_sole_tilt_deg[1]);
         ok = sum.ground.touchdown_speed_mps < 0.7 && tilt < 5.0 && stood >= 5.0;
         std::snprintf(line, sizeof line,
                       "%s seed %d: touchdown %.2f s at %.3f m/s, soles within %.1f deg, stands %.2f s: %s", jet, seed,
                       t_d, sum.ground.touchdown_speed_mps, tilt, stood, ok ? "met" : "NOT MET");
       }
-      std::printf("[land-after-failure] %s\n", line);
+      std::printf("[%s] %s\n", tag, line);
       met_jet += ok;
     }
-    std::printf("[land-after-failure] %s: %d of 10 met\n", jet, met_jet);
+    std::printf("[%s] %s: %d of 10 met\n", tag, jet, met_jet);
     met += met_jet;
   }
-  std::printf("[land-after-failure] %d of 40 met\n", met);
+  std::printf("[%s] %d of 40 met\n", tag, met);
+  return met;
+}
+
+}  // namespace
+
+// land-after-failure-{left-arm,right-arm,left-back,right-back}.json over seeds 1-10 against the issue's
+// criteria for a landing after a failure. Not met in every run yet (docs/ground.md "Landing after a failure"):
+// in 25 of the 40 runs (15 of 20 arm, 10 of 20 back) the robot touches down within the limits and stands 5 s;
+// the others touch down tilted after an unsteady three-jet descent or tip over within 5 s. The test guards
+// that level (at least 23) and prints every run. Counter-case: the same 40 runs with the healthy landing's
+// uniform settle (settle_share_after_fault=false), which meets the criteria in none of them; the shared settle
+// must meet them in at least 15 more runs than it.
+TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
+  const int met = failureLandingsMet("", "land-after-failure");
+  const int met_uniform = failureLandingsMet("controller.settle_share_after_fault=false", "uniform settle");
   RecordProperty("met", met);
+  RecordProperty("met_uniform_settle", met_uniform);
   EXPECT_GE(met, 23);
+  EXPECT_GE(met - met_uniform, 15);
 }
