@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "campaign_support.hpp"
@@ -75,8 +76,8 @@ struct LandingOutcome {
 };
 
 /// One ground-to-ground flight and the issue's healthy-landing criteria: touchdown slower than 0.5 m/s with
-/// both soles within 3° of level; over the last 3 s standing on both feet, the CoM moving < 1 cm, every jet
-/// ≤ 2 N.
+/// both soles within 3° of level; every jet at idle (true thrust ≤ 2 N) within 3 s of the touchdown; over the
+/// last 3 s standing on both feet, the CoM moving < 1 cm, every jet ≤ 2 N.
 LandingOutcome landing(const test::CampaignCase& c) {
   std::unique_ptr<session::Session> s(makeSession(c));
   const double t_end = s->scenario().duration_s;
@@ -85,7 +86,9 @@ LandingOutcome landing(const test::CampaignCase& c) {
   Vec3 com_start = Vec3::Zero();
   bool have_start = false;
   double drift = 0.0;
+  std::vector<std::pair<double, double>> max_true_thrust;  // (t, max_k T_k) of every frame
   s->run([&](const session::TelemetryFrame& f) {
+    max_true_thrust.emplace_back(f.t, f.thrust_true_N.maxCoeff());
     if (f.t < t_end - 3.0) return;
     standing = standing && f.contact_phase == 2;
     max_thrust_end = std::max(max_thrust_end, f.thrust_N.maxCoeff());
@@ -106,14 +109,21 @@ LandingOutcome landing(const test::CampaignCase& c) {
   }
   out.touchdown_ok = sum.ground.touchdown_speed_mps < 0.5 && sum.ground.touchdown_sole_tilt_deg[0] < 3.0 &&
                      sum.ground.touchdown_sole_tilt_deg[1] < 3.0;
-  out.stood = sum.survived && standing && drift < 0.01 && max_thrust_end <= 2.0;
+  const double t_d = *sum.ground.touchdown_t_s;
+  double idle_after = -1.0;  // seconds from the touchdown until every jet is at idle (< 0: never)
+  for (const auto& [t, T] : max_true_thrust)
+    if (t > t_d && T <= 2.0) {
+      idle_after = t - t_d;
+      break;
+    }
+  out.stood =
+      sum.survived && standing && drift < 0.01 && max_thrust_end <= 2.0 && idle_after >= 0.0 && idle_after <= 3.0;
   std::snprintf(line, sizeof line,
-                "seed %d: touchdown %.2f s at %.3f m/s, soles %.2f / %.2f deg; %s; last 3 s: CoM moves %.4f m, "
-                "thrust <= %.2f N%s%s",
-                c.seed, *sum.ground.touchdown_t_s, sum.ground.touchdown_speed_mps,
-                sum.ground.touchdown_sole_tilt_deg[0], sum.ground.touchdown_sole_tilt_deg[1],
-                out.stood ? "stands" : "DOES NOT STAND", drift, max_thrust_end, sum.survived ? "" : "; ",
-                sum.failure_reason.value_or("").c_str());
+                "seed %d: touchdown %.2f s at %.3f m/s, soles %.2f / %.2f deg; jets idle %.2f s later; %s; last 3 s: "
+                "CoM moves %.4f m, thrust <= %.2f N%s%s",
+                c.seed, t_d, sum.ground.touchdown_speed_mps, sum.ground.touchdown_sole_tilt_deg[0],
+                sum.ground.touchdown_sole_tilt_deg[1], idle_after, out.stood ? "stands" : "DOES NOT STAND", drift,
+                max_thrust_end, sum.survived ? "" : "; ", sum.failure_reason.value_or("").c_str());
   out.text = line;
   return out;
 }
@@ -121,8 +131,8 @@ LandingOutcome landing(const test::CampaignCase& c) {
 }  // namespace
 
 // takeoff-hover-land.json over seeds 1-20. Every touchdown must meet the issue's criteria. Standing still
-// with the jets at idle afterwards is not robust yet (issue 10 is open; docs/ground.md "Landing"): 18 of
-// these 20 seeds stand, and the test guards that level (at least 18) instead of naming the seeds that fall,
+// with the jets at idle within 3 s is not robust yet (issue 10 is open; docs/ground.md "Landing"): 19 of
+// these 20 seeds stand (18 of seeds 21-40), and the test guards 18 instead of naming the seeds that fall,
 // which change with small changes of the settle.
 TEST(HealthyLanding, SeedsOneToTwenty) {
   int touchdowns_ok = 0, stood = 0;

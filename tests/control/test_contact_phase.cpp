@@ -235,6 +235,35 @@ TEST(ContactPhase, SettlingMovesTheWeightToTheFeetUntilTheJetsIdle) {
   EXPECT_DOUBLE_EQ(c.contactProblem().lb[K + 2], -100.0);
 }
 
+// The settle's decay floor: Ṫ_k = −max(r T_k, floor), never below 0 N within a control step. Near idle the floor
+// takes over from the exponential (which alone would need ln(T/2 N)/r seconds more), and a jet just above 0 N
+// asks only for what is left.
+TEST(ContactPhase, SettleDecayFloorEndsTheExponentialTail) {
+  Standing st;
+  const int K = st.r.nJets();
+  for (Vec6& w : st.r.wrench_feet_W) w[2] = 0.5 * (st.weight - 4.0 * 10.0);
+  ContactCommand contact;
+  contact.both_feet = true;
+  contact.settle = true;
+  auto rates = [&](double T, double floor) {
+    control::FlightControllerSettings s;
+    s.settle_thrust_decay_floor_Nps = floor;
+    FlightController c(st.m, s);
+    st.r.thrust_N.setConstant(T);
+    for (int k = 0; k < 3; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
+    return Eigen::VectorXd(st.out.thrust_rate_Nps);
+  };
+  const double r = control::FlightControllerSettings{}.settle_thrust_decay_rate;
+  const Eigen::VectorXd plain = rates(10.0, 0.0), floored = rates(10.0, 25.0), last = rates(0.1, 25.0);
+  for (int k = 0; k < K; ++k) {
+    EXPECT_NEAR(plain[k], -r * 10.0, 1e-9);  // without the floor: the exponential
+    EXPECT_LT(floored[k], -r * 10.0 - 1.0);  // with it: faster,
+    EXPECT_GE(floored[k], -25.0 - 1e-9);     // but not beyond the floor
+    EXPECT_LT(last[k], 0.0);                 // the last 0.1 N goes,
+    EXPECT_GE(last[k], -0.1 / 0.01 - 1e-9);  // without a step below 0 N
+  }
+}
+
 // House rule: a contact step does not allocate after the first.
 TEST(ContactPhase, ContactStepsDoNotAllocate) {
   Standing st;

@@ -134,8 +134,10 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
   } else if (shared) {
     // Ṫ inside the tanh bounds only: the shared-settle terms choose the throttle-down
   } else if (contact.settle && s.settle_thrust_decay_rate > 0.0) {
-    for (int k = 0; k < K_; ++k) {  // Ṫ = −r T, inside the tanh bounds
-      const double rate = std::clamp(-s.settle_thrust_decay_rate * T_[k], problem_c_.lb[k], problem_c_.ub[k]);
+    for (int k = 0; k < K_; ++k) {  // Ṫ = −max(r T, floor), not below 0 N, inside the tanh bounds
+      const double decay =
+          std::min(std::max(s.settle_thrust_decay_rate * T_[k], s.settle_thrust_decay_floor_Nps), T_[k] / s.Ts);
+      const double rate = std::clamp(-decay, problem_c_.lb[k], problem_c_.ub[k]);
       problem_c_.lb[k] = problem_c_.ub[k] = rate;
     }
   } else if (contact.settle && T_.maxCoeff() > s.settle_idle_thrust_N) {

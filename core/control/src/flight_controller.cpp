@@ -109,6 +109,7 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(settle_idle_thrust_N, "settle_idle_thrust_N");
   requireNonNegative(settle_rate_max, "settle_rate_max");
   requireNonNegative(settle_thrust_decay_rate, "settle_thrust_decay_rate");
+  requireNonNegative(settle_thrust_decay_floor_Nps, "settle_thrust_decay_floor_Nps");
   requireNonNegative(settle_momentum_fade_power, "settle_momentum_fade_power");
   requireNonNegative(settle_linear_weight_scale, "settle_linear_weight_scale");
   requireNonNegative(weight_contact_jet_moment, "weight_contact_jet_moment");

@@ -242,6 +242,7 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
             "weight_contact_jet_moment",
             "contact_jet_moment_gain",
             "settle_thrust_decay_rate",
+            "settle_thrust_decay_floor_Nps",
             "settle_momentum_fade_power",
             "settle_linear_weight_scale",
             "settle_rate_max",
@@ -288,6 +289,7 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
   keys.nonneg("weight_contact_jet_moment", c.weight_contact_jet_moment);
   keys.nonneg("contact_jet_moment_gain", c.contact_jet_moment_gain);
   keys.nonneg("settle_thrust_decay_rate", c.settle_thrust_decay_rate);
+  keys.nonneg("settle_thrust_decay_floor_Nps", c.settle_thrust_decay_floor_Nps);
   keys.nonneg("settle_momentum_fade_power", c.settle_momentum_fade_power);
   keys.nonneg("settle_linear_weight_scale", c.settle_linear_weight_scale);
   keys.nonneg("settle_rate_max", c.settle_rate_max);

@@ -111,6 +111,10 @@ struct FlightControllerSettings {
   /// [1/s] > 0: settling fixes Ṫ_k = −rate·T_k (every jet decays alike, so the jets' moment pattern of the
   /// hover is kept while the ground takes the weight); 0: the ground-force ramp above instead.
   double settle_thrust_decay_rate = 1.0;
+  /// [N/s] ≥ 0: the decay never asks less than this, Ṫ_k = −max(rate·T_k, floor) (down to 0 N): the
+  /// exponential's tail, where the feet already carry most of the weight, ends in finite time. With 25 the
+  /// jets of a healthy landing are at idle (≤ 2 N) 2.4-2.5 s after the touchdown instead of 4.1 s (0: none).
+  double settle_thrust_decay_floor_Nps = 25.0;
   /// Settling: the momentum task's angular rows are weighted by (jets' share of the weight)^power — the
   /// jets' authority over the attitude vanishes as they throttle down, and the QP then only moved the arms
   /// against the measured ground wrench, which rocked the robot from foot to foot (0: no fade).
