@@ -3,8 +3,9 @@
 //     slipping < 2 cm, no false alarm, status 1 within 0.30 ± 0.06 s of the fault (the hover campaign's
 //     window; hover gives 0.28 s for the right arm and 0.31 s for the left back), status 2 within 1.0 s;
 //   - takeoff-hover-land.json, seeds 1-20: touchdown slower than 0.5 m/s with both soles within 3° of level
-//     in every seed; at the end 3 s standing on both feet, still (the CoM moves < 1 cm), with every jet at
-//     idle (≤ 2 N) and no body but the feet on the ground in at least 18 of the 20 (see the test);
+//     in every seed; every jet at idle (≤ 2 N) within 3 s of the touchdown, and at the end 3 s standing on
+//     both feet, still (the CoM moves < 1 cm), with every jet at idle and no body but the feet on the ground,
+//     in at least 18 of the 20 (see the test);
 //   - land-after-failure-*.json (each of the four jets), seeds 1-10: the issue's criteria (touchdown slower
 //     than 0.7 m/s, both soles within 5° of level, no fall for 5 s after the touchdown) are met in 25 of the
 //     40; the test guards that level (at least 23), issue 10 stays open.
@@ -29,9 +30,11 @@ namespace {
 
 using Case = test::CampaignCase;
 
-session::Session* makeSession(const Case& c) {
-  return new session::Session(
-      scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario), {"seed=" + std::to_string(c.seed)}));
+/// The case's scenario at its seed, with one more `--set`-style override when `extra` is not empty.
+session::Session* makeSession(const Case& c, const std::string& extra = "") {
+  std::vector<std::string> overrides{"seed=" + std::to_string(c.seed)};
+  if (!extra.empty()) overrides.push_back(extra);
+  return new session::Session(scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario), overrides));
 }
 
 class FromGroundCampaign : public testing::TestWithParam<Case> {};
@@ -159,10 +162,9 @@ int failureLandingsMet(const std::string& override, const char* tag) {
   for (const char* jet : {"left-arm", "right-arm", "left-back", "right-back"}) {
     int met_jet = 0;
     for (int seed = 1; seed <= 10; ++seed) {
-      std::vector<std::string> overrides{"seed=" + std::to_string(seed)};
-      if (!override.empty()) overrides.push_back(override);
-      session::Session s(scenario::loadScenario(
-          test::sourcePath(std::string("scenarios/land-after-failure-") + jet + ".json"), overrides));
+      std::unique_ptr<session::Session> session(
+          makeSession({std::string("land-after-failure-") + jet + ".json", seed}, override));
+      session::Session& s = *session;
       s.run([](const session::TelemetryFrame&) {});
       const session::Summary sum = s.summary();
       char line[400];
