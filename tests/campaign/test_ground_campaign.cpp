@@ -7,8 +7,9 @@
 //     both feet, still (the CoM moves < 1 cm), with every jet at idle and no body but the feet on the ground,
 //     in at least 18 of the 20 (see the test);
 //   - land-after-failure-*.json (each of the four jets), seeds 1-10: the issue's criteria (touchdown slower
-//     than 0.7 m/s, both soles within 5° of level, no fall for 5 s after the touchdown) are met in 25 of the
-//     40; the test guards that level (at least 23), issue 10 stays open.
+//     than 0.7 m/s, both soles within 5° of level, no fall for 5 s after the touchdown): every touchdown is
+//     within the limits, the whole criteria are met in 28 of the 40; the test guards all 40 touchdowns and
+//     that level (at least 26), issue 10 stays open.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -155,10 +156,16 @@ TEST(HealthyLanding, SeedsOneToTwenty) {
 
 namespace {
 
+struct FailureLandings {
+  int met = 0;                   // runs meeting the issue's criteria
+  int touchdowns_in_limits = 0;  // runs whose touchdown is slower than 0.7 m/s with both soles within 5°
+};
+
 /// land-after-failure-<jet>.json over the four jets and seeds 1-10 with `override` (may be empty): how many
 /// runs meet the issue's criteria for a landing after a failure; prints every run under `tag`.
-int failureLandingsMet(const std::string& override, const char* tag) {
-  int met = 0;
+FailureLandings failureLandings(const std::string& override, const char* tag) {
+  FailureLandings result;
+  int& met = result.met;
   for (const char* jet : {"left-arm", "right-arm", "left-back", "right-back"}) {
     int met_jet = 0;
     for (int seed = 1; seed <= 10; ++seed) {
@@ -176,7 +183,9 @@ int failureLandingsMet(const std::string& override, const char* tag) {
         const double t_d = *sum.ground.touchdown_t_s;
         const double stood = (sum.survived ? s.scenario().duration_s : sum.sim_duration_s) - t_d;
         const double tilt = std::max(sum.ground.touchdown_sole_tilt_deg[0], sum.ground.touchdown_sole_tilt_deg[1]);
-        ok = sum.ground.touchdown_speed_mps < 0.7 && tilt < 5.0 && stood >= 5.0;
+        const bool touchdown_ok = sum.ground.touchdown_speed_mps < 0.7 && tilt < 5.0;
+        result.touchdowns_in_limits += touchdown_ok;
+        ok = touchdown_ok && stood >= 5.0;
         std::snprintf(line, sizeof line,
                       "%s seed %d: touchdown %.2f s at %.3f m/s, soles within %.1f deg, stands %.2f s: %s", jet, seed,
                       t_d, sum.ground.touchdown_speed_mps, tilt, stood, ok ? "met" : "NOT MET");
@@ -187,24 +196,25 @@ int failureLandingsMet(const std::string& override, const char* tag) {
     std::printf("[%s] %s: %d of 10 met\n", tag, jet, met_jet);
     met += met_jet;
   }
-  std::printf("[%s] %d of 40 met\n", tag, met);
-  return met;
+  std::printf("[%s] %d of 40 met, %d touchdowns within the limits\n", tag, met, result.touchdowns_in_limits);
+  return result;
 }
 
 }  // namespace
 
 // land-after-failure-{left-arm,right-arm,left-back,right-back}.json over seeds 1-10 against the issue's
-// criteria for a landing after a failure. Not met in every run yet (docs/ground.md "Landing after a failure"):
-// in 25 of the 40 runs (15 of 20 arm, 10 of 20 back) the robot touches down within the limits and stands 5 s;
-// the others touch down tilted after an unsteady three-jet descent or tip over within 5 s. The test guards
-// that level (at least 23) and prints every run. Counter-case: the same 40 runs with the healthy landing's
-// uniform settle (settle_share_after_fault=false), which meets the criteria in none of them; the shared settle
-// must meet them in at least 15 more runs than it.
+// criteria for a landing after a failure. Every one of the 40 touches down within the limits (slower than
+// 0.7 m/s, both soles within 5°); the test requires all 40. Standing 5 s is not met in every run yet
+// (docs/ground.md "Landing after a failure"): 28 of the 40 (17 of 20 arm, 11 of 20 back); the others tip over
+// 2.8-4.9 s after the touchdown. The test guards that level (at least 26) and prints every run. Counter-case:
+// the same 40 runs with the healthy landing's uniform settle (settle_share_after_fault=false), which meets the
+// criteria in none of them; the shared settle must meet them in at least 15 more runs than it.
 TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
-  const int met = failureLandingsMet("", "land-after-failure");
-  const int met_uniform = failureLandingsMet("controller.settle_share_after_fault=false", "uniform settle");
-  RecordProperty("met", met);
-  RecordProperty("met_uniform_settle", met_uniform);
-  EXPECT_GE(met, 23);
-  EXPECT_GE(met - met_uniform, 15);
+  const FailureLandings shared = failureLandings("", "land-after-failure");
+  const FailureLandings uniform = failureLandings("controller.settle_share_after_fault=false", "uniform settle");
+  RecordProperty("met", shared.met);
+  RecordProperty("met_uniform_settle", uniform.met);
+  EXPECT_EQ(shared.touchdowns_in_limits, 40);
+  EXPECT_GE(shared.met, 26);
+  EXPECT_GE(shared.met - uniform.met, 15);
 }

@@ -260,6 +260,33 @@ TEST(ReferenceGenerator, ManeuverNamesRoundTrip) {
   EXPECT_FALSE(control::pilotInput(control::Maneuver::Hover).any());
 }
 
+// The feet-levelling weight of a landing fades in over a clearance window; after a failure the window is
+// higher (the base flies tilted, the legs need the longer descent to level the soles).
+TEST(ReferenceGenerator, FeetLevellingFadesInHigherAfterAFault) {
+  const control::ReferenceGeneratorSettings defaults;
+  auto level = [&](bool fault, double clearance) {
+    Fixture fx;
+    if (fault) fx.status[1] = 1;
+    control::GroundInput ground;
+    ground.clearance_m = clearance;
+    PilotInput land;
+    land.land = true;
+    fx.gen.step(0.0, land, fx.status, ground, fx.out);
+    return fx.gen.feetLevel();
+  };
+  const double mid = 0.5 * (defaults.feet_level_start_m + defaults.feet_level_full_m);
+  const double mid_fault = 0.5 * (defaults.feet_level_start_after_fault_m + defaults.feet_level_full_after_fault_m);
+  ASSERT_GT(mid_fault, defaults.feet_level_start_m);  // the windows do not overlap at the defaults
+  EXPECT_NEAR(level(false, mid), 0.5, 1e-12);
+  EXPECT_NEAR(level(true, mid_fault), 0.5, 1e-12);
+  EXPECT_EQ(level(false, mid_fault), 0.0);
+  EXPECT_EQ(level(true, mid), 1.0);
+  EXPECT_EQ(level(true, defaults.feet_level_start_after_fault_m + 0.1), 0.0);
+  control::ReferenceGeneratorSettings bad;
+  bad.feet_level_full_after_fault_m = bad.feet_level_start_after_fault_m;
+  EXPECT_THROW(ReferenceGenerator(5, 4, bad), InputError);
+}
+
 TEST(ReferenceGenerator, BadSettingsAndReferencesAreRejected) {
   control::ReferenceGeneratorSettings s;
   s.com_settling_s = 0.0;

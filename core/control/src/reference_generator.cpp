@@ -84,6 +84,9 @@ void ReferenceGeneratorSettings::validate() const {
   requireNonNegative(where, "landing_gain", landing_gain);
   if (!(feet_level_start_m > feet_level_full_m && feet_level_full_m >= 0.0))
     throwInputError(where + ".feet_level_start_m", "expected feet_level_start_m > feet_level_full_m >= 0");
+  if (!(feet_level_start_after_fault_m > feet_level_full_after_fault_m && feet_level_full_after_fault_m >= 0.0))
+    throwInputError(where + ".feet_level_start_after_fault_m",
+                    "expected feet_level_start_after_fault_m > feet_level_full_after_fault_m >= 0");
   requirePositive(where, "landing_speed_min", landing_speed_min);
   if (!(landing_speed_max >= landing_speed_min))
     throwInputError(where + ".landing_speed_max", "expected landing_speed_max >= landing_speed_min");
@@ -274,9 +277,11 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
     raw_.p_ref.z() -= v * S.Ts;
   }
   feet_level_ = 0.0;
-  if (landing_ && !ground.in_contact)
-    feet_level_ = std::clamp((S.feet_level_start_m - ground.clearance_m) / (S.feet_level_start_m - S.feet_level_full_m),
-                             0.0, 1.0);
+  if (landing_ && !ground.in_contact) {
+    const double start = any_fault ? S.feet_level_start_after_fault_m : S.feet_level_start_m;
+    const double full = any_fault ? S.feet_level_full_after_fault_m : S.feet_level_full_m;
+    feet_level_ = std::clamp((start - ground.clearance_m) / (start - full), 0.0, 1.0);
+  }
   rpy[0] = std::clamp(rpy[0], -S.roll_limit_deg * kDeg, S.roll_limit_deg * kDeg);
   rpy[1] = std::clamp(rpy[1], S.pitch_min_deg * kDeg, S.pitch_max_deg * kDeg);
   raw_.s_d = s0_;

@@ -350,10 +350,27 @@ signals::FaultEvent readFault(const Reader& r, const json& j, const std::string&
 void readReferences(const Reader& r, const json& j, const std::string& base_dir, Scenario& sc) {
   const std::string path = "references";
   r.object(j, path,
-           {"post_fault", "step_m", "step_rpy_deg", "fault_slowdown_rate", "fault_slowdown_s", "roll_limit_deg",
-            "pitch_min_deg", "pitch_max_deg", "com_settling_s", "jerk_settling_s", "joint_settling_s",
-            "omega_settling_s", "rotation_gain", "landing_gain", "landing_speed_min", "landing_speed_max",
-            "feet_level_start_m", "feet_level_full_m", "stand_on_level_soles"});
+           {"post_fault",
+            "step_m",
+            "step_rpy_deg",
+            "fault_slowdown_rate",
+            "fault_slowdown_s",
+            "roll_limit_deg",
+            "pitch_min_deg",
+            "pitch_max_deg",
+            "com_settling_s",
+            "jerk_settling_s",
+            "joint_settling_s",
+            "omega_settling_s",
+            "rotation_gain",
+            "landing_gain",
+            "landing_speed_min",
+            "landing_speed_max",
+            "feet_level_start_m",
+            "feet_level_full_m",
+            "feet_level_start_after_fault_m",
+            "feet_level_full_after_fault_m",
+            "stand_on_level_soles"});
   control::ReferenceGeneratorSettings& g = sc.references;
   const OptionalKeys keys{r, j, path};
   auto nonnegVec = [&](const char* key, Vec3& out) {
@@ -373,6 +390,8 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
   keys.pos("landing_speed_max", g.landing_speed_max);
   keys.nonneg("feet_level_start_m", g.feet_level_start_m);
   keys.nonneg("feet_level_full_m", g.feet_level_full_m);
+  keys.nonneg("feet_level_start_after_fault_m", g.feet_level_start_after_fault_m);
+  keys.nonneg("feet_level_full_after_fault_m", g.feet_level_full_after_fault_m);
   keys.flag("stand_on_level_soles", g.stand_on_level_soles);
   if (j.contains("roll_limit_deg")) g.roll_limit_deg = r.number(j["roll_limit_deg"], path + ".roll_limit_deg", 0, 90);
   if (j.contains("pitch_min_deg")) g.pitch_min_deg = r.number(j["pitch_min_deg"], path + ".pitch_min_deg", -90, 90);

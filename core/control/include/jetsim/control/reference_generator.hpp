@@ -117,6 +117,11 @@ struct ReferenceGeneratorSettings {
   /// The feet-levelling task (flight_controller.hpp) fades in while landing from this sole clearance
   /// down to the second one, where it has its full weight [m].
   double feet_level_start_m = 1.0, feet_level_full_m = 0.4;
+  /// The same window while a jet status is ≠ 0. A failure leaves the base rolled or pitched by 5–17°, and
+  /// levelling the soles from 1.0 m swung the legs so fast that the three-jet balance broke in 8 of 40 descents
+  /// (seeds 1–10, every jet); fading in from 1.7 m to 1.0 m, every one of 80 (seeds 1–20) touched down within
+  /// the limits (docs/ground.md, "Landing after a failure").
+  double feet_level_start_after_fault_m = 1.7, feet_level_full_after_fault_m = 1.0;
   /// On the ground after a landing, the roll/pitch reference is the attitude with level soles
   /// (GroundInput::level_roll/pitch) instead of 0, taken without the rotational smoother.
   bool stand_on_level_soles = true;
