@@ -155,6 +155,37 @@ TEST(SessionGround, TickDoesNotAllocateWhileLanding) {
   EXPECT_EQ(s.frame().contact_phase, 2);  // standing at the end
 }
 
+// Settling after a touchdown, the command asks the plant's joint servo to let its integral leak; in the air and
+// before the take-off it does not; with controller.settle_joint_integral_leak=false it never does.
+TEST(SessionGround, SettlingLetsTheJointIntegralLeak) {
+  for (const bool leak : {true, false}) {
+    SCOPED_TRACE(leak ? "leak" : "no leak");
+    session::Session s(
+        load(kFromGround, {"duration_s=14", "faults=[]",
+                           std::string("controller.settle_joint_integral_leak=") + (leak ? "true" : "false"),
+                           R"(maneuvers=[{"start_s":1,"end_s":5,"maneuver":"takeoff"},)"
+                           R"({"start_s":5,"end_s":6,"maneuver":"up"},)"
+                           R"({"start_s":8,"end_s":8.5,"maneuver":"land"}])"}));
+    int before_touchdown = 0, after_touchdown = 0, ticks_after = 0;
+    while (s.tick()) {
+      const bool asked = s.command().joint_integral_leak;
+      if (!s.summary().ground.touchdown_t_s) {
+        before_touchdown += asked;
+      } else {
+        after_touchdown += asked;
+        ++ticks_after;
+      }
+    }
+    ASSERT_TRUE(s.summary().ground.touchdown_t_s);
+    ASSERT_GT(ticks_after, 100);
+    EXPECT_EQ(before_touchdown, 0);
+    if (leak)
+      EXPECT_GT(after_touchdown, ticks_after / 2);  // settling from the first loaded foot on
+    else
+      EXPECT_EQ(after_touchdown, 0);
+  }
+}
+
 namespace {
 
 /// Ticks a landing after a failure to touchdown + 5 s; returns the seconds it stood after the touchdown (< 0:

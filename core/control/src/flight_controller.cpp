@@ -317,6 +317,8 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
     out.thrust_rate_Nps = u_.head(K_);
     out.joint_velocity = u_.tail(nj_);
   }
+  // standing after a landing, the joint servo's integral leaks (sim/joint_servo.hpp)
+  out.joint_integral_leak = contact_ && contact.settle && settings_.settle_joint_integral_leak;
   was_in_contact_ = contact_;
   writeDiagnostics(t, references, W_mom, diag);
 }

@@ -254,6 +254,7 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
             "settle_cop_ratio_lo",
             "settle_cop_ratio_hi",
             "settle_shared_holds_posture",
+            "settle_joint_integral_leak",
             "weight_feet_level",
             "feet_level_gain",
             "weight_feet_centring",
@@ -301,6 +302,7 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
   keys.nonneg("settle_cop_ratio_lo", c.settle_cop_ratio_lo);
   keys.nonneg("settle_cop_ratio_hi", c.settle_cop_ratio_hi);
   keys.flag("settle_shared_holds_posture", c.settle_shared_holds_posture);
+  keys.flag("settle_joint_integral_leak", c.settle_joint_integral_leak);
   keys.nonneg("weight_feet_level", c.weight_feet_level);
   keys.nonneg("feet_level_gain", c.feet_level_gain);
   keys.nonneg("weight_feet_centring", c.weight_feet_centring);

@@ -21,6 +21,7 @@ void SensorReadings::resize(int n_joints, int n_jets) {
 void ActuatorCommand::resize(int n_joints, int n_jets) {
   thrust_rate_Nps = Eigen::VectorXd::Zero(n_jets);
   joint_velocity = Eigen::VectorXd::Zero(n_joints);
+  joint_integral_leak = false;
 }
 
 void PlantTruth::resize(int n_jets) {

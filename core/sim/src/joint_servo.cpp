@@ -18,6 +18,8 @@ void JointServoSettings::validate() const {
   positive(contact_period_s, "contact_period_s");
   if (!(k_i >= 0.0)) throwInputError("joint_servo", "k_i must be >= 0");
   if (!(k_i_contact >= 0.0)) throwInputError("joint_servo", "k_i_contact must be >= 0");
+  if (!(integral_leak_contact_s >= 0.0))
+    throwInputError("joint_servo", "integral_leak_contact_s must be >= 0 (0: no leak)");
   if (!(torque_weight >= 0.0) || !(regularization >= 0.0))
     throwInputError("joint_servo", "torque_weight and regularization must be >= 0");
 }
@@ -46,11 +48,13 @@ void JointServo::reset() {
 
 const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, const Velocity& nu,
                                           const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext, double Ts,
-                                          bool in_contact) {
+                                          bool in_contact, bool leak) {
   if (!(Ts > 0.0)) throwInputError("joint_servo", "update interval must be > 0, got " + std::to_string(Ts));
   const double E_max = settings_.integral_limit_rad;
-  // 1. integral of the previous error (forward Euler), saturated
+  // 1. integral of the previous error (forward Euler), saturated; on the ground it then leaks
   E_v_ = (E_v_ + Ts * e_v_prev_).cwiseMax(-E_max).cwiseMin(E_max);
+  const double tau_leak = settings_.integral_leak_contact_s;
+  if (in_contact && leak && tau_leak > 0.0) E_v_ *= std::max(0.0, 1.0 - Ts / tau_leak);
   e_v_prev_ = nu.tail(n_) - s_dot_ref;
   // 2. desired joint acceleration
   s_ddot_ref_ = -(settings_.k_p * e_v_prev_ + (in_contact ? settings_.k_i_contact : settings_.k_i) * E_v_);

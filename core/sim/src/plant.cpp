@@ -98,6 +98,7 @@ void Plant::reset(const Configuration& q, const Velocity& nu, const Eigen::Vecto
   turbines_.setThrustRateCommand(Eigen::VectorXd::Zero(T0_N.size()));
   servo_.reset();
   s_dot_ref_.setZero();
+  integral_leak_ = false;
   robot_.resetLimitRows();
   robot_.setState(q, nu);
   if (settings_.leapfrog_start) {
@@ -113,6 +114,7 @@ void Plant::reset(const Configuration& q, const Velocity& nu, const Eigen::Vecto
 void Plant::apply(const signals::ActuatorCommand& command) {
   turbines_.setThrustRateCommand(command.thrust_rate_Nps);
   s_dot_ref_ = command.joint_velocity;
+  integral_leak_ = command.joint_integral_leak;
 }
 
 void Plant::applyJetForces() {
@@ -147,7 +149,7 @@ void Plant::updateServo() {
   }
   const double Ts = k_servo_ < 0 ? settings_.world.dt : static_cast<double>(k_ - k_servo_) * settings_.world.dt;
   k_servo_ = k_;
-  robot_.setJointTorques(servo_.update(dyn_, nu_, s_dot_ref_, Q_ext_, Ts, in_contact));
+  robot_.setJointTorques(servo_.update(dyn_, nu_, s_dot_ref_, Q_ext_, Ts, in_contact, integral_leak_));
 }
 
 bool Plant::touchingGround() const {

@@ -156,6 +156,11 @@ struct FlightControllerSettings {
   /// While landing, the joints between the base and the soles get this fraction of the model's limits
   /// instead of the §4.7 ones (legs ×0.2 keep the feet from levelling under a base tilted by a failure).
   double landing_leg_limit_scale = 0.9;
+  /// Settling after a landing, the command asks the plant's joint servo to let its velocity-error integral leak
+  /// (ActuatorCommand::joint_integral_leak, time constant in sim::JointServoSettings): with both feet down the
+  /// legs close a kinematic chain, and the integral of errors the stance cannot undo rocked landed robots heel
+  /// to toe until 3 of 40 fell (docs/ground.md, "Standing after a landing"). false: the integral is kept.
+  bool settle_joint_integral_leak = true;
   // ---- timing / model ------------------------------------------------------------------------------
   double Ts = 0.01;       ///< [s] control period (τ_f increment)
   double gravity = 9.81;  ///< [m/s²]

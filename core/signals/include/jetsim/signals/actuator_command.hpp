@@ -7,8 +7,11 @@
 namespace jetsim::signals {
 
 struct ActuatorCommand {
-  Eigen::VectorXd thrust_rate_Nps;   ///< Ṫ* [N/s] per jet (RobotModel::jets order), before fault injection
-  Eigen::VectorXd joint_velocity;    ///< ṡ* [rad/s] per controlled joint (RobotModel::joints order)
+  Eigen::VectorXd thrust_rate_Nps;  ///< Ṫ* [N/s] per jet (RobotModel::jets order), before fault injection
+  Eigen::VectorXd joint_velocity;   ///< ṡ* [rad/s] per controlled joint (RobotModel::joints order)
+  /// The joint servo's velocity-error integral leaks while a body touches the ground (the controller asks for
+  /// it while settling after a landing; see sim/joint_servo.hpp).
+  bool joint_integral_leak = false;
 
   ActuatorCommand() = default;
   /// All-zero command sized for the robot.

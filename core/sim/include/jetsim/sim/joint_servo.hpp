@@ -3,6 +3,8 @@
 // The flight controller commands joint velocities ṡ*; the robot's joints are torque driven. Every servo
 // period (in the air 10 ms, as in the spec; 1 ms while a body touches the ground) this servo
 //   1. integrates the velocity error with forward Euler, E_v ← clamp(E_v + Ts·(ṡ − ṡ*)_(previous), ±50°);
+//      when asked (ActuatorCommand::joint_integral_leak) and a body touches the ground, the integral then
+//      leaks, E_v ← (1 − Ts/τ_leak) E_v;
 //   2. asks for the joint acceleration s̈* = −(k_p ė_v + k_i E_v) (k_i_contact on the ground);
 //   3. finds the torque whose forward-dynamics joint acceleration is closest to it,
 //        s̈(τ) = Sᵀ M⁻¹ (Q_ext − h + S τ),   min ½‖s̈(τ) − s̈*‖² + ½ w_τ ‖τ‖²,
@@ -32,6 +34,12 @@ struct JointServoSettings {
   // [1/s²] integral gain while a foot touches the ground. Standing on the soles, k_i = 250 sits at the edge of
   // stability (the robot rocks heel to toe and drifts ~1.3 cm in 5 s); 50–200 all stand still (< 1 mm).
   double k_i_contact = 100.0;
+  // [s] time constant with which the integral leaks on the ground when the command asks for it (0: never).
+  // Standing on both feet the legs close a kinematic chain, and the integral of joint errors the stance cannot
+  // undo (a landing's impact deflection, legs held in their touchdown posture) does not move the joints:
+  // without the leak, landed robots rocked heel to toe with growing amplitude and 3 of 40 fell 2-13 s after
+  // the touchdown, two of them 5-11 s after the jets were at idle (docs/ground.md, "Standing after a landing").
+  double integral_leak_contact_s = 2.0;
   double integral_limit_rad = 50.0 * M_PI / 180.0;  // [rad] clamp of the velocity-error integral
   double torque_limit_Nm = 50.0;                    // [N m]
   double torque_rate_limit_Nmps = 300.0;            // [N m/s]
@@ -56,10 +64,10 @@ class JointServo {
   /// One servo update, `Ts` [s] after the previous one (the integral and the rate limit use it). `dyn`
   /// must hold the current configuration (setConfiguration called); `nu` is the current velocity; `Q_ext`
   /// the generalized external force (nv), e.g. Σ J_kᵀ f_k of the jets and the measured contact wrenches;
-  /// `in_contact` selects k_i_contact instead of k_i.
+  /// `in_contact` selects k_i_contact instead of k_i; `leak` (with `in_contact`) lets the integral leak.
   const Eigen::VectorXd& update(dynamics::FloatingBaseDynamics& dyn, const Velocity& nu,
                                 const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext, double Ts,
-                                bool in_contact = false);
+                                bool in_contact = false, bool leak = false);
   const Eigen::VectorXd& torque() const { return tau_cmd_; }
   const Eigen::VectorXd& velocityErrorIntegral() const { return E_v_; }
   const JointServoSettings& settings() const { return settings_; }

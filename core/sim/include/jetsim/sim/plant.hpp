@@ -149,6 +149,7 @@ class Plant {
   Configuration q_;
   Velocity nu_, nu_dot_;
   Eigen::VectorXd s_dot_ref_, T_;
+  bool integral_leak_ = false;  // the last command's joint_integral_leak
   std::vector<Vec3> jet_force_W_;
   std::vector<Vec3> jet_point_W_;  // jet frame origins where jet_force_W_ act (world)
   // momentum projection
