@@ -8,8 +8,8 @@
 //     in at least 18 of the 20 (see the test);
 //   - land-after-failure-*.json (each of the four jets), seeds 1-10: the issue's criteria (touchdown slower
 //     than 0.7 m/s, both soles within 5° of level, no fall for 5 s after the touchdown): every touchdown is
-//     within the limits, the whole criteria are met in 30 of the 40; the test guards all 40 touchdowns and
-//     that level (at least 28), issue 10 stays open.
+//     within the limits, the whole criteria are met in 36 of the 40; the test guards all 40 touchdowns and
+//     that level (at least 34), issue 10 stays open.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -205,8 +205,8 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
 // land-after-failure-{left-arm,right-arm,left-back,right-back}.json over seeds 1-10 against the issue's
 // criteria for a landing after a failure. Every one of the 40 touches down within the limits (slower than
 // 0.7 m/s, both soles within 5°); the test requires all 40. Standing 5 s is not met in every run yet
-// (docs/ground.md "Landing after a failure"): 30 of the 40 (17 of 20 arm, 13 of 20 back); the others tip over
-// 2.0-4.6 s after the touchdown. The test guards that level (at least 28) and prints every run. Counter-case:
+// (docs/ground.md "Landing after a failure"): 36 of the 40 (20 of 20 arm, 16 of 20 back); the others tip over
+// 2.6-4.7 s after the touchdown. The test guards that level (at least 34) and prints every run. Counter-case:
 // the same 40 runs with the healthy landing's uniform settle (settle_share_after_fault=false), which meets the
 // criteria in none of them; the shared settle must meet them in at least 15 more runs than it.
 TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
@@ -215,6 +215,6 @@ TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
   RecordProperty("met", shared.met);
   RecordProperty("met_uniform_settle", uniform.met);
   EXPECT_EQ(shared.touchdowns_in_limits, 40);
-  EXPECT_GE(shared.met, 28);
+  EXPECT_GE(shared.met, 34);
   EXPECT_GE(shared.met - uniform.met, 15);
 }

@@ -112,7 +112,9 @@ struct ReferenceGeneratorSettings {
   Vec3 ground_box_min_m = Vec3(-0.02, -0.02, -0.01), ground_box_max_m = Vec3(0.02, 0.02, 0.25);
   // landing (this project): descent speed of the raw CoM reference from the sole clearance
   double landing_gain = 0.6;        ///< [1/s] v = gain · clearance, clamped to the range below
-  double landing_speed_min = 0.15;  ///< [m/s]
+  /// [m/s] 0.05: the last decimetre is flown slowly, so a sole meets the ground softly (after a failure, at 0.15
+  /// the loaded sole bounced off in most of the back-jet landings that fell; docs/ground.md)
+  double landing_speed_min = 0.05;
   double landing_speed_max = 0.4;   ///< [m/s]
   /// The feet-levelling task (flight_controller.hpp) fades in while landing from this sole clearance
   /// down to the second one, where it has its full weight [m].
