@@ -23,7 +23,7 @@ jetsim_module(signals
   PUBLIC_DEPS jetsim_common)
 
 jetsim_module(sim
-  PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals jetsim_dynamics PkgConfig::BULLET)
+  PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals jetsim_dynamics jetsim_qp PkgConfig::BULLET)
 
 jetsim_module(qp
   PUBLIC_DEPS jetsim_common)

@@ -84,7 +84,8 @@ TEST(Scenario, ReadsEverySection) {
                {"t_s": 0.5, "jet": 0, "kind": "rpm_sensor", "rpm_mode": "zero"}],
     "sensor_noise": {"rpm": 50, "thrust_N": 0.5},
     "rates": {"control_hz": 50, "physics_hz": 1000}, "world": {"ground": true, "gravity_mps2": 9.8, "momentum_projection": false,
-              "servo_period_s": 0.005, "servo_contact_period_s": 0.002},
+              "servo_period_s": 0.005, "servo_contact_period_s": 0.002, "servo_balancing": false,
+              "servo_balancing_feet_weight": 20, "servo_balancing_wrench_weight": 0.01},
     "detector": {"rpm_threshold": 4000, "window": 10},
     "controller": {"weight_momentum": 20, "K_P": [10, 11, 12], "schedule": {"alpha": 5}})"));
   EXPECT_EQ(s.seed, 7u);
@@ -102,6 +103,9 @@ TEST(Scenario, ReadsEverySection) {
   EXPECT_FALSE(s.plant.momentum_projection);
   EXPECT_DOUBLE_EQ(s.plant.servo.period_s, 0.005);
   EXPECT_DOUBLE_EQ(s.plant.servo.contact_period_s, 0.002);
+  EXPECT_FALSE(s.plant.servo.balancing);
+  EXPECT_DOUBLE_EQ(s.plant.servo.balancing_feet_weight, 20.0);
+  EXPECT_DOUBLE_EQ(s.plant.servo.balancing_wrench_weight, 0.01);
   EXPECT_DOUBLE_EQ(s.controller.Ts, 0.02);
   EXPECT_TRUE(s.plant.world.ground);
   EXPECT_DOUBLE_EQ(s.controller.gravity, 9.8);
@@ -146,6 +150,9 @@ TEST(ScenarioBadInput, EachClassNamesFileAndKeyPath) {
        "scenarios/x.json: joint_servo: period_s (0.002500 s) must be a whole multiple of the physics step"},
       {withTopLevel(R"("world": {"servo_contact_period_s": 0})"),
        "scenarios/x.json: world.servo_contact_period_s: value 0 out of range"},
+      {withTopLevel(R"("world": {"servo_balancing": 1})"), "scenarios/x.json: world.servo_balancing: expected"},
+      {withTopLevel(R"("world": {"servo_balancing_wrench_weight": -1})"),
+       "scenarios/x.json: world.servo_balancing_wrench_weight:"},
       {withTopLevel(R"("seed": -3)"), "scenarios/x.json: seed: value -3 out of range"},
       {withTopLevel(R"("initial_state": {"base_rpy_deg": [95, 0, 0]})"),
        "scenarios/x.json: initial_state.base_rpy_deg[0]: value out of range"},

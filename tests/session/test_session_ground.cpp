@@ -216,7 +216,8 @@ TEST(SessionGround, SharedSettleStandsAfterAFailure) {
                        shared.summary().ground.touchdown_sole_tilt_deg[1]),
               5.0);
     EXPECT_LT(shared.summary().ground.touchdown_speed_mps, 0.7);
-    EXPECT_TRUE(shared.frame().shared_settle);  // 5 s after the touchdown the jets still share the load
+    EXPECT_TRUE(shared.frame().shared_settle);       // 5 s after the touchdown the jets still share the load
+    EXPECT_FALSE(shared.command().joint_balancing);  // ... with every joint held by the closed-form servo
     EXPECT_GE(shared.frame().settle_sigma, 0.0);
     EXPECT_LE(shared.frame().settle_sigma, 1.0);
 
@@ -226,6 +227,43 @@ TEST(SessionGround, SharedSettleStandsAfterAFailure) {
     EXPECT_GT(t_uniform, 0.0);
     EXPECT_LT(t_uniform, 3.0);  // the run ended early: the robot fell
     EXPECT_FALSE(uniform.frame().shared_settle);
+  }
+}
+
+// Standing after a healthy landing, the plant's joint servo balances (picks the feet wrenches inside the contact
+// rows with the torques): the rows hold on the measured and the planned wrenches from 1 s after the touchdown
+// to the end. Counter-case: with world.servo_balancing=false the closed-form servo carries the measured wrenches
+// and the legs squeeze the ground with internal forces outside the friction cone. The command allows the
+// balancing while standing, never during the take-off.
+TEST(SessionGround, BalancingKeepsTheStandingWrenchesInsideTheRows) {
+  for (const bool balancing : {true, false}) {
+    SCOPED_TRACE(balancing ? "balancing" : "closed form");
+    session::Session s(load("takeoff-hover-land.json",
+                            {"seed=1", std::string("world.servo_balancing=") + (balancing ? "true" : "false")}));
+    double worst_meas = -1e300, worst_cmd = -1e300;
+    int standing_ticks = 0, balancing_in_takeoff = 0, balancing_standing = 0;
+    while (s.tick()) {
+      const session::TelemetryFrame& f = s.frame();
+      if (f.takeoff) balancing_in_takeoff += s.command().joint_balancing;
+      const auto& td = s.summary().ground.touchdown_t_s;
+      if (!td || f.t < *td + 1.0 || f.contact_phase != 2) continue;
+      ++standing_ticks;
+      balancing_standing += s.command().joint_balancing;
+      worst_meas = std::max(worst_meas, f.row_violation_meas);
+      worst_cmd = std::max(worst_cmd, f.row_violation_cmd);
+    }
+    ASSERT_FALSE(s.summary().failure_reason) << *s.summary().failure_reason;
+    ASSERT_GT(standing_ticks, 1000);  // the landing's last 10 s and more
+    EXPECT_EQ(balancing_in_takeoff, 0);
+    EXPECT_EQ(balancing_standing, standing_ticks);  // the command allows it; the plant setting decides
+    RecordProperty(balancing ? "balancing_worst_row" : "closed_worst_row", std::to_string(worst_meas));
+    if (balancing) {
+      EXPECT_LT(worst_meas, 0.0);  // every row holds
+      EXPECT_LT(worst_cmd, 0.0);
+    } else {
+      EXPECT_GT(worst_meas, 2.0);  // seed 1: 5.1 N
+      EXPECT_GT(worst_cmd, 2.0);
+    }
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <utility>
 
+#include "allocation_counter.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "jetsim/sim/plant.hpp"
@@ -314,6 +315,114 @@ TEST(Plant, StandsOnTheGroundWithJetsOff) {
   EXPECT_GT(r.wrench_feet_W[0][2], 50.0);
   EXPECT_GT(r.wrench_feet_W[1][2], 50.0);
 }
+
+/// Standing with the jets off, 2 mm drop, and the hip rolls commanded apart at `spread` rad/s each: the soles
+/// cannot follow (the ground holds them), so the legs push them apart. Returns the worst contact-row value of
+/// the measured feet wrenches after the first 0.5 s and the largest |f_y| of a foot; `balance` lets the
+/// servo balance (ActuatorCommand::joint_balancing).
+struct SpreadResult {
+  double worst_row = -1e300, max_fy = 0.0, com_drop = 0.0;
+  double max_wrench_mismatch = 0.0;  // |measured − chosen| of the feet forces one step after a balancing update
+  int balanced_updates = 0;
+};
+SpreadResult standWithSpreadHips(bool balance, double spread, int steps) {
+  const model::RobotModel& m = test::defaultRobot();
+  sim::PlantSettings s;
+  sim::Plant plant(m, s);
+  Configuration q0 = hoverPosture(m, 0.0);
+  q0.p_WB.z() = -lowestCollisionZ(m, q0) + 0.002;
+  plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
+  signals::ActuatorCommand command = zeroCommand(m);
+  command.joint_balancing = balance;
+  plant.apply(command);
+  plant.step(300);  // settle on the soles
+  command.joint_velocity[*m.jointIndex("l_hip_roll")] = spread;
+  command.joint_velocity[*m.jointIndex("r_hip_roll")] = spread;  // both roll "outwards" by the model's axes
+  plant.apply(command);
+  const signals::ContactWrenchConstraints rows(s.servo.contact);
+  dynamics::FloatingBaseDynamics dyn(m);
+  const int soles[2] = {*m.frameIndex("l_sole"), *m.frameIndex("r_sole")};
+  SpreadResult out;
+  Configuration q;
+  Velocity nu;
+  signals::SensorReadings r;
+  plant.state(q, nu);
+  dyn.setConfiguration(q);
+  const double com_z0 = dyn.com().z();
+  for (int k = 0; k < steps; ++k) {
+    plant.step();
+    plant.sense(r);
+    if (plant.servo().balanced()) {
+      ++out.balanced_updates;
+      for (int i = 0; i < 2; ++i)
+        out.max_wrench_mismatch =
+            std::max(out.max_wrench_mismatch,
+                     (r.wrench_feet_W[i].head<3>() - plant.servo().balancingWrench(i).head<3>()).norm());
+    }
+    if (k < 500) continue;
+    plant.state(q, nu);
+    dyn.setConfiguration(q);
+    for (int i = 0; i < 2; ++i) {
+      out.worst_row = std::max(out.worst_row, rows.worstViolation(dyn.framePose(soles[i]).R, r.wrench_feet_W[i]));
+      out.max_fy = std::max(out.max_fy, std::abs(r.wrench_feet_W[i][1]));
+    }
+    out.com_drop = std::max(out.com_drop, com_z0 - dyn.com().z());
+  }
+  return out;
+}
+
+}  // namespace
+
+// The balancing servo (joint_servo.hpp, spec §4.10 balancing version) picks the feet wrenches with the torques,
+// inside the friction cone, torsional and CoP rows of each sole. Counter-case: the closed-form servo carries the
+// measured wrenches, and legs commanded against the stance squeeze the ground far beyond the rows (the plant's
+// ground, μ = 1, holds it).
+TEST(Plant, BalancingServoKeepsTheGroundWrenchesInsideTheRows) {
+  const int steps = 3000;  // 3 s
+  const SpreadResult closed = standWithSpreadHips(false, 0.05, steps);
+  const SpreadResult balanced = standWithSpreadHips(true, 0.05, steps);
+  RecordProperty("closed_worst_row", std::to_string(closed.worst_row));
+  RecordProperty("balanced_worst_row", std::to_string(balanced.worst_row));
+  RecordProperty("balanced_wrench_mismatch_N", std::to_string(balanced.max_wrench_mismatch));
+  EXPECT_EQ(closed.balanced_updates, 0);
+  EXPECT_GT(closed.worst_row, 10.0);  // N: internal forces the rows forbid
+  EXPECT_EQ(balanced.balanced_updates, steps);
+  // every row holds on the measured wrenches to within the model's mismatch with the physics below (the chosen
+  // wrench sits on an active row; measured: 0.8 N, against 29000 N for the closed form)
+  EXPECT_LT(balanced.worst_row, 1.5);
+  EXPECT_LT(balanced.max_fy, 0.2 * closed.max_fy);
+  EXPECT_LT(balanced.com_drop, 0.02);  // still standing
+  // Bullet's contact solver answers with about the wrenches our dynamics model chose (an independent check of
+  // M, h and the sole Jacobians against the physics): within 1 % of the weight on every foot force (0.85 N)
+  const double weight = test::defaultRobot().totalMass() * 9.81;
+  EXPECT_LT(balanced.max_wrench_mismatch, 0.01 * weight);
+}
+
+TEST(Plant, BalancingServoDoesNotAllocate) {
+  const model::RobotModel& m = test::defaultRobot();
+  sim::Plant plant(m, sim::PlantSettings{});
+  Configuration q0 = hoverPosture(m, 0.0);
+  q0.p_WB.z() = -lowestCollisionZ(m, q0) + 0.002;
+  plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
+  signals::ActuatorCommand command = zeroCommand(m);
+  command.joint_balancing = true;
+  plant.apply(command);
+  plant.step(300);
+  ASSERT_TRUE(plant.servo().balanced());
+  signals::SensorReadings r;
+  plant.sense(r);
+  const long before = test::heapAllocations();
+  for (int k = 0; k < 200; ++k) {
+    plant.apply(command);
+    plant.step();
+    plant.sense(r);
+  }
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_TRUE(plant.servo().balanced());
+  EXPECT_EQ(plant.servo().balancingFailures(), 0);
+}
+
+namespace {
 
 /// Steps (1-based) after which the servo's torque command changed, over `steps` steps.
 std::vector<int> torqueChangeSteps(sim::Plant& plant, int steps) {

@@ -319,6 +319,12 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   }
   // standing after a landing, the joint servo's integral leaks (sim/joint_servo.hpp)
   out.joint_integral_leak = contact_ && contact.settle && settings_.settle_joint_integral_leak;
+  // the feet wrenches planned for this step (f̂_c + Ts ḟ_c*), for the plant's balancing servo
+  out.contact_wrench_planned = contact_;
+  if (contact_) out.contact_wrench_W = f_c_;
+  // ... and may balance the feet wrenches itself while standing: not during the take-off (the ground forces
+  // go to zero and the soles scuff the ground after the lift-off) and not while sharing the load after a failure
+  out.joint_balancing = contact_ && !contact.takeoff && !(fault_at_contact_ && settings_.settle_share_after_fault);
   was_in_contact_ = contact_;
   writeDiagnostics(t, references, W_mom, diag);
 }

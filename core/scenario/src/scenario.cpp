@@ -520,13 +520,23 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
 
   if (doc.contains("world")) {
     const json& w = doc["world"];
-    r.object(w, "world", {"ground", "gravity_mps2", "momentum_projection", "servo_period_s", "servo_contact_period_s"});
+    r.object(w, "world",
+             {"ground", "gravity_mps2", "momentum_projection", "servo_period_s", "servo_contact_period_s",
+              "servo_balancing", "servo_balancing_feet_weight", "servo_balancing_wrench_weight"});
     if (w.contains("ground")) sc.plant.world.ground = r.boolean(w["ground"], "world.ground");
     if (w.contains("servo_period_s"))
       sc.plant.servo.period_s = r.number(w["servo_period_s"], "world.servo_period_s", 1e-6, 1.0);
     if (w.contains("servo_contact_period_s"))
       sc.plant.servo.contact_period_s =
           r.number(w["servo_contact_period_s"], "world.servo_contact_period_s", 1e-6, 1.0);
+    if (w.contains("servo_balancing"))
+      sc.plant.servo.balancing = r.boolean(w["servo_balancing"], "world.servo_balancing");
+    if (w.contains("servo_balancing_feet_weight"))
+      sc.plant.servo.balancing_feet_weight =
+          r.positive(w["servo_balancing_feet_weight"], "world.servo_balancing_feet_weight");
+    if (w.contains("servo_balancing_wrench_weight"))
+      sc.plant.servo.balancing_wrench_weight =
+          r.positive(w["servo_balancing_wrench_weight"], "world.servo_balancing_wrench_weight");
     if (w.contains("momentum_projection"))
       sc.plant.momentum_projection = r.boolean(w["momentum_projection"], "world.momentum_projection");
     if (w.contains("gravity_mps2"))
@@ -559,6 +569,7 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   sc.detector.Ts = Ts;
   sc.controller.Ts = Ts;
   sc.controller.gravity = sc.plant.world.gravity;
+  sc.plant.servo.contact = sc.controller.contact;  // the balancing servo keeps the controller's sole rows
   sc.references.Ts = Ts;
   r.validated(sc.references, "references");
   r.validated(sc.plant.world, "world");

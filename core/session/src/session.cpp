@@ -460,11 +460,16 @@ bool Session::tick() {
       const double* d = frame_.com_sole_offset_m;  // p_G − ½ (c_L + c_R)
       g.touchdown_com_offset_m = std::hypot(0.5 * (d[0] + d[2]), 0.5 * (d[1] + d[3]));
     }
+    frame_.row_violation_meas = 0.0;
+    bool loaded = false;
     for (int i = 0; i < 2; ++i)
-      if (readings_.wrench_feet_W[i][2] > 3.5)
-        g.max_row_violation_meas = std::max(
-            g.max_row_violation_meas,
-            controller_->contactConstraints().worstViolation((i == 0 ? X_L : X_R).R, readings_.wrench_feet_W[i]));
+      if (readings_.wrench_feet_W[i][2] > 3.5) {
+        const double v =
+            controller_->contactConstraints().worstViolation((i == 0 ? X_L : X_R).R, readings_.wrench_feet_W[i]);
+        frame_.row_violation_meas = loaded ? std::max(frame_.row_violation_meas, v) : v;
+        loaded = true;
+      }
+    if (loaded) g.max_row_violation_meas = std::max(g.max_row_violation_meas, frame_.row_violation_meas);
     was_flying_ = flying;
     clearance_prev_ = ground_.clearance_m;
     frame_.contact_phase = static_cast<int>(contact_state_.phase());
@@ -494,6 +499,7 @@ bool Session::tick() {
   frame_.foot_wrench_cmd = diag_.contact_wrench;
   frame_.shared_settle = diag_.shared_settle;  // false (σ 0) whenever the contact QP did not run
   frame_.settle_sigma = diag_.settle_sigma;
+  frame_.row_violation_cmd = diag_.contact_qp ? diag_.contact_row_violation : 0.0;
   if (diag_.contact_qp)
     ground_summary_.max_row_violation_cmd =
         std::max(ground_summary_.max_row_violation_cmd, diag_.contact_row_violation);

@@ -22,6 +22,9 @@ void ActuatorCommand::resize(int n_joints, int n_jets) {
   thrust_rate_Nps = Eigen::VectorXd::Zero(n_jets);
   joint_velocity = Eigen::VectorXd::Zero(n_joints);
   joint_integral_leak = false;
+  contact_wrench_W.setZero();
+  contact_wrench_planned = false;
+  joint_balancing = false;
 }
 
 void PlantTruth::resize(int n_jets) {

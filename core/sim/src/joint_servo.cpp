@@ -22,10 +22,15 @@ void JointServoSettings::validate() const {
     throwInputError("joint_servo", "integral_leak_contact_s must be >= 0 (0: no leak)");
   if (!(torque_weight >= 0.0) || !(regularization >= 0.0))
     throwInputError("joint_servo", "torque_weight and regularization must be >= 0");
+  positive(balancing_feet_weight, "balancing_feet_weight");
+  positive(balancing_wrench_weight, "balancing_wrench_weight");
+  if (balancing && !(torque_weight + regularization > 0.0))
+    throwInputError("joint_servo", "balancing needs torque_weight + regularization > 0 (a strictly convex QP)");
+  contact.validate();
 }
 
 JointServo::JointServo(const model::RobotModel& model, const JointServoSettings& settings)
-    : settings_(settings), n_(model.dofs()), nv_(model.nv()) {
+    : settings_(settings), n_(model.dofs()), nv_(model.nv()), rows_(settings.contact) {
   settings_.validate();
   E_v_ = Eigen::VectorXd::Zero(n_);
   e_v_prev_ = Eigen::VectorXd::Zero(n_);
@@ -37,10 +42,25 @@ JointServo::JointServo(const model::RobotModel& model, const JointServoSettings&
   Lambda_ = Eigen::MatrixXd::Zero(n_, n_);
   H_ = Eigen::MatrixXd::Zero(n_, n_);
   llt_H_ = Eigen::LLT<Eigen::MatrixXd>(n_);
+  llt_M_ = Eigen::LLT<Eigen::MatrixXd>(nv_);
+  M_inv_ = Eigen::MatrixXd::Zero(nv_, nv_);
+  G_ = Eigen::MatrixXd::Zero(nv_, 12 + n_);
+  F_ = Eigen::MatrixXd::Zero(12, 12 + n_);
+  C_W_ = Eigen::MatrixXd::Zero(rows_.rows(), 6);
+  a0_ = Eigen::VectorXd::Zero(nv_);
+  aF0_ = Eigen::VectorXd::Zero(12);
+  r_s_ = Eigen::VectorXd::Zero(n_);
+  for (int c = 1; c <= 2; ++c) {
+    const int nx = 6 * c + n_, m = c * rows_.rows();
+    problem_[static_cast<std::size_t>(c - 1)].resize(nx, m);
+    solver_[static_cast<std::size_t>(c - 1)].resize(nx, m);
+  }
 }
 
 void JointServo::reset() {
   first_ = true;
+  balanced_ = false;
+  for (auto& solver : solver_) solver.clearWarmStart();
   E_v_.setZero();
   e_v_prev_.setZero();
   tau_cmd_.setZero();
@@ -48,7 +68,7 @@ void JointServo::reset() {
 
 const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, const Velocity& nu,
                                           const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext, double Ts,
-                                          bool in_contact, bool leak) {
+                                          bool in_contact, bool leak, const ServoFeet* feet, bool balance) {
   if (!(Ts > 0.0)) throwInputError("joint_servo", "update interval must be > 0, got " + std::to_string(Ts));
   const double E_max = settings_.integral_limit_rad;
   // 1. integral of the previous error (forward Euler), saturated; on the ground it then leaks
@@ -58,9 +78,32 @@ const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, c
   e_v_prev_ = nu.tail(n_) - s_dot_ref;
   // 2. desired joint acceleration
   s_ddot_ref_ = -(settings_.k_p * e_v_prev_ + (in_contact ? settings_.k_i_contact : settings_.k_i) * E_v_);
-  // 3. torque QP in closed form (see the header): τ₀ = Λ s̈* − b_s + M_sb M_bb⁻¹ b_b, b = Q_ext − h
+  // 3. the torques: balancing QP with the feet wrenches, or the closed form with the measured ones
   const Eigen::MatrixXd& M = dyn.computeMassMatrix();
   b_ = Q_ext - dyn.computeBiasForces(nu);
+  const bool with_feet = feet != nullptr && feet->count > 0;
+  balanced_ = with_feet && feet->count == 2 && balance && settings_.balancing && solveBalancing(M, *feet);
+  if (!balanced_) {
+    if (with_feet)
+      for (std::size_t i = 0; i < static_cast<std::size_t>(feet->count); ++i)
+        b_.noalias() += feet->J[i].transpose() * feet->wrench_measured[i];
+    closedFormTorque(M);
+  }
+  const double tau_max = settings_.torque_limit_Nm;
+  tau_ = tau_.cwiseMax(-tau_max).cwiseMin(tau_max);
+  // 4. rate limit
+  if (first_) {
+    tau_cmd_ = tau_;
+    first_ = false;
+  } else {
+    const double d_max = settings_.torque_rate_limit_Nmps * Ts;
+    tau_cmd_ += (tau_ - tau_cmd_).cwiseMax(-d_max).cwiseMin(d_max);
+  }
+  return tau_cmd_;
+}
+
+void JointServo::closedFormTorque(const Eigen::MatrixXd& M) {
+  // τ₀ = Λ s̈* − b_s + M_sb M_bb⁻¹ b_b with b = Q_ext − h (see the header)
   llt_Mbb_.compute(M.topLeftCorner<6, 6>());
   const auto M_bs = M.topRightCorner(6, n_);
   const auto M_ss = M.bottomRightCorner(n_, n_);
@@ -82,17 +125,57 @@ const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, c
     llt_H_.compute(H_);
     llt_H_.solveInPlace(tau_);
   }
-  const double tau_max = settings_.torque_limit_Nm;
-  tau_ = tau_.cwiseMax(-tau_max).cwiseMin(tau_max);
-  // 4. rate limit
-  if (first_) {
-    tau_cmd_ = tau_;
-    first_ = false;
-  } else {
-    const double d_max = settings_.torque_rate_limit_Nmps * Ts;
-    tau_cmd_ += (tau_ - tau_cmd_).cwiseMax(-d_max).cwiseMin(d_max);
+}
+
+bool JointServo::solveBalancing(const Eigen::MatrixXd& M, const ServoFeet& feet) {
+  const int c = feet.count, nw = 6 * c, nx = nw + n_;
+  const auto foot = [](int i) { return static_cast<std::size_t>(i); };
+  qp::Problem& P = problem_[foot(c - 1)];
+  // ν̇(x) = a0 + G x, a0 = M⁻¹ b (b without the feet), G = M⁻¹ [J_Lᵀ J_Rᵀ | S]
+  llt_M_.compute(M);
+  if (llt_M_.info() != Eigen::Success) return false;
+  M_inv_.setIdentity();
+  llt_M_.solveInPlace(M_inv_);
+  a0_.noalias() = M_inv_ * b_;
+  auto G = G_.leftCols(nx);
+  for (int i = 0; i < c; ++i) G.middleCols(6 * i, 6).noalias() = M_inv_ * feet.J[foot(i)].transpose();
+  G.rightCols(n_) = M_inv_.rightCols(n_);
+  // soles' accelerations J_F ν̇ + J̇_F ν = F x + aF0
+  auto F = F_.topLeftCorner(nw, nx);
+  auto aF0 = aF0_.head(nw);
+  for (int i = 0; i < c; ++i) {
+    F.middleRows(6 * i, 6).noalias() = feet.J[foot(i)] * G;
+    aF0.segment<6>(6 * i).noalias() = feet.J[foot(i)] * a0_;
+    aF0.segment<6>(6 * i) += feet.bias_acceleration[foot(i)];
   }
-  return tau_cmd_;
+  // joint accelerations Sᵀ ν̇ = G_s x + a0_s, against s̈*
+  const auto G_s = G.bottomRows(n_);
+  r_s_ = s_ddot_ref_ - a0_.tail(n_);
+  const double w_a = settings_.balancing_feet_weight, w_w = settings_.balancing_wrench_weight;
+  P.resetData();
+  P.H.noalias() = G_s.transpose() * G_s;
+  P.H.noalias() += w_a * (F.transpose() * F);
+  P.H.diagonal().head(nw).array() += w_w;
+  P.H.diagonal().tail(n_).array() += settings_.torque_weight + settings_.regularization;
+  P.g.noalias() -= G_s.transpose() * r_s_;  // g = 0 after resetData
+  P.g.noalias() += w_a * (F.transpose() * aF0);
+  const int r = rows_.rows();
+  for (int i = 0; i < c; ++i) {
+    P.g.segment<6>(6 * i) -= w_w * feet.wrench_reference[foot(i)];
+    rows_.mixedRows(feet.R_WS[foot(i)], C_W_);
+    P.A.block(r * i, 6 * i, r, 6) = C_W_;
+    P.uA.segment(r * i, r) = rows_.bounds();
+  }
+  P.lb.tail(n_).setConstant(-settings_.torque_limit_Nm);
+  P.ub.tail(n_).setConstant(settings_.torque_limit_Nm);
+  const qp::Result& res = solver_[foot(c - 1)].solve(P, true);
+  if (!res.solved()) {
+    ++balancing_failures_;
+    return false;
+  }
+  for (int i = 0; i < c; ++i) w_bal_[foot(i)] = res.x.segment<6>(6 * i);
+  tau_ = res.x.tail(n_);
+  return true;
 }
 
 }  // namespace jetsim::sim

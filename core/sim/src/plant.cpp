@@ -76,6 +76,7 @@ Plant::Plant(const model::RobotModel& model, const PlantSettings& settings)
   q_start_ = q_mid_ = q_;
   Q_ext_ = Eigen::VectorXd::Zero(model.nv());
   J_ = dynamics::Jacobian::Zero(6, model.nv());
+  for (auto& J : feet_.J) J = dynamics::Jacobian::Zero(6, model.nv());
   for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
     if (robot_.hasColliders(b)) contact_bodies_.push_back(b);
   truth_.resize(static_cast<int>(model.jets.size()));
@@ -99,6 +100,8 @@ void Plant::reset(const Configuration& q, const Velocity& nu, const Eigen::Vecto
   servo_.reset();
   s_dot_ref_.setZero();
   integral_leak_ = false;
+  contact_wrench_planned_ = false;
+  joint_balancing_ = false;
   robot_.resetLimitRows();
   robot_.setState(q, nu);
   if (settings_.leapfrog_start) {
@@ -115,6 +118,9 @@ void Plant::apply(const signals::ActuatorCommand& command) {
   turbines_.setThrustRateCommand(command.thrust_rate_Nps);
   s_dot_ref_ = command.joint_velocity;
   integral_leak_ = command.joint_integral_leak;
+  contact_wrench_planned_ = command.contact_wrench_planned;
+  contact_wrench_W_ = command.contact_wrench_W;
+  joint_balancing_ = command.joint_balancing;
 }
 
 void Plant::applyJetForces() {
@@ -138,18 +144,36 @@ void Plant::updateServo() {
     dyn_.frameJacobian(model_.jets[k].frame, J_);
     Q_ext_.noalias() += J_.topRows<3>().transpose() * jet_force_W_[k];
   }
+  // ground wrenches: the feet's go to the servo (balancing QP or closed form), the others into Q_ext
   bool in_contact = false;
+  feet_.count = 0;
   for (int b : contact_bodies_) {
     const BodyContact& c = robot_.contact(b);
     if (c.points == 0) continue;
     in_contact = true;
+    bool foot = false;
+    for (int i = 0; i < 2; ++i) {
+      const int frame = foot_frame_[i];
+      if (frame < 0 || model_.frames[static_cast<std::size_t>(frame)].body != b) continue;
+      foot = true;
+      const auto k = static_cast<std::size_t>(feet_.count++);
+      dyn_.frameJacobian(frame, feet_.J[k]);
+      feet_.R_WS[k] = dyn_.framePose(frame).R;
+      feet_.bias_acceleration[k] = dyn_.frameBiasAcceleration(frame, nu_);
+      feet_.wrench_measured[k] = footWrench(frame);
+      feet_.wrench_reference[k] =
+          contact_wrench_planned_ ? Vec6(contact_wrench_W_.segment<6>(6 * i)) : feet_.wrench_measured[k];
+      break;
+    }
+    if (foot) continue;
     dyn_.pointJacobian(b, dyn_.bodyPose(b).p, J_);
     Q_ext_.noalias() += J_.topRows<3>().transpose() * c.force_W;
     Q_ext_.noalias() += J_.bottomRows<3>().transpose() * c.torque_W;
   }
   const double Ts = k_servo_ < 0 ? settings_.world.dt : static_cast<double>(k_ - k_servo_) * settings_.world.dt;
   k_servo_ = k_;
-  robot_.setJointTorques(servo_.update(dyn_, nu_, s_dot_ref_, Q_ext_, Ts, in_contact, integral_leak_));
+  robot_.setJointTorques(
+      servo_.update(dyn_, nu_, s_dot_ref_, Q_ext_, Ts, in_contact, integral_leak_, &feet_, joint_balancing_));
 }
 
 bool Plant::touchingGround() const {

@@ -125,6 +125,9 @@ struct TelemetryFrame {
   double com_sole_offset_m[4] = {0.0, 0.0, 0.0, 0.0};
   bool shared_settle = false;  ///< the controller's shared settle ran (a landing after a failure)
   double settle_sigma = 0.0;   ///< its throttle-down factor σ
+  /// max (C w − d) of the contact rows this step over the loaded feet (f_z > 3.5 N) for the measured wrenches,
+  /// and over the contact QP's planned ones (0 when no foot is loaded / the contact QP did not run)
+  double row_violation_meas = 0.0, row_violation_cmd = 0.0;
   bool landing = false, takeoff = false;
 };
 

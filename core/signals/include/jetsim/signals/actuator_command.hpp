@@ -12,6 +12,17 @@ struct ActuatorCommand {
   /// The joint servo's velocity-error integral leaks while a body touches the ground (the controller asks for
   /// it while settling after a landing; see sim/joint_servo.hpp).
   bool joint_integral_leak = false;
+  /// The feet wrenches the controller's contact QP planned for this step (left 6, right 6; world axes, force
+  /// then torque about the sole origin), valid when `contact_wrench_planned`. The plant's balancing joint
+  /// servo tracks them (sim/joint_servo.hpp); without a plan it tracks the measured wrenches.
+  Eigen::Matrix<double, 12, 1> contact_wrench_W = Eigen::Matrix<double, 12, 1>::Zero();
+  bool contact_wrench_planned = false;
+  /// The joint servo may balance (pick the feet wrenches with the torques) while both feet touch the ground.
+  /// The controller allows it while standing, not during a take-off (the ground forces go to zero, and soles
+  /// scuffing the ground after the lift-off got kicks from it) nor while a landing after a failure shares the
+  /// load with the jets (every joint is held at its posture there, the soles carry only what the jets cannot
+  /// balance).
+  bool joint_balancing = false;
 
   ActuatorCommand() = default;
   /// All-zero command sized for the robot.

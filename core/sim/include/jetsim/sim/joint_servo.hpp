@@ -17,14 +17,29 @@
 //      and one 6×6 solve. A torque weight w > 0 gives (1 + w Λ²) τ = τ₀ instead (a 23×23 solve); the
 //      default is the spec's w = 1e-3 + 1e-4 (about 5 % of a physics step); w = 0 takes the cheap path;
 //   4. rate-limits the command, τ_cmd ← τ_cmd + clamp(τ − τ_cmd, ±τ̇_max·Ts) (first command: τ itself).
+// Balancing (spec §4.10, balancing version; `balancing`, on by default): while both feet touch the ground and the
+// command allows it (ActuatorCommand::joint_balancing), step 3
+// instead picks the torques and the wrenches w of the feet in contact together, x = (w, τ), from
+//      ν̇(x) = M⁻¹ (Q_ext − h + Σ_F J_Fᵀ w_F + S τ)
+//      min ½‖Sᵀ ν̇ − s̈*‖² + ½ w_a Σ_F ‖J_F ν̇ + J̇_F ν‖² + ½ w_w Σ_F ‖w_F − w_F*‖² + ½ (w_τ + reg) ‖τ‖²
+//      s.t. C_F w_F ≤ d (friction cone, torsional friction, f_z ≥ f_z,min, CoP in the sole; signals/
+//           contact_wrench.hpp), |τ| ≤ τ_max,
+// with J_F the sole frames' mixed Jacobians, w_F* the wrenches the controller's contact QP planned (or the
+// measured ones when it sent none) and Q_ext without the feet. The feet-acceleration task makes the torques
+// consistent with soles at rest under the chosen wrenches, so the ground answers with about those wrenches:
+// the legs no longer squeeze the ground with internal forces the rows forbid. Without balancing (or if the QP
+// fails) the measured feet wrenches enter Q_ext and step 3 is the closed form above.
 // The torque is held until the next servo period. Why this and not a decoupled PI per joint: the
 // arms carry 1.7 kg turbines on 0.28 m levers and the base floats, so the same gains on every joint only
 // give the same closed-loop response when the coupling through M is inverted, as the spec does.
 #pragma once
 
 #include <Eigen/Cholesky>
+#include <array>
 
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
+#include "jetsim/qp/active_set_solver.hpp"
+#include "jetsim/signals/contact_wrench.hpp"
 
 namespace jetsim::sim {
 
@@ -53,7 +68,27 @@ struct JointServoSettings {
   // servo runs with every 1 ms physics step (tests/sim/test_plant.cpp, StandsOnTheGroundWithJetsOff, checks
   // standing at the defaults).
   double contact_period_s = 0.001;
-  void validate() const;  // throws InputError naming the field
+  // Balancing torque QP while a foot touches the ground (see the header comment).
+  bool balancing = true;
+  double balancing_feet_weight = 50.0;  // w_a, on the soles' accelerations [(m/s²)⁻², (rad/s²)⁻²]
+  // w_w, on the distance to the planned wrenches [N⁻², (N m)⁻²]. The spec's 1 makes the wrench a state the
+  // joints barely move: a healthy landing rocked heel to toe with growing amplitude and fell 12 s after the
+  // touchdown. At 1e-3, 1e-4 and 1e-5 the robot stood in 20, 20 and 19 of seeds 1-20 (docs/ground.md).
+  double balancing_wrench_weight = 1e-4;
+  signals::ContactWrenchSettings contact;  // the rows of each sole (the session copies the controller's)
+  void validate() const;                   // throws InputError naming the field
+};
+
+/// The feet a servo update sees: for each foot touching the ground (count of them, left first), its sole
+/// frame's mixed Jacobian, orientation, bias acceleration J̇ν, the measured wrench and the wrench to track
+/// (both world axes, about the sole origin).
+struct ServoFeet {
+  int count = 0;
+  std::array<dynamics::Jacobian, 2> J;
+  std::array<Mat3, 2> R_WS{Mat3::Identity(), Mat3::Identity()};
+  std::array<Vec6, 2> bias_acceleration{Vec6::Zero(), Vec6::Zero()};
+  std::array<Vec6, 2> wrench_measured{Vec6::Zero(), Vec6::Zero()};
+  std::array<Vec6, 2> wrench_reference{Vec6::Zero(), Vec6::Zero()};
 };
 
 class JointServo {
@@ -65,10 +100,19 @@ class JointServo {
   /// must hold the current configuration (setConfiguration called); `nu` is the current velocity; `Q_ext`
   /// the generalized external force (nv), e.g. Σ J_kᵀ f_k of the jets and the measured contact wrenches;
   /// `in_contact` selects k_i_contact instead of k_i; `leak` (with `in_contact`) lets the integral leak.
+  /// `feet` (optional) are the feet touching the ground, whose wrenches `Q_ext` must not contain: with
+  /// `balancing` and `balance`, when both feet touch, they are chosen by the balancing QP, otherwise their
+  /// measured wrenches are added to Q_ext.
   const Eigen::VectorXd& update(dynamics::FloatingBaseDynamics& dyn, const Velocity& nu,
                                 const Eigen::VectorXd& s_dot_ref, const Eigen::VectorXd& Q_ext, double Ts,
-                                bool in_contact = false, bool leak = false);
+                                bool in_contact = false, bool leak = false, const ServoFeet* feet = nullptr,
+                                bool balance = true);
   const Eigen::VectorXd& torque() const { return tau_cmd_; }
+  /// Whether the last update solved the balancing QP, and the feet wrenches it chose (left first, count of
+  /// the ServoFeet given).
+  bool balanced() const { return balanced_; }
+  const Vec6& balancingWrench(int i) const { return w_bal_[static_cast<std::size_t>(i)]; }
+  long balancingFailures() const { return balancing_failures_; }
   const Eigen::VectorXd& velocityErrorIntegral() const { return E_v_; }
   const JointServoSettings& settings() const { return settings_; }
 
@@ -81,6 +125,18 @@ class JointServo {
   Eigen::MatrixXd Lambda_, H_;
   Eigen::LLT<Mat6> llt_Mbb_;
   Eigen::LLT<Eigen::MatrixXd> llt_H_;
+  // balancing QP (index: feet in contact − 1)
+  void closedFormTorque(const Eigen::MatrixXd& M);                       // step 3 → tau_ (b_ holds the feet)
+  bool solveBalancing(const Eigen::MatrixXd& M, const ServoFeet& feet);  // step 3 by the balancing QP
+  signals::ContactWrenchConstraints rows_;
+  Eigen::LLT<Eigen::MatrixXd> llt_M_;
+  Eigen::MatrixXd M_inv_, G_, F_, C_W_;
+  Eigen::VectorXd a0_, aF0_, r_s_;
+  std::array<qp::Problem, 2> problem_;
+  std::array<qp::ActiveSetSolver, 2> solver_;
+  std::array<Vec6, 2> w_bal_{Vec6::Zero(), Vec6::Zero()};
+  bool balanced_ = false;
+  long balancing_failures_ = 0;
 };
 
 }  // namespace jetsim::sim

@@ -119,6 +119,7 @@ class Plant {
   BulletRobot& bullet() { return robot_; }
   const FaultInjector& faults() const { return injector_; }
   const Eigen::VectorXd& jointTorques() const { return servo_.torque(); }
+  const JointServo& servo() const { return servo_; }
   /// A body other than the two feet (the bodies of the foot frames) touching the ground after the last
   /// step, or −1.
   int nonFootGroundContact() const;
@@ -149,7 +150,11 @@ class Plant {
   Configuration q_;
   Velocity nu_, nu_dot_;
   Eigen::VectorXd s_dot_ref_, T_;
-  bool integral_leak_ = false;  // the last command's joint_integral_leak
+  bool integral_leak_ = false;           // the last command's joint_integral_leak
+  bool contact_wrench_planned_ = false;  // ... its planned feet wrenches
+  bool joint_balancing_ = false;         // ... and whether the servo may balance
+  Eigen::Matrix<double, 12, 1> contact_wrench_W_ = Eigen::Matrix<double, 12, 1>::Zero();
+  ServoFeet feet_;  // the feet touching the ground at the last servo update
   std::vector<Vec3> jet_force_W_;
   std::vector<Vec3> jet_point_W_;  // jet frame origins where jet_force_W_ act (world)
   // momentum projection
