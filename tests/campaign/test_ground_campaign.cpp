@@ -204,10 +204,10 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
 
 // land-after-failure-{left-arm,right-arm,left-back,right-back}.json over seeds 1-10 against the issue's
 // criteria for a landing after a failure. 39 of the 40 touch down within the limits (slower than 0.7 m/s, both
-// soles within 5°; right back seed 7 touches down at 0.49 m/s with a sole at 5.6°, the levelling losing the soles
+// soles within 5°; right back seed 2 touches down at 0.36 m/s with a sole at 20°, the levelling losing the soles
 // with a jet at T_max); the test requires 39. Standing 5 s is not met in every run yet (docs/ground.md "Landing
-// after a failure"): 36 of the 40 (19 of 20 arm, 17 of 20 back); three tip over 3.5-4.8 s after the
-// touchdown, the fourth is the touchdown above. The test guards that level (at least 34) and prints every run.
+// after a failure"): 35 of the 40 (18 of 20 arm, 17 of 20 back); four tip over 1.9-4.6 s after the touchdown,
+// the fifth is the touchdown above. The test guards that level (at least 34) and prints every run.
 // Counter-case: the same 40 runs with the healthy landing's uniform settle (settle_share_after_fault=false), which
 // meets the criteria in none of them; the shared settle must meet them in at least 15 more runs than it.
 TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {

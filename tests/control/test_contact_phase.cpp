@@ -101,7 +101,9 @@ TEST(ContactPhase, TaskColumnsMatchFiniteDifferencesOfTheMomentumRate) {
   for (int k = 0; k < st.r.nJets(); ++k) st.r.thrust_N[k] = 20.0 + 10.0 * k;
   st.r.wrench_feet_W[0] << 3.0, -2.0, 150.0, 1.0, -2.0, 0.5;
   st.r.wrench_feet_W[1] << -1.0, 4.0, 180.0, -1.5, 2.5, -0.3;
-  FlightController c(st.m);
+  control::FlightControllerSettings settings;
+  settings.contact_wrench_projection = false;  // Λ_c at exactly these wrenches (the sole tilt puts them off the rows)
+  FlightController c(st.m, settings);
   ContactCommand contact;
   contact.both_feet = true;
   c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);

@@ -87,7 +87,8 @@ TEST(Scenario, ReadsEverySection) {
               "servo_period_s": 0.005, "servo_contact_period_s": 0.002, "servo_balancing": false,
               "servo_balancing_feet_weight": 20, "servo_balancing_wrench_weight": 0.01},
     "detector": {"rpm_threshold": 4000, "window": 10},
-    "controller": {"weight_momentum": 20, "K_P": [10, 11, 12], "schedule": {"alpha": 5}})"));
+    "controller": {"weight_momentum": 20, "K_P": [10, 11, 12], "schedule": {"alpha": 5},
+                   "contact_wrench_projection": false, "contact_load_N": 5})"));
   EXPECT_EQ(s.seed, 7u);
   EXPECT_EQ(s.plant.seed, 7u);
   EXPECT_EQ(s.plant.turbine.model, sim::TurbineModel::Engine);
@@ -112,6 +113,8 @@ TEST(Scenario, ReadsEverySection) {
   EXPECT_EQ(s.detector.window, 10);
   EXPECT_DOUBLE_EQ(s.controller.weight_momentum, 20.0);
   EXPECT_DOUBLE_EQ(s.controller.K_P.z(), 12.0);
+  EXPECT_FALSE(s.controller.contact_wrench_projection);
+  EXPECT_DOUBLE_EQ(s.controller.contact_load_N, 5.0);
   EXPECT_DOUBLE_EQ(s.controller.schedule.alpha, 5.0);
 }
 

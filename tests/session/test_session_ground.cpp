@@ -207,7 +207,7 @@ double secondsStandingAfterTouchdown(session::Session& s) {
 // jets' moment about the soles' centre equal to the weight's and stops the throttle-down as a sole's CoP nears
 // its edge, and the robot stands through the 5 s. Two seeds, each against its counter-case.
 TEST(SessionGround, SharedSettleStandsAfterAFailure) {
-  for (const char* seed : {"seed=1", "seed=4"}) {
+  for (const char* seed : {"seed=1", "seed=2"}) {
     SCOPED_TRACE(seed);
     session::Session shared(load("land-after-failure-right-arm.json", {seed}));
     const double t_shared = secondsStandingAfterTouchdown(shared);
@@ -233,38 +233,67 @@ TEST(SessionGround, SharedSettleStandsAfterAFailure) {
 // Standing after a healthy landing, the plant's joint servo balances (picks the feet wrenches inside the contact
 // rows with the torques): the rows hold on the measured and the planned wrenches from 1 s after the touchdown
 // to the end. Counter-case: with world.servo_balancing=false the closed-form servo carries the measured wrenches
-// and the legs squeeze the ground with internal forces outside the friction cone. The command allows the
-// balancing while standing, never during the take-off.
+// and the legs squeeze the ground with internal forces outside the friction cone (seeds 1 and 2). The command allows
+// the balancing while standing, never during the take-off.
 TEST(SessionGround, BalancingKeepsTheStandingWrenchesInsideTheRows) {
   for (const bool balancing : {true, false}) {
-    SCOPED_TRACE(balancing ? "balancing" : "closed form");
-    session::Session s(load("takeoff-hover-land.json",
-                            {"seed=1", std::string("world.servo_balancing=") + (balancing ? "true" : "false")}));
-    double worst_meas = -1e300, worst_cmd = -1e300;
-    int standing_ticks = 0, balancing_in_takeoff = 0, balancing_standing = 0;
-    while (s.tick()) {
-      const session::TelemetryFrame& f = s.frame();
-      if (f.takeoff) balancing_in_takeoff += s.command().joint_balancing;
-      const auto& td = s.summary().ground.touchdown_t_s;
-      if (!td || f.t < *td + 1.0 || f.contact_phase != 2) continue;
-      ++standing_ticks;
-      balancing_standing += s.command().joint_balancing;
-      worst_meas = std::max(worst_meas, f.row_violation_meas);
-      worst_cmd = std::max(worst_cmd, f.row_violation_cmd);
+    double worst_meas = -1e300, worst_cmd = -1e300;  // over both seeds
+    for (const char* seed : {"seed=1", "seed=2"}) {
+      SCOPED_TRACE(std::string(balancing ? "balancing " : "closed form ") + seed);
+      session::Session s(load("takeoff-hover-land.json",
+                              {seed, std::string("world.servo_balancing=") + (balancing ? "true" : "false")}));
+      int standing_ticks = 0, balancing_in_takeoff = 0, balancing_standing = 0;
+      while (s.tick()) {
+        const session::TelemetryFrame& f = s.frame();
+        if (f.takeoff) balancing_in_takeoff += s.command().joint_balancing;
+        const auto& td = s.summary().ground.touchdown_t_s;
+        if (!td || f.t < *td + 1.0 || f.contact_phase != 2) continue;
+        ++standing_ticks;
+        balancing_standing += s.command().joint_balancing;
+        worst_meas = std::max(worst_meas, f.row_violation_meas);
+        worst_cmd = std::max(worst_cmd, f.row_violation_cmd);
+      }
+      ASSERT_FALSE(s.summary().failure_reason) << *s.summary().failure_reason;
+      ASSERT_GT(standing_ticks, 1000);  // the landing's last 10 s and more
+      EXPECT_EQ(balancing_in_takeoff, 0);
+      EXPECT_EQ(balancing_standing, standing_ticks);  // the command allows it; the plant setting decides
     }
-    ASSERT_FALSE(s.summary().failure_reason) << *s.summary().failure_reason;
-    ASSERT_GT(standing_ticks, 1000);  // the landing's last 10 s and more
-    EXPECT_EQ(balancing_in_takeoff, 0);
-    EXPECT_EQ(balancing_standing, standing_ticks);  // the command allows it; the plant setting decides
     RecordProperty(balancing ? "balancing_worst_row" : "closed_worst_row", std::to_string(worst_meas));
     if (balancing) {
-      EXPECT_LT(worst_meas, 0.0);  // every row holds
-      EXPECT_LT(worst_cmd, 0.0);
+      EXPECT_LT(worst_meas, 0.0);  // every row holds on the measured wrenches
     } else {
-      EXPECT_GT(worst_meas, 2.0);  // seed 1: 5.1 N
-      EXPECT_GT(worst_cmd, 2.0);
+      EXPECT_GT(worst_meas, 10.0);  // seed 2: 32 N (seed 1 happens to stand without squeezing)
     }
+    EXPECT_LT(worst_cmd, 1e-6);  // the planned wrenches keep them in both (projection, test below)
   }
+}
+
+// The contact QP plans from the measured wrenches projected onto the sole rows, so every planned wrench of a loaded
+// foot keeps them through the whole flight: standing, take-off, scuffs after the lift-off, touchdown impacts and
+// (after a failure) the shared settle. Counter-case: without the projection a row the measurement breaks may only not
+// get worse, and the planned wrenches break them at the take-off and the touchdown.
+TEST(SessionGround, PlannedWrenchesKeepTheContactRows) {
+  for (const char* name : {"takeoff-hover-land.json", "land-after-failure-right-back.json"})
+    for (const bool projection : {true, false}) {
+      SCOPED_TRACE(std::string(name) + (projection ? " projected" : " as measured"));
+      session::Session s(load(
+          name, {"seed=1", std::string("controller.contact_wrench_projection=") + (projection ? "true" : "false")}));
+      double worst = -1e300;
+      int planned = 0;
+      while (s.tick()) {
+        if (!s.summary().ground.touchdown_t_s && s.frame().t > 25.0) break;  // only runs that land
+        if (s.frame().row_violation_cmd == 0.0) continue;                    // no loaded foot / no contact QP
+        worst = std::max(worst, s.frame().row_violation_cmd);
+        ++planned;
+      }
+      ASSERT_TRUE(s.summary().ground.touchdown_t_s);
+      ASSERT_GT(planned, 500);
+      RecordProperty(std::string(name) + (projection ? "_projected" : "_measured"), std::to_string(worst));
+      if (projection)
+        EXPECT_LT(worst, 1e-6);  // N
+      else
+        EXPECT_GT(worst, 2.0);
+    }
 }
 
 // Nor does the shared settle of a landing after a failure.

@@ -33,6 +33,7 @@ void FlightController::updateFeet(bool jacobians) {
     if (jacobians) dyn_.frameJacobian(sole_frame_[i], J_F_[i]);
   }
   if (!contact_) return;
+  if (settings_.contact_wrench_from_measurement && settings_.contact_wrench_projection) projectOntoRows();
   const Vec3& p_G = dyn_.com();
   const auto& J_G = dyn_.comJacobian();
   Lambda_c_.setZero();
@@ -47,6 +48,25 @@ void FlightController::updateFeet(bool jacobians) {
     Lambda_c_.bottomRows<3>().noalias() -= skew(f) * arm_rate_;
   }
   wrench_c_.noalias() = A_c_ * f_c_;
+}
+
+void FlightController::projectOntoRows() {
+  // min ½ (w − w_m)ᵀ D (w − w_m) s.t. C_W w ≤ d, D = diag(1, 1, 1, 100, 100, 100): torques about the sole origin
+  // count as forces at 0.1 m
+  qp::Problem& P = projection_;
+  for (int i = 0; i < 2; ++i) {
+    if (!foot_loaded_[i]) continue;
+    const auto w = f_c_.segment<6>(6 * i);
+    if (contact_rows_.worstViolation(X_F_[i].R, w) <= 0.0) continue;  // already inside
+    P.resetData();
+    P.H.diagonal() << 1.0, 1.0, 1.0, 100.0, 100.0, 100.0;
+    P.g = -(P.H.diagonal().array() * w.array()).matrix();
+    contact_rows_.mixedRows(X_F_[i].R, C_W_[i]);
+    P.A = C_W_[i];
+    P.uA = contact_rows_.bounds();
+    const qp::Result& res = projection_solver_.solve(P, false);
+    if (res.solved()) f_c_.segment<6>(6 * i) = res.x;
+  }
 }
 
 void FlightController::assembleContactProblem(const FlightReferences& ref, double W_mom,
@@ -175,11 +195,11 @@ void FlightController::addSharedSettle() {
   const ContactWrenchSettings& cs = contact_rows_.settings();
   const Vec3 c_S = cs.copCentre();
   const double half_x = 0.5 * (cs.cop_x_max_m - cs.cop_x_min_m), half_y = 0.5 * (cs.cop_y_max_m - cs.cop_y_min_m);
-  // the worst CoP ratio of a loaded sole (the wrenches the controller sees), low-passed: touchdown impacts
+  // the worst CoP ratio of a loaded sole (the measured wrenches), low-passed: touchdown impacts
   double ratio = 0.0;
   for (int i = 0; i < 2; ++i) {
-    const Vec3 f_S = X_F_[i].R.transpose() * f_c_.segment<3>(6 * i);
-    const Vec3 tau_S = X_F_[i].R.transpose() * f_c_.segment<3>(6 * i + 3);
+    const Vec3 f_S = X_F_[i].R.transpose() * f_meas_.segment<3>(6 * i);
+    const Vec3 tau_S = X_F_[i].R.transpose() * f_meas_.segment<3>(6 * i + 3);
     if (f_S.z() < kSharedSettleLoadN) continue;
     const double dx = -tau_S.y() / f_S.z() - c_S.x(), dy = tau_S.x() / f_S.z() - c_S.y();
     ratio = std::max({ratio, std::abs(dx) / half_x, std::abs(dy) / half_y});
@@ -232,8 +252,15 @@ void FlightController::solveContact() {
     const double rate = u_c_[K_ + i];
     if (std::abs(rate) > settings_.contact_rate_deadzone) f_c_[i] += settings_.Ts * rate;
   }
-  row_violation_ = std::max(contact_rows_.worstViolation(X_F_[0].R, f_c_.head<6>()),
-                            contact_rows_.worstViolation(X_F_[1].R, f_c_.tail<6>()));
+  // over the loaded feet (a foot off the ground has no contact wrench to check); 0 when none is loaded
+  row_violation_ = 0.0;
+  bool any = false;
+  for (int i = 0; i < 2; ++i) {
+    if (!foot_loaded_[i]) continue;
+    const double v = contact_rows_.worstViolation(X_F_[i].R, f_c_.segment<6>(6 * i));
+    row_violation_ = any ? std::max(row_violation_, v) : v;
+    any = true;
+  }
 }
 
 void FlightController::addFeetLevelling(double scale) {

@@ -121,6 +121,7 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(weight_settle_cop, "weight_settle_cop");
   requireNonNegative(settle_cop_gain, "settle_cop_gain");
   requireNonNegative(weight_settle_decay, "weight_settle_decay");
+  requireNonNegative(contact_load_N, "contact_load_N");
   requireNonNegative(settle_cop_ratio_lo, "settle_cop_ratio_lo");
   if (!(settle_cop_ratio_hi > settle_cop_ratio_lo))
     throwInputError(kWhere, "settle_cop_ratio_hi must exceed settle_cop_ratio_lo");
@@ -196,6 +197,8 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   level_dz_.setZero(nj_);
   jet_moment_c_.setZero(3, K_);
   jet_moment_c_rate_ = dynamics::Jacobian3::Zero(3, 6 + nj_);
+  projection_.resize(6, contact_rows_.rows());
+  projection_solver_.resize(6, contact_rows_.rows());
   holds_sole_ = Eigen::VectorXi::Zero(nj_);
   if (hasFeet()) {  // the joints between the base and a sole: their Jacobian columns are not zero
     dyn_.setConfiguration(Configuration::zero(nj_));
@@ -299,6 +302,9 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
     f_c_.head<6>() = readings.wrench_feet_W[signals::kLeftFoot];
     f_c_.tail<6>() = readings.wrench_feet_W[signals::kRightFoot];
   }
+  f_meas_.head<6>() = readings.wrench_feet_W[signals::kLeftFoot];
+  f_meas_.tail<6>() = readings.wrench_feet_W[signals::kRightFoot];
+  for (int i = 0; i < 2; ++i) foot_loaded_[i] = f_meas_[6 * i + 2] > settings_.contact_load_N;
   if (hasFeet()) updateFeet(contact_ || contact.feet_level > 0.0);  // sole poses, Jacobians, A_c, Λ_c
   buildLinearMomentumTask(references);                              // §4.2, rows 0–2
   buildAttitudeTask(references);                                    // §4.4, rows 3–5

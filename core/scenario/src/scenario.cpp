@@ -238,6 +238,8 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
             "takeoff_epsilon_step",
             "takeoff_force_threshold_N",
             "contact_wrench_from_measurement",
+            "contact_wrench_projection",
+            "contact_load_N",
             "hold_legs_in_contact",
             "weight_contact_jet_moment",
             "contact_jet_moment_gain",
@@ -286,6 +288,8 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
   keys.nonneg("takeoff_epsilon_step", c.takeoff_epsilon_step);
   keys.nonneg("takeoff_force_threshold_N", c.takeoff_force_threshold_N);
   keys.flag("contact_wrench_from_measurement", c.contact_wrench_from_measurement);
+  keys.flag("contact_wrench_projection", c.contact_wrench_projection);
+  keys.nonneg("contact_load_N", c.contact_load_N);
   keys.flag("hold_legs_in_contact", c.hold_legs_in_contact);
   keys.nonneg("weight_contact_jet_moment", c.weight_contact_jet_moment);
   keys.nonneg("contact_jet_moment_gain", c.contact_jet_moment_gain);

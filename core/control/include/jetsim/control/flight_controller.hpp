@@ -97,6 +97,12 @@ struct FlightControllerSettings {
   /// from the real ground force); false = the spec's integral of ḟ_c*, reset from the measured vertical
   /// forces when contact begins.
   bool contact_wrench_from_measurement = true;
+  /// With f̂_c measured: the measured wrench of a loaded foot (f_z > contact_load_N) is first projected onto
+  /// the sole's rows (the nearest wrench they allow, torques weighted by (1/0.1 m)²), so that every planned
+  /// wrench f̂_c + Ts ḟ_c of a loaded foot satisfies them (impacts, scuffs and a servo that squeezes the ground
+  /// break them on the measured wrench). false: the measurement as it is, rows it breaks may only not get worse.
+  bool contact_wrench_projection = true;
+  double contact_load_N = 3.5;  ///< [N] a foot with more measured f_z is loaded (spec §5.3's contact threshold)
   /// Friction-cone, torsional and CoP rows imposed on f̂_c + Ts ḟ_c (this project puts them in the
   /// momentum QP: the plant's joint servo carries the measured contact wrenches, it does not choose them).
   ContactWrenchSettings contact{};
@@ -332,9 +338,14 @@ class FlightController {
   Eigen::MatrixXd task_Bc_;  // 6×nc
   Eigen::MatrixXd task_Bw_;  // 6×nc, rows weighted (settling)
   Vec6 task_bw_ = Vec6::Zero();
-  Eigen::Matrix<double, 12, 1> f_c_ = Eigen::Matrix<double, 12, 1>::Zero();  // f̂_c
-  dynamics::Jacobian J_F_[2];                                                // sole Jacobians (6×nv)
-  SE3 X_F_[2];                                                               // sole poses
+  Eigen::Matrix<double, 12, 1> f_c_ = Eigen::Matrix<double, 12, 1>::Zero();     // f̂_c
+  Eigen::Matrix<double, 12, 1> f_meas_ = Eigen::Matrix<double, 12, 1>::Zero();  // the measured feet wrenches
+  bool foot_loaded_[2] = {false, false};  // measured f_z > contact_load_N this step
+  qp::Problem projection_;                // nearest wrench inside a sole's rows
+  qp::ActiveSetSolver projection_solver_;
+  void projectOntoRows();      // f̂_c of each loaded foot → the nearest wrench its rows allow
+  dynamics::Jacobian J_F_[2];  // sole Jacobians (6×nv)
+  SE3 X_F_[2];                 // sole poses
   Eigen::Matrix<double, 6, 12> A_c_ = Eigen::Matrix<double, 6, 12>::Zero();
   Vec6 wrench_c_ = Vec6::Zero();                         // A_c f̂_c
   dynamics::Jacobian Lambda_c_;                          // Λ_c (6×nv)
