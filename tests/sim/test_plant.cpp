@@ -325,17 +325,25 @@ struct SpreadResult {
   double max_wrench_mismatch = 0.0;  // |measured − chosen| of the feet forces one step after a balancing update
   int balanced_updates = 0;
 };
-SpreadResult standWithSpreadHips(bool balance, double spread, int steps) {
-  const model::RobotModel& m = test::defaultRobot();
-  sim::PlantSettings s;
-  sim::Plant plant(m, s);
+/// Puts the robot 2 mm above the ground with the jets off and lets it settle on its soles for 0.3 s under a
+/// zero command that lets the servo balance or not; returns that command.
+signals::ActuatorCommand standOnTheSoles(sim::Plant& plant, bool balance) {
+  const model::RobotModel& m = plant.model();
   Configuration q0 = hoverPosture(m, 0.0);
   q0.p_WB.z() = -lowestCollisionZ(m, q0) + 0.002;
   plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
   signals::ActuatorCommand command = zeroCommand(m);
   command.joint_balancing = balance;
   plant.apply(command);
-  plant.step(300);  // settle on the soles
+  plant.step(300);
+  return command;
+}
+
+SpreadResult standWithSpreadHips(bool balance, double spread, int steps) {
+  const model::RobotModel& m = test::defaultRobot();
+  sim::PlantSettings s;
+  sim::Plant plant(m, s);
+  signals::ActuatorCommand command = standOnTheSoles(plant, balance);
   command.joint_velocity[*m.jointIndex("l_hip_roll")] = spread;
   command.joint_velocity[*m.jointIndex("r_hip_roll")] = spread;  // both roll "outwards" by the model's axes
   plant.apply(command);
@@ -401,13 +409,7 @@ TEST(Plant, BalancingServoKeepsTheGroundWrenchesInsideTheRows) {
 TEST(Plant, BalancingServoDoesNotAllocate) {
   const model::RobotModel& m = test::defaultRobot();
   sim::Plant plant(m, sim::PlantSettings{});
-  Configuration q0 = hoverPosture(m, 0.0);
-  q0.p_WB.z() = -lowestCollisionZ(m, q0) + 0.002;
-  plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
-  signals::ActuatorCommand command = zeroCommand(m);
-  command.joint_balancing = true;
-  plant.apply(command);
-  plant.step(300);
+  const signals::ActuatorCommand command = standOnTheSoles(plant, true);
   ASSERT_TRUE(plant.servo().balanced());
   signals::SensorReadings r;
   plant.sense(r);

@@ -144,32 +144,30 @@ void Plant::updateServo() {
     dyn_.frameJacobian(model_.jets[k].frame, J_);
     Q_ext_.noalias() += J_.topRows<3>().transpose() * jet_force_W_[k];
   }
-  // ground wrenches: the feet's go to the servo (balancing QP or closed form), the others into Q_ext
+  // ground wrenches: the feet's go to the servo (balancing QP or closed form; left first), the others into Q_ext
   bool in_contact = false;
-  feet_.count = 0;
   for (int b : contact_bodies_) {
     const BodyContact& c = robot_.contact(b);
     if (c.points == 0) continue;
     in_contact = true;
-    bool foot = false;
-    for (int i = 0; i < 2; ++i) {
-      const int frame = foot_frame_[i];
-      if (frame < 0 || model_.frames[static_cast<std::size_t>(frame)].body != b) continue;
-      foot = true;
-      const auto k = static_cast<std::size_t>(feet_.count++);
-      dyn_.frameJacobian(frame, feet_.J[k]);
-      feet_.R_WS[k] = dyn_.framePose(frame).R;
-      feet_.bias_acceleration[k] = dyn_.frameBiasAcceleration(frame, nu_);
-      feet_.wrench_measured[k] = footWrench(frame);
-      feet_.wrench_reference[k] =
-          contact_wrench_planned_ ? Vec6(contact_wrench_W_.segment<6>(6 * i)) : feet_.wrench_measured[k];
-      break;
-    }
-    if (foot) continue;
+    if (isFootBody(b)) continue;
     dyn_.pointJacobian(b, dyn_.bodyPose(b).p, J_);
     Q_ext_.noalias() += J_.topRows<3>().transpose() * c.force_W;
     Q_ext_.noalias() += J_.bottomRows<3>().transpose() * c.torque_W;
   }
+  feet_.count = 0;
+  for (int i = 0; i < 2; ++i) {
+    const int frame = foot_frame_[i];
+    if (frame < 0 || robot_.contact(model_.frames[static_cast<std::size_t>(frame)].body).points == 0) continue;
+    const auto k = static_cast<std::size_t>(feet_.count++);
+    dyn_.frameJacobian(frame, feet_.J[k]);
+    feet_.R_WS[k] = dyn_.framePose(frame).R;
+    feet_.wrench_measured[k] = footWrench(frame);
+    feet_.wrench_reference[k] =
+        contact_wrench_planned_ ? Vec6(contact_wrench_W_.segment<6>(6 * i)) : feet_.wrench_measured[k];
+  }
+  if (feet_.count == 2 && joint_balancing_ && settings_.servo.balancing)  // J̇ν: only the balancing QP reads it
+    for (std::size_t k = 0; k < 2; ++k) feet_.bias_acceleration[k] = dyn_.frameBiasAcceleration(foot_frame_[k], nu_);
   const double Ts = k_servo_ < 0 ? settings_.world.dt : static_cast<double>(k_ - k_servo_) * settings_.world.dt;
   k_servo_ = k_;
   robot_.setJointTorques(
@@ -257,14 +255,15 @@ void Plant::projectMomentum() {
   h_O_ = h_target;
 }
 
+bool Plant::isFootBody(int body) const {
+  for (int f : foot_frame_)
+    if (f >= 0 && model_.frames[static_cast<std::size_t>(f)].body == body) return true;
+  return false;
+}
+
 int Plant::nonFootGroundContact() const {
-  for (int b : contact_bodies_) {
-    if (robot_.contact(b).points == 0) continue;
-    bool foot = false;
-    for (int f : foot_frame_)
-      if (f >= 0 && model_.frames[static_cast<std::size_t>(f)].body == b) foot = true;
-    if (!foot) return b;
-  }
+  for (int b : contact_bodies_)
+    if (robot_.contact(b).points > 0 && !isFootBody(b)) return b;
   return -1;
 }
 

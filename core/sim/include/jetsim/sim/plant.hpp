@@ -127,10 +127,11 @@ class Plant {
  private:
   void applyJetForces();
   void updateServo();
-  bool touchingGround() const;  // any collider has contact points after the last step
-  bool servoDue() const;        // whether step k_ updates the servo (see the header comment)
-  void beginMomentumStep();     // records q_n and the external wrench about O of the coming step
-  void projectMomentum();       // after the step: the base correction of the header comment
+  bool touchingGround() const;      // any collider has contact points after the last step
+  bool isFootBody(int body) const;  // the body of a foot frame
+  bool servoDue() const;            // whether step k_ updates the servo (see the header comment)
+  void beginMomentumStep();         // records q_n and the external wrench about O of the coming step
+  void projectMomentum();           // after the step: the base correction of the header comment
   Vec6 footWrench(int frame) const;
 
   const model::RobotModel& model_;
