@@ -92,10 +92,10 @@ struct FlightControllerSettings {
   double takeoff_epsilon_step = 0.05;      ///< ε_to increment per step while taking off
   double takeoff_force_threshold_N = 2.5;  ///< take-off drives f̂_z down while both exceed this
   double contact_rate_deadzone = 1e-5;     ///< |ḟ_c,i*| below this is not integrated
-  /// f̂_c each step: true = the measured feet wrenches (this project's default: the plant's joint servo
-  /// carries the measured wrenches and does not track a commanded one, so an integrated f̂_c drifts away
-  /// from the real ground force); false = the spec's integral of ḟ_c*, reset from the measured vertical
-  /// forces when contact begins.
+  /// f̂_c each step: true = the measured feet wrenches (this project's default: the plant's closed-form joint
+  /// servo carries the measured wrenches and its balancing QP tracks the planned one only weakly, so an
+  /// integrated f̂_c drifts away from the real ground force); false = the spec's integral of ḟ_c*, reset from
+  /// the measured vertical forces when contact begins.
   bool contact_wrench_from_measurement = true;
   /// With f̂_c measured: the measured wrench of a loaded foot (f_z > contact_load_N) is first projected onto
   /// the sole's rows (the nearest wrench they allow, torques weighted by (1/0.1 m)²), so that every planned
@@ -103,8 +103,8 @@ struct FlightControllerSettings {
   /// break them on the measured wrench). false: the measurement as it is, rows it breaks may only not get worse.
   bool contact_wrench_projection = true;
   double contact_load_N = 3.5;  ///< [N] a foot with more measured f_z is loaded (spec §5.3's contact threshold)
-  /// Friction-cone, torsional and CoP rows imposed on f̂_c + Ts ḟ_c (this project puts them in the
-  /// momentum QP: the plant's joint servo carries the measured contact wrenches, it does not choose them).
+  /// Friction-cone, torsional and CoP rows imposed on f̂_c + Ts ḟ_c (the scenario hands the same rows to the
+  /// plant's balancing servo, which picks the standing wrenches inside them).
   ContactWrenchSettings contact{};
   /// w·½‖A_ω (Ṫ + k T)‖² while standing: the jets' moment about the CoM decays at rate k. With f̂_c
   /// measured, the ground answers any jet moment at once, so without this term the split of the moment
