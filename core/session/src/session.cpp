@@ -463,7 +463,7 @@ bool Session::tick() {
     frame_.row_violation_meas = 0.0;
     bool loaded = false;
     for (int i = 0; i < 2; ++i)
-      if (readings_.wrench_feet_W[i][2] > 3.5) {
+      if (readings_.wrench_feet_W[i][2] > scenario_.controller.contact_load_N) {  // the controller's loaded foot
         const double v =
             controller_->contactConstraints().worstViolation((i == 0 ? X_L : X_R).R, readings_.wrench_feet_W[i]);
         frame_.row_violation_meas = loaded ? std::max(frame_.row_violation_meas, v) : v;
