@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "jetsim/scenario/scenario.hpp"
@@ -125,8 +126,8 @@ struct RecordedFlight {
   Configuration q_end;
   Velocity nu_end;
 
-  explicit RecordedFlight(const std::string& scenario_file)
-      : scenario(scenario::loadScenario(test::sourcePath("scenarios/" + scenario_file), {})) {
+  RecordedFlight(const std::string& scenario_file, const std::vector<std::string>& overrides)
+      : scenario(scenario::loadScenario(test::sourcePath("scenarios/" + scenario_file), overrides)) {
     session::Session flight(scenario);
     while (flight.tick()) commands.push_back(flight.command());
     commands.push_back(flight.command());  // the last tick stepped the plant, then ended the run
@@ -149,10 +150,11 @@ struct RecordedFlight {
 };
 
 // 0: paper-right-arm-fault.json (45 s from hover: climb, fault at 15 s, the maneuvers after it);
-// 1: paper-right-arm-fault-from-ground.json (the same from standing: the take-off in contact).
+// 1: paper-right-arm-fault-from-ground.json to 45 s (the same from standing: the take-off in contact; the
+//    scenario's landing after 45 s is left out, so that both replay the paper's timeline).
 void BM_PlantReplayedFlight(benchmark::State& state) {
   static const char* files[] = {"paper-right-arm-fault.json", "paper-right-arm-fault-from-ground.json"};
-  const RecordedFlight flight(files[state.range(0)]);
+  const RecordedFlight flight(files[state.range(0)], {"duration_s=45"});
   {
     session::Session check(flight.scenario);
     flight.replay(check.plant());

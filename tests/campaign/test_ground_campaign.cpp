@@ -1,15 +1,16 @@
 // Ground phases over seeds 1–10 (docs/ground.md; label long, ./test.sh runs it):
-//   - the paper's fault scenarios from the ground: survive, lift off between 1 and 5 s with the soles
-//     slipping < 2 cm, no false alarm, status 1 within 0.30 ± 0.06 s of the fault (the hover campaign's
-//     window; hover gives 0.28 s for the right arm and 0.31 s for the left back), status 2 within 1.0 s;
+//   - the paper's fault scenarios from the ground: fly the paper's timeline to their landing at 45 s, lift
+//     off between 1 and 5 s with the soles slipping < 2 cm, no false alarm, status 1 within 0.30 ± 0.06 s of
+//     the fault (the hover campaign's window; hover gives 0.28 s for the right arm and 0.31 s for the left
+//     back), status 2 within 1.0 s; the landing after the failure is guarded at its measured level (see the test);
 //   - takeoff-hover-land.json, seeds 1-20: touchdown slower than 0.5 m/s with both soles within 3° of level
 //     in every seed; every jet at idle (≤ 2 N) within 3 s of the touchdown, and at the end 3 s standing on
 //     both feet, still (the CoM moves < 1 cm), with every jet at idle and no body but the feet on the ground,
 //     in at least 18 of the 20 (see the test);
 //   - land-after-failure-*.json (each of the four jets), seeds 1-10: the issue's criteria (touchdown slower
 //     than 0.7 m/s, both soles within 5° of level, no fall for 5 s after the touchdown): every touchdown is
-//     within the limits, the whole criteria are met in 36 of the 40; the test guards all 40 touchdowns and
-//     that level (at least 34), issue 10 stays open.
+//     within the limits in 39 of the 40, the whole criteria are met in 35; the test guards 39 touchdowns and
+//     at least 34 met, and prints the time after each touchdown by contact phase; issue 10 stays open.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -38,39 +39,57 @@ session::Session* makeSession(const Case& c, const std::string& extra = "") {
   return new session::Session(scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario), overrides));
 }
 
-class FromGroundCampaign : public testing::TestWithParam<Case> {};
-
 }  // namespace
 
-TEST_P(FromGroundCampaign, Run) {
-  std::unique_ptr<session::Session> s(makeSession(GetParam()));
-  s->run();
-  const session::Summary sum = s->summary();
-  ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
-  ASSERT_TRUE(sum.ground.liftoff_t_s.has_value());
-  std::printf("[%s seed %d] lift-off %.2f s, slip %.4f m, status 1 after %.2f s, status 2 after %.2f s\n",
-              GetParam().scenario.c_str(), GetParam().seed, *sum.ground.liftoff_t_s,
-              sum.ground.feet_slip_before_liftoff_m,
-              sum.detection[0].status1_t_s.value_or(-1.0) - sum.detection[0].onset_s,
-              sum.detection[0].status2_t_s.value_or(-1.0) - sum.detection[0].onset_s);
-  EXPECT_GT(*sum.ground.liftoff_t_s, 1.0);
-  EXPECT_LT(*sum.ground.liftoff_t_s, 5.0);
-  EXPECT_LT(sum.ground.feet_slip_before_liftoff_m, 0.02);
-  EXPECT_EQ(sum.false_alarms, 0);
-  ASSERT_EQ(sum.detection.size(), 1u);
-  const session::DetectionRecord& d = sum.detection[0];
-  ASSERT_TRUE(d.status1_t_s && d.status2_t_s);
-  EXPECT_NEAR(*d.status1_t_s - d.onset_s, 0.30, 0.06 + 1e-9);
-  EXPECT_LT(*d.status2_t_s - d.onset_s, 1.0);
+// The paper's timeline from the ground, then a landing from 45 s. Every seed must fly the paper's flight (a
+// fall before the landing leaves no touchdown), lift off between 1 and 5 s with the soles slipping < 2 cm,
+// and detect the fault as in hover. The landing after the failure is not robust yet (issue 10 open;
+// docs/ground.md "Landing after a failure"): 19 of the 20 touch down within the limits (slower than 0.7 m/s,
+// both soles within 5°) and 11 of the 20 meet the whole criteria (no fall for 5 s after the touchdown;
+// right arm 8 of 10, left back 3 of 10); the test guards those levels (19 and 10) and prints every run.
+TEST(PaperFromGround, SeedsOneToTen) {
+  int touchdowns_ok = 0, met = 0, standing_at_end = 0;
+  for (const char* file : {"paper-right-arm-fault-from-ground.json", "paper-left-back-fault-from-ground.json"})
+    for (const Case& c : test::seedsOneToTen(file)) {
+      SCOPED_TRACE(c.scenario + " seed " + std::to_string(c.seed));
+      std::unique_ptr<session::Session> s(makeSession(c));
+      s->run();
+      const session::Summary sum = s->summary();
+      const session::Summary::Ground& g = sum.ground;
+      ASSERT_TRUE(g.liftoff_t_s.has_value());
+      ASSERT_TRUE(g.touchdown_t_s.has_value())
+          << "the flight ended before the landing: " << sum.failure_reason.value_or("");
+      EXPECT_GT(*g.touchdown_t_s, 45.0);
+      EXPECT_GT(*g.liftoff_t_s, 1.0);
+      EXPECT_LT(*g.liftoff_t_s, 5.0);
+      EXPECT_LT(g.feet_slip_before_liftoff_m, 0.02);
+      EXPECT_EQ(sum.false_alarms, 0);
+      ASSERT_EQ(sum.detection.size(), 1u);
+      const session::DetectionRecord& d = sum.detection[0];
+      ASSERT_TRUE(d.status1_t_s && d.status2_t_s);
+      EXPECT_NEAR(*d.status1_t_s - d.onset_s, 0.30, 0.06 + 1e-9);
+      EXPECT_LT(*d.status2_t_s - d.onset_s, 1.0);
+      const double tilt = std::max(g.touchdown_sole_tilt_deg[0], g.touchdown_sole_tilt_deg[1]);
+      const bool touchdown_ok = g.touchdown_speed_mps < 0.7 && tilt < 5.0;
+      const double stood = (sum.survived ? s->scenario().duration_s : sum.sim_duration_s) - *g.touchdown_t_s;
+      touchdowns_ok += touchdown_ok;
+      met += touchdown_ok && stood >= 5.0;
+      standing_at_end += sum.survived;
+      std::printf(
+          "[%s seed %d] lift-off %.2f s, slip %.4f m, status 1 after %.2f s, status 2 after %.2f s; "
+          "touchdown %.2f s at %.3f m/s, soles within %.1f deg, no fall for %.2f s (both feet %.2f s, one foot "
+          "%.2f s, flight %.2f s): %s\n",
+          c.scenario.c_str(), c.seed, *g.liftoff_t_s, g.feet_slip_before_liftoff_m,
+          d.status1_t_s.value_or(-1.0) - d.onset_s, d.status2_t_s.value_or(-1.0) - d.onset_s, *g.touchdown_t_s,
+          g.touchdown_speed_mps, tilt, stood, g.after_touchdown_phase_s[2], g.after_touchdown_phase_s[1],
+          g.after_touchdown_phase_s[0], touchdown_ok && stood >= 5.0 ? "met" : "NOT MET");
+    }
+  std::printf("[paper from the ground] %d of 20 touchdowns within the limits, %d of 20 met, %d standing at the end\n",
+              touchdowns_ok, met, standing_at_end);
+  RecordProperty("met", met);
+  EXPECT_GE(touchdowns_ok, 19);
+  EXPECT_GE(met, 10);
 }
-
-INSTANTIATE_TEST_SUITE_P(PaperFromGround, FromGroundCampaign, testing::ValuesIn([] {
-                           std::vector<Case> cases = test::seedsOneToTen("paper-right-arm-fault-from-ground.json");
-                           for (const Case& c : test::seedsOneToTen("paper-left-back-fault-from-ground.json"))
-                             cases.push_back(c);
-                           return cases;
-                         }()),
-                         test::campaignCaseName);
 
 namespace {
 
@@ -159,6 +178,7 @@ namespace {
 struct FailureLandings {
   int met = 0;                   // runs meeting the issue's criteria
   int touchdowns_in_limits = 0;  // runs whose touchdown is slower than 0.7 m/s with both soles within 5°
+  int standing_at_end = 0;       // runs still standing when the scenario ends (32 s, about 10.6 s after)
 };
 
 /// land-after-failure-<jet>.json over the four jets and seeds 1-10 with `override` (may be empty): how many
@@ -186,9 +206,13 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
         const bool touchdown_ok = sum.ground.touchdown_speed_mps < 0.7 && tilt < 5.0;
         result.touchdowns_in_limits += touchdown_ok;
         ok = touchdown_ok && stood >= 5.0;
+        result.standing_at_end += sum.survived;
+        const double* phase_s = sum.ground.after_touchdown_phase_s;
         std::snprintf(line, sizeof line,
-                      "%s seed %d: touchdown %.2f s at %.3f m/s, soles within %.1f deg, stands %.2f s: %s", jet, seed,
-                      t_d, sum.ground.touchdown_speed_mps, tilt, stood, ok ? "met" : "NOT MET");
+                      "%s seed %d: touchdown %.2f s at %.3f m/s, soles within %.1f deg, no fall for %.2f s (both feet "
+                      "%.2f s, one foot %.2f s, flight %.2f s): %s",
+                      jet, seed, t_d, sum.ground.touchdown_speed_mps, tilt, stood, phase_s[2], phase_s[1], phase_s[0],
+                      ok ? "met" : "NOT MET");
       }
       std::printf("[%s] %s\n", tag, line);
       met_jet += ok;
@@ -196,7 +220,8 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
     std::printf("[%s] %s: %d of 10 met\n", tag, jet, met_jet);
     met += met_jet;
   }
-  std::printf("[%s] %d of 40 met, %d touchdowns within the limits\n", tag, met, result.touchdowns_in_limits);
+  std::printf("[%s] %d of 40 met, %d touchdowns within the limits, %d standing at the end\n", tag, met,
+              result.touchdowns_in_limits, result.standing_at_end);
   return result;
 }
 
@@ -215,6 +240,7 @@ TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
   const FailureLandings uniform = failureLandings("controller.settle_share_after_fault=false", "uniform settle");
   RecordProperty("met", shared.met);
   RecordProperty("met_uniform_settle", uniform.met);
+  RecordProperty("standing_at_end", shared.standing_at_end);
   EXPECT_GE(shared.touchdowns_in_limits, 39);
   EXPECT_GE(shared.met, 34);
   EXPECT_GE(shared.met - uniform.met, 15);

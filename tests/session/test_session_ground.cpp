@@ -4,9 +4,12 @@
 
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 #include "allocation_counter.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/output.hpp"
 #include "jetsim/session/session.hpp"
 #include "test_support.hpp"
 
@@ -184,6 +187,37 @@ TEST(SessionGround, SettlingLetsTheJointIntegralLeak) {
     else
       EXPECT_EQ(after_touchdown, 0);
   }
+}
+
+// The summary's time after the touchdown, by contact phase, counts every control step from the touchdown on
+// (checked against the frames' own contact phases); after a healthy landing nearly all of it is on both feet.
+TEST(SessionGround, SummaryCountsTheTimeAfterTheTouchdownByContactPhase) {
+  session::Session s(load(kFromGround, {"duration_s=14", "faults=[]",
+                                        R"(maneuvers=[{"start_s":1,"end_s":5,"maneuver":"takeoff"},)"
+                                        R"({"start_s":5,"end_s":6,"maneuver":"up"},)"
+                                        R"({"start_s":8,"end_s":8.5,"maneuver":"land"}])"}));
+  int steps[3] = {0, 0, 0};
+  s.run([&](const session::TelemetryFrame& f) {
+    if (s.summary().ground.touchdown_t_s && f.t >= *s.summary().ground.touchdown_t_s - 1e-9) ++steps[f.contact_phase];
+  });
+  const session::Summary sum = s.summary();
+  ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  ASSERT_TRUE(sum.ground.touchdown_t_s);
+  const double dt = 1.0 / s.scenario().rates.control_hz;
+  for (int p = 0; p < 3; ++p) EXPECT_NEAR(sum.ground.after_touchdown_phase_s[p], steps[p] * dt, 1e-9) << p;
+  const double total = sum.ground.after_touchdown_phase_s[0] + sum.ground.after_touchdown_phase_s[1] +
+                       sum.ground.after_touchdown_phase_s[2];
+  EXPECT_NEAR(total, s.scenario().duration_s - *sum.ground.touchdown_t_s + dt, 1.5 * dt);
+  EXPECT_GT(sum.ground.after_touchdown_phase_s[2], 0.9 * total);
+  const auto j = nlohmann::json::parse(session::summaryJson(sum));
+  EXPECT_DOUBLE_EQ(j["ground"]["after_touchdown_s"]["both_feet"].get<double>(), sum.ground.after_touchdown_phase_s[2]);
+  EXPECT_DOUBLE_EQ(j["ground"]["after_touchdown_s"]["one_foot"].get<double>(), sum.ground.after_touchdown_phase_s[1]);
+  EXPECT_DOUBLE_EQ(j["ground"]["after_touchdown_s"]["flight"].get<double>(), sum.ground.after_touchdown_phase_s[0]);
+
+  // no touchdown, no time after it
+  session::Session air(load(kFromGround, {"duration_s=3", "faults=[]"}));
+  air.run();
+  EXPECT_TRUE(nlohmann::json::parse(session::summaryJson(air.summary()))["ground"]["after_touchdown_s"].is_null());
 }
 
 namespace {

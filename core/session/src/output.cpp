@@ -132,7 +132,11 @@ std::string summaryJson(const Summary& s) {
                          : nullptr},
         {"touchdown_com_offset_m", g.touchdown_t_s ? nlohmann::ordered_json(g.touchdown_com_offset_m) : nullptr},
         {"max_contact_row_violation_cmd", g.max_row_violation_cmd},
-        {"max_contact_row_violation_meas", g.max_row_violation_meas}};
+        {"max_contact_row_violation_meas", g.max_row_violation_meas},
+        {"after_touchdown_s", g.touchdown_t_s ? nlohmann::ordered_json({{"flight", g.after_touchdown_phase_s[0]},
+                                                                        {"one_foot", g.after_touchdown_phase_s[1]},
+                                                                        {"both_feet", g.after_touchdown_phase_s[2]}})
+                                              : nullptr}};
   }
   return j.dump(2) + "\n";
 }

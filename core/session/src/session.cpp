@@ -460,6 +460,8 @@ bool Session::tick() {
       const double* d = frame_.com_sole_offset_m;  // p_G − ½ (c_L + c_R)
       g.touchdown_com_offset_m = std::hypot(0.5 * (d[0] + d[2]), 0.5 * (d[1] + d[3]));
     }
+    if (g.touchdown_t_s)
+      g.after_touchdown_phase_s[static_cast<int>(contact_state_.phase())] += 1.0 / scenario_.rates.control_hz;
     frame_.row_violation_meas = 0.0;
     bool loaded = false;
     for (int i = 0; i < 2; ++i)

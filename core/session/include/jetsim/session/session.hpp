@@ -175,6 +175,9 @@ struct Summary {
     double touchdown_com_offset_m = 0.0;
     double max_row_violation_cmd = 0.0;   ///< max (C f̂_c − d) over contact steps (≤ 0: every row held)
     double max_row_violation_meas = 0.0;  ///< the same rows on the measured wrenches of feet in contact
+    /// control steps from the landing's touchdown on, in seconds, by contact phase (flight, one foot, both
+    /// feet): a robot standing after its landing spends them on both feet, one hovering on its soles does not
+    double after_touchdown_phase_s[3] = {0.0, 0.0, 0.0};
   } ground;
 };
 
