@@ -39,6 +39,40 @@ session::Session* makeSession(const Case& c, const std::string& extra = "") {
   return new session::Session(scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario), overrides));
 }
 
+/// A finished landing after a failure against the issue's criteria: touchdown slower than 0.7 m/s with both
+/// soles within 5° of level, no fall for 5 s after it. `text` tells the touchdown and where the time after it went.
+struct FailureLanding {
+  bool touched_down = false, touchdown_ok = false, met = false, standing_at_end = false;
+  std::string text;
+};
+
+FailureLanding judgeFailureLanding(const session::Session& s) {
+  const session::Summary sum = s.summary();
+  const session::Summary::Ground& g = sum.ground;
+  FailureLanding out;
+  char line[400];
+  if (!g.touchdown_t_s) {
+    std::snprintf(line, sizeof line, "no touchdown (%s)", sum.failure_reason.value_or("").c_str());
+    out.text = line;
+    return out;
+  }
+  out.touched_down = true;
+  const double t_d = *g.touchdown_t_s;
+  const double stood = (sum.survived ? s.scenario().duration_s : sum.sim_duration_s) - t_d;
+  const double tilt = std::max(g.touchdown_sole_tilt_deg[0], g.touchdown_sole_tilt_deg[1]);
+  out.touchdown_ok = g.touchdown_speed_mps < 0.7 && tilt < 5.0;
+  out.met = out.touchdown_ok && stood >= 5.0;
+  out.standing_at_end = sum.survived;
+  const double* phase_s = g.after_touchdown_phase_s;
+  std::snprintf(line, sizeof line,
+                "touchdown %.2f s at %.3f m/s, soles within %.1f deg, no fall for %.2f s (both feet %.2f s, one foot "
+                "%.2f s, flight %.2f s): %s",
+                t_d, g.touchdown_speed_mps, tilt, stood, phase_s[2], phase_s[1], phase_s[0],
+                out.met ? "met" : "NOT MET");
+  out.text = line;
+  return out;
+}
+
 }  // namespace
 
 // The paper's timeline from the ground, then a landing from 45 s. Every seed must fly the paper's flight (a
@@ -69,20 +103,14 @@ TEST(PaperFromGround, SeedsOneToTen) {
       ASSERT_TRUE(d.status1_t_s && d.status2_t_s);
       EXPECT_NEAR(*d.status1_t_s - d.onset_s, 0.30, 0.06 + 1e-9);
       EXPECT_LT(*d.status2_t_s - d.onset_s, 1.0);
-      const double tilt = std::max(g.touchdown_sole_tilt_deg[0], g.touchdown_sole_tilt_deg[1]);
-      const bool touchdown_ok = g.touchdown_speed_mps < 0.7 && tilt < 5.0;
-      const double stood = (sum.survived ? s->scenario().duration_s : sum.sim_duration_s) - *g.touchdown_t_s;
-      touchdowns_ok += touchdown_ok;
-      met += touchdown_ok && stood >= 5.0;
-      standing_at_end += sum.survived;
-      std::printf(
-          "[%s seed %d] lift-off %.2f s, slip %.4f m, status 1 after %.2f s, status 2 after %.2f s; "
-          "touchdown %.2f s at %.3f m/s, soles within %.1f deg, no fall for %.2f s (both feet %.2f s, one foot "
-          "%.2f s, flight %.2f s): %s\n",
-          c.scenario.c_str(), c.seed, *g.liftoff_t_s, g.feet_slip_before_liftoff_m,
-          d.status1_t_s.value_or(-1.0) - d.onset_s, d.status2_t_s.value_or(-1.0) - d.onset_s, *g.touchdown_t_s,
-          g.touchdown_speed_mps, tilt, stood, g.after_touchdown_phase_s[2], g.after_touchdown_phase_s[1],
-          g.after_touchdown_phase_s[0], touchdown_ok && stood >= 5.0 ? "met" : "NOT MET");
+      const FailureLanding landing = judgeFailureLanding(*s);
+      touchdowns_ok += landing.touchdown_ok;
+      met += landing.met;
+      standing_at_end += landing.standing_at_end;
+      std::printf("[%s seed %d] lift-off %.2f s, slip %.4f m, status 1 after %.2f s, status 2 after %.2f s; %s\n",
+                  c.scenario.c_str(), c.seed, *g.liftoff_t_s, g.feet_slip_before_liftoff_m,
+                  d.status1_t_s.value_or(-1.0) - d.onset_s, d.status2_t_s.value_or(-1.0) - d.onset_s,
+                  landing.text.c_str());
     }
   std::printf("[paper from the ground] %d of 20 touchdowns within the limits, %d of 20 met, %d standing at the end\n",
               touchdowns_ok, met, standing_at_end);
@@ -154,9 +182,9 @@ LandingOutcome landing(const test::CampaignCase& c) {
 }  // namespace
 
 // takeoff-hover-land.json over seeds 1-20. Every touchdown must meet the issue's criteria. Standing still
-// with the jets at idle within 3 s is not robust yet (issue 10 is open; docs/ground.md "Landing"): 19 of
-// these 20 seeds stand (20 of seeds 21-40), and the test guards 18 instead of naming the seeds that fall,
-// which change with small changes of the settle.
+// with the jets at idle within 3 s is not robust yet (issue 10 is open; docs/ground.md "Landing"): all 20 of
+// these seeds stand (seed 33 of seeds 21-40 falls), and the test guards 18 instead of naming the seeds that
+// fall, which change with small changes of the settle.
 TEST(HealthyLanding, SeedsOneToTwenty) {
   int touchdowns_ok = 0, stood = 0;
   const int n = 20;
@@ -193,29 +221,11 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
           makeSession({std::string("land-after-failure-") + jet + ".json", seed}, override));
       session::Session& s = *session;
       s.run([](const session::TelemetryFrame&) {});
-      const session::Summary sum = s.summary();
-      char line[400];
-      bool ok = false;
-      if (!sum.ground.touchdown_t_s) {
-        std::snprintf(line, sizeof line, "%s seed %d: no touchdown (%s)", jet, seed,
-                      sum.failure_reason.value_or("").c_str());
-      } else {
-        const double t_d = *sum.ground.touchdown_t_s;
-        const double stood = (sum.survived ? s.scenario().duration_s : sum.sim_duration_s) - t_d;
-        const double tilt = std::max(sum.ground.touchdown_sole_tilt_deg[0], sum.ground.touchdown_sole_tilt_deg[1]);
-        const bool touchdown_ok = sum.ground.touchdown_speed_mps < 0.7 && tilt < 5.0;
-        result.touchdowns_in_limits += touchdown_ok;
-        ok = touchdown_ok && stood >= 5.0;
-        result.standing_at_end += sum.survived;
-        const double* phase_s = sum.ground.after_touchdown_phase_s;
-        std::snprintf(line, sizeof line,
-                      "%s seed %d: touchdown %.2f s at %.3f m/s, soles within %.1f deg, no fall for %.2f s (both feet "
-                      "%.2f s, one foot %.2f s, flight %.2f s): %s",
-                      jet, seed, t_d, sum.ground.touchdown_speed_mps, tilt, stood, phase_s[2], phase_s[1], phase_s[0],
-                      ok ? "met" : "NOT MET");
-      }
-      std::printf("[%s] %s\n", tag, line);
-      met_jet += ok;
+      const FailureLanding landing = judgeFailureLanding(s);
+      result.touchdowns_in_limits += landing.touchdown_ok;
+      result.standing_at_end += landing.standing_at_end;
+      std::printf("[%s] %s seed %d: %s\n", tag, jet, seed, landing.text.c_str());
+      met_jet += landing.met;
     }
     std::printf("[%s] %s: %d of 10 met\n", tag, jet, met_jet);
     met += met_jet;
