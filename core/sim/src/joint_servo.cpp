@@ -50,17 +50,14 @@ JointServo::JointServo(const model::RobotModel& model, const JointServoSettings&
   a0_ = Eigen::VectorXd::Zero(nv_);
   aF0_ = Eigen::VectorXd::Zero(12);
   r_s_ = Eigen::VectorXd::Zero(n_);
-  for (int c = 1; c <= 2; ++c) {
-    const int nx = 6 * c + n_, m = c * rows_.rows();
-    problem_[static_cast<std::size_t>(c - 1)].resize(nx, m);
-    solver_[static_cast<std::size_t>(c - 1)].resize(nx, m);
-  }
+  problem_.resize(12 + n_, 2 * rows_.rows());
+  solver_.resize(12 + n_, 2 * rows_.rows());
 }
 
 void JointServo::reset() {
   first_ = true;
   balanced_ = false;
-  for (auto& solver : solver_) solver.clearWarmStart();
+  solver_.clearWarmStart();
   E_v_.setZero();
   e_v_prev_.setZero();
   tau_cmd_.setZero();
@@ -128,21 +125,21 @@ void JointServo::closedFormTorque(const Eigen::MatrixXd& M) {
 }
 
 bool JointServo::solveBalancing(const Eigen::MatrixXd& M, const ServoFeet& feet) {
-  const int c = feet.count, nw = 6 * c, nx = nw + n_;
+  constexpr int c = 2, nw = 6 * c;  // both feet (update calls it only then): x = (w_L, w_R, τ)
   const auto foot = [](int i) { return static_cast<std::size_t>(i); };
-  qp::Problem& P = problem_[foot(c - 1)];
+  qp::Problem& P = problem_;
   // ν̇(x) = a0 + G x, a0 = M⁻¹ b (b without the feet), G = M⁻¹ [J_Lᵀ J_Rᵀ | S]
   llt_M_.compute(M);
   if (llt_M_.info() != Eigen::Success) return false;
   M_inv_.setIdentity();
   llt_M_.solveInPlace(M_inv_);
   a0_.noalias() = M_inv_ * b_;
-  auto G = G_.leftCols(nx);
+  Eigen::MatrixXd& G = G_;
   for (int i = 0; i < c; ++i) G.middleCols(6 * i, 6).noalias() = M_inv_ * feet.J[foot(i)].transpose();
   G.rightCols(n_) = M_inv_.rightCols(n_);
   // soles' accelerations J_F ν̇ + J̇_F ν = F x + aF0
-  auto F = F_.topLeftCorner(nw, nx);
-  auto aF0 = aF0_.head(nw);
+  Eigen::MatrixXd& F = F_;
+  Eigen::VectorXd& aF0 = aF0_;
   for (int i = 0; i < c; ++i) {
     F.middleRows(6 * i, 6).noalias() = feet.J[foot(i)] * G;
     aF0.segment<6>(6 * i).noalias() = feet.J[foot(i)] * a0_;
@@ -168,7 +165,7 @@ bool JointServo::solveBalancing(const Eigen::MatrixXd& M, const ServoFeet& feet)
   }
   P.lb.tail(n_).setConstant(-settings_.torque_limit_Nm);
   P.ub.tail(n_).setConstant(settings_.torque_limit_Nm);
-  const qp::Result& res = solver_[foot(c - 1)].solve(P, true);
+  const qp::Result& res = solver_.solve(P, true);
   if (!res.solved()) {
     ++balancing_failures_;
     return false;

@@ -108,8 +108,7 @@ class JointServo {
                                 bool in_contact = false, bool leak = false, const ServoFeet* feet = nullptr,
                                 bool balance = true);
   const Eigen::VectorXd& torque() const { return tau_cmd_; }
-  /// Whether the last update solved the balancing QP, and the feet wrenches it chose (left first, count of
-  /// the ServoFeet given).
+  /// Whether the last update solved the balancing QP, and the feet wrenches it chose (left, right).
   bool balanced() const { return balanced_; }
   const Vec6& balancingWrench(int i) const { return w_bal_[static_cast<std::size_t>(i)]; }
   long balancingFailures() const { return balancing_failures_; }
@@ -125,15 +124,15 @@ class JointServo {
   Eigen::MatrixXd Lambda_, H_;
   Eigen::LLT<Mat6> llt_Mbb_;
   Eigen::LLT<Eigen::MatrixXd> llt_H_;
-  // balancing QP (index: feet in contact − 1)
+  // balancing QP (both feet on the ground)
   void closedFormTorque(const Eigen::MatrixXd& M);                       // step 3 → tau_ (b_ holds the feet)
   bool solveBalancing(const Eigen::MatrixXd& M, const ServoFeet& feet);  // step 3 by the balancing QP
   signals::ContactWrenchConstraints rows_;
   Eigen::LLT<Eigen::MatrixXd> llt_M_;
   Eigen::MatrixXd M_inv_, G_, F_, C_W_;
   Eigen::VectorXd a0_, aF0_, r_s_;
-  std::array<qp::Problem, 2> problem_;
-  std::array<qp::ActiveSetSolver, 2> solver_;
+  qp::Problem problem_;
+  qp::ActiveSetSolver solver_;
   std::array<Vec6, 2> w_bal_{Vec6::Zero(), Vec6::Zero()};
   bool balanced_ = false;
   long balancing_failures_ = 0;
