@@ -8,6 +8,7 @@
 
 #include "allocation_counter.hpp"
 #include "jetsim/control/flight_controller.hpp"
+#include "jetsim/control/input_bounds.hpp"
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "test_support.hpp"
 
@@ -168,6 +169,48 @@ TEST(ContactPhase, FeetCentringColumnsMatchFiniteDifferences) {
   EXPECT_LT(worst, 1e-6 * scale);
   // a translation of the base moves CoM and soles alike
   EXPECT_LT(J.leftCols<3>().norm(), 1e-9);
+}
+
+// A landing posture after a failure may lie outside the §4.7 limits (torso pitch −20° against −14°; the model
+// allows −20°): with
+// ContactCommand::landing_posture every joint's limits widen to contain s_d ± landing_posture_limit_margin_deg,
+// within the model's range, in the flight QP and in the contact QP; without it they stay the flight ones.
+TEST(ContactPhase, LandingPostureWidensTheJointLimitsAroundIt) {
+  Standing st;
+  for (Vec6& w : st.r.wrench_feet_W) w.setZero();  // in the air
+  const int j = *st.m.jointIndex("torso_pitch");
+  const double deg = M_PI / 180.0;
+  control::FlightControllerSettings settings;
+  settings.landing_posture_limit_margin_deg = 2.0;
+  const model::Joint& joint = st.m.joints[static_cast<std::size_t>(j)];
+  ASSERT_LT(joint.lower, -19.0 * deg);  // the model's range holds the posture, the §4.7 limit does not
+  st.r.s[j] = -13.0 * deg;
+  st.ref.s_d[j] = -17.0 * deg;
+  const int K = st.r.nJets();
+  auto lowerRate = [&](bool posture, bool contact_qp) {
+    FlightController c(st.m, settings);
+    ContactCommand contact;
+    contact.landing = true;
+    contact.landing_posture = posture;
+    contact.both_feet = contact_qp;
+    c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
+    EXPECT_EQ(st.diag.contact_qp, contact_qp);
+    // variables: (Ṫ, ṡ) in flight, (Ṫ, ḟ_c [12], ṡ) in contact
+    return contact_qp ? c.contactProblem().lb[K + 12 + j] : c.problem().lb[K + j];
+  };
+  const double lo_flight = -14.0 * deg, hi = 49.0 * deg;  // §4.7, torso pitch
+  const double lo_posture = -19.0 * deg;
+  const double rate = settings.joint_velocity_max_radps, eps = settings.epsilon_s;
+  for (bool contact_qp : {false, true}) {
+    EXPECT_NEAR(lowerRate(false, contact_qp), control::tanhRateBounds(st.r.s[j], lo_flight, hi, rate, eps).lower,
+                1e-12);
+    EXPECT_NEAR(lowerRate(true, contact_qp), control::tanhRateBounds(st.r.s[j], lo_posture, hi, rate, eps).lower,
+                1e-12);
+  }
+  EXPECT_LT(lowerRate(true, false), 3.0 * lowerRate(false, false));  // the torso may now pitch back freely
+  // clipped to the model's range
+  st.ref.s_d[j] = joint.lower + 1.0 * deg;
+  EXPECT_NEAR(lowerRate(true, false), control::tanhRateBounds(st.r.s[j], joint.lower, hi, rate, eps).lower, 1e-12);
 }
 
 // Taking off: the vertical rate bounds go negative after ~11 steps (1 − 2 tanh(0.05 k) < 0), the planned

@@ -287,6 +287,82 @@ TEST(ReferenceGenerator, FeetLevellingFadesInHigherAfterAFault) {
   EXPECT_THROW(ReferenceGenerator(5, 4, bad), InputError);
 }
 
+// Landing after a failure with a landing posture for the faulty jet: the raw posture and roll/pitch move
+// linearly from their values at the landing's start to the landing posture over landing_posture_blend_s, the
+// CoM reference holds its height until landing_posture_settle_s later and then descends; without a fault, for
+// another jet, or once the landing is cancelled, nothing of it applies.
+TEST(ReferenceGenerator, LandingPostureAfterAFaultComesBeforeTheDescent) {
+  control::ReferenceGeneratorSettings settings;
+  settings.landing_posture_blend_s = 2.0;
+  settings.landing_posture_settle_s = 0.5;
+  control::PostFaultReference r;
+  r.jet = 2;
+  r.s = Eigen::VectorXd::Constant(Fixture::kJoints, 0.5);
+  r.roll_rad = 3.0 * kDeg;
+  r.pitch_rad = -20.0 * kDeg;
+  settings.landing_after_fault.push_back(r);
+  control::GroundInput air;
+  air.clearance_m = 1.5;
+  PilotInput land;
+  land.land = true;
+  auto step = [&](Fixture& fx, double& t, const PilotInput& pilot) {
+    fx.gen.step(t, pilot, fx.status, air, fx.out);
+    t += kTs;
+  };
+  {  // healthy: the landing descends at once and keeps the initial posture
+    Fixture fx(settings);
+    double t = 0.0;
+    step(fx, t, land);
+    for (int i = 0; i < 50; ++i) step(fx, t, {});
+    EXPECT_EQ(fx.gen.raw().landing_posture_jet, -1);
+    EXPECT_TRUE(fx.gen.raw().s_d.isApprox(fx.s0));
+    EXPECT_LT(fx.gen.raw().p_ref.z(), 3.0 - 0.1);
+  }
+  {  // another jet faulty: the same
+    Fixture fx(settings);
+    fx.status[0] = 1;
+    double t = 0.0;
+    step(fx, t, land);
+    EXPECT_EQ(fx.gen.raw().landing_posture_jet, -1);
+    EXPECT_LT(fx.gen.raw().p_ref.z(), 3.0);
+  }
+  Fixture fx(settings);
+  fx.status[2] = 1;
+  double t = 0.0;
+  for (int i = 0; i < 20; ++i) step(fx, t, {});  // flying with the fault: no landing, no landing posture
+  EXPECT_EQ(fx.gen.raw().landing_posture_jet, -1);
+  EXPECT_TRUE(fx.gen.raw().s_d.isApprox(fx.s0));
+  const double z0 = fx.gen.raw().p_ref.z();
+  const double t0 = t;
+  step(fx, t, land);
+  EXPECT_EQ(fx.gen.raw().landing_posture_jet, 2);
+  for (int i = 0; i < 99; ++i) step(fx, t, {});  // 1 s of the 2 s blend: half way
+  const double beta = (t - kTs - t0) / settings.landing_posture_blend_s;
+  ASSERT_NEAR(beta, 0.495, 1e-9);
+  EXPECT_LT((fx.gen.raw().s_d - (fx.s0 + beta * (r.s - fx.s0))).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[1], beta * r.pitch_rad, 1e-12);
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[0], beta * r.roll_rad, 1e-12);
+  EXPECT_DOUBLE_EQ(fx.gen.raw().p_ref.z(), z0);  // no descent yet
+  while (t < t0 + settings.landing_posture_blend_s + settings.landing_posture_settle_s - 2 * kTs) step(fx, t, {});
+  EXPECT_TRUE(fx.gen.raw().s_d.isApprox(r.s));
+  EXPECT_NEAR(fx.gen.raw().rpy_ref[1], r.pitch_rad, 1e-12);
+  EXPECT_DOUBLE_EQ(fx.gen.raw().p_ref.z(), z0);  // the posture settles
+  for (int i = 0; i < 10; ++i) step(fx, t, {});
+  EXPECT_LT(fx.gen.raw().p_ref.z(), z0 - 0.01);  // then the descent (0.4 m/s at 1.5 m clearance)
+  EXPECT_TRUE(fx.gen.raw().s_d.isApprox(r.s));
+  PilotInput up;  // a translation cancels the landing: back to the posture without it
+  up.up = 1;
+  step(fx, t, up);
+  EXPECT_EQ(fx.gen.raw().landing_posture_jet, -1);
+  EXPECT_TRUE(fx.gen.raw().s_d.isApprox(fx.s0));
+  control::ReferenceGeneratorSettings bad = settings;
+  bad.landing_after_fault[0].s = Eigen::VectorXd::Zero(3);
+  EXPECT_THROW(ReferenceGenerator(Fixture::kJoints, Fixture::kJets, bad), InputError);
+  bad = settings;
+  bad.landing_posture_blend_s = -1.0;
+  EXPECT_THROW(ReferenceGenerator(Fixture::kJoints, Fixture::kJets, bad), InputError);
+}
+
 TEST(ReferenceGenerator, BadSettingsAndReferencesAreRejected) {
   control::ReferenceGeneratorSettings s;
   s.com_settling_s = 0.0;
@@ -300,11 +376,17 @@ TEST(ReferenceGenerator, BadSettingsAndReferencesAreRejected) {
 }
 
 TEST(ReferenceGenerator, StepDoesNotAllocate) {
-  Fixture fx;
+  control::ReferenceGeneratorSettings settings;
+  settings.landing_after_fault.push_back({1, Eigen::VectorXd::Constant(Fixture::kJoints, 0.3), 0.1, -0.2, "x"});
+  Fixture fx(settings);
   double t = 0.0;
   fx.run(5, {0, 0, 1, 0, 0, 1}, t);
   fx.status[1] = 1;
   const long before = test::heapAllocations();
   fx.run(300, {-1, 1, 1, 1, -1, 1}, t);
+  PilotInput land;
+  land.land = true;
+  fx.run(600, land, t);  // landing with the landing posture: blend, settle, descent
+  EXPECT_EQ(fx.gen.raw().landing_posture_jet, 1);
   EXPECT_EQ(test::heapAllocations() - before, 0);
 }

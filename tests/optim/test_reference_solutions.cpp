@@ -173,23 +173,40 @@ TEST(ReferenceSolutions, DerivativesAtTheSolution) {
   EXPECT_EQ(optim::ipoptDerivativeCheckErrors(*s.problem, s.solution.x, 1e-5), 0);
 }
 
-// Landing posture (`refgen --landing`) of the healthy robot: Ipopt succeeds, the soles end level and at one
-// height, the CoM inside its box over the soles' centre, the robot still balances and is collision free. (With one jet
-// lost Ipopt does not find a landing posture for this robot: docs/ground.md, "Landing".)
-TEST(ReferenceSolutions, LandingPostureOfTheHealthyRobot) {
+// Landing posture (`refgen --landing`) of the healthy robot and after the loss of either arm jet: Ipopt
+// succeeds, the soles end level and at one height, the CoM inside its box over the soles' centre, the robot
+// still balances and is collision free, the failed jet is off. The torso and arms get the §6.4 table's whole
+// range (torso pitch from −20°, not −6°). (With a back jet lost Ipopt does not find a landing posture with the
+// 10 % thrust margin: docs/ground.md, "Landing posture after a failure".)
+TEST(ReferenceSolutions, LandingPosturesOfTheHealthyRobotAndAfterAnArmJetLoss) {
   const auto& in = test::defaultInputs();
   optim::ReferenceSettings settings;
   settings.landing = true;
-  auto p = test::makeProblem(in, std::nullopt, settings);
-  const optim::ReferenceSolution sol = optim::solveReference(*p);
-  ASSERT_TRUE(sol.success) << sol.status;
-  const optim::ReferenceProblem::LandingGeometry geo = p->landingGeometry(sol.x);
-  const double tilt_max = std::asin(std::sqrt(2.0) * std::sin(settings.landing_sole_tilt_rad)) + 1e-6;
-  EXPECT_LE(geo.sole_tilt_rad[0], tilt_max);
-  EXPECT_LE(geo.sole_tilt_rad[1], tilt_max);
-  EXPECT_LE(std::abs(geo.height_difference_m), 1e-3 + 1e-7);
-  EXPECT_LE(geo.com_offset_m.cwiseAbs().maxCoeff(), settings.landing_com_box_m + 1e-7);
-  EXPECT_LE(sol.L_dot.squaredNorm(), settings.epsilon * (1.0 + 1e-6));
-  EXPECT_GE(sol.self_collision_min_m, -1e-7);
-  EXPECT_GE(sol.exhaust_cone_min_m, -1e-7);
+  for (const std::optional<int> failed : {std::optional<int>(), std::optional<int>(0), std::optional<int>(1)}) {
+    const std::string name = test::caseName(in.model, failed);
+    auto p = test::makeProblem(in, failed, settings);
+    const int torso_pitch = optim::ReferenceProblem::kJoints + *in.model.jointIndex("torso_pitch");
+    EXPECT_NEAR(p->lower()[torso_pitch], -20.0 * M_PI / 180.0, 1e-12) << name;
+    EXPECT_NEAR(optim::referenceJointBounds(in.model, failed).first[torso_pitch - optim::ReferenceProblem::kJoints],
+                -6.0 * M_PI / 180.0, 1e-12)
+        << name;  // the hover references keep the spec's ×0.3
+    const optim::ReferenceSolution sol = optim::solveReference(*p);
+    ASSERT_TRUE(sol.success) << name << ": " << sol.status;
+    const optim::ReferenceProblem::LandingGeometry geo = p->landingGeometry(sol.x);
+    const double tilt_max = std::asin(std::sqrt(2.0) * std::sin(settings.landing_sole_tilt_rad)) + 1e-6;
+    EXPECT_LE(geo.sole_tilt_rad[0], tilt_max) << name;
+    EXPECT_LE(geo.sole_tilt_rad[1], tilt_max) << name;
+    EXPECT_LE(std::abs(geo.height_difference_m), 1e-3 + 1e-7) << name;
+    EXPECT_LE(geo.com_offset_m.cwiseAbs().maxCoeff(), settings.landing_com_box_m + 1e-7) << name;
+    EXPECT_LE(sol.L_dot.squaredNorm(), settings.epsilon * (1.0 + 1e-6)) << name;
+    EXPECT_GE(sol.self_collision_min_m, -1e-7) << name;
+    EXPECT_GE(sol.exhaust_cone_min_m, -1e-7) << name;
+    for (int i = 0; i < p->nx(); ++i) {
+      EXPECT_GE(sol.x[i], p->lower()[i]) << name << " variable " << i;
+      EXPECT_LE(sol.x[i], p->upper()[i]) << name << " variable " << i;
+    }
+    if (failed) {
+      EXPECT_EQ(sol.x[p->thrustOffset() + *failed], 0.0) << name;
+    }
+  }
 }

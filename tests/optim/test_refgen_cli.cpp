@@ -60,6 +60,25 @@ TEST(RefgenCli, RegeneratesThePrecomputedReference) {
   expectSameNumbers(fresh, expected, "reference", 1e-6);
 }
 
+// The shipped landing posture after a right-arm jet loss (scenarios/references/jet-humanoid/landing/) is what
+// `refgen --landing` computes.
+TEST(RefgenCli, RegeneratesThePrecomputedLandingPosture) {
+  const std::string out = test::binaryPath("test-refgen-landing-r_arm_jet_turbine.json");
+  std::filesystem::remove(out);
+  const json stored = readJson(test::sourcePath("scenarios/references/jet-humanoid/landing/r_arm_jet_turbine.json"));
+  const test::CliRun r = test::runJetsim("refgen --robot " + test::sourcePath("scenarios/robots/jet-humanoid") +
+                                         " --failed-jet r_arm_jet_turbine --landing --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+  json fresh = readJson(out);
+  ASSERT_TRUE(fresh.contains("landing"));
+  fresh["ipopt"].erase("solve_time_s");
+  fresh.erase("robot");
+  json expected = stored;
+  expected["ipopt"].erase("solve_time_s");
+  expected.erase("robot");
+  expectSameNumbers(fresh, expected, "landing", 1e-6);
+}
+
 TEST(RefgenCli, OutputFollowsTheContract) {
   const json j = readJson(test::sourcePath("scenarios/references/jet-humanoid/r_arm_jet_turbine.json"));
   for (const char* key : {"format", "robot", "failed_jet", "failed_jet_index", "joint_names", "joint_positions_rad",

@@ -236,8 +236,9 @@ double secondsStandingAfterTouchdown(session::Session& s) {
 
 }  // namespace
 
-// With a jet lost the CoM stands 9-15 cm off the soles' centre at touchdown. The healthy settle's uniform
-// throttle-down tips the robot over a sole edge within about 2 s; the shared settle (the default) keeps the
+// With the right-arm jet lost the robot touches down through its landing posture, the CoM about 1 cm from the
+// soles' centre, but with the base pitched by 22° on jets carrying nearly all the weight. The healthy settle's
+// uniform throttle-down tips it over within about 2 s; the shared settle (the default) keeps the
 // jets' moment about the soles' centre equal to the weight's and stops the throttle-down as a sole's CoP nears
 // its edge, and the robot stands through the 5 s. Two seeds, each against its counter-case.
 TEST(SessionGround, SharedSettleStandsAfterAFailure) {
@@ -332,8 +333,9 @@ TEST(SessionGround, PlannedWrenchesKeepTheContactRows) {
 
 // Nor does the shared settle of a landing after a failure.
 TEST(SessionGround, TickDoesNotAllocateWhileSharingTheLoad) {
-  session::Session s(load("land-after-failure-left-arm.json", {"duration_s=26"}));
-  for (int i = 0; i < 1500; ++i) ASSERT_TRUE(s.tick());  // to 15 s: the fault, the post-fault hover
+  session::Session s(load("land-after-failure-left-arm.json", {"duration_s=30"}));
+  // to 15 s: the fault, the post-fault hover; then the landing posture, the descent and the shared settle
+  for (int i = 0; i < 1500; ++i) ASSERT_TRUE(s.tick());
   const long before = test::heapAllocations();
   while (s.tick()) {
   }
@@ -356,7 +358,7 @@ TEST(SessionGround, LandingRaisesNoFalseAlarmAtIdle) {
     EXPECT_EQ(s.summary().false_alarms, 0);
     EXPECT_LT(s.frame().thrust_N.maxCoeff(), 2.0);  // at idle
   }
-  session::Session lost(load("land-after-failure-right-arm.json", {"duration_s=25"}));
+  session::Session lost(load("land-after-failure-right-arm.json", {"duration_s=29"}));
   while (lost.tick()) {
   }
   ASSERT_TRUE(lost.summary().ground.touchdown_t_s);

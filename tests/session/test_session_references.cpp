@@ -165,3 +165,80 @@ TEST(SessionReferences, PostFaultReferencesFromAFileSwitchAtDetection) {
       session::Session(load("paper-right-arm-fault.json", {"references.post_fault=[\"" + dir + "/short.json\"]"})),
       InputError);
 }
+
+// Landing after a failure with the optimizer's landing posture (land-after-failure-right-arm.json names the
+// two arm jets' files): from the land button at 16 s the postural reference moves to the file's posture
+// over 4 s (torso pitch −20°, outside the §4.7 limit of −14°, which the controller widens for it), the CoM
+// reference holds its height for 5 s and then descends, and the robot touches down with its CoM over the
+// soles. Counter-case: the same run without the landing postures touches down with the CoM 7 cm or more away.
+TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
+  const scenario::Scenario sc = load("land-after-failure-right-arm.json");
+  ASSERT_EQ(sc.landing_references.size(), 2u);
+  const scenario::PostFaultReferenceFile* file = nullptr;
+  for (const auto& f : sc.landing_references)
+    if (f.failed_jet == "r_arm_jet_turbine") file = &f;
+  ASSERT_NE(file, nullptr);
+  session::Session s(sc);
+  const auto& joints = s.robot().joints;
+  int torso_pitch = -1;
+  for (std::size_t j = 0; j < joints.size(); ++j)
+    if (joints[j].name == "torso_pitch") torso_pitch = static_cast<int>(j);
+  ASSERT_GE(torso_pitch, 0);
+  double pitch_file = 0.0;
+  for (std::size_t i = 0; i < file->joint_names.size(); ++i)
+    if (file->joint_names[i] == "torso_pitch") pitch_file = file->joint_positions_rad[i];
+  ASSERT_LT(pitch_file, -15.0 / kRadToDeg);
+  const auto f = framesAt(s, {15.9, 18.0, 20.9, 22.0, 23.5});
+  const session::Summary sum = s.summary();
+  ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  ASSERT_TRUE(sum.ground.touchdown_t_s.has_value());
+  EXPECT_GT(*sum.ground.touchdown_t_s, 22.0);  // 5 s of posture first
+  // the blend: half way at 18 s, the posture at 20.9 s (within the 0.25 s smoother); the torso and the base
+  // pitch follow (the attitude smoother lags a ramp by about its 1 s time constant)
+  const double from = f[0].joint_references[torso_pitch];
+  EXPECT_NEAR(f[1].joint_references[torso_pitch], from + 0.5 * (pitch_file - from), 0.02);
+  EXPECT_NEAR(f[2].joint_references[torso_pitch], pitch_file, 1e-3);
+  EXPECT_NEAR(f[4].joint_positions[torso_pitch], pitch_file, 3.0 / kRadToDeg);
+  EXPECT_NEAR(f[4].rpy_ref[1], file->rpy_rad[1], 0.5 / kRadToDeg);
+  EXPECT_NEAR(f[4].rpy[1], file->rpy_rad[1], 3.0 / kRadToDeg);
+  // the CoM reference holds its height through the posture, then descends
+  EXPECT_NEAR(f[2].com_ref.z(), f[0].com_ref.z(), 0.01);
+  EXPECT_LT(f[3].com_ref.z(), f[2].com_ref.z() - 0.1);
+  EXPECT_LT(sum.ground.touchdown_com_offset_m, 0.03);
+  EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
+
+  session::Session without(load("land-after-failure-right-arm.json", {"references.landing_after_fault=[]"}));
+  without.run([](const session::TelemetryFrame&) {});
+  const session::Summary sum_without = without.summary();
+  ASSERT_TRUE(sum_without.ground.touchdown_t_s.has_value());
+  EXPECT_LT(*sum_without.ground.touchdown_t_s, 22.0);
+  EXPECT_GT(sum_without.ground.touchdown_com_offset_m, 0.05);
+}
+
+// A landing-posture file is read and resolved like a post-fault one: errors name the scenario key or the file.
+TEST(SessionReferences, BadLandingPostureFilesAreNamed) {
+  try {
+    load("land-after-failure-right-arm.json", {"references.landing_after_fault=\"file.json\""});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("references.landing_after_fault"), std::string::npos) << e.what();
+  }
+  const std::string dir = test::binaryPath("test-landing-posture");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/bad_jet.json") << "{\"failed_jet\": \"tail_jet\", \"joint_names\": [], "
+                                          "\"joint_positions_rad\": [], \"rpy_rad\": [0, 0, 0]}";
+  try {
+    session::Session bad(
+        load("land-after-failure-right-arm.json", {"references.landing_after_fault=[\"" + dir + "/bad_jet.json\"]"}));
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_jet.json: failed_jet"), std::string::npos) << e.what();
+  }
+  try {
+    load("land-after-failure-right-arm.json",
+         {"references.landing_after_fault=[\"" + dir + "/missing.json\"]", "references.landing_posture_blend_s=-1"});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("references.landing_"), std::string::npos) << e.what();
+  }
+}

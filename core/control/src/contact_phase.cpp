@@ -138,8 +138,7 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
     problem_c_.ub[k] = b.upper;
   }
   for (int j = 0; j < nj_; ++j) {
-    const RateBounds b = tanhRateBounds(q_.s[j], landing_ ? s_min_land_[j] : s_min_[j],
-                                        landing_ ? s_max_land_[j] : s_max_[j], s.joint_velocity_max_radps, s.epsilon_s);
+    const RateBounds b = tanhRateBounds(q_.s[j], s_lo_[j], s_hi_[j], s.joint_velocity_max_radps, s.epsilon_s);
     const bool hold = (s.hold_legs_in_contact && holds_sole_[j] != 0) || (shared && s.settle_shared_holds_posture);
     problem_c_.lb[off_s + j] = hold ? 0.0 : b.lower;
     problem_c_.ub[off_s + j] = hold ? 0.0 : b.upper;
@@ -286,7 +285,8 @@ void FlightController::addFeetLevelling(double scale) {
   g.tail(nj_).noalias() += (w * dz_offset) * dz_s.transpose();
 
   // the CoM over the soles: d/dt (p_G − c)_xy → −k (p_G − c)_xy, c = ½ Σ (p_F + R_F c_S)
-  const double w_c = scale * settings_.weight_feet_centring;
+  const double w_c =
+      scale * (landing_posture_ ? settings_.weight_feet_centring_landing_posture : settings_.weight_feet_centring);
   if (w_c <= 0.0) return;
   const Vec3 c_S = contact_rows_.settings().copCentre();
   centring_J_ = dyn_.comJacobian().topRows<2>();

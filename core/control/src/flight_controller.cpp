@@ -117,6 +117,8 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(weight_feet_level, "weight_feet_level");
   requireNonNegative(feet_level_gain, "feet_level_gain");
   requireNonNegative(weight_feet_centring, "weight_feet_centring");
+  requireNonNegative(weight_feet_centring_landing_posture, "weight_feet_centring_landing_posture");
+  requireNonNegative(landing_posture_limit_margin_deg, "landing_posture_limit_margin_deg");
   requireNonNegative(feet_centring_gain, "feet_centring_gain");
   requireNonNegative(weight_settle_cop, "weight_settle_cop");
   requireNonNegative(settle_cop_gain, "settle_cop_gain");
@@ -210,6 +212,8 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   }
   s_min_land_ = s_min_;
   s_max_land_ = s_max_;
+  s_lo_ = s_min_;
+  s_hi_ = s_max_;
   for (int j = 0; j < nj_; ++j) {
     const model::Joint& joint = model_.joints[static_cast<std::size_t>(j)];
     if (!holds_sole_[j] || !(joint.lower > -1e100 && joint.upper < 1e100)) continue;
@@ -284,6 +288,17 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   readState(readings);  // q, ν, T → dynamics (A, Λ, J_CMM, I_c)
   contact_ = contact.both_feet;
   landing_ = contact.landing;
+  landing_posture_ = contact.landing_posture;
+  for (int j = 0; j < nj_; ++j) {
+    s_lo_[j] = landing_ ? s_min_land_[j] : s_min_[j];
+    s_hi_[j] = landing_ ? s_max_land_[j] : s_max_[j];
+    if (contact.landing_posture) {
+      const model::Joint& joint = model_.joints[static_cast<std::size_t>(j)];
+      const double margin = settings_.landing_posture_limit_margin_deg * kDegToRad;
+      s_lo_[j] = std::max(joint.lower, std::min(s_lo_[j], references.s_d[j] - margin));
+      s_hi_[j] = std::min(joint.upper, std::max(s_hi_[j], references.s_d[j] + margin));
+    }
+  }
   if (contact_ && !was_in_contact_) {  // contact begins: f̂_c from the measured vertical forces (§4.11)
     f_c_.setZero();
     f_c_[2] = std::max(readings.wrench_feet_W[signals::kLeftFoot][2], settings_.contact.fz_min_N);
@@ -466,8 +481,7 @@ void FlightController::assembleBounds() {
     problem_.ub[k] = b.upper;
   }
   for (int j = 0; j < nj_; ++j) {
-    const RateBounds b = tanhRateBounds(q_.s[j], landing_ ? s_min_land_[j] : s_min_[j],
-                                        landing_ ? s_max_land_[j] : s_max_[j], s.joint_velocity_max_radps, s.epsilon_s);
+    const RateBounds b = tanhRateBounds(q_.s[j], s_lo_[j], s_hi_[j], s.joint_velocity_max_radps, s.epsilon_s);
     problem_.lb[K_ + j] = b.lower;
     problem_.ub[K_ + j] = b.upper;
   }

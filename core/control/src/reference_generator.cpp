@@ -90,6 +90,8 @@ void ReferenceGeneratorSettings::validate() const {
   requirePositive(where, "landing_speed_min", landing_speed_min);
   if (!(landing_speed_max >= landing_speed_min))
     throwInputError(where + ".landing_speed_max", "expected landing_speed_max >= landing_speed_min");
+  requireNonNegative(where, "landing_posture_blend_s", landing_posture_blend_s);
+  requireNonNegative(where, "landing_posture_settle_s", landing_posture_settle_s);
   requireNonNegative(where, "fault_slowdown_rate", fault_slowdown_rate);
   requireNonNegative(where, "fault_slowdown_s", fault_slowdown_s);
   requireNonNegative(where, "roll_limit_deg", roll_limit_deg);
@@ -156,22 +158,27 @@ void MinimumJerkFilter::step(const Eigen::VectorXd& x) {
 ReferenceGenerator::ReferenceGenerator(int n_joints, int n_jets, const ReferenceGeneratorSettings& settings)
     : settings_(settings), nj_(n_joints), K_(n_jets) {
   settings_.validate();
-  for (const PostFaultReference& r : settings_.post_fault) {
-    const std::string where = r.source.empty() ? std::string("post-fault references") : r.source;
-    if (r.jet < 0 || r.jet >= K_)
-      throwInputError(where, "jet index " + std::to_string(r.jet) + " out of range (the robot has " +
-                                 std::to_string(K_) + " jets)");
-    if (r.s.size() != nj_)
-      throwInputError(where, "posture has " + std::to_string(r.s.size()) + " joints, the robot " + std::to_string(nj_));
-    if (!r.s.allFinite() || !std::isfinite(r.roll_rad) || !std::isfinite(r.pitch_rad))
-      throwInputError(where, "non-finite joint position or attitude");
-  }
+  for (const std::vector<PostFaultReference>* list : {&settings_.post_fault, &settings_.landing_after_fault})
+    for (const PostFaultReference& r : *list) {
+      const std::string where =
+          r.source.empty() ? std::string(list == &settings_.post_fault ? "post-fault references" : "landing posture")
+                           : r.source;
+      if (r.jet < 0 || r.jet >= K_)
+        throwInputError(where, "jet index " + std::to_string(r.jet) + " out of range (the robot has " +
+                                   std::to_string(K_) + " jets)");
+      if (r.s.size() != nj_)
+        throwInputError(where,
+                        "posture has " + std::to_string(r.s.size()) + " joints, the robot " + std::to_string(nj_));
+      if (!r.s.allFinite() || !std::isfinite(r.roll_rad) || !std::isfinite(r.pitch_rad))
+        throwInputError(where, "non-finite joint position or attitude");
+    }
   const double Ts = settings_.Ts;
   com_filter_ = MinimumJerkFilter(3, settings_.com_settling_s, Ts);
   jerk_filter_ = MinimumJerkFilter(3, settings_.jerk_settling_s, Ts);
   joint_filter_ = MinimumJerkFilter(nj_, settings_.joint_settling_s, Ts);
   omega_filter_ = MinimumJerkFilter(3, settings_.omega_settling_s, Ts);
   raw_.s_d = Eigen::VectorXd::Zero(nj_);
+  landing_s_from_ = Eigen::VectorXd::Zero(nj_);
   s0_ = Eigen::VectorXd::Zero(nj_);
   tmp3_ = Eigen::VectorXd::Zero(3);
   tmpj_ = Eigen::VectorXd::Zero(nj_);
@@ -184,7 +191,8 @@ void ReferenceGenerator::reset(const Vec3& com, const Mat3& R_WB, const Eigen::V
   raw_.p_ref = com;
   raw_.rpy_ref = rpyFromRotation(R_WB);
   raw_.s_d = s0;
-  raw_.post_fault_jet = -1;
+  raw_.post_fault_jet = raw_.landing_posture_jet = -1;
+  landing_posture_t0_ = -1.0;
   tau_r_ = 0.0;
   waypoint_count_ = 0;
   tmp3_ = com;
@@ -271,7 +279,19 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
   }
   if (pilot.land) landing_ = true;
   if (pilot.takeoff || pilot.forward || pilot.lateral || pilot.up || pilot.yaw || waypoints) landing_ = false;
-  if (landing_ && !ground.in_contact) {
+  // after a failure with a landing posture: first the posture, then the descent
+  const PostFaultReference* landing_posture = nullptr;
+  if (landing_ && any_fault)
+    for (int k = 0; k < jet_status.size() && !landing_posture; ++k) {
+      if (jet_status[k] <= 0) continue;
+      for (const PostFaultReference& r : S.landing_after_fault)
+        if (r.jet == k) landing_posture = &r;
+    }
+  if (!landing_posture) landing_posture_t0_ = -1.0;
+  const bool posture_first =
+      landing_posture && !ground.in_contact &&
+      (landing_posture_t0_ < 0.0 || t - landing_posture_t0_ < S.landing_posture_blend_s + S.landing_posture_settle_s);
+  if (landing_ && !ground.in_contact && !posture_first) {
     const double v =
         std::clamp(S.landing_gain * std::max(ground.clearance_m, 0.0), S.landing_speed_min, S.landing_speed_max);
     raw_.p_ref.z() -= v * S.Ts;
@@ -299,6 +319,22 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
           break;
         }
     }
+  }
+  raw_.landing_posture_jet = -1;
+  if (landing_posture) {
+    if (landing_posture_t0_ < 0.0) {  // the blend starts from this step's references
+      landing_posture_t0_ = t;
+      landing_s_from_ = raw_.s_d;
+      landing_roll_from_ = rpy[0];
+      landing_pitch_from_ = rpy[1];
+    }
+    const double beta = S.landing_posture_blend_s > 0.0
+                            ? std::clamp((t - landing_posture_t0_) / S.landing_posture_blend_s, 0.0, 1.0)
+                            : 1.0;
+    raw_.s_d = landing_s_from_ + beta * (landing_posture->s - landing_s_from_);
+    rpy[0] = landing_roll_from_ + beta * (landing_posture->roll_rad - landing_roll_from_);
+    rpy[1] = landing_pitch_from_ + beta * (landing_posture->pitch_rad - landing_pitch_from_);
+    raw_.landing_posture_jet = landing_posture->jet;
   }
 
   bool level_hold = false;

@@ -86,7 +86,8 @@ void ReferenceSettings::validate(const std::string& where) const {
 // otherwise (back jet or none). For the two paper cases this reproduces the spec's table exactly; mirror
 // cases get the mirrored bounds and the no-failure case those of a back-jet failure.
 std::pair<Eigen::VectorXd, Eigen::VectorXd> referenceJointBounds(const model::RobotModel& model,
-                                                                 std::optional<int> failed_jet) {
+                                                                 std::optional<int> failed_jet,
+                                                                 bool whole_upper_body_range) {
   struct Row {
     const char* name;
     double lo, hi;
@@ -107,6 +108,13 @@ std::pair<Eigen::VectorXd, Eigen::VectorXd> referenceJointBounds(const model::Ro
     for (const Row& r : kBase) {
       if (key != r.name) continue;
       double s_lo = 1.0, s_hi = 1.0;
+      const bool upper_body = startsWith(key, "torso") || key == "elbow" || startsWith(key, "shoulder");
+      if (upper_body && whole_upper_body_range) {
+        // the table's range itself, within the model's
+        lo[j] = std::max(lo[j], r.lo * kDeg);
+        hi[j] = std::min(hi[j], r.hi * kDeg);
+        continue;
+      }
       if (startsWith(key, "torso")) {
         s_lo = s_hi = 0.3;
       } else if (key == "elbow") {
@@ -234,7 +242,7 @@ ReferenceProblem::ReferenceProblem(const model::RobotModel& model, const Referen
   // (27 N, 6% of m g; an arm jet rises by up to 21 N). The back-jet failure bounds it from above: the three
   // healthy jets must still lift m g with tilted axes (1 − 439/540 = 19% even with vertical jets; Ipopt does
   // not converge at 0.15). The closed loop is insensitive between 0.08 and 0.12.
-  auto [s_lo, s_hi] = referenceJointBounds(model, failed_jet);
+  auto [s_lo, s_hi] = referenceJointBounds(model, failed_jet, settings_.landing);
   if (settings_.landing) {  // the soles: frames, and the legs' landing range (the joints that move a sole)
     for (int i = 0; i < 2; ++i) {
       const auto f = model.frameIndex(settings_.landing_soles[i]);

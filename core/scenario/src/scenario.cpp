@@ -257,9 +257,11 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
             "settle_cop_ratio_hi",
             "settle_shared_holds_posture",
             "settle_joint_integral_leak",
+            "landing_posture_limit_margin_deg",
             "weight_feet_level",
             "feet_level_gain",
             "weight_feet_centring",
+            "weight_feet_centring_landing_posture",
             "feet_centring_gain"});
   const OptionalKeys keys{r, j, path};
   auto vec = [&](const char* key, Vec3& out) {
@@ -307,9 +309,11 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
   keys.nonneg("settle_cop_ratio_hi", c.settle_cop_ratio_hi);
   keys.flag("settle_shared_holds_posture", c.settle_shared_holds_posture);
   keys.flag("settle_joint_integral_leak", c.settle_joint_integral_leak);
+  keys.nonneg("landing_posture_limit_margin_deg", c.landing_posture_limit_margin_deg);
   keys.nonneg("weight_feet_level", c.weight_feet_level);
   keys.nonneg("feet_level_gain", c.feet_level_gain);
   keys.nonneg("weight_feet_centring", c.weight_feet_centring);
+  keys.nonneg("weight_feet_centring_landing_posture", c.weight_feet_centring_landing_posture);
   keys.nonneg("feet_centring_gain", c.feet_centring_gain);
   if (j.contains("schedule")) {
     const json& s = j["schedule"];
@@ -357,6 +361,9 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
   const std::string path = "references";
   r.object(j, path,
            {"post_fault",
+            "landing_after_fault",
+            "landing_posture_blend_s",
+            "landing_posture_settle_s",
             "step_m",
             "step_rpy_deg",
             "fault_slowdown_rate",
@@ -409,23 +416,28 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
   keys.pos("joint_settling_s", g.joint_settling_s);
   keys.pos("omega_settling_s", g.omega_settling_s);
   keys.nonneg("rotation_gain", g.rotation_gain);
-  if (j.contains("post_fault")) {
-    const json& files = j["post_fault"];
-    const std::string fp = path + ".post_fault";
-    if (!files.is_array()) r.fail(fp, "expected an array of file paths, got " + brief(files));
-    for (std::size_t i = 0; i < files.size(); ++i) {
+  keys.nonneg("landing_posture_blend_s", g.landing_posture_blend_s);
+  keys.nonneg("landing_posture_settle_s", g.landing_posture_settle_s);
+  auto files = [&](const char* key, std::vector<PostFaultReferenceFile>& out) {
+    if (!j.contains(key)) return;
+    const json& list = j[key];
+    const std::string fp = Reader::child(path, key);
+    if (!list.is_array()) r.fail(fp, "expected an array of file paths, got " + brief(list));
+    for (std::size_t i = 0; i < list.size(); ++i) {
       const std::string ep = Reader::element(fp, i);
-      const std::string file = resolvePath(r, r.text(files[i], ep), ep, base_dir);
+      const std::string file = resolvePath(r, r.text(list[i], ep), ep, base_dir);
       try {
-        sc.post_fault_references.push_back(readPostFaultReferenceFile(file));
+        out.push_back(readPostFaultReferenceFile(file));
       } catch (const InputError& e) {
         r.fail(ep, e.what());
       }
-      for (std::size_t k = 0; k + 1 < sc.post_fault_references.size(); ++k)
-        if (sc.post_fault_references[k].failed_jet == sc.post_fault_references.back().failed_jet)
-          r.fail(ep, "a second references file for jet \"" + sc.post_fault_references.back().failed_jet + "\"");
+      for (std::size_t k = 0; k + 1 < out.size(); ++k)
+        if (out[k].failed_jet == out.back().failed_jet)
+          r.fail(ep, "a second references file for jet \"" + out.back().failed_jet + "\"");
     }
-  }
+  };
+  files("post_fault", sc.post_fault_references);
+  files("landing_after_fault", sc.landing_references);
 }
 
 void readManeuvers(const Reader& r, const json& j, Scenario& sc) {

@@ -148,7 +148,7 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
 
   // references: the post-fault files are resolved by jet and joint name against this robot
   control::ReferenceGeneratorSettings reference_settings = scenario_.references;
-  for (const scenario::PostFaultReferenceFile& f : scenario_.post_fault_references) {
+  auto resolve = [&](const scenario::PostFaultReferenceFile& f) {
     control::PostFaultReference r;
     r.source = f.path;
     for (int k = 0; k < K_; ++k)
@@ -172,8 +172,12 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
                         "controlled joint \"" + m.joints[static_cast<std::size_t>(j)].name + "\" is missing");
     r.roll_rad = f.rpy_rad[0];
     r.pitch_rad = f.rpy_rad[1];
-    reference_settings.post_fault.push_back(std::move(r));
-  }
+    return r;
+  };
+  for (const scenario::PostFaultReferenceFile& f : scenario_.post_fault_references)
+    reference_settings.post_fault.push_back(resolve(f));
+  for (const scenario::PostFaultReferenceFile& f : scenario_.landing_references)
+    reference_settings.landing_after_fault.push_back(resolve(f));
   reference_generator_ = std::make_unique<control::ReferenceGenerator>(m.dofs(), K_, reference_settings);
   reference_generator_->reset(references_.p_d, q0.R_WB, q0.s);
   waypoint_buffer_.reserve(static_cast<std::size_t>(control::ReferenceGenerator::capacity()));
@@ -493,6 +497,7 @@ bool Session::tick() {
   if (contact_cmd_.settle) settling_ = true;
   contact_cmd_.feet_level = reference_generator_->feetLevel();
   contact_cmd_.landing = reference_generator_->landing();
+  contact_cmd_.landing_posture = reference_generator_->raw().landing_posture_jet >= 0;
   frame_.landing = reference_generator_->landing();
   frame_.takeoff = pilot_.takeoff;
 

@@ -159,9 +159,15 @@ struct FlightControllerSettings {
   /// motion upset the three-jet balance during the descent (docs/ground.md, "Landing").
   double weight_feet_centring = 0.0;
   double feet_centring_gain = 2.0;  ///< [1/s] k
+  /// The feet-centring weight while the postural reference is a landing posture (ContactCommand::
+  /// landing_posture). The posture puts the CoM over level soles; the levelling task alone leaves the legs
+  /// free to level the soles anywhere under it (docs/ground.md, "Landing posture after a failure").
+  double weight_feet_centring_landing_posture = 1000.0;
   /// While landing, the joints between the base and the soles get this fraction of the model's limits
   /// instead of the §4.7 ones (legs ×0.2 keep the feet from levelling under a base tilted by a failure).
   double landing_leg_limit_scale = 0.9;
+  /// [deg] With ContactCommand::landing_posture, the joint limits contain the postural reference ± this.
+  double landing_posture_limit_margin_deg = 5.0;
   /// Settling after a landing, the command asks the plant's joint servo to let its velocity-error integral leak
   /// (ActuatorCommand::joint_integral_leak, time constant in sim::JointServoSettings): with both feet down the
   /// legs close a kinematic chain, and the integral of errors the stance cannot undo rocked landed robots heel
@@ -195,6 +201,9 @@ struct ContactCommand {
   bool settle = false;      ///< after a touchdown: drive the ground forces up until the jets are at idle
   double feet_level = 0.0;  ///< [0, 1] weight scale of the feet-levelling task (flight only)
   bool landing = false;     ///< a landing is under way: the legs get their landing limits
+  /// The postural reference is a landing posture after a failure (ReferenceGenerator, `landing_after_fault`):
+  /// every joint's limits widen to contain s_d ± landing_posture_limit_margin_deg, within the model's range.
+  bool landing_posture = false;
 };
 
 struct FlightDiagnostics {
@@ -355,7 +364,8 @@ class FlightController {
   Eigen::MatrixXd C_W_[2];                               // mixed-wrench rows of each sole
   double eps_to_ = 0.0, eps_land_ = 0.0;
   Eigen::VectorXd s_min_land_, s_max_land_;  // joint limits while landing
-  bool landing_ = false;
+  Eigen::VectorXd s_lo_, s_hi_;              // this step's joint limits (flight, landing or landing posture)
+  bool landing_ = false, landing_posture_ = false;
   Eigen::VectorXi holds_sole_;  // per joint: 1 if it moves a sole relative to the base (held while standing)
   double row_violation_ = 0.0;
   bool shared_settle_ = false;                             // the shared settle ran this step

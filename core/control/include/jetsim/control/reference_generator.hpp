@@ -108,14 +108,21 @@ struct ReferenceGeneratorSettings {
   double omega_settling_s = 0.05;                     ///< minimum-jerk T of ω_d
   double rotation_gain = 1.0;                         ///< k_R of the SO(3) smoother
   std::vector<PostFaultReference> post_fault;         ///< empty: the paper's "without references"
+  /// Landing postures after a failure (this project; `jetsim refgen --landing`: level soles under the CoM that
+  /// three jets can hold). While landing with a faulty jet that has one, the raw postural and roll/pitch
+  /// references move linearly from their values at the landing's start to it over landing_posture_blend_s, and
+  /// the descent waits landing_posture_settle_s more.
+  std::vector<PostFaultReference> landing_after_fault;
+  double landing_posture_blend_s = 4.0;   ///< [s]
+  double landing_posture_settle_s = 1.0;  ///< [s]
   // ground (spec §5.1): on one foot or more roll_ref = pitch_ref = 0 and p_ref stays in p_land + box
   Vec3 ground_box_min_m = Vec3(-0.02, -0.02, -0.01), ground_box_max_m = Vec3(0.02, 0.02, 0.25);
   // landing (this project): descent speed of the raw CoM reference from the sole clearance
-  double landing_gain = 0.6;        ///< [1/s] v = gain · clearance, clamped to the range below
+  double landing_gain = 0.6;  ///< [1/s] v = gain · clearance, clamped to the range below
   /// [m/s] 0.05: the last decimetre is flown slowly, so a sole meets the ground softly (after a failure, at 0.15
   /// the loaded sole bounced off in most of the back-jet landings that fell; docs/ground.md)
   double landing_speed_min = 0.05;
-  double landing_speed_max = 0.4;   ///< [m/s]
+  double landing_speed_max = 0.4;  ///< [m/s]
   /// The feet-levelling task (flight_controller.hpp) fades in while landing from this sole clearance
   /// down to the second one, where it has its full weight [m].
   double feet_level_start_m = 1.0, feet_level_full_m = 0.4;
@@ -154,7 +161,8 @@ struct RawReferences {
   Vec3 p_ref = Vec3::Zero();
   Vec3 rpy_ref = Vec3::Zero();
   Eigen::VectorXd s_d;
-  int post_fault_jet = -1;  ///< jet whose post-fault references are in use, −1 none
+  int post_fault_jet = -1;       ///< jet whose post-fault references are in use, −1 none
+  int landing_posture_jet = -1;  ///< jet whose landing posture is in use, −1 none
 };
 
 class ReferenceGenerator {
@@ -204,6 +212,10 @@ class ReferenceGenerator {
   bool in_contact_ = false, landing_ = false;
   Vec3 rpy_land_ = Vec3::Zero();
   double feet_level_ = 0.0;
+  // landing posture after a failure: the blend's start (time, raw posture and roll/pitch); t < 0: not started
+  double landing_posture_t0_ = -1.0;
+  Eigen::VectorXd landing_s_from_;
+  double landing_roll_from_ = 0.0, landing_pitch_from_ = 0.0;
 };
 
 }  // namespace jetsim::control

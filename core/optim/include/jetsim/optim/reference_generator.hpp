@@ -82,7 +82,9 @@ struct ReferenceSettings {
   // Landing posture (this project, not in the spec): with `landing`, rows keep both soles level (their
   // normals' x, y components within ±sin(landing_sole_tilt_rad)), at one height and the CoM over the mid-point
   // c of the soles' centres (|(p_G − c)_x|, |(p_G − c)_y| ≤ landing_com_box_m); the joints that move a sole get
-  // landing_leg_range of their model range about its middle instead of the §6.4 leg bounds.
+  // landing_leg_range of their model range about its middle instead of the §6.4 leg bounds, the torso and arms
+  // the §6.4 table's unscaled range (with its 0.2–0.5 fractions no single-jet failure has a solution; with
+  // the whole range an arm-jet failure has one, a back-jet failure still none: docs/ground.md).
   bool landing = false;
   std::string landing_soles[2] = {"l_sole", "r_sole"};
   Vec3 landing_sole_centre_S = Vec3(0.025, 0.0025, 0.0);  // sole centre in the sole frame: the controller's CoP box
@@ -93,9 +95,11 @@ struct ReferenceSettings {
 };
 
 /// Joint bounds of spec §6.4 generalised to any failed jet (documented in the .cpp). Joints whose names the
-/// table does not know keep the model's limits.
+/// table does not know keep the model's limits. whole_upper_body_range (the landing posture): the torso and
+/// arm joints get the table's unscaled range (within the model's) instead of its 0.2–0.5 fractions.
 std::pair<Eigen::VectorXd, Eigen::VectorXd> referenceJointBounds(const model::RobotModel& model,
-                                                                 std::optional<int> failed_jet);
+                                                                 std::optional<int> failed_jet,
+                                                                 bool whole_upper_body_range = false);
 
 struct SphereWorld {
   std::string link;

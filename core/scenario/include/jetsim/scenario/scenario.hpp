@@ -124,6 +124,7 @@ struct Scenario {
   std::vector<control::ManeuverInterval> maneuvers;  ///< the pilot's timeline, sorted by start
   control::ReferenceGeneratorSettings references;    ///< Ts = 1 / control_hz; post_fault filled by the session
   std::vector<PostFaultReferenceFile> post_fault_references;
+  std::vector<PostFaultReferenceFile> landing_references;  ///< references.landing_after_fault (refgen --landing)
 
   /// Re-checks every setting (the loader already did); throws InputError naming the source.
   void validate() const;
