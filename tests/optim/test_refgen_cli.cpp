@@ -40,43 +40,39 @@ void expectSameNumbers(const json& a, const json& b, const std::string& where, d
   }
 }
 
-}  // namespace
-
-TEST(RefgenCli, RegeneratesThePrecomputedReference) {
-  const std::string out = test::binaryPath("test-refgen-chest_l_jet_turbine.json");
+/// Runs `jetsim refgen` for `failed_jet` with `options` and compares its output with the stored file (relative
+/// to the project root) in everything but the timing and the robot path (absolute here).
+void expectRegenerates(const std::string& stored_file, const std::string& failed_jet, const std::string& options) {
+  const std::string out = test::binaryPath("test-refgen-" + failed_jet + (options.empty() ? "" : "-options") + ".json");
   std::filesystem::remove(out);
-  const json stored = readJson(test::sourcePath("scenarios/references/jet-humanoid/chest_l_jet_turbine.json"));
+  const json stored = readJson(test::sourcePath(stored_file));
   const test::CliRun r = test::runJetsim("refgen --robot " + test::sourcePath("scenarios/robots/jet-humanoid") +
-                                         " --failed-jet chest_l_jet_turbine --out " + out);
+                                         " --failed-jet " + failed_jet + options + " --out " + out);
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("Solve_Succeeded"));
   json fresh = readJson(out);
-  // Compare everything but the timing and the robot path (absolute here).
   fresh["ipopt"].erase("solve_time_s");
   fresh.erase("robot");
   json expected = stored;
   expected["ipopt"].erase("solve_time_s");
   expected.erase("robot");
-  expectSameNumbers(fresh, expected, "reference", 1e-6);
+  expectSameNumbers(fresh, expected, stored_file, 1e-6);
+}
+
+}  // namespace
+
+TEST(RefgenCli, RegeneratesThePrecomputedReference) {
+  expectRegenerates("scenarios/references/jet-humanoid/chest_l_jet_turbine.json", "chest_l_jet_turbine", "");
 }
 
 // The shipped landing posture after a right-arm jet loss (scenarios/references/jet-humanoid/landing/) is what
 // `refgen --landing` computes.
 TEST(RefgenCli, RegeneratesThePrecomputedLandingPosture) {
-  const std::string out = test::binaryPath("test-refgen-landing-r_arm_jet_turbine.json");
-  std::filesystem::remove(out);
+  expectRegenerates("scenarios/references/jet-humanoid/landing/r_arm_jet_turbine.json", "r_arm_jet_turbine",
+                    " --landing");
   const json stored = readJson(test::sourcePath("scenarios/references/jet-humanoid/landing/r_arm_jet_turbine.json"));
-  const test::CliRun r = test::runJetsim("refgen --robot " + test::sourcePath("scenarios/robots/jet-humanoid") +
-                                         " --failed-jet r_arm_jet_turbine --landing --out " + out);
-  ASSERT_EQ(r.status, 0) << r.out;
-  json fresh = readJson(out);
-  ASSERT_TRUE(fresh.contains("landing"));
-  fresh["ipopt"].erase("solve_time_s");
-  fresh.erase("robot");
-  json expected = stored;
-  expected["ipopt"].erase("solve_time_s");
-  expected.erase("robot");
-  expectSameNumbers(fresh, expected, "landing", 1e-6);
+  ASSERT_TRUE(stored.contains("landing"));
+  EXPECT_EQ(stored["failed_jet"], "r_arm_jet_turbine");
 }
 
 TEST(RefgenCli, OutputFollowsTheContract) {
