@@ -40,8 +40,9 @@ TEST(RunCli, WritesTheLogAndTheSummary) {
   std::getline(log, header);
   EXPECT_EQ(header.rfind("t_s,thrust_N_1,thrust_rate_cmd_Nps_1,rpm_meas_1,rpm_ref_1,window_mean_rpm_1,status_1", 0),
             0u);
-  for (const char* column : {"linear_momentum_error", "angular_momentum_error", "joint_error_rad", "com_ref_z_m",
-                             "roll_ref_deg", "yaw_deg", "weight_momentum", "qp_status", "qp_iterations", "qp_solve_us"})
+  for (const char* column :
+       {"linear_momentum_error", "angular_momentum_error", "joint_error_rad", "com_ref_z_m", "roll_ref_deg", "yaw_deg",
+        "weight_momentum", "qp_status", "qp_iterations", "qp_solve_us", "landing_posture_jet"})
     EXPECT_THAT(header, HasSubstr(column));
   const auto columns = std::count(header.begin(), header.end(), ',');
   long rows = 0;

@@ -203,6 +203,8 @@ TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
   EXPECT_NEAR(f[4].rpy[1], file->rpy_rad[1], 3.0 / kRadToDeg);
   // the CoM reference holds its height through the posture, then descends
   EXPECT_NEAR(f[2].com_ref.z(), f[0].com_ref.z(), 0.01);
+  EXPECT_EQ(f[0].landing_posture_jet, -1);  // the frame names the landing posture in use
+  EXPECT_EQ(f[2].landing_posture_jet, 1);
   EXPECT_LT(f[3].com_ref.z(), f[2].com_ref.z() - 0.1);
   EXPECT_LT(sum.ground.touchdown_com_offset_m, 0.03);
   EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);

@@ -46,7 +46,7 @@ CsvLog::CsvLog(const std::string& path, int n_jets, const std::vector<std::strin
       std::fprintf(file_,
                    ",foot_%s_%sfx_N,foot_%s_%sfy_N,foot_%s_%sfz_N,foot_%s_%stx_Nm,foot_%s_%sty_Nm,foot_%s_%stz_Nm",
                    foot, source, foot, source, foot, source, foot, source, foot, source, foot, source);
-  std::fputs(",shared_settle,settle_sigma,contact_row_violation,contact_row_violation_cmd", file_);
+  std::fputs(",shared_settle,settle_sigma,contact_row_violation,contact_row_violation_cmd,landing_posture_jet", file_);
   std::fputc('\n', file_);
 }
 
@@ -83,8 +83,8 @@ void CsvLog::write(const TelemetryFrame& f) {
   for (int i = 0; i < 2; ++i)
     for (int c = 0; c < 6; ++c) std::fprintf(file_, ",%.6g", f.foot_wrench[static_cast<std::size_t>(i)][c]);
   for (int c = 0; c < 12; ++c) std::fprintf(file_, ",%.6g", f.foot_wrench_cmd[c]);
-  std::fprintf(file_, ",%d,%.3f,%.4g,%.4g", f.shared_settle ? 1 : 0, f.settle_sigma, f.row_violation_meas,
-               f.row_violation_cmd);
+  std::fprintf(file_, ",%d,%.3f,%.4g,%.4g,%d", f.shared_settle ? 1 : 0, f.settle_sigma, f.row_violation_meas,
+               f.row_violation_cmd, f.landing_posture_jet);
   std::fputc('\n', file_);
 }
 

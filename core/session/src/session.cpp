@@ -497,7 +497,8 @@ bool Session::tick() {
   if (contact_cmd_.settle) settling_ = true;
   contact_cmd_.feet_level = reference_generator_->feetLevel();
   contact_cmd_.landing = reference_generator_->landing();
-  contact_cmd_.landing_posture = reference_generator_->raw().landing_posture_jet >= 0;
+  frame_.landing_posture_jet = reference_generator_->raw().landing_posture_jet;
+  contact_cmd_.landing_posture = frame_.landing_posture_jet >= 0;
   frame_.landing = reference_generator_->landing();
   frame_.takeoff = pilot_.takeoff;
 

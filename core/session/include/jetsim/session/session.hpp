@@ -129,6 +129,7 @@ struct TelemetryFrame {
   /// and over the contact QP's planned ones (0 when no foot is loaded / the contact QP did not run)
   double row_violation_meas = 0.0, row_violation_cmd = 0.0;
   bool landing = false, takeoff = false;
+  int landing_posture_jet = -1;  ///< jet whose landing posture is the postural reference (0-based), −1 none
 };
 
 struct FaultRecord {
