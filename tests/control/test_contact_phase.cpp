@@ -211,6 +211,19 @@ TEST(ContactPhase, LandingPostureWidensTheJointLimitsAroundIt) {
   // clipped to the model's range
   st.ref.s_d[j] = joint.lower + 1.0 * deg;
   EXPECT_NEAR(lowerRate(true, false), control::tanhRateBounds(st.r.s[j], joint.lower, hi, rate, eps).lower, 1e-12);
+  // never narrowed: the elbow's §4.7 lower limit (12°) lies below the model's (15°) and stays
+  const int e = *st.m.jointIndex("l_elbow");
+  const model::Joint& elbow = st.m.joints[static_cast<std::size_t>(e)];
+  ASSERT_GT(elbow.lower, 12.5 * deg);
+  st.r.s[e] = 20.0 * deg;
+  st.ref.s_d[e] = 30.0 * deg;
+  FlightController c(st.m, settings);
+  ContactCommand contact;
+  contact.landing = true;
+  contact.landing_posture = true;
+  c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
+  EXPECT_NEAR(c.problem().lb[K + e], control::tanhRateBounds(st.r.s[e], 12.0 * deg, 84.0 * deg, rate, eps).lower,
+              1e-12);
 }
 
 // Taking off: the vertical rate bounds go negative after ~11 steps (1 − 2 tanh(0.05 k) < 0), the planned

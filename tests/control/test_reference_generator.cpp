@@ -350,11 +350,38 @@ TEST(ReferenceGenerator, LandingPostureAfterAFaultComesBeforeTheDescent) {
   for (int i = 0; i < 10; ++i) step(fx, t, {});
   EXPECT_LT(fx.gen.raw().p_ref.z(), z0 - 0.01);  // then the descent (0.4 m/s at 1.5 m clearance)
   EXPECT_TRUE(fx.gen.raw().s_d.isApprox(r.s));
-  PilotInput up;  // a translation cancels the landing: back to the posture without it
+  PilotInput up;  // a translation cancels the landing: back to the posture and attitude without it
   up.up = 1;
   step(fx, t, up);
   EXPECT_EQ(fx.gen.raw().landing_posture_jet, -1);
   EXPECT_TRUE(fx.gen.raw().s_d.isApprox(fx.s0));
+  EXPECT_EQ(fx.gen.raw().rpy_ref[0], 0.0);
+  EXPECT_EQ(fx.gen.raw().rpy_ref[1], 0.0);
+
+  // a second jet with its own landing posture fails mid-blend: the blend turns to it from where it is (no jump)
+  control::ReferenceGeneratorSettings two = settings;
+  control::PostFaultReference r0 = r;
+  r0.jet = 0;
+  r0.s = Eigen::VectorXd::Constant(Fixture::kJoints, -0.5);
+  r0.pitch_rad = -10.0 * kDeg;
+  two.landing_after_fault.push_back(r0);
+  Fixture fx2(two);
+  fx2.status[2] = 1;
+  t = 0.0;
+  step(fx2, t, land);
+  for (int i = 0; i < 99; ++i) step(fx2, t, {});
+  const Eigen::VectorXd s_mid = fx2.gen.raw().s_d;
+  const double pitch_mid = fx2.gen.raw().rpy_ref[1];
+  fx2.status[0] = 1;  // jet 0 has the lower index: its posture is chosen
+  const double t_switch = t;
+  step(fx2, t, {});
+  EXPECT_EQ(fx2.gen.raw().landing_posture_jet, 0);
+  EXPECT_LT((fx2.gen.raw().s_d - s_mid).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_NEAR(fx2.gen.raw().rpy_ref[1], pitch_mid, 1e-12);
+  while (t < t_switch + settings.landing_posture_blend_s) step(fx2, t, {});
+  EXPECT_TRUE(fx2.gen.raw().s_d.isApprox(r0.s));
+  EXPECT_NEAR(fx2.gen.raw().rpy_ref[1], r0.pitch_rad, 1e-12);
+  EXPECT_GT(fx2.gen.raw().p_ref.z(), 3.0 - 1e-12);  // the new blend and its settling come first again
   control::ReferenceGeneratorSettings bad = settings;
   bad.landing_after_fault[0].s = Eigen::VectorXd::Zero(3);
   EXPECT_THROW(ReferenceGenerator(Fixture::kJoints, Fixture::kJets, bad), InputError);

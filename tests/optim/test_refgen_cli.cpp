@@ -65,14 +65,16 @@ TEST(RefgenCli, RegeneratesThePrecomputedReference) {
   expectRegenerates("scenarios/references/jet-humanoid/chest_l_jet_turbine.json", "chest_l_jet_turbine", "");
 }
 
-// The shipped landing posture after a right-arm jet loss (scenarios/references/jet-humanoid/landing/) is what
+// The shipped landing postures after an arm-jet loss (scenarios/references/jet-humanoid/landing/) are what
 // `refgen --landing` computes.
-TEST(RefgenCli, RegeneratesThePrecomputedLandingPosture) {
-  expectRegenerates("scenarios/references/jet-humanoid/landing/r_arm_jet_turbine.json", "r_arm_jet_turbine",
-                    " --landing");
-  const json stored = readJson(test::sourcePath("scenarios/references/jet-humanoid/landing/r_arm_jet_turbine.json"));
-  ASSERT_TRUE(stored.contains("landing"));
-  EXPECT_EQ(stored["failed_jet"], "r_arm_jet_turbine");
+TEST(RefgenCli, RegeneratesThePrecomputedLandingPostures) {
+  for (const std::string jet : {"l_arm_jet_turbine", "r_arm_jet_turbine"}) {
+    const std::string file = "scenarios/references/jet-humanoid/landing/" + jet + ".json";
+    expectRegenerates(file, jet, " --landing");
+    const json stored = readJson(test::sourcePath(file));
+    ASSERT_TRUE(stored.contains("landing")) << file;
+    EXPECT_EQ(stored["failed_jet"], jet);
+  }
 }
 
 TEST(RefgenCli, OutputFollowsTheContract) {

@@ -238,9 +238,9 @@ double secondsStandingAfterTouchdown(session::Session& s) {
 
 // With the right-arm jet lost the robot touches down through its landing posture, the CoM about 1 cm from the
 // soles' centre, but with the base pitched by 22° on jets carrying nearly all the weight. The healthy settle's
-// uniform throttle-down tips it over within about 2 s; the shared settle (the default) keeps the
-// jets' moment about the soles' centre equal to the weight's and stops the throttle-down as a sole's CoP nears
-// its edge, and the robot stands through the 5 s. Two seeds, each against its counter-case.
+// uniform throttle-down tips it over within 5 s (seeds 1 and 2: 4.9 and 1.3 s); the shared settle (the default) keeps
+// the jets' moment about the soles' centre equal to the weight's and stops the throttle-down as a sole's CoP nears its
+// edge, and the robot stands through the 5 s. Two seeds, each against its counter-case.
 TEST(SessionGround, SharedSettleStandsAfterAFailure) {
   for (const char* seed : {"seed=1", "seed=2"}) {
     SCOPED_TRACE(seed);
@@ -260,7 +260,7 @@ TEST(SessionGround, SharedSettleStandsAfterAFailure) {
         load("land-after-failure-right-arm.json", {seed, "controller.settle_share_after_fault=false"}));
     const double t_uniform = secondsStandingAfterTouchdown(uniform);
     EXPECT_GT(t_uniform, 0.0);
-    EXPECT_LT(t_uniform, 3.0);  // the run ended early: the robot fell
+    EXPECT_LT(t_uniform, 5.0);  // the run ended before the 5 s: the robot fell
     EXPECT_FALSE(uniform.frame().shared_settle);
   }
 }

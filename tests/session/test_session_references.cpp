@@ -228,19 +228,33 @@ TEST(SessionReferences, BadLandingPostureFilesAreNamed) {
   const std::string dir = test::binaryPath("test-landing-posture");
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/bad_jet.json") << "{\"failed_jet\": \"tail_jet\", \"joint_names\": [], "
-                                          "\"joint_positions_rad\": [], \"rpy_rad\": [0, 0, 0]}";
+                                          "\"joint_positions_rad\": [], \"rpy_rad\": [0, 0, 0], \"landing\": {}}";
   try {
     session::Session bad(
         load("land-after-failure-right-arm.json", {"references.landing_after_fault=[\"" + dir + "/bad_jet.json\"]"}));
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("references.landing_after_fault: "), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("bad_jet.json: failed_jet"), std::string::npos) << e.what();
   }
-  try {
-    load("land-after-failure-right-arm.json",
-         {"references.landing_after_fault=[\"" + dir + "/missing.json\"]", "references.landing_posture_blend_s=-1"});
-    FAIL() << "expected an InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("references.landing_"), std::string::npos) << e.what();
-  }
+  auto error = [&](const std::vector<std::string>& overrides) {
+    try {
+      load("land-after-failure-right-arm.json", overrides);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string missing = error({"references.landing_after_fault=[\"" + dir + "/missing.json\"]"});
+  EXPECT_NE(missing.find("references.landing_after_fault[0]"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("missing.json"), std::string::npos) << missing;
+  const std::string blend = error({"references.landing_posture_blend_s=-1"});
+  EXPECT_NE(blend.find("references.landing_posture_blend_s"), std::string::npos) << blend;
+  // a hover reference is not a landing posture, and the other way round
+  const std::string hover = test::sourcePath("scenarios/references/jet-humanoid/r_arm_jet_turbine.json");
+  const std::string landing = test::sourcePath("scenarios/references/jet-humanoid/landing/r_arm_jet_turbine.json");
+  const std::string swapped = error({"references.landing_after_fault=[\"" + hover + "\"]"});
+  EXPECT_NE(swapped.find("is not a landing posture"), std::string::npos) << swapped;
+  const std::string swapped_back = error({"references.post_fault=[\"" + landing + "\"]"});
+  EXPECT_NE(swapped_back.find("list it under references.landing_after_fault"), std::string::npos) << swapped_back;
 }

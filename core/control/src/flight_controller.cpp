@@ -289,14 +289,14 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   contact_ = contact.both_feet;
   landing_ = contact.landing;
   landing_posture_ = contact.landing_posture;
+  const double posture_margin = settings_.landing_posture_limit_margin_deg * kDegToRad;
   for (int j = 0; j < nj_; ++j) {
     s_lo_[j] = landing_ ? s_min_land_[j] : s_min_[j];
     s_hi_[j] = landing_ ? s_max_land_[j] : s_max_[j];
-    if (contact.landing_posture) {
+    if (contact.landing_posture) {  // only ever wider, and widened no further than the model's range
       const model::Joint& joint = model_.joints[static_cast<std::size_t>(j)];
-      const double margin = settings_.landing_posture_limit_margin_deg * kDegToRad;
-      s_lo_[j] = std::max(joint.lower, std::min(s_lo_[j], references.s_d[j] - margin));
-      s_hi_[j] = std::min(joint.upper, std::max(s_hi_[j], references.s_d[j] + margin));
+      s_lo_[j] = std::min(s_lo_[j], std::max(joint.lower, references.s_d[j] - posture_margin));
+      s_hi_[j] = std::max(s_hi_[j], std::min(joint.upper, references.s_d[j] + posture_margin));
     }
   }
   if (contact_ && !was_in_contact_) {  // contact begins: f̂_c from the measured vertical forces (§4.11)

@@ -155,6 +155,22 @@ void MinimumJerkFilter::step(const Eigen::VectorXd& x) {
 
 // ---- reference generator --------------------------------------------------------------------------------
 
+namespace {
+
+/// The entry of `list` for the first faulty jet (lowest index, status > 0) that has one (the first such entry);
+/// nullptr when none.
+const PostFaultReference* firstFaultyJetEntry(const std::vector<PostFaultReference>& list,
+                                              const Eigen::VectorXi& jet_status) {
+  for (int k = 0; k < jet_status.size(); ++k) {
+    if (jet_status[k] <= 0) continue;
+    for (const PostFaultReference& r : list)
+      if (r.jet == k) return &r;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
 ReferenceGenerator::ReferenceGenerator(int n_joints, int n_jets, const ReferenceGeneratorSettings& settings)
     : settings_(settings), nj_(n_joints), K_(n_jets) {
   settings_.validate();
@@ -179,6 +195,7 @@ ReferenceGenerator::ReferenceGenerator(int n_joints, int n_jets, const Reference
   omega_filter_ = MinimumJerkFilter(3, settings_.omega_settling_s, Ts);
   raw_.s_d = Eigen::VectorXd::Zero(nj_);
   landing_s_from_ = Eigen::VectorXd::Zero(nj_);
+  landing_s_last_ = Eigen::VectorXd::Zero(nj_);
   s0_ = Eigen::VectorXd::Zero(nj_);
   tmp3_ = Eigen::VectorXd::Zero(3);
   tmpj_ = Eigen::VectorXd::Zero(nj_);
@@ -192,7 +209,7 @@ void ReferenceGenerator::reset(const Vec3& com, const Mat3& R_WB, const Eigen::V
   raw_.rpy_ref = rpyFromRotation(R_WB);
   raw_.s_d = s0;
   raw_.post_fault_jet = raw_.landing_posture_jet = -1;
-  landing_posture_t0_ = -1.0;
+  landing_blend_active_ = false;
   tau_r_ = 0.0;
   waypoint_count_ = 0;
   tmp3_ = com;
@@ -280,17 +297,16 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
   if (pilot.land) landing_ = true;
   if (pilot.takeoff || pilot.forward || pilot.lateral || pilot.up || pilot.yaw || waypoints) landing_ = false;
   // after a failure with a landing posture: first the posture, then the descent
-  const PostFaultReference* landing_posture = nullptr;
-  if (landing_ && any_fault)
-    for (int k = 0; k < jet_status.size() && !landing_posture; ++k) {
-      if (jet_status[k] <= 0) continue;
-      for (const PostFaultReference& r : S.landing_after_fault)
-        if (r.jet == k) landing_posture = &r;
-    }
-  if (!landing_posture) landing_posture_t0_ = -1.0;
-  const bool posture_first =
-      landing_posture && !ground.in_contact &&
-      (landing_posture_t0_ < 0.0 || t - landing_posture_t0_ < S.landing_posture_blend_s + S.landing_posture_settle_s);
+  const PostFaultReference* landing_posture =
+      landing_ && any_fault ? firstFaultyJetEntry(S.landing_after_fault, jet_status) : nullptr;
+  if (!landing_posture && landing_blend_active_) {  // landing cancelled (or the jet recovered): the attitude
+    rpy[0] = landing_roll_before_;                  // references it had before the landing posture
+    rpy[1] = landing_pitch_before_;
+    landing_blend_active_ = false;
+  }
+  const bool posture_first = landing_posture && !ground.in_contact &&
+                             (!landing_blend_active_ || landing_posture->jet != landing_blend_jet_ ||
+                              t - landing_blend_t0_ < S.landing_posture_blend_s + S.landing_posture_settle_s);
   if (landing_ && !ground.in_contact && !posture_first) {
     const double v =
         std::clamp(S.landing_gain * std::max(ground.clearance_m, 0.0), S.landing_speed_min, S.landing_speed_max);
@@ -306,34 +322,38 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
   rpy[1] = std::clamp(rpy[1], S.pitch_min_deg * kDeg, S.pitch_max_deg * kDeg);
   raw_.s_d = s0_;
   raw_.post_fault_jet = -1;
-  if (any_fault) {
-    // the first faulty jet (lowest index) that has references; spec §5.1 switches on status > 0
-    for (int k = 0; k < jet_status.size() && raw_.post_fault_jet < 0; ++k) {
-      if (jet_status[k] <= 0) continue;
-      for (const PostFaultReference& r : S.post_fault)
-        if (r.jet == k) {
-          raw_.s_d = r.s;
-          rpy[0] = r.roll_rad;
-          rpy[1] = r.pitch_rad;
-          raw_.post_fault_jet = k;
-          break;
-        }
-    }
+  // the first faulty jet (lowest index) that has references; spec §5.1 switches on status > 0
+  if (const PostFaultReference* r = any_fault ? firstFaultyJetEntry(S.post_fault, jet_status) : nullptr) {
+    raw_.s_d = r->s;
+    rpy[0] = r->roll_rad;
+    rpy[1] = r->pitch_rad;
+    raw_.post_fault_jet = r->jet;
   }
   raw_.landing_posture_jet = -1;
   if (landing_posture) {
-    if (landing_posture_t0_ < 0.0) {  // the blend starts from this step's references
-      landing_posture_t0_ = t;
+    if (!landing_blend_active_) {  // the blend starts from this step's references
+      landing_roll_before_ = rpy[0];
+      landing_pitch_before_ = rpy[1];
       landing_s_from_ = raw_.s_d;
-      landing_roll_from_ = rpy[0];
-      landing_pitch_from_ = rpy[1];
+    } else if (landing_posture->jet != landing_blend_jet_) {  // another jet's posture: from where the blend is
+      landing_s_from_ = landing_s_last_;
+    }
+    if (!landing_blend_active_ || landing_posture->jet != landing_blend_jet_) {
+      landing_roll_from_ = landing_blend_active_ ? landing_roll_last_ : rpy[0];
+      landing_pitch_from_ = landing_blend_active_ ? landing_pitch_last_ : rpy[1];
+      landing_blend_t0_ = t;
+      landing_blend_jet_ = landing_posture->jet;
+      landing_blend_active_ = true;
     }
     const double beta = S.landing_posture_blend_s > 0.0
-                            ? std::clamp((t - landing_posture_t0_) / S.landing_posture_blend_s, 0.0, 1.0)
+                            ? std::clamp((t - landing_blend_t0_) / S.landing_posture_blend_s, 0.0, 1.0)
                             : 1.0;
     raw_.s_d = landing_s_from_ + beta * (landing_posture->s - landing_s_from_);
     rpy[0] = landing_roll_from_ + beta * (landing_posture->roll_rad - landing_roll_from_);
     rpy[1] = landing_pitch_from_ + beta * (landing_posture->pitch_rad - landing_pitch_from_);
+    landing_s_last_ = raw_.s_d;
+    landing_roll_last_ = rpy[0];
+    landing_pitch_last_ = rpy[1];
     raw_.landing_posture_jet = landing_posture->jet;
   }
 

@@ -418,7 +418,7 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
   keys.nonneg("rotation_gain", g.rotation_gain);
   keys.nonneg("landing_posture_blend_s", g.landing_posture_blend_s);
   keys.nonneg("landing_posture_settle_s", g.landing_posture_settle_s);
-  auto files = [&](const char* key, std::vector<PostFaultReferenceFile>& out) {
+  auto files = [&](const char* key, std::vector<PostFaultReferenceFile>& out, bool landing) {
     if (!j.contains(key)) return;
     const json& list = j[key];
     const std::string fp = Reader::child(path, key);
@@ -431,13 +431,19 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
       } catch (const InputError& e) {
         r.fail(ep, e.what());
       }
+      if (landing && !out.back().landing)
+        r.fail(ep,
+               file + " is not a landing posture (it has no \"landing\" object; jetsim refgen --landing writes one)");
+      if (!landing && out.back().landing)
+        r.fail(ep,
+               file + " is a landing posture (jetsim refgen --landing): list it under references.landing_after_fault");
       for (std::size_t k = 0; k + 1 < out.size(); ++k)
         if (out[k].failed_jet == out.back().failed_jet)
           r.fail(ep, "a second references file for jet \"" + out.back().failed_jet + "\"");
     }
   };
-  files("post_fault", sc.post_fault_references);
-  files("landing_after_fault", sc.landing_references);
+  files("post_fault", sc.post_fault_references, false);
+  files("landing_after_fault", sc.landing_references, true);
 }
 
 void readManeuvers(const Reader& r, const json& j, Scenario& sc) {
@@ -647,6 +653,7 @@ PostFaultReferenceFile readPostFaultReferenceFile(const std::string& path) {
     f.joint_positions_rad.push_back(r.number(values[i], Reader::element("joint_positions_rad", i)));
   }
   f.rpy_rad = r.vec3(j["rpy_rad"], "rpy_rad");
+  f.landing = j.contains("landing");
   return f;
 }
 

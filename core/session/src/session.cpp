@@ -148,12 +148,13 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
 
   // references: the post-fault files are resolved by jet and joint name against this robot
   control::ReferenceGeneratorSettings reference_settings = scenario_.references;
-  auto resolve = [&](const scenario::PostFaultReferenceFile& f) {
+  auto resolve = [&](const scenario::PostFaultReferenceFile& f, const std::string& key) {
     control::PostFaultReference r;
     r.source = f.path;
     for (int k = 0; k < K_; ++k)
       if (m.jets[static_cast<std::size_t>(k)].name == f.failed_jet) r.jet = k;
-    if (r.jet < 0) throwInputError(f.path + ": failed_jet", "no jet named \"" + f.failed_jet + "\" on this robot");
+    if (r.jet < 0)
+      throwInputError(key + ": " + f.path + ": failed_jet", "no jet named \"" + f.failed_jet + "\" on this robot");
     r.s = q0.s;  // joints the file does not name keep the initial posture
     std::vector<bool> named(static_cast<std::size_t>(m.dofs()), false);
     for (std::size_t i = 0; i < f.joint_names.size(); ++i) {
@@ -161,23 +162,23 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
       for (int j = 0; j < m.dofs(); ++j)
         if (m.joints[static_cast<std::size_t>(j)].name == f.joint_names[i]) index = j;
       if (index < 0)
-        throwInputError(f.path + ": joint_names[" + std::to_string(i) + "]",
+        throwInputError(key + ": " + f.path + ": joint_names[" + std::to_string(i) + "]",
                         "no controlled joint named \"" + f.joint_names[i] + "\" on this robot");
       r.s[index] = f.joint_positions_rad[i];
       named[static_cast<std::size_t>(index)] = true;
     }
     for (int j = 0; j < m.dofs(); ++j)
       if (!named[static_cast<std::size_t>(j)])
-        throwInputError(f.path + ": joint_names",
+        throwInputError(key + ": " + f.path + ": joint_names",
                         "controlled joint \"" + m.joints[static_cast<std::size_t>(j)].name + "\" is missing");
     r.roll_rad = f.rpy_rad[0];
     r.pitch_rad = f.rpy_rad[1];
     return r;
   };
   for (const scenario::PostFaultReferenceFile& f : scenario_.post_fault_references)
-    reference_settings.post_fault.push_back(resolve(f));
+    reference_settings.post_fault.push_back(resolve(f, "references.post_fault"));
   for (const scenario::PostFaultReferenceFile& f : scenario_.landing_references)
-    reference_settings.landing_after_fault.push_back(resolve(f));
+    reference_settings.landing_after_fault.push_back(resolve(f, "references.landing_after_fault"));
   reference_generator_ = std::make_unique<control::ReferenceGenerator>(m.dofs(), K_, reference_settings);
   reference_generator_->reset(references_.p_d, q0.R_WB, q0.s);
   waypoint_buffer_.reserve(static_cast<std::size_t>(control::ReferenceGenerator::capacity()));

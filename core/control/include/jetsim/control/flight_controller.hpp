@@ -202,7 +202,8 @@ struct ContactCommand {
   double feet_level = 0.0;  ///< [0, 1] weight scale of the feet-levelling task (flight only)
   bool landing = false;     ///< a landing is under way: the legs get their landing limits
   /// The postural reference is a landing posture after a failure (ReferenceGenerator, `landing_after_fault`):
-  /// every joint's limits widen to contain s_d ± landing_posture_limit_margin_deg, within the model's range.
+  /// every joint's limits widen to contain s_d ± landing_posture_limit_margin_deg (the widening stops at the
+  /// model's range; a limit is never narrowed).
   bool landing_posture = false;
 };
 

@@ -212,10 +212,14 @@ class ReferenceGenerator {
   bool in_contact_ = false, landing_ = false;
   Vec3 rpy_land_ = Vec3::Zero();
   double feet_level_ = 0.0;
-  // landing posture after a failure: the blend's start (time, raw posture and roll/pitch); t < 0: not started
-  double landing_posture_t0_ = -1.0;
-  Eigen::VectorXd landing_s_from_;
-  double landing_roll_from_ = 0.0, landing_pitch_from_ = 0.0;
+  // landing posture after a failure: the blend (its jet, start time, start values and last values) and the
+  // roll/pitch references before it (restored when the landing posture no longer applies)
+  bool landing_blend_active_ = false;
+  int landing_blend_jet_ = -1;
+  double landing_blend_t0_ = 0.0;
+  Eigen::VectorXd landing_s_from_, landing_s_last_;
+  double landing_roll_from_ = 0.0, landing_pitch_from_ = 0.0, landing_roll_last_ = 0.0, landing_pitch_last_ = 0.0;
+  double landing_roll_before_ = 0.0, landing_pitch_before_ = 0.0;
 };
 
 }  // namespace jetsim::control

@@ -102,6 +102,7 @@ struct PostFaultReferenceFile {
   std::vector<std::string> joint_names;
   std::vector<double> joint_positions_rad;  ///< same order as joint_names
   Vec3 rpy_rad = Vec3::Zero();              ///< roll, pitch, yaw of the base
+  bool landing = false;                     ///< a landing posture (the file has refgen --landing's "landing")
 };
 
 /// Reads the references the controller needs from a jetsim-references/1 file; throws InputError
