@@ -304,9 +304,11 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
     rpy[1] = landing_pitch_before_;
     landing_blend_active_ = false;
   }
-  const bool posture_first = landing_posture && !ground.in_contact &&
-                             (!landing_blend_active_ || landing_posture->jet != landing_blend_jet_ ||
-                              t - landing_blend_t0_ < S.landing_posture_blend_s + S.landing_posture_settle_s);
+  // a blend (re)starts with the first step of a landing posture, or when another jet's posture takes over
+  const bool blend_starts = landing_posture && (!landing_blend_active_ || landing_posture->jet != landing_blend_jet_);
+  const bool posture_first =
+      landing_posture && !ground.in_contact &&
+      (blend_starts || t - landing_blend_t0_ < S.landing_posture_blend_s + S.landing_posture_settle_s);
   if (landing_ && !ground.in_contact && !posture_first) {
     const double v =
         std::clamp(S.landing_gain * std::max(ground.clearance_m, 0.0), S.landing_speed_min, S.landing_speed_max);
@@ -331,16 +333,16 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
   }
   raw_.landing_posture_jet = -1;
   if (landing_posture) {
-    if (!landing_blend_active_) {  // the blend starts from this step's references
-      landing_roll_before_ = rpy[0];
-      landing_pitch_before_ = rpy[1];
-      landing_s_from_ = raw_.s_d;
-    } else if (landing_posture->jet != landing_blend_jet_) {  // another jet's posture: from where the blend is
-      landing_s_from_ = landing_s_last_;
-    }
-    if (!landing_blend_active_ || landing_posture->jet != landing_blend_jet_) {
-      landing_roll_from_ = landing_blend_active_ ? landing_roll_last_ : rpy[0];
-      landing_pitch_from_ = landing_blend_active_ ? landing_pitch_last_ : rpy[1];
+    if (blend_starts) {
+      if (!landing_blend_active_) {  // from this step's references, kept for when the posture no longer applies
+        landing_roll_before_ = landing_roll_from_ = rpy[0];
+        landing_pitch_before_ = landing_pitch_from_ = rpy[1];
+        landing_s_from_ = raw_.s_d;
+      } else {  // another jet's posture: from where the blend is
+        landing_roll_from_ = landing_roll_last_;
+        landing_pitch_from_ = landing_pitch_last_;
+        landing_s_from_ = landing_s_last_;
+      }
       landing_blend_t0_ = t;
       landing_blend_jet_ = landing_posture->jet;
       landing_blend_active_ = true;
