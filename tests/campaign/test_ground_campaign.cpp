@@ -77,15 +77,15 @@ FailureLanding judgeFailureLanding(const session::Session& s) {
 
 // The paper's timeline from the ground, then a landing from 45 s. Every seed must fly the paper's flight (a
 // fall before the landing leaves no touchdown), lift off between 1 and 5 s with the soles slipping < 2 cm,
-// and detect the fault as in hover. After the right-arm jet loss the landing goes through the optimizer's
-// landing posture: 9 of the 10 runs meet the criteria (slower than 0.7 m/s, both soles within 5°, no fall for
-// 5 s after the touchdown) and are still up at 66 s, about 10.7 s after the touchdown (seed 4 touches down with
-// the CoM 5.6 cm off and falls 1.7 s later); the test requires 8 of each. After the left-back jet loss there is
-// no landing posture and the landing is not robust yet (issue 10 open; docs/ground.md "Landing after a
-// failure"): 9 of 10 touch down within the limits and 3 of 10 meet the criteria. The test guards 19 touchdowns
-// within the limits and 11 runs meeting the criteria, and prints every run.
+// and detect the fault as in hover. Both landings go through the optimizer's landing posture for the lost jet.
+// After the right-arm jet loss 9 of the 10 runs meet the criteria (slower than 0.7 m/s, both soles within 5°, no
+// fall for 5 s after the touchdown) and are still up at 66 s, about 10.7 s after the touchdown (seed 4 touches
+// down with the CoM 5.6 cm off and falls 1.7 s later); the test requires 8 of each. After the left-back jet loss
+// (the one-sole posture, CoM over the left sole) all 10 meet them and 8 are still up at 66 s; the test requires
+// 9 and 7. The test guards 19 touchdowns within the limits and 17 runs meeting the criteria, and prints every run.
 TEST(PaperFromGround, SeedsOneToTen) {
-  int touchdowns_ok = 0, met = 0, standing_at_end = 0, met_arm = 0, standing_at_end_arm = 0;
+  int touchdowns_ok = 0, met = 0, standing_at_end = 0, met_arm = 0, standing_at_end_arm = 0, met_back = 0,
+      standing_at_end_back = 0;
   for (const char* file : {"paper-right-arm-fault-from-ground.json", "paper-left-back-fault-from-ground.json"})
     for (const Case& c : test::seedsOneToTen(file)) {
       SCOPED_TRACE(c.scenario + " seed " + std::to_string(c.seed));
@@ -113,6 +113,9 @@ TEST(PaperFromGround, SeedsOneToTen) {
       if (c.scenario.find("right-arm") != std::string::npos) {
         met_arm += landing.met;
         standing_at_end_arm += landing.standing_at_end;
+      } else {
+        met_back += landing.met;
+        standing_at_end_back += landing.standing_at_end;
       }
       std::printf("[%s seed %d] lift-off %.2f s, slip %.4f m, status 1 after %.2f s, status 2 after %.2f s; %s\n",
                   c.scenario.c_str(), c.seed, *g.liftoff_t_s, g.feet_slip_before_liftoff_m,
@@ -123,9 +126,11 @@ TEST(PaperFromGround, SeedsOneToTen) {
               touchdowns_ok, met, standing_at_end);
   RecordProperty("met", met);
   EXPECT_GE(touchdowns_ok, 19);
-  EXPECT_GE(met, 11);
+  EXPECT_GE(met, 17);
   EXPECT_GE(met_arm, 8);
   EXPECT_GE(standing_at_end_arm, 8);
+  EXPECT_GE(met_back, 9);
+  EXPECT_GE(standing_at_end_back, 7);
 }
 
 namespace {
@@ -213,10 +218,11 @@ TEST(HealthyLanding, SeedsOneToTwenty) {
 namespace {
 
 struct FailureLandings {
-  int met = 0;                               // runs meeting the issue's criteria
-  int touchdowns_in_limits = 0;              // runs whose touchdown is slower than 0.7 m/s with both soles within 5°
-  int standing_at_end = 0;                   // runs still standing when the scenario ends (arm 40 s, back 32 s)
-  int met_arm = 0, standing_at_end_arm = 0;  // the same for the 20 arm-jet runs (with their landing posture)
+  int met = 0;                                 // runs meeting the issue's criteria
+  int touchdowns_in_limits = 0;                // runs whose touchdown is slower than 0.7 m/s with both soles within 5°
+  int standing_at_end = 0;                     // runs still standing when the scenario ends (40 s)
+  int met_arm = 0, standing_at_end_arm = 0;    // the same for the 20 arm-jet runs
+  int met_back = 0, standing_at_end_back = 0;  // and for the 20 back-jet runs
 };
 
 /// land-after-failure-<jet>.json over the four jets and seeds 1-10 with `override` (may be empty): how many
@@ -237,6 +243,9 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
       if (std::string(jet).find("arm") != std::string::npos) {
         result.met_arm += landing.met;
         result.standing_at_end_arm += landing.standing_at_end;
+      } else {
+        result.met_back += landing.met;
+        result.standing_at_end_back += landing.standing_at_end;
       }
       std::printf("[%s] %s seed %d: %s\n", tag, jet, seed, landing.text.c_str());
       met_jet += landing.met;
@@ -253,15 +262,14 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
 
 // land-after-failure-{left-arm,right-arm,left-back,right-back}.json over seeds 1-10 against the issue's
 // criteria for a landing after a failure (touchdown slower than 0.7 m/s, both soles within 5°, no fall for 5 s).
-// An arm-jet loss lands with the optimizer's landing posture (references.landing_after_fault: the CoM over level
-// soles): all 20 arm runs meet the criteria and are still up when the scenario ends, about 13.7 s after the
-// touchdown (on both feet for 93–100 % of that time); the test requires 19 of each. A back-jet loss has no landing
-// posture (Ipopt finds none with the thrust margin) and lands as before (docs/ground.md "Landing after a failure"): 17
-// of 20 meet the criteria; right back seed 2 touches down at 0.36 m/s with a sole at 20°, the levelling losing the
-// soles with a jet at T_max, and 39 of the 40 touchdowns are within the limits (required: 39). Overall 37 of 40 meet
-// the criteria; the test guards 36 and prints every run. Counter-case: the same 40 runs with the healthy landing's
-// uniform settle (settle_share_after_fault=false), which meets the criteria in 11 of the arm runs (every left-arm
-// one) and none of the back-jet runs; the shared settle must meet them in at least 15 more runs.
+// Every run lands through the optimizer's landing posture for the lost jet (references.landing_after_fault): after
+// an arm-jet loss the CoM over the soles' mid-point, after a back-jet loss over the sole on the lost jet's side
+// (three jets cannot hold it over the mid-point with the thrust margin; docs/ground.md "One-sole landing posture
+// after a back-jet loss"). All 40 runs meet the criteria; all 20 arm runs and 17 of the 20 back-jet runs are still
+// up at 40 s. The test guards 39 touchdowns within the limits, 38 runs meeting the criteria, 19 of each group and
+// 19 arm runs and 15 back-jet runs up at the end, and prints every run. Counter-case: the same 40 runs with the
+// healthy landing's uniform settle (settle_share_after_fault=false), which meets the criteria in 11 of the arm runs
+// (every left-arm one) and none of the back-jet runs; the shared settle must meet them in at least 25 more runs.
 TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
   const FailureLandings shared = failureLandings("", "land-after-failure");
   const FailureLandings uniform = failureLandings("controller.settle_share_after_fault=false", "uniform settle");
@@ -269,8 +277,10 @@ TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
   RecordProperty("met_uniform_settle", uniform.met);
   RecordProperty("standing_at_end", shared.standing_at_end);
   EXPECT_GE(shared.touchdowns_in_limits, 39);
-  EXPECT_GE(shared.met, 36);
+  EXPECT_GE(shared.met, 38);
   EXPECT_GE(shared.met_arm, 19);
   EXPECT_GE(shared.standing_at_end_arm, 19);
-  EXPECT_GE(shared.met - uniform.met, 15);
+  EXPECT_GE(shared.met_back, 19);
+  EXPECT_GE(shared.standing_at_end_back, 15);
+  EXPECT_GE(shared.met - uniform.met, 25);
 }

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "allocation_counter.hpp"
+#include "jetsim/common/error.hpp"
 #include "jetsim/control/flight_controller.hpp"
 #include "jetsim/control/input_bounds.hpp"
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
@@ -132,43 +133,57 @@ TEST(ContactPhase, TaskColumnsMatchFiniteDifferencesOfTheMomentumRate) {
   }
 }
 
-/// (p_G − c)_xy at q, c = ½ Σ_F (p_F + R_F c_S), c_S the centre of the controller's CoP rectangle.
-Eigen::Vector2d comOverSoles(const model::RobotModel& m, const Configuration& q, const Vec3& c_S) {
+/// (p_G − c)_xy at q, c = Σ_F w_F (p_F + R_F c_S), c_S the centre of the controller's CoP rectangle, w the
+/// (left, right) weights.
+Eigen::Vector2d comOverSoles(const model::RobotModel& m, const Configuration& q, const Vec3& c_S,
+                             const Eigen::Vector2d& w) {
   dynamics::FloatingBaseDynamics dyn(m);
   dyn.setConfiguration(q);
   Vec3 c = Vec3::Zero();
-  for (const char* sole : {"l_sole", "r_sole"}) {
-    const SE3 X = dyn.framePose(*m.frameIndex(sole));
-    c += 0.5 * (X.p + X.R * c_S);
+  for (int i = 0; i < 2; ++i) {
+    const SE3 X = dyn.framePose(*m.frameIndex(i == 0 ? "l_sole" : "r_sole"));
+    c += w[i] * (X.p + X.R * c_S);
   }
   return (dyn.com() - c).head<2>();
 }
 
 // The landing's feet-centring task: its joint columns are the derivatives of (p_G − c)_xy along each joint
-// (the CoM moves with the legs' mass, the sole centres with the soles' position and rotation).
+// (the CoM moves with the legs' mass, the sole centres with the soles' position and rotation), with c the
+// soles' mid-point and, for a one-sole landing posture (ContactCommand::com_sole_weights), the left sole's centre.
 TEST(ContactPhase, FeetCentringColumnsMatchFiniteDifferences) {
   Standing st;
   st.perturb(11, 0.3, Vec3(0.1, -0.05, 0.4));
   for (Vec6& w : st.r.wrench_feet_W) w.setZero();  // in the air
-  control::FlightControllerSettings settings;
-  settings.weight_feet_centring = 200.0;  // off by default
-  FlightController c(st.m, settings);
-  ContactCommand contact;
-  contact.landing = true;
-  contact.feet_level = 1.0;
-  c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
-  ASSERT_FALSE(st.diag.contact_qp);
+  for (const Eigen::Vector2d w : {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(1.0, 0.0)}) {
+    const bool one_sole = w[0] != w[1];
+    control::FlightControllerSettings settings;
+    settings.weight_feet_centring = one_sole ? 0.0 : 200.0;  // off by default
+    settings.weight_feet_centring_one_sole_posture = one_sole ? 200.0 : 0.0;
+    FlightController c(st.m, settings);
+    ContactCommand contact;
+    contact.landing = true;
+    contact.feet_level = 1.0;
+    contact.landing_posture = one_sole;
+    contact.com_sole_weights = w;
+    c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag);
+    ASSERT_FALSE(st.diag.contact_qp);
 
-  const Vec3 c_S = c.contactConstraints().settings().copCentre();
-  const auto& J = c.feetCentringJacobian();
-  ASSERT_EQ(J.cols(), 6 + st.m.dofs());
-  const auto [worst, scale] = jointColumnsAgainstCentralDifferences(
-      measuredConfiguration(st.r), [&](const Configuration& x) { return comOverSoles(st.m, x, c_S); },
-      [&](int j) { return Eigen::Vector2d(J.col(6 + j)); });
-  EXPECT_GT(scale, 0.1);  // the legs do move the soles under the CoM
-  EXPECT_LT(worst, 1e-6 * scale);
-  // a translation of the base moves CoM and soles alike
-  EXPECT_LT(J.leftCols<3>().norm(), 1e-9);
+    const Vec3 c_S = c.contactConstraints().settings().copCentre();
+    const auto& J = c.feetCentringJacobian();
+    ASSERT_EQ(J.cols(), 6 + st.m.dofs());
+    const auto [worst, scale] = jointColumnsAgainstCentralDifferences(
+        measuredConfiguration(st.r), [&](const Configuration& x) { return comOverSoles(st.m, x, c_S, w); },
+        [&](int j) { return Eigen::Vector2d(J.col(6 + j)); });
+    EXPECT_GT(scale, 0.1) << w.transpose();  // the legs do move the soles under the CoM
+    EXPECT_LT(worst, 1e-6 * scale) << w.transpose();
+    // a translation of the base moves CoM and soles alike
+    EXPECT_LT(J.leftCols<3>().norm(), 1e-9) << w.transpose();
+  }
+  // weights that are not a point between the soles are refused
+  FlightController c(st.m, control::FlightControllerSettings{});
+  ContactCommand contact;
+  contact.com_sole_weights = Eigen::Vector2d(0.7, 0.7);
+  EXPECT_THROW(c.step(0.0, st.r, st.status, st.ref, contact, st.out, st.diag), InputError);
 }
 
 // A landing posture after a failure may lie outside the §4.7 limits (torso pitch −20° against −14°; the model

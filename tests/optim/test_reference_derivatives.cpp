@@ -36,7 +36,8 @@ Eigen::VectorXd stepSizes(const optim::ReferenceProblem& p) {
 
 }  // namespace
 
-// Also with the landing rows (sole normals, sole heights, CoM over the soles' centre).
+// Also with the landing rows (sole normals, sole heights, CoM over the soles' centre, or over one sole for
+// half the failure cases).
 TEST(ReferenceDerivatives, ConstraintJacobianMatchesCentralDifferences) {
   const auto& in = test::defaultInputs();
   std::mt19937 rng(7);
@@ -44,6 +45,7 @@ TEST(ReferenceDerivatives, ConstraintJacobianMatchesCentralDifferences) {
     for (const auto failed : test::failureCases(in.model)) {
       optim::ReferenceSettings settings;
       settings.landing = landing;
+      if (failed && *failed % 2 == 0) settings.landing_com_sole_weights = Eigen::Vector2d(1.0, 0.0);
       auto p = test::makeProblem(in, failed, settings);
       if (landing) {
         EXPECT_EQ(p->ng(), p->landingRowOffset() + optim::ReferenceProblem::kLandingRows);

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "optim_test_support.hpp"
 
 using namespace jetsim;
@@ -208,5 +209,40 @@ TEST(ReferenceSolutions, LandingPosturesOfTheHealthyRobotAndAfterAnArmJetLoss) {
     if (failed) {
       EXPECT_EQ(sol.x[p->thrustOffset() + *failed], 0.0) << name;
     }
+  }
+}
+
+// After a back-jet loss the landing posture puts the CoM over the sole on the lost jet's side
+// (`--landing-com-over-sole`, roll and pitch within 20° of the initial guess): it solves, with the soles level
+// and at one height, the CoM within its box of that sole's centre (checked here from the model's frames, not
+// the problem's own rows), balanced, collision free and the failed jet off.
+TEST(ReferenceSolutions, OneSoleLandingPosturesAfterABackJetLoss) {
+  const auto& in = test::defaultInputs();
+  for (const int failed : {2, 3}) {
+    optim::ReferenceSettings settings;
+    settings.landing = true;
+    settings.tilt_range_rad = 20.0 * M_PI / 180.0;
+    const int sole = failed == 2 ? 0 : 1;  // chest_l → l_sole, chest_r → r_sole
+    settings.landing_com_sole_weights = sole == 0 ? Eigen::Vector2d(1.0, 0.0) : Eigen::Vector2d(0.0, 1.0);
+    const std::string name = test::caseName(in.model, failed);
+    auto p = test::makeProblem(in, failed, settings);
+    const optim::ReferenceSolution sol = optim::solveReference(*p);
+    ASSERT_TRUE(sol.success) << name << ": " << sol.status;
+    dynamics::FloatingBaseDynamics dyn(in.model);
+    dyn.setConfiguration(p->configuration(sol.x));
+    const SE3 X_L = dyn.framePose(*in.model.frameIndex(settings.landing_soles[0]));
+    const SE3 X_R = dyn.framePose(*in.model.frameIndex(settings.landing_soles[1]));
+    const Vec3 c = (sole == 0 ? X_L : X_R).act(settings.landing_sole_centre_S);
+    const Vec3 c_other = (sole == 0 ? X_R : X_L).act(settings.landing_sole_centre_S);
+    const Vec3 e = dyn.com() - c;
+    EXPECT_LE(std::max(std::abs(e.x()), std::abs(e.y())), settings.landing_com_box_m + 1e-7) << name;
+    EXPECT_GT((dyn.com() - c_other).head<2>().norm(), 0.2) << name;  // a wide stance: the other sole is off to the side
+    EXPECT_LE(std::abs(X_L.p.z() - X_R.p.z()), 1e-3 + 1e-7) << name;
+    EXPECT_GE(X_L.R(2, 2), std::cos(1.0 * M_PI / 180.0)) << name;
+    EXPECT_GE(X_R.R(2, 2), std::cos(1.0 * M_PI / 180.0)) << name;
+    EXPECT_LE(sol.L_dot.squaredNorm(), settings.epsilon * (1.0 + 1e-6)) << name;
+    EXPECT_GE(sol.self_collision_min_m, -1e-7) << name;
+    EXPECT_GE(sol.exhaust_cone_min_m, -1e-7) << name;
+    EXPECT_EQ(sol.x[p->thrustOffset() + failed], 0.0) << name;
   }
 }

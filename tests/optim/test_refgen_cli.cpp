@@ -65,15 +65,27 @@ TEST(RefgenCli, RegeneratesThePrecomputedReference) {
   expectRegenerates("scenarios/references/jet-humanoid/chest_l_jet_turbine.json", "chest_l_jet_turbine", "");
 }
 
-// The shipped landing postures after an arm-jet loss (scenarios/references/jet-humanoid/landing/) are what
-// `refgen --landing` computes.
+// The shipped landing postures (scenarios/references/jet-humanoid/landing/) are what `refgen --landing`
+// computes: after an arm-jet loss with the CoM over the soles' mid-point, after a back-jet loss over the sole on
+// the lost jet's side (--landing-com-over-sole, roll and pitch within 20° of the initial guess).
 TEST(RefgenCli, RegeneratesThePrecomputedLandingPostures) {
-  for (const std::string jet : {"l_arm_jet_turbine", "r_arm_jet_turbine"}) {
-    const std::string file = "scenarios/references/jet-humanoid/landing/" + jet + ".json";
-    expectRegenerates(file, jet, " --landing");
+  struct Case {
+    std::string jet, options;
+    double w_left;
+  };
+  for (const Case& c :
+       {Case{"l_arm_jet_turbine", " --landing", 0.5}, Case{"r_arm_jet_turbine", " --landing", 0.5},
+        Case{"chest_l_jet_turbine", " --landing --landing-com-over-sole l_sole --tilt-range-deg 20", 1.0},
+        Case{"chest_r_jet_turbine", " --landing --landing-com-over-sole r_sole --tilt-range-deg 20", 0.0}}) {
+    const std::string file = "scenarios/references/jet-humanoid/landing/" + c.jet + ".json";
+    expectRegenerates(file, c.jet, c.options);
     const json stored = readJson(test::sourcePath(file));
     ASSERT_TRUE(stored.contains("landing")) << file;
-    EXPECT_EQ(stored["failed_jet"], jet);
+    EXPECT_EQ(stored["failed_jet"], c.jet);
+    EXPECT_EQ(stored["landing"]["soles"], json::array({"l_sole", "r_sole"})) << file;
+    EXPECT_EQ(stored["landing"]["com_sole_weights"], json::array({c.w_left, 1.0 - c.w_left})) << file;
+    for (int i = 0; i < 2; ++i)
+      EXPECT_LE(std::abs(stored["landing"]["com_offset_m"][i].get<double>()), 0.01 + 1e-6) << file;
   }
 }
 
@@ -134,6 +146,10 @@ TEST(RefgenCli, BadArgumentsGiveAClearError) {
        "no URDF"},
       {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing-com-box-m 0.03",
        "--landing-com-box-m applies to a landing posture only: add --landing"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing-com-over-sole l_sole",
+       "--landing-com-over-sole applies to a landing posture only: add --landing"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing --landing-com-over-sole l_foot",
+       "--landing-com-over-sole: 'l_foot' is not a landing sole (l_sole or r_sole)"},
   };
   for (const Case& c : cases) {
     const test::CliRun r = test::runJetsim(c.args);

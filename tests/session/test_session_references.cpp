@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "jetsim/common/error.hpp"
 #include "jetsim/scenario/scenario.hpp"
@@ -173,7 +174,7 @@ TEST(SessionReferences, PostFaultReferencesFromAFileSwitchAtDetection) {
 // soles. Counter-case: the same run without the landing postures touches down with the CoM 7 cm or more away.
 TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
   const scenario::Scenario sc = load("land-after-failure-right-arm.json");
-  ASSERT_EQ(sc.landing_references.size(), 2u);
+  ASSERT_EQ(sc.landing_references.size(), 4u);  // both arm jets and both back jets
   const scenario::PostFaultReferenceFile* file = nullptr;
   for (const auto& f : sc.landing_references)
     if (f.failed_jet == "r_arm_jet_turbine") file = &f;
@@ -217,6 +218,51 @@ TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
   EXPECT_GT(sum_without.ground.touchdown_com_offset_m, 0.05);
 }
 
+// After a back-jet loss three jets cannot hold the CoM over the soles' mid-point with the thrust margin; the
+// shipped landing posture puts it over the left sole (refgen --landing-com-over-sole l_sole). Seed 1 of
+// land-after-failure-left-back: the frame names that posture, and at the touchdown the CoM is within 7 cm of the
+// left sole's centre (seeds 1-20: 4.3-5.9 cm; the feet-centring task is off for this posture), the right sole a
+// wide step away. Counter-case: without the postures the CoM touches down more than 10 cm from both soles'
+// centres (seeds 1-10: 11-23 cm from the nearer one).
+TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
+  const scenario::Scenario sc = load("land-after-failure-left-back.json", {"duration_s=28"});
+  const scenario::PostFaultReferenceFile* file = nullptr;
+  for (const auto& f : sc.landing_references)
+    if (f.failed_jet == "chest_l_jet_turbine") file = &f;
+  ASSERT_NE(file, nullptr);
+  EXPECT_EQ(file->landing_com_sole_weights, Eigen::Vector2d(1.0, 0.0));
+  auto touchdown = [](session::Session& s) {  // the first frame on the ground after the land button (16 s)
+    session::TelemetryFrame first;
+    bool seen = false;
+    s.run([&](const session::TelemetryFrame& f) {
+      if (f.t > 16.0 && !seen && f.contact_phase != 0) {
+        first = f;
+        seen = true;
+      }
+    });
+    EXPECT_TRUE(seen);
+    return first;
+  };
+  auto distance = [](const session::TelemetryFrame& f, int sole) {
+    return std::hypot(f.com_sole_offset_m[2 * sole], f.com_sole_offset_m[2 * sole + 1]);
+  };
+  session::Session s(sc);
+  const session::TelemetryFrame f = touchdown(s);
+  EXPECT_EQ(f.landing_posture_jet, 2);
+  EXPECT_LT(distance(f, 0), 0.07);
+  EXPECT_GT(distance(f, 1), 0.25);
+  const session::Summary sum = s.summary();
+  ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
+  EXPECT_LT(std::max(sum.ground.touchdown_sole_tilt_deg[0], sum.ground.touchdown_sole_tilt_deg[1]), 1.0);
+
+  session::Session without(
+      load("land-after-failure-left-back.json", {"duration_s=24", "references.landing_after_fault=[]"}));
+  const session::TelemetryFrame g = touchdown(without);
+  EXPECT_EQ(g.landing_posture_jet, -1);
+  EXPECT_GT(std::min(distance(g, 0), distance(g, 1)), 0.1);
+}
+
 // A landing-posture file is read and resolved like a post-fault one: errors name the scenario key or the file.
 TEST(SessionReferences, BadLandingPostureFilesAreNamed) {
   try {
@@ -257,4 +303,33 @@ TEST(SessionReferences, BadLandingPostureFilesAreNamed) {
   EXPECT_NE(swapped.find("is not a landing posture"), std::string::npos) << swapped;
   const std::string swapped_back = error({"references.post_fault=[\"" + landing + "\"]"});
   EXPECT_NE(swapped_back.find("list it under references.landing_after_fault"), std::string::npos) << swapped_back;
+  // a one-sole posture's weights and soles (refgen --landing-com-over-sole): bad ones are named
+  std::string one_sole;
+  {
+    std::ifstream in(test::sourcePath("scenarios/references/jet-humanoid/landing/chest_l_jet_turbine.json"));
+    one_sole.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  auto variant = [&](const std::string& name, const std::string& from, const std::string& to) {
+    std::string text = one_sole;
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    std::ofstream(dir + "/" + name) << text;
+    return "references.landing_after_fault=[\"" + dir + "/" + name + "\"]";
+  };
+  const std::string weights_key = "\"com_sole_weights\": [\n      1.0,\n      0.0\n    ]";
+  const std::string weights = error({variant("weights.json", weights_key, "\"com_sole_weights\": [1.0, 0.5]")});
+  EXPECT_NE(weights.find("weights.json: landing.com_sole_weights: the two weights must sum to 1"), std::string::npos)
+      << weights;
+  const std::string negative = error({variant("negative.json", weights_key, "\"com_sole_weights\": [1.5, -0.5]")});
+  EXPECT_NE(negative.find("landing.com_sole_weights[1]"), std::string::npos) << negative;
+  const std::string soles_key = "\"soles\": [\n      \"l_sole\",\n      \"r_sole\"\n    ]";
+  const std::string soles_override = variant("soles.json", soles_key, "\"soles\": [\"l_foot\", \"r_sole\"]");
+  try {
+    session::Session bad(load("land-after-failure-left-back.json", {soles_override}));
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("soles.json: landing.soles"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("are not the controller's soles"), std::string::npos) << e.what();
+  }
 }

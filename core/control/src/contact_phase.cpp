@@ -208,7 +208,8 @@ void FlightController::addSharedSettle() {
   settle_sigma_ =
       std::clamp((s.settle_cop_ratio_hi - settle_ratio_) / (s.settle_cop_ratio_hi - s.settle_cop_ratio_lo), 0.0, 1.0);
 
-  // c: the mid-point of the soles' CoP-rectangle centres
+  // c: the mid-point of the soles' CoP-rectangle centres, also after a one-sole landing posture (at the sole the
+  // posture puts the CoM over, the load moved to that sole and the robot tipped over its edge: docs/ground.md)
   Vec3 c = Vec3::Zero();
   for (int i = 0; i < 2; ++i) c += 0.5 * (X_F_[i].p + X_F_[i].R * c_S);
 
@@ -284,24 +285,31 @@ void FlightController::addFeetLevelling(double scale) {
   H.bottomRightCorner(nj_, nj_).noalias() += w * (dz_s.transpose() * dz_s);
   g.tail(nj_).noalias() += (w * dz_offset) * dz_s.transpose();
 
-  // the CoM over the soles: d/dt (p_G − c)_xy → −k (p_G − c)_xy, c = ½ Σ (p_F + R_F c_S)
-  const double w_c =
-      scale * (landing_posture_ ? settings_.weight_feet_centring_landing_posture : settings_.weight_feet_centring);
-  if (w_c <= 0.0) return;
+  const bool one_sole = std::abs(com_sole_weights_[0] - com_sole_weights_[1]) > 1e-9;
+  const double w_c = scale * (!landing_posture_ ? settings_.weight_feet_centring
+                              : one_sole        ? settings_.weight_feet_centring_one_sole_posture
+                                                : settings_.weight_feet_centring_landing_posture);
+  addCentring(problem_, w_c, settings_.feet_centring_gain);
+}
+
+void FlightController::addCentring(qp::Problem& P, double w, double k) {
+  // the CoM over the soles: d/dt (p_G − c)_xy → −k (p_G − c)_xy, c = Σ w_i (p_F + R_F c_S); ṡ is the last nj_
+  // entries of both QPs' decision vectors
+  if (w <= 0.0) return;
   const Vec3 c_S = contact_rows_.settings().copCentre();
   centring_J_ = dyn_.comJacobian().topRows<2>();
   Vec3 c = Vec3::Zero();
   for (int i = 0; i < 2; ++i) {
     const Vec3 r = X_F_[i].R * c_S;  // v_c = v_F + ω_F × r
-    c += 0.5 * (X_F_[i].p + r);
-    centring_J_.noalias() -= 0.5 * J_F_[i].topRows<2>();
-    centring_J_.noalias() += 0.5 * skew(r).topRows<2>() * J_F_[i].bottomRows<3>();
+    const double w_i = com_sole_weights_[i];
+    c += w_i * (X_F_[i].p + r);
+    centring_J_.noalias() -= w_i * J_F_[i].topRows<2>();
+    centring_J_.noalias() += w_i * skew(r).topRows<2>() * J_F_[i].bottomRows<3>();
   }
   const auto J_s = centring_J_.rightCols(nj_);
-  const Eigen::Vector2d offset =
-      centring_J_.leftCols<6>() * nu_.head<6>() + settings_.feet_centring_gain * (dyn_.com() - c).head<2>();
-  H.bottomRightCorner(nj_, nj_).noalias() += w_c * (J_s.transpose() * J_s);
-  g.tail(nj_).noalias() += w_c * (J_s.transpose() * offset);
+  const Eigen::Vector2d offset = centring_J_.leftCols<6>() * nu_.head<6>() + k * (dyn_.com() - c).head<2>();
+  P.H.bottomRightCorner(nj_, nj_).noalias() += w * (J_s.transpose() * J_s);
+  P.g.tail(nj_).noalias() += w * (J_s.transpose() * offset);
 }
 
 }  // namespace jetsim::control

@@ -118,6 +118,7 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(feet_level_gain, "feet_level_gain");
   requireNonNegative(weight_feet_centring, "weight_feet_centring");
   requireNonNegative(weight_feet_centring_landing_posture, "weight_feet_centring_landing_posture");
+  requireNonNegative(weight_feet_centring_one_sole_posture, "weight_feet_centring_one_sole_posture");
   requireNonNegative(landing_posture_limit_margin_deg, "landing_posture_limit_margin_deg");
   requireNonNegative(feet_centring_gain, "feet_centring_gain");
   requireNonNegative(weight_settle_cop, "weight_settle_cop");
@@ -283,12 +284,18 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   if ((contact.both_feet || contact.feet_level > 0.0) && !hasFeet())
     throwInputError("FlightController::step", "the model has no sole frames '" + settings_.left_sole_frame + "' and '" +
                                                   settings_.right_sole_frame + "' for the contact phase");
+  {
+    const Eigen::Vector2d& w = contact.com_sole_weights;
+    if (!w.allFinite() || w.minCoeff() < 0.0 || std::abs(w.sum() - 1.0) > 1e-9)
+      throwInputError("FlightController::step", "ContactCommand::com_sole_weights must be ≥ 0 and sum to 1");
+  }
   if (!initialized_) reset(readings);
 
   readState(readings);  // q, ν, T → dynamics (A, Λ, J_CMM, I_c)
   contact_ = contact.both_feet;
   landing_ = contact.landing;
   landing_posture_ = contact.landing_posture;
+  com_sole_weights_ = contact.com_sole_weights;
   const double posture_margin = settings_.landing_posture_limit_margin_deg * kDegToRad;
   for (int j = 0; j < nj_; ++j) {
     s_lo_[j] = landing_ ? s_min_land_[j] : s_min_[j];

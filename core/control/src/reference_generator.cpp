@@ -357,6 +357,9 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
     landing_roll_last_ = rpy[0];
     landing_pitch_last_ = rpy[1];
     raw_.landing_posture_jet = landing_posture->jet;
+    raw_.landing_com_sole_weights = landing_posture->com_sole_weights;
+  } else {
+    raw_.landing_com_sole_weights = Eigen::Vector2d(0.5, 0.5);
   }
 
   bool level_hold = false;

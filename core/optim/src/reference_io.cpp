@@ -310,6 +310,7 @@ std::string referenceJson(ReferenceProblem& problem, const ReferenceSolution& so
                     {"sole_height_difference_m", geo.height_difference_m},
                     {"com_offset_m", json::array({geo.com_offset_m.x(), geo.com_offset_m.y()})},
                     {"com_box_m", s.landing_com_box_m},
+                    {"com_sole_weights", json::array({s.landing_com_sole_weights[0], s.landing_com_sole_weights[1]})},
                     {"leg_range", s.landing_leg_range}};
   }
   return j.dump(2) + "\n";

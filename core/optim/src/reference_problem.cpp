@@ -77,6 +77,9 @@ void ReferenceSettings::validate(const std::string& where) const {
     if (!(landing_leg_range > 0.0 && landing_leg_range <= 1.0))
       throwInputError(where, "landing_leg_range must be in (0, 1]");
     if (!landing_sole_centre_S.allFinite()) throwInputError(where, "landing_sole_centre_S must be finite");
+    const Eigen::Vector2d& w = landing_com_sole_weights;
+    if (!w.allFinite() || w.minCoeff() < 0.0 || std::abs(w.sum() - 1.0) > 1e-9)
+      throwInputError(where, "landing_com_sole_weights must be two numbers ≥ 0 that sum to 1");
   }
 }
 
@@ -574,7 +577,8 @@ void ReferenceProblem::constraints(const Eigen::VectorXd& x, Eigen::VectorXd& g)
       g[row++] = n_sole_[i].y();
     }
     g[row++] = p_sole_[0].z() - p_sole_[1].z();
-    const Vec3 e = p_G_ - 0.5 * (c_sole_[0] + c_sole_[1]);
+    const Eigen::Vector2d& w = settings_.landing_com_sole_weights;
+    const Vec3 e = p_G_ - (w[0] * c_sole_[0] + w[1] * c_sole_[1]);
     g[row++] = e.x();
     g[row++] = e.y();
   }
@@ -620,8 +624,9 @@ void ReferenceProblem::constraintJacobian(const Eigen::VectorXd& x, Eigen::Matri
       J.row(row++) = J_n_sole_[i].row(1);
     }
     J.row(row++) = J_p_sole_[0].row(2) - J_p_sole_[1].row(2);
-    J.row(row++) = J_G_.row(0) - 0.5 * (J_c_sole_[0].row(0) + J_c_sole_[1].row(0));
-    J.row(row++) = J_G_.row(1) - 0.5 * (J_c_sole_[0].row(1) + J_c_sole_[1].row(1));
+    const Eigen::Vector2d& w = settings_.landing_com_sole_weights;
+    J.row(row++) = J_G_.row(0) - (w[0] * J_c_sole_[0].row(0) + w[1] * J_c_sole_[1].row(0));
+    J.row(row++) = J_G_.row(1) - (w[0] * J_c_sole_[0].row(1) + w[1] * J_c_sole_[1].row(1));
   }
   // Base translation never enters a constraint; clear round-off there so the dense form matches the structure.
   J.leftCols<3>().setZero();
@@ -652,7 +657,8 @@ ReferenceProblem::LandingGeometry ReferenceProblem::landingGeometry(const Eigen:
   update(x);
   for (int i = 0; i < 2; ++i) out.sole_tilt_rad[i] = std::acos(std::clamp(n_sole_[i].z(), -1.0, 1.0));
   out.height_difference_m = p_sole_[0].z() - p_sole_[1].z();
-  out.com_offset_m = (p_G_ - 0.5 * (c_sole_[0] + c_sole_[1])).head<2>();
+  const Eigen::Vector2d& w = settings_.landing_com_sole_weights;
+  out.com_offset_m = (p_G_ - (w[0] * c_sole_[0] + w[1] * c_sole_[1])).head<2>();
   return out;
 }
 

@@ -262,6 +262,7 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
             "feet_level_gain",
             "weight_feet_centring",
             "weight_feet_centring_landing_posture",
+            "weight_feet_centring_one_sole_posture",
             "feet_centring_gain"});
   const OptionalKeys keys{r, j, path};
   auto vec = [&](const char* key, Vec3& out) {
@@ -314,6 +315,7 @@ void readController(const Reader& r, const json& j, control::FlightControllerSet
   keys.nonneg("feet_level_gain", c.feet_level_gain);
   keys.nonneg("weight_feet_centring", c.weight_feet_centring);
   keys.nonneg("weight_feet_centring_landing_posture", c.weight_feet_centring_landing_posture);
+  keys.nonneg("weight_feet_centring_one_sole_posture", c.weight_feet_centring_one_sole_posture);
   keys.nonneg("feet_centring_gain", c.feet_centring_gain);
   if (j.contains("schedule")) {
     const json& s = j["schedule"];
@@ -654,6 +656,26 @@ PostFaultReferenceFile readPostFaultReferenceFile(const std::string& path) {
   }
   f.rpy_rad = r.vec3(j["rpy_rad"], "rpy_rad");
   f.landing = j.contains("landing");
+  if (f.landing) {
+    const json& l = j["landing"];
+    if (!l.is_object()) r.fail("landing", "expected an object, got " + brief(l));
+    if (l.contains("soles")) {
+      const json& soles = l["soles"];
+      if (!soles.is_array() || soles.size() != 2) r.fail("landing.soles", "expected two sole frame names");
+      for (std::size_t i = 0; i < 2; ++i)
+        f.landing_soles.push_back(r.text(soles[i], Reader::element("landing.soles", i)));
+    }
+    if (l.contains("com_sole_weights")) {
+      const json& w = l["com_sole_weights"];
+      if (!w.is_array() || w.size() != 2) r.fail("landing.com_sole_weights", "expected two numbers, got " + brief(w));
+      for (std::size_t i = 0; i < 2; ++i)
+        f.landing_com_sole_weights[static_cast<Eigen::Index>(i)] =
+            r.nonNegative(w[i], Reader::element("landing.com_sole_weights", i));
+      if (std::abs(f.landing_com_sole_weights.sum() - 1.0) > 1e-6)
+        r.fail("landing.com_sole_weights", "the two weights must sum to 1");
+      if (f.landing_soles.empty()) r.fail("landing.soles", "missing: com_sole_weights needs the soles it weights");
+    }
+  }
   return f;
 }
 

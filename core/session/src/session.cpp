@@ -173,6 +173,18 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
                         "controlled joint \"" + m.joints[static_cast<std::size_t>(j)].name + "\" is missing");
     r.roll_rad = f.rpy_rad[0];
     r.pitch_rad = f.rpy_rad[1];
+    r.com_sole_weights = f.landing_com_sole_weights;
+    if (!f.landing_soles.empty()) {  // the weights are (left, right) for the controller
+      const std::string& left = scenario_.controller.left_sole_frame;
+      const std::string& right = scenario_.controller.right_sole_frame;
+      if (f.landing_soles[0] == right && f.landing_soles[1] == left) {
+        r.com_sole_weights = f.landing_com_sole_weights.reverse();
+      } else if (f.landing_soles[0] != left || f.landing_soles[1] != right) {
+        throwInputError(key + ": " + f.path + ": landing.soles",
+                        "[\"" + f.landing_soles[0] + "\", \"" + f.landing_soles[1] +
+                            "\"] are not the controller's soles (\"" + left + "\", \"" + right + "\")");
+      }
+    }
     return r;
   };
   for (const scenario::PostFaultReferenceFile& f : scenario_.post_fault_references)
@@ -500,6 +512,7 @@ bool Session::tick() {
   contact_cmd_.landing = reference_generator_->landing();
   frame_.landing_posture_jet = reference_generator_->raw().landing_posture_jet;
   contact_cmd_.landing_posture = frame_.landing_posture_jet >= 0;
+  contact_cmd_.com_sole_weights = reference_generator_->raw().landing_com_sole_weights;
   frame_.landing = reference_generator_->landing();
   frame_.takeoff = pilot_.takeoff;
 

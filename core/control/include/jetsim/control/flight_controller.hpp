@@ -163,6 +163,10 @@ struct FlightControllerSettings {
   /// landing_posture). The posture puts the CoM over level soles; the levelling task alone leaves the legs
   /// free to level the soles anywhere under it (docs/ground.md, "Landing posture after a failure").
   double weight_feet_centring_landing_posture = 1000.0;
+  /// The same for a landing posture that puts the CoM over one sole (ContactCommand::com_sole_weights off the
+  /// mid-point; refgen --landing-com-over-sole, after a back-jet loss). Off by default: at 1000 fewer of those
+  /// landings stood (docs/ground.md, "One-sole landing posture after a back-jet loss").
+  double weight_feet_centring_one_sole_posture = 0.0;
   /// While landing, the joints between the base and the soles get this fraction of the model's limits
   /// instead of the §4.7 ones (legs ×0.2 keep the feet from levelling under a base tilted by a failure).
   double landing_leg_limit_scale = 0.9;
@@ -205,6 +209,9 @@ struct ContactCommand {
   /// every joint's limits widen to contain s_d ± landing_posture_limit_margin_deg (the widening stops at the
   /// model's range; a limit is never narrowed).
   bool landing_posture = false;
+  /// The point the feet-centring task keeps the CoM over, c = w_L c_L + w_R c_R of the soles' CoP-rectangle
+  /// centres: the landing posture's weights (ReferenceGenerator), the mid-point otherwise.
+  Eigen::Vector2d com_sole_weights = Eigen::Vector2d(0.5, 0.5);
 };
 
 struct FlightDiagnostics {
@@ -299,6 +306,9 @@ class FlightController {
   /// Settling with a jet lost: the jets keep the share of the weight the soles cannot balance
   /// (FlightControllerSettings::settle_share_after_fault); sets settle_sigma_.
   void addSharedSettle();
+  /// The CoM over the soles, ‖P_xy (J_G − J_c) ν(ṡ) + k (p_G − c)‖² with c the ContactCommand's weighted
+  /// point of the soles' centres; ṡ the last nj_ entries of P's decision vector.
+  void addCentring(qp::Problem& P, double w, double k);
   /// w·½‖A_r (Ṫ + k T)‖² over rows [first_row, first_row + rows) of the jet map (weight_contact_jet_moment,
   /// contact_jet_moment_gain): the jets' moment about the CoM decays while standing.
   void addJetMomentDecay(int first_row, int rows);
@@ -367,6 +377,7 @@ class FlightController {
   Eigen::VectorXd s_min_land_, s_max_land_;  // joint limits while landing
   Eigen::VectorXd s_lo_, s_hi_;              // this step's joint limits (flight, landing or landing posture)
   bool landing_ = false, landing_posture_ = false;
+  Eigen::Vector2d com_sole_weights_ = Eigen::Vector2d(0.5, 0.5);  // ContactCommand::com_sole_weights
   Eigen::VectorXi holds_sole_;  // per joint: 1 if it moves a sole relative to the base (held while standing)
   double row_violation_ = 0.0;
   bool shared_settle_ = false;                             // the shared settle ran this step

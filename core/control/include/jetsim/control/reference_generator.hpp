@@ -92,6 +92,8 @@ struct PostFaultReference {
   double roll_rad = 0.0;   ///< base roll reference
   double pitch_rad = 0.0;  ///< base pitch reference
   std::string source;      ///< file it came from (for messages and the summary)
+  /// a landing posture: the CoM is over w_L c_L + w_R c_R of the left and right soles' centres
+  Eigen::Vector2d com_sole_weights = Eigen::Vector2d(0.5, 0.5);
 };
 
 struct ReferenceGeneratorSettings {
@@ -163,6 +165,7 @@ struct RawReferences {
   Eigen::VectorXd s_d;
   int post_fault_jet = -1;       ///< jet whose post-fault references are in use, −1 none
   int landing_posture_jet = -1;  ///< jet whose landing posture is in use, −1 none
+  Eigen::Vector2d landing_com_sole_weights = Eigen::Vector2d(0.5, 0.5);  ///< that posture's (left, right) weights
 };
 
 class ReferenceGenerator {

@@ -80,16 +80,18 @@ struct ReferenceSettings {
   double constraint_tolerance = 1e-9;  // Ipopt constr_viol_tol (unscaled)
   int print_level = 0;                 // Ipopt print_level (0 = silent)
   // Landing posture (this project, not in the spec): with `landing`, rows keep both soles level (their
-  // normals' x, y components within ±sin(landing_sole_tilt_rad)), at one height and the CoM over the mid-point
-  // c of the soles' centres (|(p_G − c)_x|, |(p_G − c)_y| ≤ landing_com_box_m); the joints that move a sole get
-  // landing_leg_range of their model range about its middle instead of the §6.4 leg bounds, the torso and arms
-  // the §6.4 table's unscaled range (with its 0.2–0.5 fractions no single-jet failure has a solution; with
-  // the whole range an arm-jet failure has one, a back-jet failure still none: docs/ground.md).
+  // normals' x, y components within ±sin(landing_sole_tilt_rad)), at one height and the CoM over the point
+  // c = Σ_i w_i c_i of the soles' centres (|(p_G − c)_x|, |(p_G − c)_y| ≤ landing_com_box_m; w =
+  // landing_com_sole_weights, the mid-point by default, (1, 0) puts the CoM over the first sole); the joints that move
+  // a sole get landing_leg_range of their model range about its middle instead of the §6.4 leg bounds, the torso and
+  // arms the §6.4 table's unscaled range (with its 0.2–0.5 fractions no single-jet failure has a solution; with the
+  // whole range an arm-jet failure has one, a back-jet failure still none: docs/ground.md).
   bool landing = false;
   std::string landing_soles[2] = {"l_sole", "r_sole"};
   Vec3 landing_sole_centre_S = Vec3(0.025, 0.0025, 0.0);  // sole centre in the sole frame: the controller's CoP box
   double landing_sole_tilt_rad = 0.5 * M_PI / 180.0;
   double landing_com_box_m = 0.01;
+  Eigen::Vector2d landing_com_sole_weights = Eigen::Vector2d(0.5, 0.5);  // w_i ≥ 0, Σ w_i = 1
   double landing_leg_range = 0.9;
   void validate(const std::string& where) const;
 };

@@ -103,6 +103,10 @@ struct PostFaultReferenceFile {
   std::vector<double> joint_positions_rad;  ///< same order as joint_names
   Vec3 rpy_rad = Vec3::Zero();              ///< roll, pitch, yaw of the base
   bool landing = false;                     ///< a landing posture (the file has refgen --landing's "landing")
+  /// a landing posture's landing.soles and landing.com_sole_weights: the CoM is over Σ w_i c_i of the soles'
+  /// centres (default the mid-point; refgen --landing-com-over-sole puts it over one sole)
+  std::vector<std::string> landing_soles;
+  Eigen::Vector2d landing_com_sole_weights = Eigen::Vector2d(0.5, 0.5);
 };
 
 /// Reads the references the controller needs from a jetsim-references/1 file; throws InputError
