@@ -154,11 +154,12 @@ TEST(ContactPhase, FeetCentringColumnsMatchFiniteDifferences) {
   Standing st;
   st.perturb(11, 0.3, Vec3(0.1, -0.05, 0.4));
   for (Vec6& w : st.r.wrench_feet_W) w.setZero();  // in the air
-  for (const Eigen::Vector2d w : {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(1.0, 0.0)}) {
+  for (const Eigen::Vector2d& w : {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(1.0, 0.0)}) {
     const bool one_sole = w[0] != w[1];
     control::FlightControllerSettings settings;
     settings.weight_feet_centring = one_sole ? 0.0 : 200.0;  // off by default
     settings.weight_feet_centring_one_sole_posture = one_sole ? 200.0 : 0.0;
+    settings.weight_feet_centring_landing_posture = 0.0;  // a one-sole posture must take its own weight
     FlightController c(st.m, settings);
     ContactCommand contact;
     contact.landing = true;

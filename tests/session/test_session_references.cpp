@@ -221,7 +221,7 @@ TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
 // After a back-jet loss three jets cannot hold the CoM over the soles' mid-point with the thrust margin; the
 // shipped landing posture puts it over the left sole (refgen --landing-com-over-sole l_sole). Seed 1 of
 // land-after-failure-left-back: the frame names that posture, and at the touchdown the CoM is within 7 cm of the
-// left sole's centre (seeds 1-20: 4.3-5.9 cm; the feet-centring task is off for this posture), the right sole a
+// left sole's centre (seeds 1-20: 4.5-5.9 cm; the feet-centring task is off for this posture), the right sole a
 // wide step away. Counter-case: without the postures the CoM touches down more than 10 cm from both soles'
 // centres (seeds 1-10: 11-23 cm from the nearer one).
 TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
@@ -261,6 +261,37 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   const session::TelemetryFrame g = touchdown(without);
   EXPECT_EQ(g.landing_posture_jet, -1);
   EXPECT_GT(std::min(distance(g, 0), distance(g, 1)), 0.1);
+
+  // The posture's weights reach the controller: with the one-sole centring weight on, the feet-centring task
+  // brings the CoM over the left sole's centre before the touchdown; the same file with its soles listed the
+  // other way round (and the weights with them) means the same sole.
+  const std::string centred = "controller.weight_feet_centring_one_sole_posture=1000";
+  session::Session on(load("land-after-failure-left-back.json", {"duration_s=27", centred}));
+  const session::TelemetryFrame h = touchdown(on);
+  EXPECT_LT(distance(h, 0), 0.015);
+  std::string text;
+  {
+    std::ifstream in(test::sourcePath("scenarios/references/jet-humanoid/landing/chest_l_jet_turbine.json"));
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"\"soles\": [\n      \"l_sole\",\n      \"r_sole\"\n    ]",
+                                            "\"soles\": [\"r_sole\", \"l_sole\"]"},
+        {"\"com_sole_weights\": [\n      1.0,\n      0.0\n    ]", "\"com_sole_weights\": [0.0, 1.0]"}}) {
+    const std::size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  }
+  const std::string dir = test::binaryPath("test-one-sole-posture");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/reversed.json") << text;
+  session::Session reversed(
+      load("land-after-failure-left-back.json",
+           {"duration_s=27", centred, "references.landing_after_fault=[\"" + dir + "/reversed.json\"]"}));
+  const session::TelemetryFrame k = touchdown(reversed);
+  EXPECT_EQ(k.landing_posture_jet, 2);
+  EXPECT_LT(distance(k, 0), 0.015);
+  EXPECT_GT(distance(k, 1), 0.25);
 }
 
 // A landing-posture file is read and resolved like a post-fault one: errors name the scenario key or the file.
@@ -323,7 +354,13 @@ TEST(SessionReferences, BadLandingPostureFilesAreNamed) {
       << weights;
   const std::string negative = error({variant("negative.json", weights_key, "\"com_sole_weights\": [1.5, -0.5]")});
   EXPECT_NE(negative.find("landing.com_sole_weights[1]"), std::string::npos) << negative;
+  const std::string three = error({variant("three.json", weights_key, "\"com_sole_weights\": [1, 0, 0]")});
+  EXPECT_NE(three.find("three.json: landing.com_sole_weights: expected two numbers"), std::string::npos) << three;
+  const std::string word = error({variant("word.json", weights_key, "\"com_sole_weights\": \"left\"")});
+  EXPECT_NE(word.find("word.json: landing.com_sole_weights: expected two numbers"), std::string::npos) << word;
   const std::string soles_key = "\"soles\": [\n      \"l_sole\",\n      \"r_sole\"\n    ]";
+  const std::string no_soles = error({variant("no_soles.json", ",\n    " + soles_key, "")});
+  EXPECT_NE(no_soles.find("no_soles.json: landing.soles: missing"), std::string::npos) << no_soles;
   const std::string soles_override = variant("soles.json", soles_key, "\"soles\": [\"l_foot\", \"r_sole\"]");
   try {
     session::Session bad(load("land-after-failure-left-back.json", {soles_override}));

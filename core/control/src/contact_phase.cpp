@@ -294,7 +294,7 @@ void FlightController::addFeetLevelling(double scale) {
 
 void FlightController::addCentring(qp::Problem& P, double w, double k) {
   // the CoM over the soles: d/dt (p_G − c)_xy → −k (p_G − c)_xy, c = Σ w_i (p_F + R_F c_S); ṡ is the last nj_
-  // entries of both QPs' decision vectors
+  // entries of P's decision vector (the flight QP's (Ṫ, ṡ) and the contact QP's (Ṫ, ḟ_c, ṡ) alike)
   if (w <= 0.0) return;
   const Vec3 c_S = contact_rows_.settings().copCentre();
   centring_J_ = dyn_.comJacobian().topRows<2>();

@@ -187,6 +187,10 @@ ReferenceGenerator::ReferenceGenerator(int n_joints, int n_jets, const Reference
                         "posture has " + std::to_string(r.s.size()) + " joints, the robot " + std::to_string(nj_));
       if (!r.s.allFinite() || !std::isfinite(r.roll_rad) || !std::isfinite(r.pitch_rad))
         throwInputError(where, "non-finite joint position or attitude");
+      const Eigen::Vector2d& w = r.com_sole_weights;
+      if (!w.allFinite() || w.minCoeff() < 0.0 || std::abs(w.sum() - 1.0) > 1e-9)
+        throwInputError(
+            where, "com_sole_weights must be ≥ 0 and sum to 1, got " + numberText(w[0]) + " and " + numberText(w[1]));
     }
   const double Ts = settings_.Ts;
   com_filter_ = MinimumJerkFilter(3, settings_.com_settling_s, Ts);
@@ -209,6 +213,7 @@ void ReferenceGenerator::reset(const Vec3& com, const Mat3& R_WB, const Eigen::V
   raw_.rpy_ref = rpyFromRotation(R_WB);
   raw_.s_d = s0;
   raw_.post_fault_jet = raw_.landing_posture_jet = -1;
+  raw_.landing_com_sole_weights = Eigen::Vector2d(0.5, 0.5);
   landing_blend_active_ = false;
   tau_r_ = 0.0;
   waypoint_count_ = 0;

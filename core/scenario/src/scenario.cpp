@@ -673,6 +673,7 @@ PostFaultReferenceFile readPostFaultReferenceFile(const std::string& path) {
             r.nonNegative(w[i], Reader::element("landing.com_sole_weights", i));
       if (std::abs(f.landing_com_sole_weights.sum() - 1.0) > 1e-6)
         r.fail("landing.com_sole_weights", "the two weights must sum to 1");
+      f.landing_com_sole_weights /= f.landing_com_sole_weights.sum();  // the controller checks the sum to 1e-9
       if (f.landing_soles.empty()) r.fail("landing.soles", "missing: com_sole_weights needs the soles it weights");
     }
   }
