@@ -50,7 +50,7 @@ FailureLanding judgeFailureLanding(const session::Session& s) {
   const session::Summary sum = s.summary();
   const session::Summary::Ground& g = sum.ground;
   FailureLanding out;
-  char line[400];
+  char line[512];
   if (!g.touchdown_t_s) {
     std::snprintf(line, sizeof line, "no touchdown (%s)", sum.failure_reason.value_or("").c_str());
     out.text = line;
@@ -65,9 +65,10 @@ FailureLanding judgeFailureLanding(const session::Session& s) {
   out.standing_at_end = sum.survived;
   const double* phase_s = g.after_touchdown_phase_s;
   std::snprintf(line, sizeof line,
-                "touchdown %.2f s at %.3f m/s, soles within %.1f deg, no fall for %.2f s (both feet %.2f s, one foot "
-                "%.2f s, flight %.2f s): %s",
-                t_d, g.touchdown_speed_mps, tilt, stood, phase_s[2], phase_s[1], phase_s[0],
+                "touchdown %.2f s at %.3f m/s, soles within %.1f deg, CoM %.3f / %.3f m from the left / right sole, "
+                "no fall for %.2f s (both feet %.2f s, one foot %.2f s, flight %.2f s): %s",
+                t_d, g.touchdown_speed_mps, tilt, g.touchdown_com_sole_distance_m[0],
+                g.touchdown_com_sole_distance_m[1], stood, phase_s[2], phase_s[1], phase_s[0],
                 out.met ? "met" : "NOT MET");
   out.text = line;
   return out;

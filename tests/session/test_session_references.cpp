@@ -255,6 +255,10 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
   EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
   EXPECT_LT(std::max(sum.ground.touchdown_sole_tilt_deg[0], sum.ground.touchdown_sole_tilt_deg[1]), 1.0);
+  // the summary keeps the same distances (at its touchdown step)
+  EXPECT_NEAR(sum.ground.touchdown_com_sole_distance_m[0], distance(f, 0), 0.01);
+  EXPECT_NEAR(sum.ground.touchdown_com_sole_distance_m[1], distance(f, 1), 0.01);
+  EXPECT_GT(sum.ground.touchdown_com_offset_m, 0.1);  // from the soles' mid-point
 
   session::Session without(
       load("land-after-failure-left-back.json", {"duration_s=24", "references.landing_after_fault=[]"}));

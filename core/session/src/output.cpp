@@ -131,6 +131,9 @@ std::string summaryJson(const Summary& s) {
          g.touchdown_t_s ? nlohmann::ordered_json({g.touchdown_sole_tilt_deg[0], g.touchdown_sole_tilt_deg[1]})
                          : nullptr},
         {"touchdown_com_offset_m", g.touchdown_t_s ? nlohmann::ordered_json(g.touchdown_com_offset_m) : nullptr},
+        {"touchdown_com_sole_distance_m", g.touchdown_t_s ? nlohmann::ordered_json({g.touchdown_com_sole_distance_m[0],
+                                                                                    g.touchdown_com_sole_distance_m[1]})
+                                                          : nullptr},
         {"max_contact_row_violation_cmd", g.max_row_violation_cmd},
         {"max_contact_row_violation_meas", g.max_row_violation_meas},
         {"after_touchdown_s", g.touchdown_t_s ? nlohmann::ordered_json({{"flight", g.after_touchdown_phase_s[0]},

@@ -476,6 +476,8 @@ bool Session::tick() {
       g.touchdown_sole_tilt_deg[1] = frame_.sole_tilt_deg[1];
       const double* d = frame_.com_sole_offset_m;  // p_G − ½ (c_L + c_R)
       g.touchdown_com_offset_m = std::hypot(0.5 * (d[0] + d[2]), 0.5 * (d[1] + d[3]));
+      g.touchdown_com_sole_distance_m[0] = std::hypot(d[0], d[1]);
+      g.touchdown_com_sole_distance_m[1] = std::hypot(d[2], d[3]);
     }
     if (g.touchdown_t_s)
       g.after_touchdown_phase_s[static_cast<int>(contact_state_.phase())] += 1.0 / scenario_.rates.control_hz;

@@ -174,6 +174,9 @@ struct Summary {
     double touchdown_sole_tilt_deg[2] = {0.0, 0.0};
     /// horizontal distance of the CoM from the mid-point of the soles' CoP-rectangle centres at touchdown
     double touchdown_com_offset_m = 0.0;
+    /// horizontal distance of the CoM from each sole's CoP-rectangle centre (left, right) at touchdown: a
+    /// one-sole landing posture puts the CoM over one of them
+    double touchdown_com_sole_distance_m[2] = {0.0, 0.0};
     double max_row_violation_cmd = 0.0;   ///< max (C f̂_c − d) over contact steps (≤ 0: every row held)
     double max_row_violation_meas = 0.0;  ///< the same rows on the measured wrenches of feet in contact
     /// control steps from the landing's touchdown on, in seconds, by contact phase (flight, one foot, both
