@@ -25,6 +25,12 @@ scenario::Scenario load(const std::string& name, const std::vector<std::string>&
   return scenario::loadScenario(test::sourcePath("scenarios/" + name), overrides);
 }
 
+/// The text of the shipped one-sole landing posture after a left-back jet loss.
+std::string leftBackLandingPostureText() {
+  std::ifstream in(test::sourcePath("scenarios/references/jet-humanoid/landing/chest_l_jet_turbine.json"));
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 /// Runs to the end and keeps the frame at each requested time (nearest control step).
 std::vector<session::TelemetryFrame> framesAt(session::Session& s, const std::vector<double>& times) {
   std::vector<session::TelemetryFrame> out(times.size());
@@ -273,11 +279,7 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   session::Session on(load("land-after-failure-left-back.json", {"duration_s=27", centred}));
   const session::TelemetryFrame h = touchdown(on);
   EXPECT_LT(distance(h, 0), 0.015);
-  std::string text;
-  {
-    std::ifstream in(test::sourcePath("scenarios/references/jet-humanoid/landing/chest_l_jet_turbine.json"));
-    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
+  std::string text = leftBackLandingPostureText();
   for (const auto& [from, to] :
        {std::pair<std::string, std::string>{"\"soles\": [\n      \"l_sole\",\n      \"r_sole\"\n    ]",
                                             "\"soles\": [\"r_sole\", \"l_sole\"]"},
@@ -339,11 +341,7 @@ TEST(SessionReferences, BadLandingPostureFilesAreNamed) {
   const std::string swapped_back = error({"references.post_fault=[\"" + landing + "\"]"});
   EXPECT_NE(swapped_back.find("list it under references.landing_after_fault"), std::string::npos) << swapped_back;
   // a one-sole posture's weights and soles (refgen --landing-com-over-sole): bad ones are named
-  std::string one_sole;
-  {
-    std::ifstream in(test::sourcePath("scenarios/references/jet-humanoid/landing/chest_l_jet_turbine.json"));
-    one_sole.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
+  const std::string one_sole = leftBackLandingPostureText();
   auto variant = [&](const std::string& name, const std::string& from, const std::string& to) {
     std::string text = one_sole;
     const std::size_t at = text.find(from);
