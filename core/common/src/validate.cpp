@@ -27,6 +27,16 @@ void requireNonNegative(const std::string& where, const char* field, double valu
                     std::string("field '") + field + "' = " + numberText(value) + ": expected a finite value >= 0");
 }
 
+bool convexWeights(const Eigen::Vector2d& w) {
+  return w.allFinite() && w.minCoeff() >= 0.0 && std::abs(w.sum() - 1.0) <= 1e-9;
+}
+
+void requireConvexWeights(const std::string& where, const char* field, const Eigen::Vector2d& w) {
+  if (!convexWeights(w))
+    throwInputError(where, std::string("field '") + field + "' = [" + numberText(w[0]) + ", " + numberText(w[1]) +
+                               "]: expected two finite weights >= 0 that sum to 1");
+}
+
 bool parseFiniteNumber(const std::string& text, double& out) {
   std::size_t used = 0;
   double v = 0.0;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/common/validate.hpp"
 
 namespace jetsim::control {
 namespace {
@@ -284,11 +285,8 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   if ((contact.both_feet || contact.feet_level > 0.0) && !hasFeet())
     throwInputError("FlightController::step", "the model has no sole frames '" + settings_.left_sole_frame + "' and '" +
                                                   settings_.right_sole_frame + "' for the contact phase");
-  {
-    const Eigen::Vector2d& w = contact.com_sole_weights;
-    if (!w.allFinite() || w.minCoeff() < 0.0 || std::abs(w.sum() - 1.0) > 1e-9)
-      throwInputError("FlightController::step", "ContactCommand::com_sole_weights must be ≥ 0 and sum to 1");
-  }
+  if (!convexWeights(contact.com_sole_weights))  // (the check alone: no message built in the loop)
+    requireConvexWeights("FlightController::step: ContactCommand", "com_sole_weights", contact.com_sole_weights);
   if (!initialized_) reset(readings);
 
   readState(readings);  // q, ν, T → dynamics (A, Λ, J_CMM, I_c)

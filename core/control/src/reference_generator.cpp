@@ -187,10 +187,7 @@ ReferenceGenerator::ReferenceGenerator(int n_joints, int n_jets, const Reference
                         "posture has " + std::to_string(r.s.size()) + " joints, the robot " + std::to_string(nj_));
       if (!r.s.allFinite() || !std::isfinite(r.roll_rad) || !std::isfinite(r.pitch_rad))
         throwInputError(where, "non-finite joint position or attitude");
-      const Eigen::Vector2d& w = r.com_sole_weights;
-      if (!w.allFinite() || w.minCoeff() < 0.0 || std::abs(w.sum() - 1.0) > 1e-9)
-        throwInputError(
-            where, "com_sole_weights must be ≥ 0 and sum to 1, got " + numberText(w[0]) + " and " + numberText(w[1]));
+      requireConvexWeights(where, "com_sole_weights", r.com_sole_weights);
     }
   const double Ts = settings_.Ts;
   com_filter_ = MinimumJerkFilter(3, settings_.com_settling_s, Ts);

@@ -12,6 +12,7 @@
 #include <set>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/common/validate.hpp"
 #include "jetsim/optim/reference_generator.hpp"
 
 namespace jetsim::optim {
@@ -77,9 +78,7 @@ void ReferenceSettings::validate(const std::string& where) const {
     if (!(landing_leg_range > 0.0 && landing_leg_range <= 1.0))
       throwInputError(where, "landing_leg_range must be in (0, 1]");
     if (!landing_sole_centre_S.allFinite()) throwInputError(where, "landing_sole_centre_S must be finite");
-    const Eigen::Vector2d& w = landing_com_sole_weights;
-    if (!w.allFinite() || w.minCoeff() < 0.0 || std::abs(w.sum() - 1.0) > 1e-9)
-      throwInputError(where, "landing_com_sole_weights must be two numbers ≥ 0 that sum to 1");
+    requireConvexWeights(where, "landing_com_sole_weights", landing_com_sole_weights);
   }
 }
 
