@@ -43,8 +43,9 @@ optim::ReferenceFiles robotFiles(const std::string& robot) {
 int cmdRefgen(const std::vector<std::string>& args) {
   std::string robot, failed, out, urdf, config, posture;
   bool have_failed = false;
-  std::string landing_flag;  // a landing option given (it needs --landing)
-  std::string com_sole;      // --landing-com-over-sole
+  std::string landing_flag;      // a landing option given (it needs --landing)
+  std::string com_sole;          // --landing-com-over-sole
+  double com_sole_weight = 1.0;  // --landing-com-sole-weight
   optim::ReferenceSettings settings;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -89,6 +90,11 @@ int cmdRefgen(const std::vector<std::string>& args) {
     } else if (a == "--landing-sole-tilt-deg") {
       settings.landing_sole_tilt_rad = parseNumber(a, value("--landing-sole-tilt-deg")) * M_PI / 180.0;
       landing_flag = a;
+    } else if (a == "--landing-com-sole-weight") {
+      com_sole_weight = parseNumber(a, value("--landing-com-sole-weight"));
+      if (!(com_sole_weight >= 0.0 && com_sole_weight <= 1.0))
+        throwInputError("jetsim refgen: --landing-com-sole-weight", "expected a weight in [0, 1]");
+      landing_flag = a;
     } else if (a == "--verbose") {
       settings.print_level = 5;
     } else {
@@ -100,11 +106,13 @@ int cmdRefgen(const std::vector<std::string>& args) {
   if (out.empty()) throwInputError("jetsim refgen", "missing --out FILE.json");
   if (!landing_flag.empty() && !settings.landing)
     throwInputError("jetsim refgen", landing_flag + " applies to a landing posture only: add --landing");
+  if (com_sole.empty() && com_sole_weight != 1.0)
+    throwInputError("jetsim refgen", "--landing-com-sole-weight needs --landing-com-over-sole");
   if (!com_sole.empty()) {
     if (com_sole == settings.landing_soles[0]) {
-      settings.landing_com_sole_weights = Eigen::Vector2d(1.0, 0.0);
+      settings.landing_com_sole_weights = Eigen::Vector2d(com_sole_weight, 1.0 - com_sole_weight);
     } else if (com_sole == settings.landing_soles[1]) {
-      settings.landing_com_sole_weights = Eigen::Vector2d(0.0, 1.0);
+      settings.landing_com_sole_weights = Eigen::Vector2d(1.0 - com_sole_weight, com_sole_weight);
     } else {
       throwInputError("jetsim refgen: --landing-com-over-sole", "'" + com_sole + "' is not a landing sole (" +
                                                                     settings.landing_soles[0] + " or " +
@@ -151,14 +159,16 @@ const CommandRegistration kRegistration{
      "         [--urdf FILE] [--config REFGEN.json] [--initial-posture FILE] [--epsilon E]\n"
      "         [--regularization W] [--thrust-margin M]\n"
      "         [--tilt-range-deg D] [--max-iter N] [--verbose]\n"
-     "         [--landing [--landing-com-box-m B] [--landing-sole-tilt-deg D] [--landing-com-over-sole SOLE]]\n"
+     "         [--landing [--landing-com-box-m B] [--landing-sole-tilt-deg D] [--landing-com-over-sole SOLE\n"
+     "                    [--landing-com-sole-weight W]]]\n"
      "      offline reference generator: hovering posture, attitude and thrusts with one jet lost (or none),\n"
      "      solved with Ipopt; ROBOT_DIR holds model.urdf (or --urdf), jets.json, joints.json, refgen.json;\n"
      "      --thrust-margin M: healthy jets T <= (1 - M) T_max (default 0.1; 0 = the spec's T_max), so that the\n"
      "      controller keeps thrust authority; --tilt-range-deg D: roll, pitch within D of the initial guess (50)\n"
      "      --landing: a landing posture: both soles level (within D, 0.5 deg) and at one height, the CoM\n"
      "      within B (0.01 m) of the soles' centre along x and y, the legs over 0.9 of their range;\n"
-     "      --landing-com-over-sole SOLE (l_sole or r_sole): the CoM over that sole's centre instead\n"
+     "      --landing-com-over-sole SOLE (l_sole or r_sole): the CoM over that sole's centre instead, or with\n"
+     "      --landing-com-sole-weight W over W c_SOLE + (1 - W) c_other (W in [0, 1], default 1)\n"
      "      exit code 0 solved, 4 Ipopt did not succeed (the file is written anyway), 1 bad input\n",
      cmdRefgen, 30}};
 }  // namespace

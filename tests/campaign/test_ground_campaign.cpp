@@ -8,9 +8,8 @@
 //     both feet, still (the CoM moves < 1 cm), with every jet at idle and no body but the feet on the ground,
 //     in at least 18 of the 20 (see the test);
 //   - land-after-failure-*.json (each of the four jets), seeds 1-10: the issue's criteria (touchdown slower
-//     than 0.7 m/s, both soles within 5° of level, no fall for 5 s after the touchdown): every touchdown is
-//     within the limits in 39 of the 40, the whole criteria are met in 35; the test guards 39 touchdowns and
-//     at least 34 met, and prints the time after each touchdown by contact phase; issue 10 stays open.
+//     than 0.7 m/s, both soles within 5° of level, no fall for 5 s after the touchdown), guarded at their
+//     measured level (see the test), with the time after each touchdown by contact phase printed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -82,8 +81,9 @@ FailureLanding judgeFailureLanding(const session::Session& s) {
 // After the right-arm jet loss 9 of the 10 runs meet the criteria (slower than 0.7 m/s, both soles within 5°, no
 // fall for 5 s after the touchdown) and are still up at 66 s, about 10.7 s after the touchdown (seed 4 touches
 // down with the CoM 5.6 cm off and falls 1.7 s later); the test requires 8 of each. After the left-back jet loss
-// (the one-sole posture, CoM over the left sole) all 10 meet them and 8 are still up at 66 s; the test requires
-// 9 and 7. The test guards 19 touchdowns within the limits and 17 runs meeting the criteria, and prints every run.
+// (the one-sole posture: the CoM a tenth of the way from the left sole to the right one) all 10 meet them and
+// all 10 are still up at 66 s; the test requires 9 of each. The test guards 19 touchdowns within the limits and
+// 17 runs meeting the criteria, and prints every run.
 TEST(PaperFromGround, SeedsOneToTen) {
   int touchdowns_ok = 0, met = 0, standing_at_end = 0, met_arm = 0, standing_at_end_arm = 0, met_back = 0,
       standing_at_end_back = 0;
@@ -131,7 +131,7 @@ TEST(PaperFromGround, SeedsOneToTen) {
   EXPECT_GE(met_arm, 8);
   EXPECT_GE(standing_at_end_arm, 8);
   EXPECT_GE(met_back, 9);
-  EXPECT_GE(standing_at_end_back, 7);
+  EXPECT_GE(standing_at_end_back, 9);
 }
 
 namespace {
@@ -264,12 +264,12 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
 // land-after-failure-{left-arm,right-arm,left-back,right-back}.json over seeds 1-10 against the issue's
 // criteria for a landing after a failure (touchdown slower than 0.7 m/s, both soles within 5°, no fall for 5 s).
 // Every run lands through the optimizer's landing posture for the lost jet (references.landing_after_fault): after
-// an arm-jet loss the CoM over the soles' mid-point, after a back-jet loss over the sole on the lost jet's side
-// (three jets cannot hold it over the mid-point with the thrust margin; docs/ground.md "One-sole landing posture
-// after a back-jet loss"). All 40 runs meet the criteria; all 20 arm runs and 17 of the 20 back-jet runs are still
-// up at 40 s. The test guards 39 touchdowns within the limits, 38 runs meeting the criteria, 19 of each group and
-// 19 arm runs and 15 back-jet runs up at the end, and prints every run. Counter-case: the same 40 runs with the
-// healthy landing's uniform settle (settle_share_after_fault=false), which meets the criteria in 11 of the arm runs
+// an arm-jet loss the CoM over the soles' mid-point, after a back-jet loss a tenth of the way from the sole on the
+// lost jet's side to the other one, in a wide stance (three jets cannot hold it over the mid-point with the thrust
+// margin; docs/ground.md "One-sole landing posture after a back-jet loss"). All 40 runs meet the criteria and are
+// still up at 40 s. The test guards 39 touchdowns within the limits, 38 runs meeting the criteria, 19 of each
+// group and 19 arm runs and 18 back-jet runs up at the end, and prints every run. Counter-case: the same 40 runs with
+// the healthy landing's uniform settle (settle_share_after_fault=false), which meets the criteria in 11 of the arm runs
 // (every left-arm one) and none of the back-jet runs; the shared settle must meet them in at least 25 more runs.
 TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
   const FailureLandings shared = failureLandings("", "land-after-failure");
@@ -282,6 +282,6 @@ TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
   EXPECT_GE(shared.met_arm, 19);
   EXPECT_GE(shared.standing_at_end_arm, 19);
   EXPECT_GE(shared.met_back, 19);
-  EXPECT_GE(shared.standing_at_end_back, 15);
+  EXPECT_GE(shared.standing_at_end_back, 18);
   EXPECT_GE(shared.met - uniform.met, 25);
 }

@@ -36,8 +36,8 @@ Eigen::VectorXd stepSizes(const optim::ReferenceProblem& p) {
 
 }  // namespace
 
-// Also with the landing rows (sole normals, sole heights, CoM over the soles' centre, or over one sole for
-// half the failure cases).
+// Also with the landing rows (sole normals, sole heights, CoM over the soles' centre, or over the point 0.9 c_L +
+// 0.1 c_R for half the failure cases).
 TEST(ReferenceDerivatives, ConstraintJacobianMatchesCentralDifferences) {
   const auto& in = test::defaultInputs();
   std::mt19937 rng(7);
@@ -45,7 +45,7 @@ TEST(ReferenceDerivatives, ConstraintJacobianMatchesCentralDifferences) {
     for (const auto failed : test::failureCases(in.model)) {
       optim::ReferenceSettings settings;
       settings.landing = landing;
-      if (failed && *failed % 2 == 0) settings.landing_com_sole_weights = Eigen::Vector2d(1.0, 0.0);
+      if (failed && *failed % 2 == 0) settings.landing_com_sole_weights = Eigen::Vector2d(0.9, 0.1);
       auto p = test::makeProblem(in, failed, settings);
       if (landing) {
         EXPECT_EQ(p->ng(), p->landingRowOffset() + optim::ReferenceProblem::kLandingRows);

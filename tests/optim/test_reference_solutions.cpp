@@ -212,18 +212,22 @@ TEST(ReferenceSolutions, LandingPosturesOfTheHealthyRobotAndAfterAnArmJetLoss) {
   }
 }
 
-// After a back-jet loss the landing posture puts the CoM over the sole on the lost jet's side
-// (`--landing-com-over-sole`, roll and pitch within 20° of the initial guess): it solves, with the soles level
-// and at one height, the CoM within its box of that sole's centre (checked here from the model's frames, not
-// the problem's own rows), balanced, collision free and the failed jet off.
+// After a back-jet loss the landing posture puts the CoM near the sole on the lost jet's side, a tenth of the
+// way to the other sole (`--landing-com-over-sole` with `--landing-com-sole-weight 0.9`, roll and pitch within
+// 20° of the initial guess): it solves, with the soles level and at one height, the CoM within its box of that
+// point (checked here from the model's frames, not the problem's own rows) and between the soles of a wide
+// stance, balanced, collision free and the failed jet off.
 TEST(ReferenceSolutions, OneSoleLandingPosturesAfterABackJetLoss) {
+  // the shipped postures' weights (refgen --landing-com-over-sole SOLE --landing-com-sole-weight 0.9): the CoM a
+  // tenth of the way from the sole on the lost jet's side to the other one, between the soles
   const auto& in = test::defaultInputs();
   for (const int failed : {2, 3}) {
     optim::ReferenceSettings settings;
     settings.landing = true;
     settings.tilt_range_rad = 20.0 * M_PI / 180.0;
     const int sole = failed == 2 ? 0 : 1;  // chest_l → l_sole, chest_r → r_sole
-    settings.landing_com_sole_weights = sole == 0 ? Eigen::Vector2d(1.0, 0.0) : Eigen::Vector2d(0.0, 1.0);
+    const double w = 0.9;                  // as the CLI sets them: (w, 1 − w) (Ipopt's path depends on the last bit)
+    settings.landing_com_sole_weights = sole == 0 ? Eigen::Vector2d(w, 1.0 - w) : Eigen::Vector2d(1.0 - w, w);
     const std::string name = test::caseName(in.model, failed);
     auto p = test::makeProblem(in, failed, settings);
     const optim::ReferenceSolution sol = optim::solveReference(*p);
@@ -232,11 +236,17 @@ TEST(ReferenceSolutions, OneSoleLandingPosturesAfterABackJetLoss) {
     dyn.setConfiguration(p->configuration(sol.x));
     const SE3 X_L = dyn.framePose(*in.model.frameIndex(settings.landing_soles[0]));
     const SE3 X_R = dyn.framePose(*in.model.frameIndex(settings.landing_soles[1]));
-    const Vec3 c = (sole == 0 ? X_L : X_R).act(settings.landing_sole_centre_S);
-    const Vec3 c_other = (sole == 0 ? X_R : X_L).act(settings.landing_sole_centre_S);
+    const Vec3 c_near = (sole == 0 ? X_L : X_R).act(settings.landing_sole_centre_S);
+    const Vec3 c_far = (sole == 0 ? X_R : X_L).act(settings.landing_sole_centre_S);
+    const Vec3 c = w * c_near + (1.0 - w) * c_far;  // from the model's frames, not from the problem's rows
     const Vec3 e = dyn.com() - c;
     EXPECT_LE(std::max(std::abs(e.x()), std::abs(e.y())), settings.landing_com_box_m + 1e-7) << name;
-    EXPECT_GT((dyn.com() - c_other).head<2>().norm(), 0.2) << name;  // a wide stance: the other sole is off to the side
+    // a wide stance (the other sole off to the side) with the CoM between the soles, nearer the lost jet's side
+    const Eigen::Vector2d axis = (c_far - c_near).head<2>();
+    EXPECT_GT(axis.norm(), 0.2) << name;
+    const double t = (dyn.com() - c_near).head<2>().dot(axis) / axis.squaredNorm();
+    EXPECT_GT(t, 0.0) << name;
+    EXPECT_LT(t, 0.25) << name;
     EXPECT_LE(std::abs(X_L.p.z() - X_R.p.z()), 1e-3 + 1e-7) << name;
     EXPECT_GE(X_L.R(2, 2), std::cos(1.0 * M_PI / 180.0)) << name;
     EXPECT_GE(X_R.R(2, 2), std::cos(1.0 * M_PI / 180.0)) << name;

@@ -66,8 +66,9 @@ TEST(RefgenCli, RegeneratesThePrecomputedReference) {
 }
 
 // The shipped landing postures (scenarios/references/jet-humanoid/landing/) are what `refgen --landing`
-// computes: after an arm-jet loss with the CoM over the soles' mid-point, after a back-jet loss over the sole on
-// the lost jet's side (--landing-com-over-sole, roll and pitch within 20° of the initial guess).
+// computes: after an arm-jet loss with the CoM over the soles' mid-point, after a back-jet loss over the point a
+// tenth of the way from the sole on the lost jet's side to the other (--landing-com-over-sole with
+// --landing-com-sole-weight 0.9, roll and pitch within 20° of the initial guess).
 TEST(RefgenCli, RegeneratesThePrecomputedLandingPostures) {
   struct Case {
     std::string jet, options;
@@ -75,15 +76,20 @@ TEST(RefgenCli, RegeneratesThePrecomputedLandingPostures) {
   };
   for (const Case& c :
        {Case{"l_arm_jet_turbine", " --landing", 0.5}, Case{"r_arm_jet_turbine", " --landing", 0.5},
-        Case{"chest_l_jet_turbine", " --landing --landing-com-over-sole l_sole --tilt-range-deg 20", 1.0},
-        Case{"chest_r_jet_turbine", " --landing --landing-com-over-sole r_sole --tilt-range-deg 20", 0.0}}) {
+        Case{"chest_l_jet_turbine",
+             " --landing --landing-com-over-sole l_sole --landing-com-sole-weight 0.9 --tilt-range-deg 20", 0.9},
+        Case{"chest_r_jet_turbine",
+             " --landing --landing-com-over-sole r_sole --landing-com-sole-weight 0.9 --tilt-range-deg 20",
+             1.0 - 0.9}}) {
     const std::string file = "scenarios/references/jet-humanoid/landing/" + c.jet + ".json";
     expectRegenerates(file, c.jet, c.options);
     const json stored = readJson(test::sourcePath(file));
     ASSERT_TRUE(stored.contains("landing")) << file;
     EXPECT_EQ(stored["failed_jet"], c.jet);
     EXPECT_EQ(stored["landing"]["soles"], json::array({"l_sole", "r_sole"})) << file;
-    EXPECT_EQ(stored["landing"]["com_sole_weights"], json::array({c.w_left, 1.0 - c.w_left})) << file;
+    ASSERT_EQ(stored["landing"]["com_sole_weights"].size(), 2u) << file;
+    EXPECT_NEAR(stored["landing"]["com_sole_weights"][0].get<double>(), c.w_left, 1e-12) << file;
+    EXPECT_NEAR(stored["landing"]["com_sole_weights"][1].get<double>(), 1.0 - c.w_left, 1e-12) << file;
     for (int i = 0; i < 2; ++i)
       EXPECT_LE(std::abs(stored["landing"]["com_offset_m"][i].get<double>()), 0.01 + 1e-6) << file;
   }
@@ -150,6 +156,13 @@ TEST(RefgenCli, BadArgumentsGiveAClearError) {
        "--landing-com-over-sole applies to a landing posture only: add --landing"},
       {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing --landing-com-over-sole l_foot",
        "--landing-com-over-sole: 'l_foot' is not a landing sole (l_sole or r_sole)"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out +
+           " --landing --landing-com-over-sole l_sole --landing-com-sole-weight 1.5",
+       "--landing-com-sole-weight: expected a weight in [0, 1]"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing --landing-com-sole-weight 0.9",
+       "--landing-com-sole-weight needs --landing-com-over-sole"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing-com-sole-weight 0.9",
+       "--landing-com-sole-weight applies to a landing posture only: add --landing"},
   };
   for (const Case& c : cases) {
     const test::CliRun r = test::runJetsim(c.args);

@@ -31,6 +31,15 @@ std::string leftBackLandingPostureText() {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
+/// The text of a posture file's "com_sole_weights" key and its array, as the file spells them.
+std::string weightsKeyText(const std::string& text) {
+  const std::size_t from = text.find("\"com_sole_weights\": [");
+  const std::size_t to = text.find(']', from);
+  EXPECT_NE(from, std::string::npos);
+  EXPECT_NE(to, std::string::npos);
+  return from == std::string::npos || to == std::string::npos ? std::string("?") : text.substr(from, to + 1 - from);
+}
+
 /// Runs to the end and keeps the frame at each requested time (nearest control step).
 std::vector<session::TelemetryFrame> framesAt(session::Session& s, const std::vector<double>& times) {
   std::vector<session::TelemetryFrame> out(times.size());
@@ -225,18 +234,19 @@ TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
 }
 
 // After a back-jet loss three jets cannot hold the CoM over the soles' mid-point with the thrust margin; the
-// shipped landing posture puts it over the left sole (refgen --landing-com-over-sole l_sole). Seed 1 of
-// land-after-failure-left-back: the frame names that posture, and at the touchdown the CoM is within 7 cm of the
-// left sole's centre (seeds 1-20: 4.5-5.9 cm; the feet-centring task is off for this posture), the right sole a
-// wide step away. Counter-case: without the postures the CoM touches down more than 10 cm from both soles'
-// centres (seeds 1-10: 11-23 cm from the nearer one).
+// shipped landing posture puts it near the left sole, at 0.9 c_L + 0.1 c_R (refgen --landing-com-over-sole l_sole
+// --landing-com-sole-weight 0.9). Seed 1 of land-after-failure-left-back: the frame names that posture, and at
+// the touchdown the CoM is within 10 cm of the left sole's centre (seeds 1-10: 5.5-8.6 cm; the feet-centring task
+// is off for this posture), the right sole a wide step away. Counter-case: without the postures the CoM touches
+// down more than 10 cm from both soles' centres (seeds 1-10: 11-23 cm from the nearer one).
 TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   const scenario::Scenario sc = load("land-after-failure-left-back.json", {"duration_s=28"});
   const scenario::PostFaultReferenceFile* file = nullptr;
   for (const auto& f : sc.landing_references)
     if (f.failed_jet == "chest_l_jet_turbine") file = &f;
   ASSERT_NE(file, nullptr);
-  EXPECT_EQ(file->landing_com_sole_weights, Eigen::Vector2d(1.0, 0.0));
+  EXPECT_NEAR(file->landing_com_sole_weights[0], 0.9, 1e-12);
+  EXPECT_NEAR(file->landing_com_sole_weights[1], 0.1, 1e-12);
   auto touchdown = [](session::Session& s) {  // the first frame on the ground after the land button (16 s)
     session::TelemetryFrame first;
     bool seen = false;
@@ -252,11 +262,16 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   auto distance = [](const session::TelemetryFrame& f, int sole) {
     return std::hypot(f.com_sole_offset_m[2 * sole], f.com_sole_offset_m[2 * sole + 1]);
   };
+  // from the posture's point 0.9 c_L + 0.1 c_R: p_G − c = 0.9 (p_G − c_L) + 0.1 (p_G − c_R)
+  auto from_point = [](const session::TelemetryFrame& f) {
+    const double* d = f.com_sole_offset_m;
+    return std::hypot(0.9 * d[0] + 0.1 * d[2], 0.9 * d[1] + 0.1 * d[3]);
+  };
   session::Session s(sc);
   const session::TelemetryFrame f = touchdown(s);
   EXPECT_EQ(f.landing_posture_jet, 2);
-  EXPECT_LT(distance(f, 0), 0.07);
-  EXPECT_GT(distance(f, 1), 0.25);
+  EXPECT_LT(distance(f, 0), 0.1);  // the CoM nearer the lost jet's sole than without the postures (below)
+  EXPECT_GT(distance(f, 1), 0.2);
   const session::Summary sum = s.summary();
   ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
   EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
@@ -273,17 +288,17 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   EXPECT_GT(std::min(distance(g, 0), distance(g, 1)), 0.1);
 
   // The posture's weights reach the controller: with the one-sole centring weight on, the feet-centring task
-  // brings the CoM over the left sole's centre before the touchdown; the same file with its soles listed the
-  // other way round (and the weights with them) means the same sole.
+  // brings the CoM over the posture's point before the touchdown; the same file with its soles listed the
+  // other way round (and the weights with them) means the same point.
   const std::string centred = "controller.weight_feet_centring_one_sole_posture=1000";
   session::Session on(load("land-after-failure-left-back.json", {"duration_s=27", centred}));
   const session::TelemetryFrame h = touchdown(on);
-  EXPECT_LT(distance(h, 0), 0.015);
+  EXPECT_LT(from_point(h), 0.015);
   std::string text = leftBackLandingPostureText();
   for (const auto& [from, to] :
        {std::pair<std::string, std::string>{"\"soles\": [\n      \"l_sole\",\n      \"r_sole\"\n    ]",
                                             "\"soles\": [\"r_sole\", \"l_sole\"]"},
-        {"\"com_sole_weights\": [\n      1.0,\n      0.0\n    ]", "\"com_sole_weights\": [0.0, 1.0]"}}) {
+        {weightsKeyText(text), "\"com_sole_weights\": [0.1, 0.9]"}}) {
     const std::size_t at = text.find(from);
     ASSERT_NE(at, std::string::npos) << from;
     text.replace(at, from.size(), to);
@@ -296,8 +311,8 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
            {"duration_s=27", centred, "references.landing_after_fault=[\"" + dir + "/reversed.json\"]"}));
   const session::TelemetryFrame k = touchdown(reversed);
   EXPECT_EQ(k.landing_posture_jet, 2);
-  EXPECT_LT(distance(k, 0), 0.015);
-  EXPECT_GT(distance(k, 1), 0.25);
+  EXPECT_LT(from_point(k), 0.015);
+  EXPECT_GT(distance(k, 1), 0.2);
 }
 
 // A landing-posture file is read and resolved like a post-fault one: errors name the scenario key or the file.
@@ -350,7 +365,7 @@ TEST(SessionReferences, BadLandingPostureFilesAreNamed) {
     std::ofstream(dir + "/" + name) << text;
     return "references.landing_after_fault=[\"" + dir + "/" + name + "\"]";
   };
-  const std::string weights_key = "\"com_sole_weights\": [\n      1.0,\n      0.0\n    ]";
+  const std::string weights_key = weightsKeyText(one_sole);
   const std::string weights = error({variant("weights.json", weights_key, "\"com_sole_weights\": [1.0, 0.5]")});
   EXPECT_NE(weights.find("weights.json: landing.com_sole_weights: the two weights must sum to 1"), std::string::npos)
       << weights;
