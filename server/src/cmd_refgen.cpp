@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 
 #include "commands.hpp"
 #include "jetsim/common/error.hpp"
@@ -43,9 +44,9 @@ optim::ReferenceFiles robotFiles(const std::string& robot) {
 int cmdRefgen(const std::vector<std::string>& args) {
   std::string robot, failed, out, urdf, config, posture;
   bool have_failed = false;
-  std::string landing_flag;      // a landing option given (it needs --landing)
-  std::string com_sole;          // --landing-com-over-sole
-  double com_sole_weight = 1.0;  // --landing-com-sole-weight
+  std::string landing_flag;               // a landing option given (it needs --landing)
+  std::string com_sole;                   // --landing-com-over-sole
+  std::optional<double> com_sole_weight;  // --landing-com-sole-weight
   optim::ReferenceSettings settings;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -92,7 +93,7 @@ int cmdRefgen(const std::vector<std::string>& args) {
       landing_flag = a;
     } else if (a == "--landing-com-sole-weight") {
       com_sole_weight = parseNumber(a, value("--landing-com-sole-weight"));
-      if (!(com_sole_weight >= 0.0 && com_sole_weight <= 1.0))
+      if (!(*com_sole_weight >= 0.0 && *com_sole_weight <= 1.0))
         throwInputError("jetsim refgen: --landing-com-sole-weight", "expected a weight in [0, 1]");
       landing_flag = a;
     } else if (a == "--verbose") {
@@ -106,13 +107,14 @@ int cmdRefgen(const std::vector<std::string>& args) {
   if (out.empty()) throwInputError("jetsim refgen", "missing --out FILE.json");
   if (!landing_flag.empty() && !settings.landing)
     throwInputError("jetsim refgen", landing_flag + " applies to a landing posture only: add --landing");
-  if (com_sole.empty() && com_sole_weight != 1.0)
+  if (com_sole.empty() && com_sole_weight)
     throwInputError("jetsim refgen", "--landing-com-sole-weight needs --landing-com-over-sole");
   if (!com_sole.empty()) {
+    const double w = com_sole_weight.value_or(1.0);
     if (com_sole == settings.landing_soles[0]) {
-      settings.landing_com_sole_weights = Eigen::Vector2d(com_sole_weight, 1.0 - com_sole_weight);
+      settings.landing_com_sole_weights = Eigen::Vector2d(w, 1.0 - w);
     } else if (com_sole == settings.landing_soles[1]) {
-      settings.landing_com_sole_weights = Eigen::Vector2d(1.0 - com_sole_weight, com_sole_weight);
+      settings.landing_com_sole_weights = Eigen::Vector2d(1.0 - w, w);
     } else {
       throwInputError("jetsim refgen: --landing-com-over-sole", "'" + com_sole + "' is not a landing sole (" +
                                                                     settings.landing_soles[0] + " or " +

@@ -218,8 +218,6 @@ TEST(ReferenceSolutions, LandingPosturesOfTheHealthyRobotAndAfterAnArmJetLoss) {
 // point (checked here from the model's frames, not the problem's own rows) and between the soles of a wide
 // stance, balanced, collision free and the failed jet off.
 TEST(ReferenceSolutions, OneSoleLandingPosturesAfterABackJetLoss) {
-  // the shipped postures' weights (refgen --landing-com-over-sole SOLE --landing-com-sole-weight 0.9): the CoM a
-  // tenth of the way from the sole on the lost jet's side to the other one, between the soles
   const auto& in = test::defaultInputs();
   for (const int failed : {2, 3}) {
     optim::ReferenceSettings settings;

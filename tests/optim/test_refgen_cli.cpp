@@ -159,7 +159,7 @@ TEST(RefgenCli, BadArgumentsGiveAClearError) {
       {"refgen --robot " + robot + " --failed-jet none --out " + out +
            " --landing --landing-com-over-sole l_sole --landing-com-sole-weight 1.5",
        "--landing-com-sole-weight: expected a weight in [0, 1]"},
-      {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing --landing-com-sole-weight 0.9",
+      {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing --landing-com-sole-weight 1",
        "--landing-com-sole-weight needs --landing-com-over-sole"},
       {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing-com-sole-weight 0.9",
        "--landing-com-sole-weight applies to a landing posture only: add --landing"},
