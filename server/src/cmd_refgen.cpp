@@ -92,9 +92,10 @@ int cmdRefgen(const std::vector<std::string>& args) {
       settings.landing_sole_tilt_rad = parseNumber(a, value("--landing-sole-tilt-deg")) * M_PI / 180.0;
       landing_flag = a;
     } else if (a == "--landing-com-sole-weight") {
-      com_sole_weight = parseNumber(a, value("--landing-com-sole-weight"));
+      const std::string text = value("--landing-com-sole-weight");
+      com_sole_weight = parseNumber(a, text);
       if (!(*com_sole_weight >= 0.0 && *com_sole_weight <= 1.0))
-        throwInputError("jetsim refgen: --landing-com-sole-weight", "expected a weight in [0, 1]");
+        throwInputError("jetsim refgen: --landing-com-sole-weight", "expected a weight in [0, 1], got '" + text + "'");
       landing_flag = a;
     } else if (a == "--verbose") {
       settings.print_level = 5;

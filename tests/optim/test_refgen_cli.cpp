@@ -158,7 +158,13 @@ TEST(RefgenCli, BadArgumentsGiveAClearError) {
        "--landing-com-over-sole: 'l_foot' is not a landing sole (l_sole or r_sole)"},
       {"refgen --robot " + robot + " --failed-jet none --out " + out +
            " --landing --landing-com-over-sole l_sole --landing-com-sole-weight 1.5",
-       "--landing-com-sole-weight: expected a weight in [0, 1]"},
+       "--landing-com-sole-weight: expected a weight in [0, 1], got '1.5'"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out +
+           " --landing --landing-com-over-sole l_sole --landing-com-sole-weight -0.1",
+       "--landing-com-sole-weight: expected a weight in [0, 1], got '-0.1'"},
+      {"refgen --robot " + robot + " --failed-jet none --out " + out +
+           " --landing --landing-com-over-sole l_sole --landing-com-sole-weight half",
+       "--landing-com-sole-weight: expected a number, got 'half'"},
       {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing --landing-com-sole-weight 1",
        "--landing-com-sole-weight needs --landing-com-over-sole"},
       {"refgen --robot " + robot + " --failed-jet none --out " + out + " --landing-com-sole-weight 0.9",

@@ -31,13 +31,16 @@ std::string leftBackLandingPostureText() {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-/// The text of a posture file's "com_sole_weights" key and its array, as the file spells them.
+/// The text of a posture file's "com_sole_weights" key and its array, as the file spells them (a failure, and a
+/// text no file holds, when the key is missing).
 std::string weightsKeyText(const std::string& text) {
   const std::size_t from = text.find("\"com_sole_weights\": [");
-  const std::size_t to = text.find(']', from);
-  EXPECT_NE(from, std::string::npos);
-  EXPECT_NE(to, std::string::npos);
-  return from == std::string::npos || to == std::string::npos ? std::string("?") : text.substr(from, to + 1 - from);
+  const std::size_t to = from == std::string::npos ? from : text.find(']', from);
+  if (to == std::string::npos) {
+    ADD_FAILURE() << "no \"com_sole_weights\": [...] in the landing posture file";
+    return "\"com_sole_weights\": <missing>";
+  }
+  return text.substr(from, to + 1 - from);
 }
 
 /// Runs to the end and keeps the frame at each requested time (nearest control step).

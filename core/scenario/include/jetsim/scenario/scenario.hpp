@@ -104,7 +104,8 @@ struct PostFaultReferenceFile {
   Vec3 rpy_rad = Vec3::Zero();              ///< roll, pitch, yaw of the base
   bool landing = false;                     ///< a landing posture (the file has refgen --landing's "landing")
   /// a landing posture's landing.soles and landing.com_sole_weights: the CoM is over Σ w_i c_i of the soles'
-  /// centres (default the mid-point; refgen --landing-com-over-sole puts it over one sole)
+  /// centres (default the mid-point; refgen --landing-com-over-sole [--landing-com-sole-weight W] puts it over or
+  /// near one sole)
   std::vector<std::string> landing_soles;
   Eigen::Vector2d landing_com_sole_weights = Eigen::Vector2d(0.5, 0.5);
 };
