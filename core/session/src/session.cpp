@@ -474,7 +474,7 @@ bool Session::tick() {
       g.touchdown_speed_mps = *std::max_element(descent_mps_.begin(), descent_mps_.end());
       g.touchdown_sole_tilt_deg[0] = frame_.sole_tilt_deg[0];
       g.touchdown_sole_tilt_deg[1] = frame_.sole_tilt_deg[1];
-      const double* d = frame_.com_sole_offset_m;  // p_G − ½ (c_L + c_R)
+      const double* d = frame_.com_sole_offset_m;  // (p_G − c_L)_xy, (p_G − c_R)_xy
       g.touchdown_com_offset_m = std::hypot(0.5 * (d[0] + d[2]), 0.5 * (d[1] + d[3]));
       g.touchdown_com_sole_distance_m[0] = std::hypot(d[0], d[1]);
       g.touchdown_com_sole_distance_m[1] = std::hypot(d[2], d[3]);

@@ -163,8 +163,8 @@ struct FlightControllerSettings {
   /// landing_posture). The posture puts the CoM over level soles; the levelling task alone leaves the legs
   /// free to level the soles anywhere under it (docs/ground.md, "Landing posture after a failure").
   double weight_feet_centring_landing_posture = 1000.0;
-  /// The same for a landing posture that puts the CoM over one sole (ContactCommand::com_sole_weights off the
-  /// mid-point; refgen --landing-com-over-sole, after a back-jet loss). Off by default: at 1000 fewer of those
+  /// The same for a landing posture that puts the CoM over or near one sole (ContactCommand::com_sole_weights off
+  /// the mid-point; refgen --landing-com-over-sole, after a back-jet loss). Off by default: at 1000 fewer of those
   /// landings stood (docs/ground.md, "One-sole landing posture after a back-jet loss").
   double weight_feet_centring_one_sole_posture = 0.0;
   /// While landing, the joints between the base and the soles get this fraction of the model's limits
