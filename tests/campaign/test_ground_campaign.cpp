@@ -77,13 +77,14 @@ FailureLanding judgeFailureLanding(const session::Session& s) {
 
 // The paper's timeline from the ground, then a landing from 45 s. Every seed must fly the paper's flight (a
 // fall before the landing leaves no touchdown), lift off between 1 and 5 s with the soles slipping < 2 cm,
-// and detect the fault as in hover. Both landings go through the optimizer's landing posture for the lost jet.
-// After the right-arm jet loss 9 of the 10 runs meet the criteria (slower than 0.7 m/s, both soles within 5°, no
-// fall for 5 s after the touchdown) and are still up at 66 s, about 10.7 s after the touchdown (seed 4 touches
-// down with the CoM 5.6 cm off and falls 1.7 s later); the test requires 8 of each. After the left-back jet loss
-// (the one-sole posture: the CoM a tenth of the way from the left sole to the right one) all 10 meet them and
-// all 10 are still up at 66 s; the test requires 9 of each. The test guards 19 touchdowns within the limits and
-// 17 runs meeting the criteria, and prints every run.
+// and detect the fault as in hover. Both landings go through the optimizer's landing posture for the lost jet,
+// whose blend waits while the healthy jets lack thrust headroom (after the paper's flight they sit at T_max, so
+// the blends take about 8 s). After the right-arm jet loss all 10 runs meet the criteria (slower than 0.7 m/s,
+// both soles within 5°, no fall for 5 s after the touchdown) and are still up at 66 s, about 7 s after the
+// touchdown (with the fixed 4-s blend seed 4 touched down with the CoM 5.6 cm off and fell 1.7 s later). After the
+// left-back jet loss (the one-sole posture: the CoM a tenth of the way from the left sole to the right one) all 10
+// meet them and all 10 are still up at 66 s. The issue asks that these flights survive seeds 1-10: the test requires
+// all 20 touchdowns within the limits, all 20 runs meeting the criteria and up at the end, and prints every run.
 TEST(PaperFromGround, SeedsOneToTen) {
   int touchdowns_ok = 0, met = 0, standing_at_end = 0, met_arm = 0, standing_at_end_arm = 0, met_back = 0,
       standing_at_end_back = 0;
@@ -126,12 +127,12 @@ TEST(PaperFromGround, SeedsOneToTen) {
   std::printf("[paper from the ground] %d of 20 touchdowns within the limits, %d of 20 met, %d standing at the end\n",
               touchdowns_ok, met, standing_at_end);
   RecordProperty("met", met);
-  EXPECT_GE(touchdowns_ok, 19);
-  EXPECT_GE(met, 17);
-  EXPECT_GE(met_arm, 8);
-  EXPECT_GE(standing_at_end_arm, 8);
-  EXPECT_GE(met_back, 9);
-  EXPECT_GE(standing_at_end_back, 9);
+  EXPECT_EQ(touchdowns_ok, 20);
+  EXPECT_EQ(met, 20);
+  EXPECT_EQ(met_arm, 10);
+  EXPECT_EQ(standing_at_end_arm, 10);
+  EXPECT_EQ(met_back, 10);
+  EXPECT_EQ(standing_at_end_back, 10);
 }
 
 namespace {
@@ -266,11 +267,12 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
 // Every run lands through the optimizer's landing posture for the lost jet (references.landing_after_fault): after
 // an arm-jet loss the CoM over the soles' mid-point, after a back-jet loss a tenth of the way from the sole on the
 // lost jet's side to the other one, in a wide stance (three jets cannot hold it over the mid-point with the thrust
-// margin; docs/ground.md "One-sole landing posture after a back-jet loss"). All 40 runs meet the criteria and are
-// still up at 40 s. The test guards 39 touchdowns within the limits, 38 runs meeting the criteria, 19 of each
-// group and 19 arm runs and 18 back-jet runs up at the end, and prints every run. Counter-case: the same 40 runs with
-// the healthy landing's uniform settle (settle_share_after_fault=false), which meets the criteria in 11 of the arm runs
-// (every left-arm one) and none of the back-jet runs; the shared settle must meet them in at least 25 more runs.
+// margin; docs/ground.md "One-sole landing posture after a back-jet loss"); the posture's blend waits while the
+// healthy jets lack thrust headroom. All 40 runs meet the criteria and are still up at 40 s. The test guards 39
+// touchdowns within the limits, 38 runs meeting the criteria, 19 of each group and 19 arm runs and 19 back-jet runs
+// up at the end, and prints every run. Counter-case: the same 40 runs with the healthy landing's uniform settle
+// (settle_share_after_fault=false), which meets the criteria in 8 of the arm runs (4 left-arm, 4 right-arm) and none
+// of the back-jet runs; the shared settle must meet them in at least 25 more runs.
 TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
   const FailureLandings shared = failureLandings("", "land-after-failure");
   const FailureLandings uniform = failureLandings("controller.settle_share_after_fault=false", "uniform settle");
@@ -282,6 +284,6 @@ TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
   EXPECT_GE(shared.met_arm, 19);
   EXPECT_GE(shared.standing_at_end_arm, 19);
   EXPECT_GE(shared.met_back, 19);
-  EXPECT_GE(shared.standing_at_end_back, 18);
+  EXPECT_GE(shared.standing_at_end_back, 19);
   EXPECT_GE(shared.met - uniform.met, 25);
 }

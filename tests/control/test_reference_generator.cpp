@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
 
 #include "allocation_counter.hpp"
 #include "jetsim/common/error.hpp"
@@ -387,6 +390,67 @@ TEST(ReferenceGenerator, LandingPostureAfterAFaultComesBeforeTheDescent) {
   EXPECT_THROW(ReferenceGenerator(Fixture::kJoints, Fixture::kJets, bad), InputError);
   bad = settings;
   bad.landing_posture_blend_s = -1.0;
+  EXPECT_THROW(ReferenceGenerator(Fixture::kJoints, Fixture::kJets, bad), InputError);
+}
+
+// The landing posture's blend advances at g / landing_posture_blend_s with g = clamp(h / headroom_N, blend_s /
+// blend_max_s, 1), h the healthy jets' smallest thrust headroom: with saturated jets it takes blend_max_s, with
+// headroom blend_s, in between in proportion; the descent waits for the blend's end and the settling after it.
+TEST(ReferenceGenerator, LandingPostureBlendWaitsForThrustHeadroom) {
+  control::ReferenceGeneratorSettings settings;
+  settings.landing_posture_blend_s = 2.0;
+  settings.landing_posture_blend_max_s = 4.0;
+  settings.landing_posture_blend_headroom_N = 10.0;
+  settings.landing_posture_settle_s = 0.5;
+  control::PostFaultReference r;
+  r.jet = 2;
+  r.s = Eigen::VectorXd::Constant(Fixture::kJoints, 0.5);
+  r.pitch_rad = -20.0 * kDeg;
+  settings.landing_after_fault.push_back(r);
+  PilotInput land;
+  land.land = true;
+  // β after 1 s of blending with headroom h (N), and the time from the land button to the first descent step
+  auto run = [&](double h) {
+    Fixture fx(settings);
+    fx.status[2] = 1;
+    control::GroundInput air;
+    air.clearance_m = 1.5;
+    air.thrust_headroom_N = h;
+    double t = 0.0;
+    fx.gen.step(t, land, fx.status, air, fx.out);
+    const double z0 = fx.gen.raw().p_ref.z();
+    double beta_1s = -1.0;
+    for (int i = 1; i < 1000; ++i) {
+      t += kTs;
+      fx.gen.step(t, {}, fx.status, air, fx.out);
+      if (i == 100) beta_1s = (fx.gen.raw().s_d[0] - fx.s0[0]) / (r.s[0] - fx.s0[0]);  // s_d = s0 + β (s − s0)
+      if (fx.gen.raw().p_ref.z() < z0) return std::make_pair(beta_1s, t);
+    }
+    return std::make_pair(beta_1s, -1.0);
+  };
+  const auto [beta_free, descent_free] = run(std::numeric_limits<double>::infinity());
+  const auto [beta_half, descent_half] = run(7.5);  // g = 0.75
+  const auto [beta_sat, descent_sat] = run(0.0);    // g = g_min = 0.5
+  const auto [beta_neg, descent_neg] = run(-3.0);   // a jet above its bound: g_min too
+  EXPECT_NEAR(beta_free, 0.5, 1e-9);
+  EXPECT_NEAR(beta_half, 0.375, 1e-9);
+  EXPECT_NEAR(beta_sat, 0.25, 1e-9);
+  EXPECT_NEAR(beta_neg, 0.25, 1e-9);
+  EXPECT_NEAR(descent_free, 2.0 + 0.5, 2.5 * kTs);
+  EXPECT_NEAR(descent_half, 2.0 / 0.75 + 0.5, 2.5 * kTs);
+  EXPECT_NEAR(descent_sat, 4.0 + 0.5, 2.5 * kTs);
+  settings.landing_posture_blend_headroom_N = 0.0;  // off: the blend takes blend_s whatever the headroom
+  EXPECT_NEAR(run(0.0).first, 0.5, 1e-9);
+  control::ReferenceGeneratorSettings bad = settings;
+  bad.landing_posture_blend_max_s = 1.5;
+  try {
+    ReferenceGenerator(Fixture::kJoints, Fixture::kJets, bad);
+    ADD_FAILURE() << "blend_max_s < blend_s accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("landing_posture_blend_max_s"), std::string::npos) << e.what();
+  }
+  bad = settings;
+  bad.landing_posture_blend_headroom_N = -1.0;
   EXPECT_THROW(ReferenceGenerator(Fixture::kJoints, Fixture::kJets, bad), InputError);
 }
 

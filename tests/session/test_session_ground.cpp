@@ -316,7 +316,7 @@ TEST(SessionGround, PlannedWrenchesKeepTheContactRows) {
       double worst = -1e300;
       int planned = 0;
       while (s.tick()) {
-        if (!s.summary().ground.touchdown_t_s && s.frame().t > 30.0) break;  // only runs that land
+        if (!s.summary().ground.touchdown_t_s && s.frame().t > 32.0) break;  // only runs that land
         if (s.frame().row_violation_cmd == 0.0) continue;                    // no loaded foot / no contact QP
         worst = std::max(worst, s.frame().row_violation_cmd);
         ++planned;

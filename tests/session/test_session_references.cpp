@@ -191,7 +191,9 @@ TEST(SessionReferences, PostFaultReferencesFromAFileSwitchAtDetection) {
 // reference holds its height for 5 s and then descends, and the robot touches down with its CoM over the
 // soles. Counter-case: the same run without the landing postures touches down with the CoM 7 cm or more away.
 TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
-  const scenario::Scenario sc = load("land-after-failure-right-arm.json");
+  // the blend at its fixed 4 s (the thrust-headroom wait off; LandingPostureBlendWaitsForThrustHeadroom below)
+  const scenario::Scenario sc =
+      load("land-after-failure-right-arm.json", {"references.landing_posture_blend_headroom_N=0"});
   ASSERT_EQ(sc.landing_references.size(), 4u);  // both arm jets and both back jets
   const scenario::PostFaultReferenceFile* file = nullptr;
   for (const auto& f : sc.landing_references)
@@ -236,14 +238,38 @@ TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
   EXPECT_GT(sum_without.ground.touchdown_com_offset_m, 0.05);
 }
 
+// The session hands the generator the healthy jets' smallest thrust headroom, and the landing posture's blend waits
+// while it is small: in land-after-failure-right-arm the two jets at the posture's thrust-margin bounds reach T_max
+// during the blend (seed 1: headroom under 10 N for most of it), so the blend and the touchdown come later than
+// with the wait off, and the robot still lands in the posture, the CoM over the soles.
+TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
+  auto touchdown = [](const std::vector<std::string>& overrides) {
+    session::Session s(load("land-after-failure-right-arm.json", overrides));
+    s.run([](const session::TelemetryFrame&) {});
+    const session::Summary sum = s.summary();
+    EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+    EXPECT_LT(sum.ground.touchdown_com_offset_m, 0.03);
+    EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
+    return sum.ground.touchdown_t_s.value_or(-1.0);
+  };
+  const double fixed = touchdown({"references.landing_posture_blend_headroom_N=0"});
+  const double waiting = touchdown({});
+  ASSERT_GT(fixed, 0.0);
+  EXPECT_GT(waiting, fixed + 0.5);
+  // never longer than landing_posture_blend_max_s (8 s) instead of 4 s
+  EXPECT_LT(waiting, fixed + 4.0 + 0.2);
+  const double capped = touchdown({"references.landing_posture_blend_max_s=4"});  // g_min = 1: no wait
+  EXPECT_NEAR(capped, fixed, 0.05);
+}
+
 // After a back-jet loss three jets cannot hold the CoM over the soles' mid-point with the thrust margin; the
 // shipped landing posture puts it near the left sole, at 0.9 c_L + 0.1 c_R (refgen --landing-com-over-sole l_sole
 // --landing-com-sole-weight 0.9). Seed 1 of land-after-failure-left-back: the frame names that posture, and at
-// the touchdown the CoM is within 10 cm of the left sole's centre (seeds 1-10: 5.5-8.6 cm; the feet-centring task
+// the touchdown the CoM is within 10 cm of the left sole's centre (seeds 1-10: 3.9-7.0 cm; the feet-centring task
 // is off for this posture), the right sole a wide step away. Counter-case: without the postures the CoM touches
 // down more than 10 cm from both soles' centres (seeds 1-10: 11-23 cm from the nearer one).
 TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
-  const scenario::Scenario sc = load("land-after-failure-left-back.json", {"duration_s=28"});
+  const scenario::Scenario sc = load("land-after-failure-left-back.json", {"duration_s=32"});
   const scenario::PostFaultReferenceFile* file = nullptr;
   for (const auto& f : sc.landing_references)
     if (f.failed_jet == "chest_l_jet_turbine") file = &f;
@@ -294,7 +320,7 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   // brings the CoM over the posture's point before the touchdown; the same file with its soles listed the
   // other way round (and the weights with them) means the same point.
   const std::string centred = "controller.weight_feet_centring_one_sole_posture=1000";
-  session::Session on(load("land-after-failure-left-back.json", {"duration_s=27", centred}));
+  session::Session on(load("land-after-failure-left-back.json", {"duration_s=32", centred}));
   const session::TelemetryFrame h = touchdown(on);
   EXPECT_LT(from_point(h), 0.015);
   std::string text = leftBackLandingPostureText();
@@ -311,7 +337,7 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   std::ofstream(dir + "/reversed.json") << text;
   session::Session reversed(
       load("land-after-failure-left-back.json",
-           {"duration_s=27", centred, "references.landing_after_fault=[\"" + dir + "/reversed.json\"]"}));
+           {"duration_s=32", centred, "references.landing_after_fault=[\"" + dir + "/reversed.json\"]"}));
   const session::TelemetryFrame k = touchdown(reversed);
   EXPECT_EQ(k.landing_posture_jet, 2);
   EXPECT_LT(from_point(k), 0.015);
@@ -351,6 +377,10 @@ TEST(SessionReferences, BadLandingPostureFilesAreNamed) {
   EXPECT_NE(missing.find("missing.json"), std::string::npos) << missing;
   const std::string blend = error({"references.landing_posture_blend_s=-1"});
   EXPECT_NE(blend.find("references.landing_posture_blend_s"), std::string::npos) << blend;
+  const std::string blend_max = error({"references.landing_posture_blend_max_s=3"});
+  EXPECT_NE(blend_max.find("landing_posture_blend_max_s"), std::string::npos) << blend_max;
+  const std::string headroom = error({"references.landing_posture_blend_headroom_N=-2"});
+  EXPECT_NE(headroom.find("references.landing_posture_blend_headroom_N"), std::string::npos) << headroom;
   // a hover reference is not a landing posture, and the other way round
   const std::string hover = test::sourcePath("scenarios/references/jet-humanoid/r_arm_jet_turbine.json");
   const std::string landing = test::sourcePath("scenarios/references/jet-humanoid/landing/r_arm_jet_turbine.json");

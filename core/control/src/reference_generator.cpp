@@ -92,6 +92,11 @@ void ReferenceGeneratorSettings::validate() const {
     throwInputError(where + ".landing_speed_max", "expected landing_speed_max >= landing_speed_min");
   requireNonNegative(where, "landing_posture_blend_s", landing_posture_blend_s);
   requireNonNegative(where, "landing_posture_settle_s", landing_posture_settle_s);
+  requireNonNegative(where, "landing_posture_blend_headroom_N", landing_posture_blend_headroom_N);
+  if (!(landing_posture_blend_max_s >= landing_posture_blend_s))
+    throwInputError(where + ".landing_posture_blend_max_s",
+                    "expected landing_posture_blend_max_s >= landing_posture_blend_s, got " +
+                        numberText(landing_posture_blend_max_s) + " and " + numberText(landing_posture_blend_s));
   requireNonNegative(where, "fault_slowdown_rate", fault_slowdown_rate);
   requireNonNegative(where, "fault_slowdown_s", fault_slowdown_s);
   requireNonNegative(where, "roll_limit_deg", roll_limit_deg);
@@ -310,7 +315,7 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
   const bool blend_starts = landing_posture && (!landing_blend_active_ || landing_posture->jet != landing_blend_jet_);
   const bool posture_first =
       landing_posture && !ground.in_contact &&
-      (blend_starts || t - landing_blend_t0_ < S.landing_posture_blend_s + S.landing_posture_settle_s);
+      (blend_starts || landing_beta_ < 1.0 || t - landing_blend_done_t_ < S.landing_posture_settle_s);
   if (landing_ && !ground.in_contact && !posture_first) {
     const double v =
         std::clamp(S.landing_gain * std::max(ground.clearance_m, 0.0), S.landing_speed_min, S.landing_speed_max);
@@ -346,12 +351,22 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
         landing_s_from_ = landing_s_last_;
       }
       landing_blend_t0_ = t;
+      landing_beta_ = 0.0;
       landing_blend_jet_ = landing_posture->jet;
       landing_blend_active_ = true;
     }
-    const double beta = S.landing_posture_blend_s > 0.0
-                            ? std::clamp((t - landing_blend_t0_) / S.landing_posture_blend_s, 0.0, 1.0)
-                            : 1.0;
+    if (landing_beta_ < 1.0) {  // β advances at g / blend_s, slower while the healthy jets lack headroom
+      double rate = 1.0;
+      if (S.landing_posture_blend_headroom_N > 0.0 && S.landing_posture_blend_max_s > 0.0)
+        rate = std::clamp(ground.thrust_headroom_N / S.landing_posture_blend_headroom_N,
+                          S.landing_posture_blend_s / S.landing_posture_blend_max_s, 1.0);
+      const double before = landing_beta_;
+      landing_beta_ = S.landing_posture_blend_s > 0.0 && !blend_starts
+                          ? std::min(1.0, landing_beta_ + rate * S.Ts / S.landing_posture_blend_s)
+                          : (S.landing_posture_blend_s > 0.0 ? 0.0 : 1.0);
+      if (landing_beta_ >= 1.0 && before < 1.0) landing_blend_done_t_ = t;
+    }
+    const double beta = landing_beta_;
     raw_.s_d = landing_s_from_ + beta * (landing_posture->s - landing_s_from_);
     rpy[0] = landing_roll_from_ + beta * (landing_posture->roll_rad - landing_roll_from_);
     rpy[1] = landing_pitch_from_ + beta * (landing_posture->pitch_rad - landing_pitch_from_);

@@ -366,6 +366,8 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
             "landing_after_fault",
             "landing_posture_blend_s",
             "landing_posture_settle_s",
+            "landing_posture_blend_headroom_N",
+            "landing_posture_blend_max_s",
             "step_m",
             "step_rpy_deg",
             "fault_slowdown_rate",
@@ -419,6 +421,8 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
   keys.pos("omega_settling_s", g.omega_settling_s);
   keys.nonneg("rotation_gain", g.rotation_gain);
   keys.nonneg("landing_posture_blend_s", g.landing_posture_blend_s);
+  keys.nonneg("landing_posture_blend_headroom_N", g.landing_posture_blend_headroom_N);
+  keys.nonneg("landing_posture_blend_max_s", g.landing_posture_blend_max_s);
   keys.nonneg("landing_posture_settle_s", g.landing_posture_settle_s);
   auto files = [&](const char* key, std::vector<PostFaultReferenceFile>& out, bool landing) {
     if (!j.contains(key)) return;

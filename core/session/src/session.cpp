@@ -497,6 +497,13 @@ bool Session::tick() {
     frame_.foot_wrench = readings_.wrench_feet_W;
     frame_.sole_clearance_m = ground_.clearance_m;
   }
+  {  // the healthy jets' smallest thrust headroom (a landing posture's blend waits for it)
+    const Eigen::VectorXd& T_max = controller_->effectiveThrustMax();
+    double h = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < static_cast<int>(status_.size()); ++k)
+      if (status_[k] == 0) h = std::min(h, T_max[k] - readings_.thrust_N[k]);
+    ground_.thrust_headroom_N = h;
+  }
   reference_generator_->step(t, pilot_, status_, ground_, references_);
   // landing: soles within kTouchdownClearance of the ground count as standing, so the contact QP can move
   // the weight onto them (hovering on the ground, the jets carry nearly all of it and the measured forces

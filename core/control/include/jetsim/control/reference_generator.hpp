@@ -52,6 +52,9 @@ struct GroundInput {
   /// [rad] roll and pitch of the base orientation with which the soles would lie flat: the measured base
   /// orientation turned by the rotation that takes the mean sole normal to the vertical. NaN: unknown.
   double level_roll = std::numeric_limits<double>::quiet_NaN(), level_pitch = std::numeric_limits<double>::quiet_NaN();
+  /// [N] the smallest thrust headroom T_max,k − T_k over the healthy jets (measured thrusts); +∞: unknown. A
+  /// landing posture's blend slows while it is small (ReferenceGeneratorSettings::landing_posture_blend_headroom_N).
+  double thrust_headroom_N = std::numeric_limits<double>::infinity();
 };
 
 /// Named maneuvers of the service and the scenarios' timeline. The paper's "forward" is mf = −1 (the
@@ -115,8 +118,13 @@ struct ReferenceGeneratorSettings {
   /// references move linearly from their values at the landing's start to it over landing_posture_blend_s, and
   /// the descent waits landing_posture_settle_s more.
   std::vector<PostFaultReference> landing_after_fault;
-  double landing_posture_blend_s = 4.0;   ///< [s]
-  double landing_posture_settle_s = 1.0;  ///< [s]
+  double landing_posture_blend_s = 4.0;  ///< [s]
+  /// The blend advances at rate g / landing_posture_blend_s, g = clamp(h / this, g_min, 1) with h the healthy jets'
+  /// smallest thrust headroom (GroundInput::thrust_headroom_N) and g_min = blend_s / blend_max_s: with saturated
+  /// jets the robot cannot follow the blend, so it waits (0: g = 1, a blend of blend_s always).
+  double landing_posture_blend_headroom_N = 10.0;  ///< [N]
+  double landing_posture_blend_max_s = 8.0;        ///< [s] the slowest blend (≥ landing_posture_blend_s)
+  double landing_posture_settle_s = 1.0;           ///< [s]
   // ground (spec §5.1): on one foot or more roll_ref = pitch_ref = 0 and p_ref stays in p_land + box
   Vec3 ground_box_min_m = Vec3(-0.02, -0.02, -0.01), ground_box_max_m = Vec3(0.02, 0.02, 0.25);
   // landing (this project): descent speed of the raw CoM reference from the sole clearance
@@ -220,6 +228,8 @@ class ReferenceGenerator {
   bool landing_blend_active_ = false;
   int landing_blend_jet_ = -1;
   double landing_blend_t0_ = 0.0;
+  double landing_beta_ = 0.0;          // blend progress β ∈ [0, 1]
+  double landing_blend_done_t_ = 0.0;  // when β reached 1
   Eigen::VectorXd landing_s_from_, landing_s_last_;
   double landing_roll_from_ = 0.0, landing_pitch_from_ = 0.0, landing_roll_last_ = 0.0, landing_pitch_last_ = 0.0;
   double landing_roll_before_ = 0.0, landing_pitch_before_ = 0.0;
