@@ -350,22 +350,21 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
         landing_pitch_from_ = landing_pitch_last_;
         landing_s_from_ = landing_s_last_;
       }
-      landing_blend_t0_ = t;
-      landing_beta_ = 0.0;
       landing_blend_jet_ = landing_posture->jet;
       landing_blend_active_ = true;
     }
-    if (landing_beta_ < 1.0) {  // β advances at g / blend_s, slower while the healthy jets lack headroom
-      double rate = 1.0;
+    // β: 0 at the blend's first step, then up at g / blend_s, g < 1 while the healthy jets lack thrust headroom
+    const double before = blend_starts ? 0.0 : landing_beta_;
+    if (blend_starts) {
+      landing_beta_ = S.landing_posture_blend_s > 0.0 ? 0.0 : 1.0;
+    } else if (landing_beta_ < 1.0) {
+      double g = 1.0;
       if (S.landing_posture_blend_headroom_N > 0.0 && S.landing_posture_blend_max_s > 0.0)
-        rate = std::clamp(ground.thrust_headroom_N / S.landing_posture_blend_headroom_N,
-                          S.landing_posture_blend_s / S.landing_posture_blend_max_s, 1.0);
-      const double before = landing_beta_;
-      landing_beta_ = S.landing_posture_blend_s > 0.0 && !blend_starts
-                          ? std::min(1.0, landing_beta_ + rate * S.Ts / S.landing_posture_blend_s)
-                          : (S.landing_posture_blend_s > 0.0 ? 0.0 : 1.0);
-      if (landing_beta_ >= 1.0 && before < 1.0) landing_blend_done_t_ = t;
+        g = std::clamp(ground.thrust_headroom_N / S.landing_posture_blend_headroom_N,
+                       S.landing_posture_blend_s / S.landing_posture_blend_max_s, 1.0);
+      landing_beta_ = std::min(1.0, landing_beta_ + g * S.Ts / S.landing_posture_blend_s);
     }
+    if (landing_beta_ >= 1.0 && before < 1.0) landing_blend_done_t_ = t;
     const double beta = landing_beta_;
     raw_.s_d = landing_s_from_ + beta * (landing_posture->s - landing_s_from_);
     rpy[0] = landing_roll_from_ + beta * (landing_posture->roll_rad - landing_roll_from_);

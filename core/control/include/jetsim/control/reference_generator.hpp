@@ -115,8 +115,9 @@ struct ReferenceGeneratorSettings {
   std::vector<PostFaultReference> post_fault;         ///< empty: the paper's "without references"
   /// Landing postures after a failure (this project; `jetsim refgen --landing`: level soles under the CoM that
   /// three jets can hold). While landing with a faulty jet that has one, the raw postural and roll/pitch
-  /// references move linearly from their values at the landing's start to it over landing_posture_blend_s, and
-  /// the descent waits landing_posture_settle_s more.
+  /// references move linearly from their values at the landing's start to it over landing_posture_blend_s (up to
+  /// landing_posture_blend_max_s while the healthy jets lack thrust headroom), and the descent waits
+  /// landing_posture_settle_s more.
   std::vector<PostFaultReference> landing_after_fault;
   double landing_posture_blend_s = 4.0;  ///< [s]
   /// The blend advances at rate g / landing_posture_blend_s, g = clamp(h / this, g_min, 1) with h the healthy jets'
@@ -223,11 +224,10 @@ class ReferenceGenerator {
   bool in_contact_ = false, landing_ = false;
   Vec3 rpy_land_ = Vec3::Zero();
   double feet_level_ = 0.0;
-  // landing posture after a failure: the blend (its jet, start time, start values and last values) and the
+  // landing posture after a failure: the blend (its jet, progress, start values and last values) and the
   // roll/pitch references before it (restored when the landing posture no longer applies)
   bool landing_blend_active_ = false;
   int landing_blend_jet_ = -1;
-  double landing_blend_t0_ = 0.0;
   double landing_beta_ = 0.0;          // blend progress β ∈ [0, 1]
   double landing_blend_done_t_ = 0.0;  // when β reached 1
   Eigen::VectorXd landing_s_from_, landing_s_last_;
