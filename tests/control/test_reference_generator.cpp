@@ -410,7 +410,8 @@ TEST(ReferenceGenerator, LandingPostureBlendWaitsForThrustHeadroom) {
   PilotInput land;
   land.land = true;
   // β after 1 s of blending with headroom h (N), and the time from the land button to the first descent step
-  auto run = [&](double h) {
+  // h_after: the headroom from 1 s on (NaN: h throughout)
+  auto run = [&](double h, double h_after = std::numeric_limits<double>::quiet_NaN()) {
     Fixture fx(settings);
     fx.status[2] = 1;
     control::GroundInput air;
@@ -422,6 +423,7 @@ TEST(ReferenceGenerator, LandingPostureBlendWaitsForThrustHeadroom) {
     double beta_1s = -1.0;
     for (int i = 1; i < 1000; ++i) {
       t += kTs;
+      if (i == 101 && !std::isnan(h_after)) air.thrust_headroom_N = h_after;
       fx.gen.step(t, {}, fx.status, air, fx.out);
       if (i == 100) beta_1s = (fx.gen.raw().s_d[0] - fx.s0[0]) / (r.s[0] - fx.s0[0]);  // s_d = s0 + β (s − s0)
       if (fx.gen.raw().p_ref.z() < z0) return std::make_pair(beta_1s, t);
@@ -432,15 +434,43 @@ TEST(ReferenceGenerator, LandingPostureBlendWaitsForThrustHeadroom) {
   const auto [beta_half, descent_half] = run(7.5);  // g = 0.75
   const auto [beta_sat, descent_sat] = run(0.0);    // g = g_min = 0.5
   const auto [beta_neg, descent_neg] = run(-3.0);   // a jet above its bound: g_min too
+  const auto [beta_nan, descent_nan] = run(std::numeric_limits<double>::quiet_NaN());  // a missing reading: g_min
+  const auto [beta_freed, descent_freed] = run(0.0, 20.0);  // saturated for 1 s, then free: 0.25 + 0.75 at full rate
   EXPECT_NEAR(beta_free, 0.5, 1e-9);
   EXPECT_NEAR(beta_half, 0.375, 1e-9);
   EXPECT_NEAR(beta_sat, 0.25, 1e-9);
   EXPECT_NEAR(beta_neg, 0.25, 1e-9);
+  EXPECT_NEAR(beta_nan, 0.25, 1e-9);
+  EXPECT_NEAR(beta_freed, 0.25, 1e-9);
   EXPECT_NEAR(descent_free, 2.0 + 0.5, 2.5 * kTs);
   EXPECT_NEAR(descent_half, 2.0 / 0.75 + 0.5, 2.5 * kTs);
   EXPECT_NEAR(descent_sat, 4.0 + 0.5, 2.5 * kTs);
+  EXPECT_NEAR(descent_neg, 4.0 + 0.5, 2.5 * kTs);
+  EXPECT_NEAR(descent_nan, 4.0 + 0.5, 2.5 * kTs);
+  EXPECT_NEAR(descent_freed, 1.0 + 0.75 * 2.0 + 0.5, 2.5 * kTs);
   settings.landing_posture_blend_headroom_N = 0.0;  // off: the blend takes blend_s whatever the headroom
   EXPECT_NEAR(run(0.0).first, 0.5, 1e-9);
+  EXPECT_NEAR(run(0.0).second, 2.0 + 0.5, 2.5 * kTs);
+  settings.landing_posture_blend_headroom_N = 10.0;
+  {  // cancelled half way and landed again: the new blend starts from 0, from the references of that step
+    Fixture fx(settings);
+    fx.status[2] = 1;
+    control::GroundInput air;
+    air.clearance_m = 1.5;
+    double t = 0.0;
+    fx.gen.step(t, land, fx.status, air, fx.out);
+    for (int i = 0; i < 100; ++i) fx.gen.step(t += kTs, {}, fx.status, air, fx.out);
+    PilotInput up;
+    up.up = 1;
+    fx.gen.step(t += kTs, up, fx.status, air, fx.out);
+    EXPECT_EQ(fx.gen.raw().landing_posture_jet, -1);
+    const Eigen::VectorXd from = fx.gen.raw().s_d;
+    fx.gen.step(t += kTs, land, fx.status, air, fx.out);
+    EXPECT_EQ(fx.gen.raw().landing_posture_jet, 2);
+    EXPECT_LT((fx.gen.raw().s_d - from).cwiseAbs().maxCoeff(), 1e-12);  // β = 0
+    for (int i = 0; i < 100; ++i) fx.gen.step(t += kTs, {}, fx.status, air, fx.out);
+    EXPECT_LT((fx.gen.raw().s_d - (from + 0.5 * (r.s - from))).cwiseAbs().maxCoeff(), 1e-9);  // β = 0.5 after 1 s
+  }
   control::ReferenceGeneratorSettings bad = settings;
   bad.landing_posture_blend_max_s = 1.5;
   try {
@@ -449,6 +479,9 @@ TEST(ReferenceGenerator, LandingPostureBlendWaitsForThrustHeadroom) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("landing_posture_blend_max_s"), std::string::npos) << e.what();
   }
+  bad = settings;
+  bad.landing_posture_blend_max_s = std::numeric_limits<double>::infinity();  // g_min = 0 could stop the blend
+  EXPECT_THROW(ReferenceGenerator(Fixture::kJoints, Fixture::kJets, bad), InputError);
   bad = settings;
   bad.landing_posture_blend_headroom_N = -1.0;
   EXPECT_THROW(ReferenceGenerator(Fixture::kJoints, Fixture::kJets, bad), InputError);

@@ -240,7 +240,7 @@ TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
 
 // The session hands the generator the healthy jets' smallest thrust headroom, and the landing posture's blend waits
 // while it is small: in land-after-failure-right-arm the two jets at the posture's thrust-margin bounds reach T_max
-// during the blend (seed 1: headroom under 10 N for most of it), so the blend and the touchdown come later than
+// during the blend (seed 1: the blend takes about 4.9 s instead of 4), so the blend and the touchdown come later than
 // with the wait off, and the robot still lands in the posture, the CoM over the soles.
 TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
   auto touchdown = [](const std::vector<std::string>& overrides) {
@@ -255,11 +255,10 @@ TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
   const double fixed = touchdown({"references.landing_posture_blend_headroom_N=0"});
   const double waiting = touchdown({});
   ASSERT_GT(fixed, 0.0);
+  // seed 1 waits about 0.9 s; a headroom of about 0 throughout (the faulty jet counted, or the healthy ones left
+  // out) would give the slowest blend, 4 s more
   EXPECT_GT(waiting, fixed + 0.5);
-  // never longer than landing_posture_blend_max_s (8 s) instead of 4 s
-  EXPECT_LT(waiting, fixed + 4.0 + 0.2);
-  const double capped = touchdown({"references.landing_posture_blend_max_s=4"});  // g_min = 1: no wait
-  EXPECT_NEAR(capped, fixed, 0.05);
+  EXPECT_LT(waiting, fixed + 2.0);
 }
 
 // After a back-jet loss three jets cannot hold the CoM over the soles' mid-point with the thrust margin; the

@@ -93,9 +93,9 @@ void ReferenceGeneratorSettings::validate() const {
   requireNonNegative(where, "landing_posture_blend_s", landing_posture_blend_s);
   requireNonNegative(where, "landing_posture_settle_s", landing_posture_settle_s);
   requireNonNegative(where, "landing_posture_blend_headroom_N", landing_posture_blend_headroom_N);
-  if (!(landing_posture_blend_max_s >= landing_posture_blend_s))
+  if (!(std::isfinite(landing_posture_blend_max_s) && landing_posture_blend_max_s >= landing_posture_blend_s))
     throwInputError(where + ".landing_posture_blend_max_s",
-                    "expected landing_posture_blend_max_s >= landing_posture_blend_s, got " +
+                    "expected finite landing_posture_blend_max_s >= landing_posture_blend_s, got " +
                         numberText(landing_posture_blend_max_s) + " and " + numberText(landing_posture_blend_s));
   requireNonNegative(where, "fault_slowdown_rate", fault_slowdown_rate);
   requireNonNegative(where, "fault_slowdown_s", fault_slowdown_s);
@@ -360,7 +360,9 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
     } else if (landing_beta_ < 1.0) {
       double g = 1.0;
       if (S.landing_posture_blend_headroom_N > 0.0 && S.landing_posture_blend_max_s > 0.0)
-        g = std::clamp(ground.thrust_headroom_N / S.landing_posture_blend_headroom_N,
+        g = std::clamp(std::isnan(ground.thrust_headroom_N)
+                           ? 0.0  // a missing reading: the slowest blend
+                           : ground.thrust_headroom_N / S.landing_posture_blend_headroom_N,
                        S.landing_posture_blend_s / S.landing_posture_blend_max_s, 1.0);
       landing_beta_ = std::min(1.0, landing_beta_ + g * S.Ts / S.landing_posture_blend_s);
     }

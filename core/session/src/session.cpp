@@ -501,7 +501,10 @@ bool Session::tick() {
     const Eigen::VectorXd& T_max = controller_->effectiveThrustMax();
     double h = std::numeric_limits<double>::infinity();
     for (int k = 0; k < static_cast<int>(status_.size()); ++k)
-      if (status_[k] == 0) h = std::min(h, T_max[k] - readings_.thrust_N[k]);
+      if (status_[k] == 0) {
+        const double h_k = T_max[k] - readings_.thrust_N[k];
+        if (std::isnan(h_k) || h_k < h) h = h_k;  // a missing reading stays NaN (the blend's slowest)
+      }
     ground_.thrust_headroom_N = h;
   }
   reference_generator_->step(t, pilot_, status_, ground_, references_);

@@ -52,8 +52,9 @@ struct GroundInput {
   /// [rad] roll and pitch of the base orientation with which the soles would lie flat: the measured base
   /// orientation turned by the rotation that takes the mean sole normal to the vertical. NaN: unknown.
   double level_roll = std::numeric_limits<double>::quiet_NaN(), level_pitch = std::numeric_limits<double>::quiet_NaN();
-  /// [N] the smallest thrust headroom T_max,k − T_k over the healthy jets (measured thrusts); +∞: unknown. A
-  /// landing posture's blend slows while it is small (ReferenceGeneratorSettings::landing_posture_blend_headroom_N).
+  /// [N] the smallest thrust headroom T_max,k − T_k over the healthy jets (measured thrusts); +∞: no limit (a
+  /// caller that does not measure it), NaN: a reading is missing (the blend then runs at its slowest). A landing
+  /// posture's blend slows while it is small (ReferenceGeneratorSettings::landing_posture_blend_headroom_N).
   double thrust_headroom_N = std::numeric_limits<double>::infinity();
 };
 
@@ -115,9 +116,9 @@ struct ReferenceGeneratorSettings {
   std::vector<PostFaultReference> post_fault;         ///< empty: the paper's "without references"
   /// Landing postures after a failure (this project; `jetsim refgen --landing`: level soles under the CoM that
   /// three jets can hold). While landing with a faulty jet that has one, the raw postural and roll/pitch
-  /// references move linearly from their values at the landing's start to it over landing_posture_blend_s (up to
-  /// landing_posture_blend_max_s while the healthy jets lack thrust headroom), and the descent waits
-  /// landing_posture_settle_s more.
+  /// references move from their values at the landing's start to it, linearly in the blend's progress β, over
+  /// landing_posture_blend_s (up to landing_posture_blend_max_s while the healthy jets lack thrust headroom), and
+  /// the descent waits landing_posture_settle_s more.
   std::vector<PostFaultReference> landing_after_fault;
   double landing_posture_blend_s = 4.0;  ///< [s]
   /// The blend advances at rate g / landing_posture_blend_s, g = clamp(h / this, g_min, 1) with h the healthy jets'
