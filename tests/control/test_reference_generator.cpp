@@ -249,9 +249,10 @@ TEST(ReferenceGenerator, WaypointsAreInterpolatedThenHeld) {
 }
 
 TEST(ReferenceGenerator, ManeuverNamesRoundTrip) {
-  for (auto m : {control::Maneuver::Hover, control::Maneuver::Up, control::Maneuver::Down, control::Maneuver::Forward,
-                 control::Maneuver::Backward, control::Maneuver::Left, control::Maneuver::Right,
-                 control::Maneuver::YawLeft, control::Maneuver::YawRight}) {
+  for (auto m :
+       {control::Maneuver::Hover, control::Maneuver::Up, control::Maneuver::Down, control::Maneuver::Forward,
+        control::Maneuver::Backward, control::Maneuver::Left, control::Maneuver::Right, control::Maneuver::YawLeft,
+        control::Maneuver::YawRight, control::Maneuver::TakeOff, control::Maneuver::Land}) {
     control::Maneuver parsed = control::Maneuver::Hover;
     ASSERT_TRUE(control::parseManeuver(control::maneuverName(m), parsed));
     EXPECT_EQ(parsed, m);
@@ -261,6 +262,8 @@ TEST(ReferenceGenerator, ManeuverNamesRoundTrip) {
   EXPECT_EQ(control::pilotInput(control::Maneuver::Forward).forward, -1);
   EXPECT_EQ(control::pilotInput(control::Maneuver::YawLeft).yaw, 1);
   EXPECT_FALSE(control::pilotInput(control::Maneuver::Hover).any());
+  EXPECT_TRUE(control::pilotInput(control::Maneuver::Land).land);
+  EXPECT_TRUE(control::pilotInput(control::Maneuver::TakeOff).takeoff);
 }
 
 // The feet-levelling weight of a landing fades in over a clearance window; after a failure the window is

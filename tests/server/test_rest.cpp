@@ -156,6 +156,8 @@ TEST_F(Rest, JetsFaultsAndTrajectory) {
   r = post(port_, "/api/trajectory", {{"maneuver", "up"}, {"duration_s", 1.0}});
   ASSERT_EQ(r.status, 202) << r.body;
   EXPECT_GT(r.json()["id"].get<int>(), id);
+  r = post(port_, "/api/trajectory", {{"maneuver", "land"}, {"duration_s", 0.5}});  // the land button
+  ASSERT_EQ(r.status, 202) << r.body;
   r = post(port_, "/api/trajectory", json::parse(R"({"waypoints": [{"t_s": 2, "com_m": [0, 0, 6], "yaw_deg": 0}]})"));
   ASSERT_EQ(r.status, 202) << r.body;
   EXPECT_EQ(r.json()["waypoints"], 1);
