@@ -66,6 +66,21 @@ int cmdServe(const std::vector<std::string>& args) {
       o.host.render = false;
     } else if (a == "--paused") {
       o.host.start_paused = true;
+    } else if (a == "--allow-origin") {
+      o.server.access.allow_origins.push_back(value("--allow-origin"));
+    } else if (a == "--allow-host") {
+      o.server.access.allow_hosts.push_back(value("--allow-host"));
+    } else if (a == "--data-root") {
+      o.api.data_roots.push_back(value("--data-root"));
+    } else if (a == "--max-connections") {
+      const double n = parseNumber("--max-connections", value("--max-connections"));
+      if (n < 1 || n > 100000 || n != std::floor(n))
+        throwInputError("jetsim serve: --max-connections", "expected a whole number in 1 … 100000");
+      o.server.max_connections = static_cast<int>(n);
+    } else if (a == "--header-timeout-s") {
+      o.server.header_timeout_s = parseNumber("--header-timeout-s", value("--header-timeout-s"));
+      if (!(o.server.header_timeout_s > 0.0) || o.server.header_timeout_s > 3600.0)
+        throwInputError("jetsim serve: --header-timeout-s", "expected a number of seconds in (0, 3600]");
     } else if (a == "--ws-stall-timeout") {
       o.server.ws_stall_timeout_s = parseNumber("--ws-stall-timeout", value("--ws-stall-timeout"));
       if (!(o.server.ws_stall_timeout_s > 0.0)) throwInputError("jetsim serve: --ws-stall-timeout", "must be > 0");
@@ -110,11 +125,14 @@ const CommandRegistration kRegistration{
     {"serve",
      "  serve [--scenario FILE] [--bind 127.0.0.1] [--port 8080] [--speed X|max] [--token TOKEN]\n"
      "        [--web-root DIR] [--scenarios-dir DIR] [--runs-dir DIR] [--set path.to.key=value]... [--paused]\n"
-     "        [--ws-stall-timeout S] [--no-render]\n"
+     "        [--ws-stall-timeout S] [--no-render] [--allow-origin URL]... [--allow-host NAME]...\n"
+     "        [--data-root DIR]... [--max-connections N] [--header-timeout-s S]\n"
      "      the simulation service: REST + WebSocket (docs/server.md); default scenario scenarios/hover.json,\n"
      "      loopback only, real time; a non-loopback --bind needs --token or JETSIM_TOKEN; runs go to\n"
      "      --runs-dir (default out/runs); stops cleanly on SIGINT/SIGTERM; --no-render: no live rendering\n"
-     "      (GET /api/frame.png|jpg and /api/stream.mjpg answer 503; saves the GL cost)\n",
+     "      (GET /api/frame.png|jpg and /api/stream.mjpg answer 503; saves the GL cost); pages of other origins,\n"
+     "      other Host names and files outside the scenarios directory are refused unless allowed by\n"
+     "      --allow-origin, --allow-host and --data-root (docs/server.md \"Security\")\n",
      cmdServe, 40}};
 }  // namespace
 

@@ -12,3 +12,10 @@ add_test(NAME web_dashboard
           --jetsim $<TARGET_FILE:jetsim> --root ${JETSIM_SOURCE_DIR} --artifacts ${CMAKE_BINARY_DIR}/artifacts
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(web_dashboard PROPERTIES LABELS web TIMEOUT 240 RUN_SERIAL TRUE)
+
+# A foreign page against the service (docs/server.md "Security"): its requests and WebSocket are refused.
+add_test(NAME web_foreign_origin
+  COMMAND ${JETSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/foreign_origin.test.mjs
+          --jetsim $<TARGET_FILE:jetsim> --root ${JETSIM_SOURCE_DIR}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(web_foreign_origin PROPERTIES LABELS web TIMEOUT 120)

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/common/json_depth.hpp"
 #include "jetsim/common/validate.hpp"
 #include "jetsim/scenario/json_reader.hpp"
 
@@ -24,10 +25,15 @@ std::string brief(const json& j) {
   return briefJson(j);
 }
 
-/// The scenario file's reader: the shared JsonReader plus the scenario's own value shapes.
+/// The scenario file's reader: the shared JsonReader plus the scenario's own value shapes and where its files
+/// may be.
 class Reader : public JsonReader {
  public:
-  using JsonReader::JsonReader;
+  Reader(std::string source, std::vector<std::string> set_paths, const FileAccess& access = {})
+      : JsonReader(std::move(source), std::move(set_paths)), access_(access) {
+    redactValues(access.redact_values);
+  }
+  const FileAccess& access() const { return access_; }
 
   double nonNegative(const json& j, const std::string& path) const {
     return number(j, path, 0.0, std::numeric_limits<double>::max());
@@ -48,6 +54,9 @@ class Reader : public JsonReader {
       if (!(v[i] > 0.0)) fail(element(path, static_cast<std::size_t>(i)), "value out of range (expected > 0)");
     return v;
   }
+
+ private:
+  FileAccess access_;
 };
 
 // ---- overrides ----------------------------------------------------------------------------------------
@@ -95,10 +104,12 @@ Override parseOverride(const std::string& arg) {
     else
       o.display += (o.display.empty() ? "" : ".") + t;
   }
+  if (jsonNestingDepth(value) > kMaxJsonDepth)
+    throwInputError("--set " + arg, "the value nests deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   try {
     o.value = json::parse(value);
-  } catch (const json::parse_error&) {
-    o.value = value;  // a bare word is a string
+  } catch (const json::exception&) {
+    o.value = value;  // a bare word (or a number no double holds) is a string
   }
   return o;
 }
@@ -133,21 +144,70 @@ void applyOverride(json& doc, const Override& o, const std::string& source) {
 
 // ---- paths --------------------------------------------------------------------------------------------
 
+/// True when `p` (canonical) is `root` (canonical) or inside it, compared component by component.
+bool within(const fs::path& p, const fs::path& root) {
+  auto pi = p.begin();
+  for (auto ri = root.begin(); ri != root.end(); ++ri, ++pi) {
+    if (ri->empty()) continue;  // a trailing separator
+    if (pi == p.end() || *pi != *ri) return false;
+  }
+  return true;
+}
+
+/// The confined resolution (FileAccess::roots): the candidates of the open resolution, each with symlinks and
+/// ".." resolved, count only inside a root, so nothing is learnt of files elsewhere (not even that they exist).
+std::string resolveConfined(const Reader& r, const fs::path& p, const std::string& key_path,
+                            const std::string& base_dir) {
+  std::vector<fs::path> roots;
+  for (const std::string& root : r.access().roots) {
+    std::error_code ec;
+    const fs::path c = fs::canonical(root, ec);
+    if (!ec) roots.push_back(c);
+  }
+  std::vector<fs::path> candidates;
+  std::error_code ec;
+  if (p.is_absolute()) {
+    candidates.push_back(p);
+  } else {
+    fs::path dir = fs::absolute(base_dir.empty() ? fs::path(".") : fs::path(base_dir), ec);
+    for (; !dir.empty(); dir = dir.parent_path()) {
+      candidates.push_back(dir / p);
+      if (dir == dir.parent_path()) break;
+    }
+  }
+  bool inside = false;
+  for (const fs::path& candidate : candidates) {
+    const fs::path c = fs::weakly_canonical(candidate, ec);
+    if (ec || std::none_of(roots.begin(), roots.end(), [&](const fs::path& root) { return within(c, root); }))
+      continue;
+    inside = true;
+    if (fs::is_regular_file(c, ec)) return c.string();
+  }
+  if (!inside)
+    throw PathNotAllowedError(r.source() + ": " + key_path +
+                                  ": the file is outside the service's data roots (the scenarios directory and each "
+                                  "--data-root DIR)",
+                              key_path);
+  r.fail(key_path, "file not found: \"" + p.string() + "\" (relative paths are taken from the project root)");
+}
+
 std::string resolvePath(const Reader& r, const std::string& given, const std::string& key_path,
                         const std::string& base_dir) {
   if (given.empty()) r.fail(key_path, "empty path");
   const fs::path p(given);
+  if (r.access().confined()) return resolveConfined(r, p, key_path, base_dir);
+  std::error_code ec;  // a name the system refuses (too long, say) is a file not found, not an exception
   if (p.is_absolute()) {
-    if (!fs::exists(p)) r.fail(key_path, "file not found: \"" + given + "\"");
+    if (!fs::exists(p, ec)) r.fail(key_path, "file not found: \"" + given + "\"");
     return p.string();
   }
-  std::error_code ec;
   fs::path dir = fs::absolute(base_dir.empty() ? fs::path(".") : fs::path(base_dir), ec);
   for (; !dir.empty(); dir = dir.parent_path()) {
-    if (fs::exists(dir / p)) return (dir / p).lexically_normal().string();
+    if (fs::exists(dir / p, ec)) return (dir / p).lexically_normal().string();
     if (dir == dir.parent_path()) break;
   }
-  if (fs::exists(fs::current_path() / p)) return (fs::current_path() / p).lexically_normal().string();
+  const fs::path cwd = fs::current_path(ec);
+  if (!cwd.empty() && fs::exists(cwd / p, ec)) return (cwd / p).lexically_normal().string();
   r.fail(key_path, "file not found: \"" + given + "\" (relative paths are taken from the project root)");
 }
 
@@ -428,24 +488,22 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
     if (!j.contains(key)) return;
     const json& list = j[key];
     const std::string fp = Reader::child(path, key);
-    if (!list.is_array()) r.fail(fp, "expected an array of file paths, got " + brief(list));
+    if (!list.is_array()) r.fail(fp, "expected an array of file paths, got " + r.brief(list));
     for (std::size_t i = 0; i < list.size(); ++i) {
       const std::string ep = Reader::element(fp, i);
       const std::string file = resolvePath(r, r.text(list[i], ep), ep, base_dir);
       try {
         out.push_back(readPostFaultReferenceFile(file));
       } catch (const InputError& e) {
-        r.fail(ep, e.what());
+        throwFileInputError(r.source(), ep, "references file", e.what());
       }
       if (landing && !out.back().landing)
-        r.fail(ep,
-               file + " is not a landing posture (it has no \"landing\" object; jetsim refgen --landing writes one)");
+        r.fail(ep, "the file is not a landing posture (it has no \"landing\" object; jetsim refgen --landing writes one)");
       if (!landing && out.back().landing)
-        r.fail(ep,
-               file + " is a landing posture (jetsim refgen --landing): list it under references.landing_after_fault");
+        r.fail(ep, "the file is a landing posture (jetsim refgen --landing): list it under references.landing_after_fault");
       for (std::size_t k = 0; k + 1 < out.size(); ++k)
         if (out[k].failed_jet == out.back().failed_jet)
-          r.fail(ep, "a second references file for jet \"" + out.back().failed_jet + "\"");
+          r.fail(ep, "a second references file for the jet of " + Reader::element(fp, k));
     }
   };
   files("post_fault", sc.post_fault_references, false);
@@ -453,7 +511,7 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
 }
 
 void readManeuvers(const Reader& r, const json& j, Scenario& sc) {
-  if (!j.is_array()) r.fail("maneuvers", "expected an array, got " + brief(j));
+  if (!j.is_array()) r.fail("maneuvers", "expected an array, got " + r.brief(j));
   for (std::size_t i = 0; i < j.size(); ++i) {
     const std::string path = Reader::element("maneuvers", i);
     const json& m = j[i];
@@ -482,10 +540,10 @@ int countJets(const Reader& r, const std::string& jets_file) {
   try {
     j = json::parse(in);
   } catch (const json::exception& e) {
-    r.fail("robot.jets", "cannot read \"" + jets_file + "\": " + e.what());
+    throwFileInputError(r.source(), "robot.jets", "jets file", "cannot read \"" + jets_file + "\": " + e.what());
   }
   if (j.is_object() && j.contains("jets") && j["jets"].is_array()) return static_cast<int>(j["jets"].size());
-  r.fail("robot.jets", "\"" + jets_file + "\" has no \"jets\" array");
+  r.fail("robot.jets", "the jets file has no \"jets\" array");
 }
 
 Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
@@ -607,7 +665,7 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
 
   if (doc.contains("faults")) {
     const json& f = doc["faults"];
-    if (!f.is_array()) r.fail("faults", "expected an array, got " + brief(f));
+    if (!f.is_array()) r.fail("faults", "expected an array, got " + r.brief(f));
     const int n_jets = countJets(r, sc.robot.jets);
     for (std::size_t i = 0; i < f.size(); ++i) {
       const std::string path = Reader::element("faults", i);
@@ -720,32 +778,35 @@ void Scenario::validate() const {
 }
 
 Scenario parseScenario(const std::string& json_text, const std::string& source, const std::string& base_dir,
-                       const std::vector<std::string>& overrides) {
+                       const std::vector<std::string>& overrides, const FileAccess& access) {
   std::vector<Override> parsed;
   std::vector<std::string> set_paths;
   for (const std::string& o : overrides) {
     parsed.push_back(parseOverride(o));
     set_paths.push_back(parsed.back().display);
   }
+  if (jsonNestingDepth(json_text) > kMaxJsonDepth)
+    throwInputError(source, "arrays and objects nest deeper than " + std::to_string(kMaxJsonDepth) + " levels");
   json doc;
   try {
     doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    if (access.redact_values) throwInputError(source, "invalid JSON" + lineColumnOf(e.what()));
     throwInputError(source, std::string("invalid JSON: ") + e.what());
   }
   if (!doc.is_object()) throwInputError(source, "expected a JSON object at the top level");
   for (const Override& o : parsed) applyOverride(doc, o, source);
-  const Reader reader(source, set_paths);
+  const Reader reader(source, set_paths, access);
   return read(reader, doc, base_dir);
 }
 
-Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides) {
+Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides, const FileAccess& access) {
   std::ifstream in(path);
   if (!in) throwInputError(path, "cannot open scenario file");
   std::stringstream text;
   text << in.rdbuf();
   const fs::path dir = fs::path(path).parent_path();
-  return parseScenario(text.str(), path, dir.empty() ? std::string(".") : dir.string(), overrides);
+  return parseScenario(text.str(), path, dir.empty() ? std::string(".") : dir.string(), overrides, access);
 }
 
 }  // namespace jetsim::scenario

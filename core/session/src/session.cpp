@@ -97,9 +97,16 @@ void CommandQueue::waitFor(std::chrono::milliseconds timeout) {
 
 Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   scenario_.validate();
-  model_ = std::make_unique<model::RobotModel>(
-      model::loadRobotModel(scenario_.robot.urdf, model::readControlledJoints(scenario_.robot.controlled_joints),
-                            model::readJets(scenario_.robot.jets)));
+  // problems inside the robot's files are FileInputErrors: the service shows their keys only (docs/server.md
+  // "Security")
+  const std::string& src = scenario_.source;
+  const model::ControlledJoints controlled = loadFileFor(src, "robot.controlled_joints", "controlled-joints file",
+                                                         [&] { return model::readControlledJoints(scenario_.robot.controlled_joints); });
+  const std::vector<model::JetSpec> jets =
+      loadFileFor(src, "robot.jets", "jets file", [&] { return model::readJets(scenario_.robot.jets); });
+  model_ = std::make_unique<model::RobotModel>(loadFileFor(src, "robot", "robot (URDF, joints and jets files)", [&] {
+    return model::loadRobotModel(scenario_.robot.urdf, controlled, jets);
+  }));
   const model::RobotModel& m = *model_;
   K_ = static_cast<int>(m.jets.size());
   if (K_ == 0) throwInputError(scenario_.source + ": robot.jets", "the robot has no jets");
@@ -111,7 +118,9 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
 
   // initial state: hover at the initial posture
   Configuration q0 = Configuration::zero(m.dofs());
-  if (!scenario_.initial.posture.empty()) q0.s = model::readPosture(scenario_.initial.posture, m);
+  if (!scenario_.initial.posture.empty())
+    q0.s = loadFileFor(src, "initial_state.posture", "posture file",
+                       [&] { return model::readPosture(scenario_.initial.posture, m); });
   q0.p_WB = scenario_.initial.base_position_m;
   q0.R_WB = rotationFromRpy(scenario_.initial.base_rpy_deg * kDegToRad);
   ground_on_ = scenario_.plant.world.ground;
@@ -187,10 +196,15 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
     }
     return r;
   };
-  for (const scenario::PostFaultReferenceFile& f : scenario_.post_fault_references)
-    reference_settings.post_fault.push_back(resolve(f, "references.post_fault"));
-  for (const scenario::PostFaultReferenceFile& f : scenario_.landing_references)
-    reference_settings.landing_after_fault.push_back(resolve(f, "references.landing_after_fault"));
+  for (const char* key : {"references.post_fault", "references.landing_after_fault"}) {
+    const bool landing = std::string(key) == "references.landing_after_fault";
+    const auto& files = landing ? scenario_.landing_references : scenario_.post_fault_references;
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      control::PostFaultReference r = loadFileFor(src, std::string(key) + "[" + std::to_string(i) + "]",
+                                                  "references file", [&] { return resolve(files[i], key); });
+      (landing ? reference_settings.landing_after_fault : reference_settings.post_fault).push_back(std::move(r));
+    }
+  }
   reference_generator_ = std::make_unique<control::ReferenceGenerator>(m.dofs(), K_, reference_settings);
   reference_generator_->reset(references_.p_d, q0.R_WB, q0.s);
   waypoint_buffer_.reserve(static_cast<std::size_t>(control::ReferenceGenerator::capacity()));

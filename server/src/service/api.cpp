@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "jetsim/common/error.hpp"
 #include "jetsim/render/camera.hpp"
@@ -409,19 +410,34 @@ void Api::postSession(const nlohmann::json& body, Reply reply) {
   if (!ok(r)) return reply(error(std::get<ApiError>(r)));
   const SessionRequest& s = std::get<SessionRequest>(r);
   scenario::Scenario sc;
+  // the files it names must lie under the data roots; errors show keys, never bytes of files (docs/server.md
+  // "Security")
+  scenario::FileAccess access;
+  access.roots = settings_.data_roots;
+  access.roots.insert(access.roots.begin(), settings_.scenarios_dir);
   try {
     if (s.isInline()) {
       sc = scenario::parseScenario(s.inline_scenario.dump(-1, ' ', false, kReplaceInvalidUtf8), "inline scenario",
-                                   settings_.scenarios_dir);
+                                   settings_.scenarios_dir, {}, access);
     } else {
       const std::string path = settings_.scenarios_dir + "/" + s.name + ".json";
-      if (!fs::is_regular_file(path))
+      std::ifstream in(path);
+      if (!fs::is_regular_file(path) || !in)
         return reply(error(
             {404, "unknown_scenario", "no scenario named '" + s.name + "' (see GET /api/scenarios)", "scenario"}));
-      sc = scenario::loadScenario(path);
+      std::ostringstream text;
+      text << in.rdbuf();
+      access.redact_values = true;
+      sc = scenario::parseScenario(text.str(), s.name + ".json", settings_.scenarios_dir, {}, access);
     }
+  } catch (const PathNotAllowedError& e) {
+    const std::string key = "scenario." + e.key();
+    return reply(error({403, "path_not_allowed",
+                        key + ": the file is outside the directories this service reads (the scenarios directory "
+                              "and each --data-root DIR)",
+                        key}));
   } catch (const std::exception& e) {
-    return reply(error({400, "invalid_scenario", e.what(), "scenario"}));
+    return reply(error({400, "invalid_scenario", publicMessage(e), "scenario"}));
   }
   host_.load(sc, [reply](const nlohmann::json& result, const std::optional<ApiError>& e) {
     reply(e ? error(*e) : json(200, result));
@@ -512,7 +528,7 @@ HttpReply Api::scenarios() const {
       if (doc.contains("duration_s") && doc["duration_s"].is_number()) entry["duration_s"] = doc["duration_s"];
       if (doc.contains("faults") && doc["faults"].is_array()) entry["faults"] = doc["faults"].size();
     } catch (const std::exception& e) {
-      entry["error"] = e.what();
+      entry["error"] = std::string("not valid JSON") + lineColumnOf(e.what());  // no bytes of the file
     }
     list.push_back(std::move(entry));
   }

@@ -69,6 +69,8 @@ struct ApiSettings {
   std::string token;                                    ///< bearer token for mutating requests; empty = none required
   std::string web_root;                                 ///< static files; "" = built-in page only
   std::string scenarios_dir;                            ///< *.json directly in it are the named scenarios
+  /// besides scenarios_dir, where files named by scenarios loaded through the API may be (--data-root)
+  std::vector<std::string> data_roots;
   int max_streams = 8;                                  ///< concurrent GET /api/stream.mjpg clients; more get 503
   int max_frame_width = 1920, max_frame_height = 1080;  ///< GET /api/frame.* size limits (min 16)
   std::size_t max_queued_frames = 16;                   ///< on-demand frames waiting to render; more get 503

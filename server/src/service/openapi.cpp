@@ -10,7 +10,7 @@ constexpr const char* kOpenApi = R"json({
   "info": {
     "title": "jetsim simulation service",
     "version": "1",
-    "description": "A simulated jet-powered humanoid and its fault-tolerant flight controller. Telemetry is also streamed over the WebSocket at /ws (see docs/server.md). Every error is {error: {code, message, field}}. When the server has a token, POST endpoints need 'Authorization: Bearer TOKEN'."
+    "description": "A simulated jet-powered humanoid and its fault-tolerant flight controller. Telemetry is also streamed over the WebSocket at /ws (see docs/server.md). Every error is {error: {code, message, field}}. When the server has a token, POST endpoints need 'Authorization: Bearer TOKEN'. Any request from a web page of another origin gets 403 origin_not_allowed, and on loopback any request whose Host is not a loopback name 403 host_not_allowed (unless allowed by --allow-origin, --allow-host; docs/server.md Security). Over --max-connections a connection gets 503 too_many_connections."
   },
   "components": {
     "securitySchemes": {"bearer": {"type": "http", "scheme": "bearer"}},
@@ -109,6 +109,7 @@ constexpr const char* kOpenApi = R"json({
         "responses": {"200": {"description": "the new run", "content": {"application/json": {"schema": {"type": "object",
           "properties": {"id": {"type": "integer"}, "run": {"$ref": "#/components/schemas/Run"}}}}}},
           "400": {"$ref": "#/components/responses/BadRequest"}, "401": {"$ref": "#/components/responses/Unauthorized"},
+          "403": {"description": "the scenario names a file outside the data roots (path_not_allowed; field: its key path, e.g. scenario.robot.urdf)", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Error"}}}},
           "404": {"description": "unknown scenario name", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Error"}}}},
           "413": {"$ref": "#/components/responses/TooLarge"}}}},
     "/api/sim": {"post": {"summary": "Pause, resume, single-step, reset, change speed", "security": [{"bearer": []}],

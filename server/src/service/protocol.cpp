@@ -5,6 +5,8 @@
 #include <initializer_list>
 #include <limits>
 
+#include "jetsim/common/json_depth.hpp"
+
 namespace jetsim::service {
 
 namespace {
@@ -63,9 +65,12 @@ Parsed<json> parseJsonObject(std::string_view text) {
   if (text.size() > kMaxBodyBytes)
     return ApiError{413, "body_too_large", "the body exceeds " + std::to_string(kMaxBodyBytes) + " bytes", ""};
   if (text.empty()) return badRequest("malformed_json", "the body is empty (expected a JSON object)", "");
+  if (jsonNestingDepth(text) > kMaxJsonDepth)
+    return badRequest("malformed_json",
+                      "the body nests arrays and objects deeper than " + std::to_string(kMaxJsonDepth) + " levels", "");
   json body;
   try {
-    // depth is bounded by the body size; the parser is iterative for containers
+    // the parser is iterative; what recurses on the value (copies, dumps) is bounded by the depth check
     body = json::parse(text.begin(), text.end());
   } catch (const json::exception& e) {
     return badRequest("malformed_json", std::string("the body is not valid JSON: ") + e.what(), "");

@@ -54,7 +54,7 @@ bool ok(const Parsed<T>& p) {
 }
 
 /// Parses a request body that must be one JSON object (400 malformed_json / not_an_object,
-/// 413 body_too_large over kMaxBodyBytes).
+/// 413 body_too_large over kMaxBodyBytes; nested deeper than kMaxJsonDepth is malformed_json).
 Parsed<nlohmann::json> parseJsonObject(std::string_view text);
 
 /// POST /api/faults {jet: NAME or index, kind, fraction?, rpm_mode?, at_s?}

@@ -66,9 +66,15 @@ struct Shared {
   std::vector<StreamThread> stream_threads;  ///< io thread only (joined when done, all of them at stop)
   std::atomic<long> mjpeg_skipped{0};        ///< updated by the part threads
   long connections = 0;
+  long rejecting = 0;                    ///< over-limit sockets being told 503 (RejectSession)
+  std::unique_ptr<AccessPolicy> access;  ///< built once the port is bound
   NetworkStats stats;
   Shared(Api& a, TelemetryHub& h, ServerSettings s) : api(a), hub(h), settings(std::move(s)) {}
 };
+
+std::string_view view(beast::string_view v) {
+  return {v.data(), v.size()};
+}
 
 std::chrono::steady_clock::duration seconds(double s) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
@@ -352,6 +358,51 @@ class StreamSession : public std::enable_shared_from_this<StreamSession> {
   Clock::time_point write_started_;
 };
 
+// ---- over the connection limit -----------------------------------------------------------------------
+//
+// One more connection than --max-connections: a 503 goes out, then what the client sends is read and dropped
+// for at most a second (closing on unread bytes would reset the connection and lose the answer), then the
+// socket closes. At most 64 of these at once; beyond, a socket is closed at once.
+
+class RejectSession : public std::enable_shared_from_this<RejectSession> {
+ public:
+  RejectSession(tcp::socket socket, Shared& shared) : stream_(std::move(socket)), shared_(shared) {
+    ++shared_.rejecting;
+  }
+  ~RejectSession() { --shared_.rejecting; }
+
+  void start() {
+    const std::string body =
+        errorJson({503, "too_many_connections",
+                   "at most " + std::to_string(shared_.settings.max_connections) +
+                       " connections at a time; try again later",
+                   ""})
+            .dump();
+    text_ = "HTTP/1.1 503 Service Unavailable\r\nServer: jetsim\r\nContent-Type: application/json\r\n"
+            "Retry-After: 1\r\nConnection: close\r\nContent-Length: " +
+            std::to_string(body.size()) + "\r\n\r\n" + body;
+    stream_.expires_after(std::chrono::seconds(1));
+    net::async_write(stream_, net::buffer(text_), [self = shared_from_this()](boost::system::error_code ec, std::size_t) {
+      if (ec) return;
+      boost::system::error_code ignored;
+      self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+      self->drain();
+    });
+  }
+
+ private:
+  void drain() {
+    stream_.async_read_some(net::buffer(discard_), [self = shared_from_this()](boost::system::error_code ec, std::size_t) {
+      if (!ec) self->drain();
+    });
+  }
+
+  beast::tcp_stream stream_;
+  Shared& shared_;
+  std::string text_;
+  std::array<char, 4096> discard_{};
+};
+
 // ---- HTTP session -------------------------------------------------------------------------------------
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
@@ -367,12 +418,39 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void start() { readRequest(); }
 
  private:
+  // The headers must be complete within --header-timeout-s (slowloris), counted from the end of the previous
+  // answer on a kept-alive connection; the body then has the HTTP timeout.
   void readRequest() {
     parser_.emplace();
     parser_->body_limit(kMaxBodyBytes);
     parser_->header_limit(16 * 1024);
-    stream_.expires_after(seconds(shared_.settings.http_timeout_s));
-    http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::onRead, shared_from_this()));
+    stream_.expires_after(seconds(shared_.settings.header_timeout_s));
+    http::async_read_header(stream_, buffer_, *parser_,
+                            [self = shared_from_this()](boost::system::error_code ec, std::size_t n) {
+                              if (ec || self->parser_->is_done()) return self->onRead(ec, n);
+                              self->stream_.expires_after(seconds(self->shared_.settings.http_timeout_s));
+                              http::async_read(self->stream_, self->buffer_, *self->parser_,
+                                               beast::bind_front_handler(&HttpSession::onRead, self));
+                            });
+  }
+
+  /// The Host and Origin rules (access.hpp); an error to send when the request may not be served.
+  std::optional<ApiError> refused(const http::request<http::string_body>& req) const {
+    const auto host = req.find(http::field::host);
+    const AccessPolicy& access = *shared_.access;
+    const std::string_view host_value = host == req.end() ? std::string_view() : view(host->value());
+    if (!access.hostAllowed(host_value, host != req.end(), req.version()))
+      return ApiError{403, "host_not_allowed",
+                      "the Host header names no address of this server (DNS rebinding?); a reverse proxy's name "
+                      "needs --allow-host NAME",
+                      "Host"};
+    const auto origin = req.find(http::field::origin);
+    if (!access.originAllowed(origin == req.end() ? std::string_view() : view(origin->value()), origin != req.end(),
+                              host_value))
+      return ApiError{403, "origin_not_allowed",
+                      "requests from pages of other origins are refused; allow one with --allow-origin URL",
+                      "Origin"};
+    return std::nullopt;
   }
 
   void onRead(boost::system::error_code ec, std::size_t) {
@@ -402,12 +480,35 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
           rate = std::get<double>(parsed);
         }
       }
+      // nothing is upgraded for a foreign page or a rebound name (cross-site WebSocket hijacking)
+      if (auto e = refused(req)) return sendError(e->status, e->code, e->message, true, e->field);
       const bool authorized = shared_.api.authorized(std::string(req[http::field::authorization]));
       upgraded_ = true;
       --shared_.connections;
       auto ws = std::make_shared<WsSession>(stream_.release_socket(), shared_, authorized, rate);
       ws->accept(parser_->release());
       return;
+    }
+
+    if (auto e = refused(req)) return sendError(e->status, e->code, e->message, true, e->field);
+    const auto origin = req.find(http::field::origin);
+    cors_ = origin == req.end() ? decltype(cors_){} : shared_.access->corsHeaders(view(origin->value()));
+    if (req.method() == http::verb::options && origin != req.end() &&
+        req.find(http::field::access_control_request_method) != req.end()) {
+      // a CORS preflight: only an allowed foreign origin gets here with headers to answer
+      keep_alive_ = req.keep_alive();
+      version_ = req.version();
+      HttpReply pre;
+      pre.status = cors_.empty() ? 403 : 204;
+      if (!cors_.empty()) {
+        pre.content_type = "text/plain";
+        pre.headers = {{"Access-Control-Allow-Methods", "GET, POST"},
+                       {"Access-Control-Allow-Headers", "Authorization, Content-Type"},
+                       {"Access-Control-Max-Age", "600"}};
+      } else {
+        pre = Api::error({403, "origin_not_allowed", "this origin may not make cross-origin requests", "Origin"});
+      }
+      return send(std::move(pre));
     }
 
     HttpRequest r;
@@ -436,6 +537,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   void send(HttpReply reply) {
+    reply.headers.insert(reply.headers.end(), cors_.begin(), cors_.end());
     if (reply.stream) return sendStream(std::move(reply));
     if (!reply.file_path.empty()) return sendFile(std::move(reply));
     auto res = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(reply.status), version_);
@@ -550,6 +652,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::optional<http::request_parser<http::string_body>> parser_;
   bool keep_alive_ = true, upgraded_ = false;
   unsigned version_ = 11;
+  std::vector<std::pair<std::string, std::string>> cors_;  ///< CORS headers of the current request's answer
   std::FILE* file_ = nullptr;
   std::uint64_t remaining_ = 0;
   std::unique_ptr<http::response<http::buffer_body>> file_res_;
@@ -581,8 +684,12 @@ struct Server::Impl {
       if (ec == net::error::operation_aborted) return;
       if (!ec) {
         if (shared.connections >= shared.settings.max_connections) {
-          boost::system::error_code ignored;
-          socket.close(ignored);
+          if (shared.rejecting < 64) {
+            std::make_shared<RejectSession>(std::move(socket), shared)->start();
+          } else {
+            boost::system::error_code ignored;
+            socket.close(ignored);
+          }
         } else {
           std::make_shared<HttpSession>(std::move(socket), shared)->start();
         }
@@ -657,6 +764,7 @@ Server::Server(Api& api, TelemetryHub& hub, ServerSettings settings)
   if (!ec) impl_->acceptor.bind(endpoint, ec);
   if (!ec) impl_->acceptor.listen(net::socket_base::max_listen_connections, ec);
   if (ec) throwInputError(s.bind + ":" + std::to_string(s.port), "cannot listen: " + ec.message());
+  impl_->shared.access = std::make_unique<AccessPolicy>(s.bind, port(), s.access);
   impl_->event_cursor = hub.eventSeq();
   Impl* impl = impl_.get();
   hub.setListener([impl] {
@@ -666,6 +774,10 @@ Server::Server(Api& api, TelemetryHub& hub, ServerSettings settings)
 
 Server::~Server() {
   stop();
+}
+
+const AccessPolicy& Server::access() const {
+  return *impl_->shared.access;
 }
 
 unsigned short Server::port() const {

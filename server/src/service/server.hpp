@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "access.hpp"
 #include "api.hpp"
 #include "telemetry.hpp"
 
@@ -20,8 +21,10 @@ struct ServerSettings {
   std::size_t ws_max_queued_frames = 4;        ///< telemetry waiting per client; older frames are dropped
   std::size_t ws_max_queued_bytes = 8u << 20;  ///< acks and events waiting per client; beyond it: closed
   int ws_send_buffer_bytes = 256 * 1024;       ///< SO_SNDBUF of WebSocket sockets (bounds kernel buffering)
-  int max_connections = 512;                   ///< further connections are closed at once
-  double http_timeout_s = 30.0;                ///< idle/read/write timeout of an HTTP connection
+  int max_connections = 256;                   ///< at once; the next one gets 503 and is closed
+  double header_timeout_s = 10.0;              ///< a request's headers must be complete within this
+  double http_timeout_s = 30.0;                ///< read (body) and write timeout of an HTTP connection
+  AccessSettings access;                       ///< --allow-origin, --allow-host (access.hpp)
 };
 
 /// True for 127.0.0.0/8, ::1 and "localhost"; false for anything else (including unparsable text).
@@ -36,6 +39,8 @@ class Server {
   Server& operator=(const Server&) = delete;
 
   unsigned short port() const;
+  /// The Origin and Host rules in force (built from the settings and the bound port).
+  const AccessPolicy& access() const;
   void start();  ///< runs the io thread
   void stop();   ///< closes the listener and every connection, joins the io thread. Idempotent.
 

@@ -32,6 +32,11 @@ Service::Service(const ServiceOptions& options) {
   if (!isLoopbackAddress(options.server.bind) && options.api.token.empty())
     throwInputError("--bind " + options.server.bind,
                     "a non-loopback address needs a token (--token TOKEN or the JETSIM_TOKEN environment variable)");
+  validateAccessSettings(options.server.access);
+  for (const std::string& root : options.api.data_roots) {
+    std::error_code ec;
+    if (!fs::is_directory(root, ec)) throwInputError("jetsim serve: --data-root " + root, "not a directory");
+  }
   const scenario::Scenario sc = scenario::loadScenario(options.scenario_path, options.overrides);
   host_ = std::make_unique<SimulationHost>(sc, options.host);
   api_ = std::make_unique<Api>(*host_, options.api);

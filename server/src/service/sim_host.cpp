@@ -458,7 +458,7 @@ void SimulationHost::apply(Command& c) {
             const scenario::Scenario copy = *scenario_;
             buildSession(copy, "reset");
           } catch (const std::exception& e) {
-            error = ApiError{400, "invalid_scenario", e.what(), "action"};
+            error = ApiError{400, "invalid_scenario", publicMessage(e), "action"};
           }
           break;
       }
@@ -484,7 +484,7 @@ void SimulationHost::apply(Command& c) {
       try {
         buildSession(*c.scenario, "load");
       } catch (const std::exception& e) {
-        if (c.done) c.done(nullptr, ApiError{400, "invalid_scenario", e.what(), "scenario"});
+        if (c.done) c.done(nullptr, ApiError{400, "invalid_scenario", publicMessage(e), "scenario"});
         break;
       }
       if (c.done) c.done({{"id", c.id}, {"run", run()->toJson()}}, std::nullopt);

@@ -136,13 +136,23 @@ struct Scenario {
   void validate() const;
 };
 
+/// Which files a scenario may name, for a scenario read through the service (docs/server.md "Security"). With
+/// roots, every file must resolve (symlinks and ".." followed) under one of them, else PathNotAllowedError for
+/// its key; problems inside those files become FileInputErrors whose public message shows no byte of them.
+struct FileAccess {
+  std::vector<std::string> roots;  ///< empty: any file the process can read (the command line)
+  bool redact_values = false;      ///< the scenario text itself came from a file: errors show no values
+  bool confined() const { return !roots.empty(); }
+};
+
 /// Reads, overrides and checks a scenario file. Relative robot/posture paths are resolved against the
 /// project root: the nearest ancestor of the scenario file's directory in which the path exists, else the
 /// working directory. Throws jetsim::InputError "FILE: key.path: what" on any problem.
-Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides = {});
+Scenario loadScenario(const std::string& path, const std::vector<std::string>& overrides = {},
+                      const FileAccess& access = {});
 
 /// Same from JSON text; `source` names it in messages and `base_dir` is where path resolution starts.
 Scenario parseScenario(const std::string& json_text, const std::string& source, const std::string& base_dir,
-                       const std::vector<std::string>& overrides = {});
+                       const std::vector<std::string>& overrides = {}, const FileAccess& access = {});
 
 }  // namespace jetsim::scenario
