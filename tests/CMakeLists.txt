@@ -1,10 +1,13 @@
-# Unit and integration tests (GoogleTest, discovered by ctest) and the benchmark binary.
+# GoogleTest suites (discovered by ctest) and the benchmark binary. Labels (CONTRIBUTING.md, "Tests"): unit
+# (pure, each well under 1 s), integration (sessions, CLI, loopback servers, physics and solver checks that take
+# seconds), campaign (seeded closed-loop batches), web (browser). labels.cmake, run by ctest after discovery,
+# labels the tests of the jetsim_test binaries (ctest's LABELS only ever add, so they are set there once).
 # Tests find the project's files and ../shared through these compile definitions.
 function(jetsim_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} jetsim_test_support GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)  # labelled by labels.cmake
 endfunction()
 
 add_library(jetsim_test_support STATIC support/test_paths.cpp support/random_state.cpp)
@@ -18,7 +21,7 @@ target_compile_definitions(jetsim_test_support PRIVATE
 add_library(jetsim_allocation_counter OBJECT support/allocation_counter.cpp)
 target_include_directories(jetsim_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
-jetsim_test(test_common SOURCES common/test_spatial.cpp LIBS jetsim_common)
+jetsim_test(test_common SOURCES common/test_spatial.cpp common/test_json_depth.cpp LIBS jetsim_common)
 jetsim_test(test_model SOURCES model/test_loader.cpp model/test_bad_input.cpp model/test_cli.cpp LIBS jetsim_model GTest::gmock)
 jetsim_test(test_dynamics
   SOURCES dynamics/test_jacobians.cpp dynamics/test_centroidal.cpp dynamics/test_mass_bias.cpp
@@ -52,10 +55,10 @@ jetsim_test(test_session SOURCES ${session_tests} LIBS jetsim_session jetsim_sce
   jetsim_allocation_counter)
 add_dependencies(test_session jetsim)  # the CLI test runs the built program
 
-# The paper's seeds 1-10 campaign (label "long"; ./test.sh runs every label).
+# The paper's seeds 1-10 campaign (label "campaign"; ./test.sh runs every label).
 add_executable(test_paper_campaign campaign/test_paper_campaign.cpp)
 target_link_libraries(test_paper_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
-gtest_discover_tests(test_paper_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+gtest_discover_tests(test_paper_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
 
 file(GLOB optim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/optim/*.cpp)
 jetsim_test(test_optim SOURCES ${optim_tests} LIBS jetsim_optim jetsim_test_support)
@@ -82,31 +85,35 @@ add_dependencies(test_render jetsim)  # the clip and replay tests run the built 
 add_subdirectory(web)  # the dashboard in headless Chromium (label web)
 
 # Closed-loop campaign of the offline post-fault references: seeds 1-10 of the paper's fault scenarios with
-# references, and the left-back momentum-error comparison with/without them (label "long").
+# references, and the left-back momentum-error comparison with/without them (label "campaign").
 add_executable(test_references_campaign campaign/test_references_campaign.cpp)
 target_link_libraries(test_references_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
-gtest_discover_tests(test_references_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+gtest_discover_tests(test_references_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
 
 # Ground phases over seeds 1-10: the paper's fault scenarios from the ground, and the healthy landing
-# (label "long").
+# (label "campaign").
 add_executable(test_ground_campaign campaign/test_ground_campaign.cpp)
 target_link_libraries(test_ground_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
-gtest_discover_tests(test_ground_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+gtest_discover_tests(test_ground_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
 
 # Campaigns (issue 9, core/campaign): campaign files, runner, resume, shards and merge, report on tiny runs
-# (label unit); the reduced paper campaign through `jetsim campaign` with its gnuplot figures (label long).
+# (labels unit and integration); the reduced paper campaign through `jetsim campaign` with its gnuplot figures
+# (label campaign).
 jetsim_test(test_campaign_runner
   SOURCES campaign_runner/test_campaign_spec.cpp campaign_runner/test_campaign_runner.cpp
   LIBS jetsim_campaign GTest::gmock)
 add_dependencies(test_campaign_runner jetsim)  # the CLI test runs the built program
 add_executable(test_smoke_campaign campaign_runner/test_smoke_campaign.cpp)
 target_link_libraries(test_smoke_campaign PRIVATE jetsim_test_support GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
-gtest_discover_tests(test_smoke_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)
+gtest_discover_tests(test_smoke_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
 # docker/campaign-job.yaml without a cluster: each completion index's container command, run here with the
 # reduced campaign, then the merge (python3-yaml reads the manifest).
 find_program(JETSIM_PYTHON python3 REQUIRED)
 add_test(NAME k8s_campaign_job
   COMMAND ${JETSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/campaign_runner/k8s_job_test.py
           --jetsim $<TARGET_FILE:jetsim> --root ${JETSIM_SOURCE_DIR})
-set_tests_properties(k8s_campaign_job PROPERTIES LABELS long TIMEOUT 300)
+set_tests_properties(k8s_campaign_job PROPERTIES LABELS campaign TIMEOUT 300)
 add_dependencies(test_smoke_campaign jetsim)
+
+# After every gtest_discover_tests of this directory: relabel the integration suites (see the top).
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/labels.cmake)

@@ -13,6 +13,11 @@ struct CampaignCase {
   int seed = 1;
 };
 
+/// "paper-left-back-fault.json seed 3" where gtest prints a parameter (instead of its bytes).
+inline void PrintTo(const CampaignCase& c, std::ostream* os) {
+  *os << c.scenario << " seed " << c.seed;
+}
+
 /// "paper_left_back_fault_seed3" for gtest's parameter names.
 inline std::string campaignCaseName(const testing::TestParamInfo<CampaignCase>& info) {
   std::string name = info.param.scenario.substr(0, info.param.scenario.find('.'));
