@@ -117,3 +117,11 @@ add_dependencies(test_smoke_campaign jetsim)
 
 # After every gtest_discover_tests of this directory: relabel the integration suites (see the top).
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/labels.cmake)
+
+# The module rules of docs/architecture.md (scripts/check_modules.py), and a tree that breaks them.
+add_test(NAME module_rules COMMAND ${JETSIM_PYTHON} ${JETSIM_SOURCE_DIR}/scripts/check_modules.py --root ${JETSIM_SOURCE_DIR})
+add_test(NAME module_rules_catch_a_forbidden_include
+  COMMAND ${JETSIM_PYTHON} ${JETSIM_SOURCE_DIR}/scripts/check_modules.py --root ${CMAKE_CURRENT_SOURCE_DIR}/module_rules/forbidden)
+set_tests_properties(module_rules PROPERTIES LABELS unit)
+set_tests_properties(module_rules_catch_a_forbidden_include PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "bad.cpp:1: common may not include model")

@@ -1,0 +1,1 @@
+#include "jetsim/model/robot_model.hpp"  // common may not include model

@@ -1,0 +1,1 @@
+#include "jetsim/common/error.hpp"
