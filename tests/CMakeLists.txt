@@ -125,3 +125,9 @@ add_test(NAME module_rules_catch_a_forbidden_include
 set_tests_properties(module_rules PROPERTIES LABELS unit)
 set_tests_properties(module_rules_catch_a_forbidden_include PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "bad.cpp:1: common may not include model")
+
+# docs/scenario-keys.md is the output of `jetsim keys --markdown` (the settings schema, core/scenario).
+add_test(NAME scenario_keys_doc_current
+  COMMAND ${JETSIM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/scenario/keys_doc_test.py $<TARGET_FILE:jetsim>
+          ${JETSIM_SOURCE_DIR}/docs/scenario-keys.md)
+set_tests_properties(scenario_keys_doc_current PROPERTIES LABELS integration)

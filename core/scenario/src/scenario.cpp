@@ -12,6 +12,7 @@
 #include "jetsim/common/error.hpp"
 #include "jetsim/common/json_depth.hpp"
 #include "jetsim/common/validate.hpp"
+#include "fields.hpp"
 #include "jetsim/scenario/json_reader.hpp"
 
 namespace jetsim::scenario {
@@ -25,39 +26,9 @@ std::string brief(const json& j) {
   return briefJson(j);
 }
 
-/// The scenario file's reader: the shared JsonReader plus the scenario's own value shapes and where its files
-/// may be.
-class Reader : public JsonReader {
- public:
-  Reader(std::string source, std::vector<std::string> set_paths, const FileAccess& access = {})
-      : JsonReader(std::move(source), std::move(set_paths)), access_(access) {
-    redactValues(access.redact_values);
-  }
-  const FileAccess& access() const { return access_; }
-
-  double nonNegative(const json& j, const std::string& path) const {
-    return number(j, path, 0.0, std::numeric_limits<double>::max());
-  }
-  double positive(const json& j, const std::string& path) const {
-    return number(j, path, 0.0, std::numeric_limits<double>::max(), true);
-  }
-  Vec3 vec3(const json& j, const std::string& path) const {
-    if (!j.is_array() || j.size() != 3) fail(path, "expected an array of 3 numbers, got " + brief(j));
-    Vec3 v;
-    for (int i = 0; i < 3; ++i)
-      v[i] = number(j[static_cast<std::size_t>(i)], element(path, static_cast<std::size_t>(i)));
-    return v;
-  }
-  Vec3 positiveVec3(const json& j, const std::string& path) const {
-    const Vec3 v = vec3(j, path);
-    for (int i = 0; i < 3; ++i)
-      if (!(v[i] > 0.0)) fail(element(path, static_cast<std::size_t>(i)), "value out of range (expected > 0)");
-    return v;
-  }
-
- private:
-  FileAccess access_;
-};
+using detail::childrenOf;
+using detail::readSection;
+using detail::Reader;
 
 // ---- overrides ----------------------------------------------------------------------------------------
 
@@ -213,182 +184,26 @@ std::string resolvePath(const Reader& r, const std::string& given, const std::st
 
 // ---- sections -----------------------------------------------------------------------------------------
 
-void readTurbine(const Reader& r, const json& j, sim::TurbineSettings& t) {
-  const std::string path = "turbine";
-  r.object(j, path, {"model", "K_P", "K_I", "u_min", "u_max", "shutdown_rate_Nps", "engine_flameout_thrust_N"});
-  if (j.contains("model")) {
-    const std::string m = r.text(j["model"], path + ".model");
-    if (m == "ideal")
-      t.model = sim::TurbineModel::Ideal;
-    else if (m == "engine")
-      t.model = sim::TurbineModel::Engine;
-    else
-      r.fail(path + ".model", "unknown turbine model \"" + m + "\" (expected ideal, engine)");
-  }
-  if (j.contains("K_P")) t.K_P = r.nonNegative(j["K_P"], path + ".K_P");
-  if (j.contains("K_I")) t.K_I = r.nonNegative(j["K_I"], path + ".K_I");
-  if (j.contains("u_min")) t.u_min = r.nonNegative(j["u_min"], path + ".u_min");
-  if (j.contains("u_max")) t.u_max = r.positive(j["u_max"], path + ".u_max");
-  if (j.contains("shutdown_rate_Nps"))
-    t.shutdown_rate_Nps = r.number(j["shutdown_rate_Nps"], path + ".shutdown_rate_Nps", -1e6, 0.0);
-  if (j.contains("engine_flameout_thrust_N"))
-    t.engine_flameout_thrust_N = r.nonNegative(j["engine_flameout_thrust_N"], path + ".engine_flameout_thrust_N");
-  r.validated(t, path);
-}
-
-void readNoise(const Reader& r, const json& j, sim::PlantSettings& p) {
-  const std::string path = "sensor_noise";
-  r.object(j, path,
-           {"base_position_m", "base_orientation_rad", "base_linear_velocity_mps", "base_angular_velocity_radps",
-            "joint_position_rad", "joint_velocity_radps", "thrust_N", "contact_force_N", "rpm"});
-  auto opt = [&](const char* key, double& out) {
-    if (j.contains(key)) out = r.nonNegative(j[key], Reader::child(path, key));
-  };
-  opt("base_position_m", p.noise.base_position_m);
-  opt("base_orientation_rad", p.noise.base_orientation_rad);
-  opt("base_linear_velocity_mps", p.noise.base_linear_velocity_mps);
-  opt("base_angular_velocity_radps", p.noise.base_angular_velocity_radps);
-  opt("joint_position_rad", p.noise.joint_position_rad);
-  opt("joint_velocity_radps", p.noise.joint_velocity_radps);
-  opt("thrust_N", p.noise.thrust_N);
-  opt("contact_force_N", p.noise.contact_force_N);
-  opt("rpm", p.rpm.noise_std_rpm);
-  r.validated(p.noise, path);
-}
-
-/// The optional keys of one JSON object: each setter keeps the default when its key is absent.
-struct OptionalKeys {
-  const Reader& r;
-  const json& j;
-  const std::string& path;
-  void nonneg(const char* key, double& out) const {
-    if (j.contains(key)) out = r.nonNegative(j[key], Reader::child(path, key));
-  }
-  void pos(const char* key, double& out) const {
-    if (j.contains(key)) out = r.positive(j[key], Reader::child(path, key));
-  }
-  void flag(const char* key, bool& out) const {
-    if (j.contains(key)) out = r.boolean(j[key], Reader::child(path, key));
-  }
-};
-
-void readController(const Reader& r, const json& j, control::FlightControllerSettings& c) {
-  const std::string path = "controller";
-  r.object(j, path,
-           {"weight_momentum",
-            "weight_consistency",
-            "weight_postural",
-            "weight_joint_velocity",
-            "weight_thrust_rate",
-            "hessian_regularization",
-            "thrust_rate_max_Nps",
-            "joint_velocity_max_radps",
-            "epsilon_T",
-            "epsilon_s",
-            "thrust_bound_decay_rate",
-            "K_P",
-            "K_D",
-            "K_O",
-            "c0",
-            "c1",
-            "schedule",
-            "weight_feet_velocity",
-            "weight_contact_rate",
-            "contact_rate_max",
-            "takeoff_epsilon_step",
-            "takeoff_force_threshold_N",
-            "contact_wrench_from_measurement",
-            "contact_wrench_projection",
-            "contact_load_N",
-            "hold_legs_in_contact",
-            "weight_contact_jet_moment",
-            "contact_jet_moment_gain",
-            "settle_thrust_decay_rate",
-            "settle_thrust_decay_floor_Nps",
-            "settle_momentum_fade_power",
-            "settle_linear_weight_scale",
-            "settle_rate_max",
-            "settle_idle_thrust_N",
-            "settle_share_after_fault",
-            "weight_settle_cop",
-            "settle_cop_gain",
-            "weight_settle_decay",
-            "settle_cop_ratio_lo",
-            "settle_cop_ratio_hi",
-            "settle_shared_holds_posture",
-            "settle_joint_integral_leak",
-            "landing_posture_limit_margin_deg",
-            "weight_feet_level",
-            "feet_level_gain",
-            "weight_feet_centring",
-            "weight_feet_centring_landing_posture",
-            "weight_feet_centring_one_sole_posture",
-            "feet_centring_gain"});
-  const OptionalKeys keys{r, j, path};
-  auto vec = [&](const char* key, Vec3& out) {
-    if (j.contains(key)) out = r.positiveVec3(j[key], Reader::child(path, key));
-  };
-  keys.nonneg("weight_momentum", c.weight_momentum);
-  keys.nonneg("weight_consistency", c.weight_consistency);
-  keys.nonneg("weight_postural", c.weight_postural);
-  keys.nonneg("weight_joint_velocity", c.weight_joint_velocity);
-  keys.nonneg("weight_thrust_rate", c.weight_thrust_rate);
-  keys.pos("hessian_regularization", c.hessian_regularization);
-  keys.pos("thrust_rate_max_Nps", c.thrust_rate_max_Nps);
-  keys.pos("joint_velocity_max_radps", c.joint_velocity_max_radps);
-  keys.pos("epsilon_T", c.epsilon_T);
-  keys.pos("epsilon_s", c.epsilon_s);
-  keys.nonneg("thrust_bound_decay_rate", c.thrust_bound_decay_rate);
-  keys.pos("K_O", c.K_O);
-  vec("K_P", c.K_P);
-  vec("K_D", c.K_D);
-  vec("c0", c.c0);
-  vec("c1", c.c1);
-  // ground phases (docs/ground.md)
-  keys.nonneg("weight_feet_velocity", c.weight_feet_velocity);
-  keys.nonneg("weight_contact_rate", c.weight_contact_rate);
-  keys.pos("contact_rate_max", c.contact_rate_max);
-  keys.nonneg("takeoff_epsilon_step", c.takeoff_epsilon_step);
-  keys.nonneg("takeoff_force_threshold_N", c.takeoff_force_threshold_N);
-  keys.flag("contact_wrench_from_measurement", c.contact_wrench_from_measurement);
-  keys.flag("contact_wrench_projection", c.contact_wrench_projection);
-  keys.nonneg("contact_load_N", c.contact_load_N);
-  keys.flag("hold_legs_in_contact", c.hold_legs_in_contact);
-  keys.nonneg("weight_contact_jet_moment", c.weight_contact_jet_moment);
-  keys.nonneg("contact_jet_moment_gain", c.contact_jet_moment_gain);
-  keys.nonneg("settle_thrust_decay_rate", c.settle_thrust_decay_rate);
-  keys.nonneg("settle_thrust_decay_floor_Nps", c.settle_thrust_decay_floor_Nps);
-  keys.nonneg("settle_momentum_fade_power", c.settle_momentum_fade_power);
-  keys.nonneg("settle_linear_weight_scale", c.settle_linear_weight_scale);
-  keys.nonneg("settle_rate_max", c.settle_rate_max);
-  keys.nonneg("settle_idle_thrust_N", c.settle_idle_thrust_N);
-  keys.flag("settle_share_after_fault", c.settle_share_after_fault);
-  keys.nonneg("weight_settle_cop", c.weight_settle_cop);
-  keys.nonneg("settle_cop_gain", c.settle_cop_gain);
-  keys.nonneg("weight_settle_decay", c.weight_settle_decay);
-  keys.nonneg("settle_cop_ratio_lo", c.settle_cop_ratio_lo);
-  keys.nonneg("settle_cop_ratio_hi", c.settle_cop_ratio_hi);
-  keys.flag("settle_shared_holds_posture", c.settle_shared_holds_posture);
-  keys.flag("settle_joint_integral_leak", c.settle_joint_integral_leak);
-  keys.nonneg("landing_posture_limit_margin_deg", c.landing_posture_limit_margin_deg);
-  keys.nonneg("weight_feet_level", c.weight_feet_level);
-  keys.nonneg("feet_level_gain", c.feet_level_gain);
-  keys.nonneg("weight_feet_centring", c.weight_feet_centring);
-  keys.nonneg("weight_feet_centring_landing_posture", c.weight_feet_centring_landing_posture);
-  keys.nonneg("weight_feet_centring_one_sole_posture", c.weight_feet_centring_one_sole_posture);
-  keys.nonneg("feet_centring_gain", c.feet_centring_gain);
-  if (j.contains("schedule")) {
-    const json& s = j["schedule"];
-    const std::string sp = path + ".schedule";
-    r.object(s, sp, {"alpha", "ramp_s", "hold_s"});
-    if (s.contains("alpha")) c.schedule.alpha = r.number(s["alpha"], sp + ".alpha", 1.0, 1e6);
-    if (s.contains("ramp_s")) c.schedule.ramp_s = r.nonNegative(s["ramp_s"], sp + ".ramp_s");
-    if (s.contains("hold_s")) c.schedule.hold_s = r.nonNegative(s["hold_s"], sp + ".hold_s");
+/// controller.joint_limits_deg: [{joint, lower_deg, upper_deg}, ...]
+void readJointLimits(const Reader& r, const json& j, std::vector<control::JointLimitDeg>& out) {
+  const std::string path = "controller.joint_limits_deg";
+  r.array(j, path, false);
+  out.clear();
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const std::string ep = Reader::element(path, i);
+    r.object(j[i], ep, {"joint", "lower_deg", "upper_deg"});
+    for (const char* required : {"joint", "lower_deg", "upper_deg"})
+      if (!j[i].contains(required)) r.fail(Reader::child(ep, required), "missing (required)");
+    control::JointLimitDeg limit;
+    limit.joint = r.text(j[i]["joint"], ep + ".joint");
+    limit.lower_deg = r.number(j[i]["lower_deg"], ep + ".lower_deg");
+    limit.upper_deg = r.number(j[i]["upper_deg"], ep + ".upper_deg");
+    out.push_back(limit);
   }
 }
 
 signals::FaultEvent readFault(const Reader& r, const json& j, const std::string& path, double duration) {
-  r.object(j, path, {"t_s", "jet", "kind", "fraction", "rpm_mode"});
+  r.object(j, path, childrenOf("faults[]"));
   for (const char* required : {"t_s", "jet", "kind"})
     if (!j.contains(required)) r.fail(Reader::child(path, required), "missing (required)");
   signals::FaultEvent e;
@@ -421,69 +236,10 @@ signals::FaultEvent readFault(const Reader& r, const json& j, const std::string&
 
 void readReferences(const Reader& r, const json& j, const std::string& base_dir, Scenario& sc) {
   const std::string path = "references";
-  r.object(j, path,
-           {"post_fault",
-            "landing_after_fault",
-            "landing_posture_blend_s",
-            "landing_posture_settle_s",
-            "landing_posture_blend_headroom_N",
-            "landing_posture_blend_max_s",
-            "step_m",
-            "step_rpy_deg",
-            "fault_slowdown_rate",
-            "fault_slowdown_s",
-            "roll_limit_deg",
-            "pitch_min_deg",
-            "pitch_max_deg",
-            "com_settling_s",
-            "jerk_settling_s",
-            "joint_settling_s",
-            "omega_settling_s",
-            "rotation_gain",
-            "landing_gain",
-            "landing_speed_min",
-            "landing_speed_max",
-            "feet_level_start_m",
-            "feet_level_full_m",
-            "feet_level_start_after_fault_m",
-            "feet_level_full_after_fault_m",
-            "stand_on_level_soles"});
-  control::ReferenceGeneratorSettings& g = sc.references;
-  const OptionalKeys keys{r, j, path};
-  auto nonnegVec = [&](const char* key, Vec3& out) {
-    if (!j.contains(key)) return;
-    out = r.vec3(j[key], Reader::child(path, key));
-    for (int i = 0; i < 3; ++i)
-      if (out[i] < 0.0)
-        r.fail(Reader::element(Reader::child(path, key), static_cast<std::size_t>(i)),
-               "value out of range (expected ≥ 0)");
-  };
-  nonnegVec("step_m", g.step_m);
-  nonnegVec("step_rpy_deg", g.step_rpy_deg);
-  keys.nonneg("fault_slowdown_rate", g.fault_slowdown_rate);
-  keys.nonneg("fault_slowdown_s", g.fault_slowdown_s);
-  keys.nonneg("landing_gain", g.landing_gain);
-  keys.pos("landing_speed_min", g.landing_speed_min);
-  keys.pos("landing_speed_max", g.landing_speed_max);
-  keys.nonneg("feet_level_start_m", g.feet_level_start_m);
-  keys.nonneg("feet_level_full_m", g.feet_level_full_m);
-  keys.nonneg("feet_level_start_after_fault_m", g.feet_level_start_after_fault_m);
-  keys.nonneg("feet_level_full_after_fault_m", g.feet_level_full_after_fault_m);
-  keys.flag("stand_on_level_soles", g.stand_on_level_soles);
-  if (j.contains("roll_limit_deg")) g.roll_limit_deg = r.number(j["roll_limit_deg"], path + ".roll_limit_deg", 0, 90);
-  if (j.contains("pitch_min_deg")) g.pitch_min_deg = r.number(j["pitch_min_deg"], path + ".pitch_min_deg", -90, 90);
-  if (j.contains("pitch_max_deg")) g.pitch_max_deg = r.number(j["pitch_max_deg"], path + ".pitch_max_deg", -90, 90);
+  readSection(r, j, path, sc);
+  const control::ReferenceGeneratorSettings& g = sc.references;
   if (g.pitch_min_deg > g.pitch_max_deg)
     r.fail(path + ".pitch_min_deg", "must not exceed pitch_max_deg (" + numberText(g.pitch_max_deg) + ")");
-  keys.pos("com_settling_s", g.com_settling_s);
-  keys.pos("jerk_settling_s", g.jerk_settling_s);
-  keys.pos("joint_settling_s", g.joint_settling_s);
-  keys.pos("omega_settling_s", g.omega_settling_s);
-  keys.nonneg("rotation_gain", g.rotation_gain);
-  keys.nonneg("landing_posture_blend_s", g.landing_posture_blend_s);
-  keys.nonneg("landing_posture_blend_headroom_N", g.landing_posture_blend_headroom_N);
-  keys.nonneg("landing_posture_blend_max_s", g.landing_posture_blend_max_s);
-  keys.nonneg("landing_posture_settle_s", g.landing_posture_settle_s);
   auto files = [&](const char* key, std::vector<PostFaultReferenceFile>& out, bool landing) {
     if (!j.contains(key)) return;
     const json& list = j[key];
@@ -515,7 +271,7 @@ void readManeuvers(const Reader& r, const json& j, Scenario& sc) {
   for (std::size_t i = 0; i < j.size(); ++i) {
     const std::string path = Reader::element("maneuvers", i);
     const json& m = j[i];
-    r.object(m, path, {"start_s", "end_s", "maneuver"});
+    r.object(m, path, childrenOf("maneuvers[]"));
     for (const char* required : {"start_s", "end_s", "maneuver"})
       if (!m.contains(required)) r.fail(Reader::child(path, required), "missing (required)");
     control::ManeuverInterval interval;
@@ -547,11 +303,9 @@ int countJets(const Reader& r, const std::string& jets_file) {
 }
 
 Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
-  Scenario sc;
+  Scenario sc = detail::defaultScenario();
   sc.source = r.source();
-  r.object(doc, "",
-           {"name", "description", "duration_s", "seed", "robot", "turbine", "initial_state", "faults", "sensor_noise",
-            "rates", "world", "detector", "controller", "maneuvers", "references"});
+  r.object(doc, "", childrenOf(""));
   sc.name = fs::path(r.source()).stem().string();
   if (doc.contains("name")) sc.name = r.text(doc["name"], "name");
   if (doc.contains("description")) (void)r.text(doc["description"], "description");
@@ -563,7 +317,7 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   // robot
   if (!doc.contains("robot")) r.fail("robot", "missing (required)");
   const json& robot = doc["robot"];
-  r.object(robot, "robot", {"urdf", "jets", "controlled_joints"});
+  r.object(robot, "robot", childrenOf("robot"));
   for (const char* key : {"urdf", "jets", "controlled_joints"})
     if (!robot.contains(key)) r.fail(Reader::child("robot", key), "missing (required)");
   sc.robot.urdf = resolvePath(r, r.text(robot["urdf"], "robot.urdf"), "robot.urdf", base_dir);
@@ -571,20 +325,17 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   sc.robot.controlled_joints = resolvePath(r, r.text(robot["controlled_joints"], "robot.controlled_joints"),
                                            "robot.controlled_joints", base_dir);
 
-  // plant defaults for flight scenarios
-  sc.plant.world.ground = false;
-  sc.plant.turbine.model = sim::TurbineModel::Ideal;
-  if (doc.contains("turbine")) readTurbine(r, doc["turbine"], sc.plant.turbine);
+  if (doc.contains("turbine")) {
+    readSection(r, doc["turbine"], "turbine", sc);
+    r.validated(sc.plant.turbine, "turbine");
+  }
 
   if (doc.contains("initial_state")) {
     const json& is = doc["initial_state"];
-    r.object(is, "initial_state", {"posture", "base_position_m", "base_rpy_deg", "on_ground"});
-    if (is.contains("on_ground")) sc.initial.on_ground = r.boolean(is["on_ground"], "initial_state.on_ground");
+    readSection(r, is, "initial_state", sc);  // on_ground, base_position_m
     if (is.contains("posture"))
       sc.initial.posture =
           resolvePath(r, r.text(is["posture"], "initial_state.posture"), "initial_state.posture", base_dir);
-    if (is.contains("base_position_m"))
-      sc.initial.base_position_m = r.vec3(is["base_position_m"], "initial_state.base_position_m");
     if (is.contains("base_rpy_deg")) {
       sc.initial.base_rpy_deg = r.vec3(is["base_rpy_deg"], "initial_state.base_rpy_deg");
       for (int i = 0; i < 2; ++i)
@@ -594,56 +345,25 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
     }
   }
 
-  if (doc.contains("sensor_noise")) readNoise(r, doc["sensor_noise"], sc.plant);
-
+  if (doc.contains("sensor_noise")) {
+    readSection(r, doc["sensor_noise"], "sensor_noise", sc);
+    r.validated(sc.plant.noise, "sensor_noise");
+  }
   if (doc.contains("rates")) {
-    const json& rt = doc["rates"];
-    r.object(rt, "rates", {"control_hz", "physics_hz"});
-    if (rt.contains("control_hz")) sc.rates.control_hz = r.number(rt["control_hz"], "rates.control_hz", 1.0, 10000.0);
-    if (rt.contains("physics_hz")) sc.rates.physics_hz = r.number(rt["physics_hz"], "rates.physics_hz", 1.0, 1000000.0);
+    readSection(r, doc["rates"], "rates", sc);
     r.validated(sc.rates, "rates");
   }
-
-  if (doc.contains("world")) {
-    const json& w = doc["world"];
-    r.object(w, "world",
-             {"ground", "gravity_mps2", "momentum_projection", "servo_period_s", "servo_contact_period_s",
-              "servo_balancing", "servo_balancing_feet_weight", "servo_balancing_wrench_weight"});
-    if (w.contains("ground")) sc.plant.world.ground = r.boolean(w["ground"], "world.ground");
-    if (w.contains("servo_period_s"))
-      sc.plant.servo.period_s = r.number(w["servo_period_s"], "world.servo_period_s", 1e-6, 1.0);
-    if (w.contains("servo_contact_period_s"))
-      sc.plant.servo.contact_period_s =
-          r.number(w["servo_contact_period_s"], "world.servo_contact_period_s", 1e-6, 1.0);
-    if (w.contains("servo_balancing"))
-      sc.plant.servo.balancing = r.boolean(w["servo_balancing"], "world.servo_balancing");
-    if (w.contains("servo_balancing_feet_weight"))
-      sc.plant.servo.balancing_feet_weight =
-          r.positive(w["servo_balancing_feet_weight"], "world.servo_balancing_feet_weight");
-    if (w.contains("servo_balancing_wrench_weight"))
-      sc.plant.servo.balancing_wrench_weight =
-          r.positive(w["servo_balancing_wrench_weight"], "world.servo_balancing_wrench_weight");
-    if (w.contains("momentum_projection"))
-      sc.plant.momentum_projection = r.boolean(w["momentum_projection"], "world.momentum_projection");
-    if (w.contains("gravity_mps2"))
-      sc.plant.world.gravity = r.number(w["gravity_mps2"], "world.gravity_mps2", 0.0, 100.0);
-  }
+  if (doc.contains("world")) readSection(r, doc["world"], "world", sc);
 
   if (sc.initial.on_ground && !sc.plant.world.ground)
     r.fail("initial_state.on_ground", "a robot standing at t = 0 needs \"world\": {\"ground\": true}");
 
-  if (doc.contains("detector")) {
-    const json& d = doc["detector"];
-    r.object(d, "detector", {"rpm_threshold", "confirmation_time_s", "window"});
-    if (d.contains("rpm_threshold"))
-      sc.detector.rpm_threshold = r.positive(d["rpm_threshold"], "detector.rpm_threshold");
-    if (d.contains("confirmation_time_s"))
-      sc.detector.confirmation_time_s = r.nonNegative(d["confirmation_time_s"], "detector.confirmation_time_s");
-    if (d.contains("window"))
-      sc.detector.window = static_cast<int>(r.integer(d["window"], "detector.window", 1, 100000));
+  if (doc.contains("detector")) readSection(r, doc["detector"], "detector", sc);
+  if (doc.contains("controller")) {
+    readSection(r, doc["controller"], "controller", sc);
+    if (doc["controller"].contains("joint_limits_deg"))
+      readJointLimits(r, doc["controller"]["joint_limits_deg"], sc.controller.joint_limits_deg);
   }
-
-  if (doc.contains("controller")) readController(r, doc["controller"], sc.controller);
   if (doc.contains("maneuvers")) readManeuvers(r, doc["maneuvers"], sc);
   if (doc.contains("references")) readReferences(r, doc["references"], base_dir, sc);
 

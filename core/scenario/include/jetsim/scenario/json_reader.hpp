@@ -71,15 +71,18 @@ class JsonReader {
   static std::string element(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
 
   /// An object whose keys are all in `allowed`.
-  void object(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
+  void object(const json& j, const std::string& path, const std::vector<std::string>& allowed) const {
     if (!j.is_object()) fail(path, "expected an object, got " + brief(j));
     for (const auto& item : j.items()) {
-      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return item.key() == a; })) {
+      if (std::find(allowed.begin(), allowed.end(), item.key()) == allowed.end()) {
         std::string list;
-        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
         fail(child(path, item.key()), "unknown key (expected one of: " + list + ")");
       }
     }
+  }
+  void object(const json& j, const std::string& path, std::initializer_list<const char*> allowed) const {
+    object(j, path, std::vector<std::string>(allowed.begin(), allowed.end()));
   }
   const json& required(const json& obj, const std::string& path, const char* key) const {
     if (!obj.contains(key)) fail(child(path, key), "missing (required)");

@@ -1,59 +1,10 @@
 // Scenarios: what to fly, described in a JSON file (scenarios/*.json). A Scenario is a plain value built by
 // loadScenario(); the session module (core/session) turns it into a running simulation.
 //
-// File form (every key optional unless marked; unknown keys are errors naming the file and key path):
-//   {
-//     "name": "hover",                       text (default: the file name without extension)
-//     "description": "...",                  text, ignored
-//     "duration_s": 20,                      > 0, ≤ 86400 (required)
-//     "seed": 1,                             integer ≥ 0: one seed drives every noise source
-//     "robot": {                             (required) paths relative to the project root, or absolute
-//       "urdf": "scenarios/robots/jet-humanoid/model.urdf",            (required)
-//       "jets": "scenarios/robots/jet-humanoid/jets.json",             (required)
-//       "controlled_joints": "scenarios/robots/jet-humanoid/joints.json" (required)
-//     },
-//     "turbine": {"model": "ideal"|"engine", "K_P", "K_I", "u_min", "u_max", "shutdown_rate_Nps",
-//                 "engine_flameout_thrust_N"},
-//     "initial_state": {
-//       "posture": "path/to/posture.json",   joint posture file (model::readPosture); default all zero
-//       "base_position_m": [0, 0, 5],        base-link origin in the world
-//       "base_rpy_deg": [0, 0, 0]            roll, pitch, yaw of the base (|roll|,|pitch| < 90)
-//     },                                      the robot starts airborne in hover: ν = 0 and the thrusts of
-//                                             the least-squares static balance at this configuration
-//     "faults": [ {"t_s": 15, "jet": 1, "kind": "shutdown"|"partial"|"stuck"|"rpm_sensor"|"clear",
-//                  "fraction": 0.5 (partial only), "rpm_mode": "freeze"|"zero" (rpm_sensor only)} ],
-//                                             jet is the 0-BASED index (the paper's "jet 2" is 1); t_s in
-//                                             [0, duration_s]
-//     "sensor_noise": {"base_position_m", "base_orientation_rad", "base_linear_velocity_mps",
-//                      "base_angular_velocity_radps", "joint_position_rad", "joint_velocity_radps",
-//                      "thrust_N", "contact_force_N", "rpm"}   standard deviations, ≥ 0 (default 0)
-//     "rates": {"control_hz": 100, "physics_hz": 1000}       physics_hz a whole multiple of control_hz
-//     "world": {"ground": false, "gravity_mps2": 9.81,      (ground contact is off by default: flight)
-//               "momentum_projection": true,            (sim::PlantSettings, plant.hpp)
-//               "servo_period_s": 0.01,                 joint servo period in the air and while a body
-//               "servo_contact_period_s": 0.001}        touches the ground (joint_servo.hpp); whole
-//                                                       multiples of the physics step
-//     "detector": {"rpm_threshold", "confirmation_time_s", "window"}
-//     "maneuvers": [ {"start_s": 5, "end_s": 10, "maneuver": "up"} ]   the pilot's timeline (spec §5.3):
-//                                             the maneuver's buttons are held while start_s < t < end_s;
-//                                             maneuver one of up, down, forward, backward, left, right,
-//                                             yaw_left, yaw_right, hover; start_s ≥ 0 (intervals past
-//                                             duration_s never happen)
-//     "references": {                         reference generator (spec §5.1–§5.2)
-//       "post_fault": ["scenarios/references/jet-humanoid/r_arm_jet_turbine.json", ...],
-//                                             offline-optimizer files (format jetsim-references/1): when
-//                                             their jet's status becomes non-zero, the posture and
-//                                             roll/pitch references switch to the file's; none = the
-//                                             paper's "without reference generator" case
-//       "step_m": [3], "step_rpy_deg": [3], "fault_slowdown_rate", "fault_slowdown_s", "roll_limit_deg",
-//       "pitch_min_deg", "pitch_max_deg", "com_settling_s", "jerk_settling_s", "joint_settling_s",
-//       "omega_settling_s", "rotation_gain"}
-//     "controller": {"weight_momentum", "weight_consistency", "weight_postural", "weight_joint_velocity",
-//                    "weight_thrust_rate", "hessian_regularization", "thrust_rate_max_Nps",
-//                    "joint_velocity_max_radps", "epsilon_T", "epsilon_s", "thrust_bound_decay_rate",
-//                    "K_P": [3], "K_D": [3], "K_O", "c0": [3], "c1": [3],
-//                    "schedule": {"alpha", "ramp_s", "hold_s"}}
-//   }
+// Every key, with its type, range, unit, default and meaning, is declared once in the settings schema
+// (core/scenario/src/fields.cpp) and listed by `jetsim keys` and docs/scenario-keys.md; unknown keys and bad
+// values are errors naming the file and key path. Jets are 0-BASED indices in the files (the paper's "jet 2"
+// is 1); relative robot, posture and references paths are taken from the project root.
 // Overrides ("path.to.key=value", as `jetsim run --set`) are applied to the JSON document before it is
 // read, so they are checked exactly like the file; array elements are addressed as faults.0.t_s or
 // faults[0].t_s, and the value is JSON (1.5, true, "engine", [0,0,3]) or else taken as a string.

@@ -1,0 +1,427 @@
+#include "fields.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace jetsim::scenario::detail {
+
+using nlohmann::json;
+
+double Reader::nonNegative(const json& j, const std::string& path) const {
+  return number(j, path, 0.0, std::numeric_limits<double>::max());
+}
+double Reader::positive(const json& j, const std::string& path) const {
+  return number(j, path, 0.0, std::numeric_limits<double>::max(), true);
+}
+Vec3 Reader::vec3(const json& j, const std::string& path) const {
+  if (!j.is_array() || j.size() != 3) fail(path, "expected an array of 3 numbers, got " + brief(j));
+  Vec3 v;
+  for (int i = 0; i < 3; ++i) v[i] = number(j[static_cast<std::size_t>(i)], element(path, static_cast<std::size_t>(i)));
+  return v;
+}
+Vec3 Reader::positiveVec3(const json& j, const std::string& path) const {
+  const Vec3 v = vec3(j, path);
+  for (int i = 0; i < 3; ++i)
+    if (!(v[i] > 0.0)) fail(element(path, static_cast<std::size_t>(i)), "value out of range (expected > 0)");
+  return v;
+}
+Vec3 Reader::nonNegativeVec3(const json& j, const std::string& path) const {
+  const Vec3 v = vec3(j, path);
+  for (int i = 0; i < 3; ++i)
+    if (v[i] < 0.0) fail(element(path, static_cast<std::size_t>(i)), "value out of range (expected ≥ 0)");
+  return v;
+}
+
+namespace {
+
+bool chooseTurbineModel(Scenario& s, const std::string& name) {
+  if (name == "ideal") {
+    s.plant.turbine.model = sim::TurbineModel::Ideal;
+  } else if (name == "engine") {
+    s.plant.turbine.model = sim::TurbineModel::Engine;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string turbineModelName(const Scenario& s) {
+  return s.plant.turbine.model == sim::TurbineModel::Engine ? "engine" : "ideal";
+}
+
+std::string parentOf(const std::string& path) {
+  const std::size_t dot = path.rfind('.');
+  return dot == std::string::npos ? "" : path.substr(0, dot);
+}
+
+std::string leafOf(const std::string& path) {
+  const std::size_t dot = path.rfind('.');
+  return dot == std::string::npos ? path : path.substr(dot + 1);
+}
+
+double readNumber(const Reader& r, const Field& f, const json& j, const std::string& path) {
+  switch (f.bound) {
+    case Bound::NonNegative:
+      return r.nonNegative(j, path);
+    case Bound::Positive:
+      return r.positive(j, path);
+    case Bound::Interval:
+      return r.number(j, path, f.lo, f.hi, f.lo_open);
+    case Bound::Any:
+      break;
+  }
+  return r.number(j, path);
+}
+
+void readValue(const Reader& r, const Field& f, const json& j, const std::string& path, Scenario& sc) {
+  switch (f.type) {
+    case Type::Number:
+      f.number(sc) = readNumber(r, f, j, path);
+      break;
+    case Type::Integer:
+      f.integer(sc) = static_cast<int>(r.integer(j, path, static_cast<long long>(f.lo), static_cast<long long>(f.hi)));
+      break;
+    case Type::Boolean:
+      f.boolean(sc) = r.boolean(j, path);
+      break;
+    case Type::Text:
+      f.text(sc) = r.text(j, path);
+      break;
+    case Type::Choice: {
+      const std::string name = r.text(j, path);
+      if (!f.choose(sc, name))
+        r.fail(path, "unknown " + std::string(f.noun) + " \"" + name + "\" (expected " + f.choices + ")");
+      break;
+    }
+    case Type::Vec3:
+      f.vec3(sc) = f.bound == Bound::Positive      ? r.positiveVec3(j, path)
+                   : f.bound == Bound::NonNegative ? r.nonNegativeVec3(j, path)
+                                                   : r.vec3(j, path);
+      break;
+    case Type::Vector: {
+      const json& a = r.array(j, path, false);
+      Eigen::VectorXd v(static_cast<Eigen::Index>(a.size()));
+      for (std::size_t i = 0; i < a.size(); ++i) v[static_cast<Eigen::Index>(i)] = readNumber(r, f, a[i], Reader::element(path, i));
+      f.vector(sc) = v;
+      break;
+    }
+    case Type::Object:
+      readSection(r, j, path, sc);
+      break;
+    case Type::Custom:
+      break;  // read by scenario.cpp
+  }
+}
+
+}  // namespace
+
+// clang-format off
+const std::vector<Field>& fields() {
+  static const std::vector<Field> table = {
+    {.path = "name", .type = Type::Custom, .unit = "", .doc = "the scenario's name in logs and summaries", .choices = "text", .noun = "string", .default_text = "the file name without extension"},
+    {.path = "description", .type = Type::Custom, .unit = "", .doc = "free text, ignored", .choices = "text", .noun = "string", .default_text = "—"},
+    {.path = "duration_s", .type = Type::Custom, .unit = "s", .doc = "simulated time of the run (required)", .choices = "> 0, ≤ 86400", .noun = "number", .default_text = "required"},
+    {.path = "seed", .type = Type::Custom, .unit = "", .doc = "one seed for every noise source", .choices = "integer ≥ 0", .noun = "integer", .default_text = "1"},
+    {.path = "robot", .type = Type::Object, .doc = "the robot's files, relative to the project root or absolute (required)"},
+    {.path = "robot.urdf", .type = Type::Custom, .unit = "", .doc = "the URDF (required)", .choices = "file", .noun = "file path", .default_text = "required"},
+    {.path = "robot.jets", .type = Type::Custom, .unit = "", .doc = "the jets file (required)", .choices = "file", .noun = "file path", .default_text = "required"},
+    {.path = "robot.controlled_joints", .type = Type::Custom, .unit = "", .doc = "the controlled-joints file (required)", .choices = "file", .noun = "file path", .default_text = "required"},
+    {.path = "turbine", .type = Type::Object, .doc = "the turbine model (plant only; controller-spec §2)"},
+    {.path = "turbine.model", .type = Type::Choice, .doc = "ideal: the paper's saturated integrator of the commanded rate; engine: the identified nonlinear turbine with its throttle controller", .choose = chooseTurbineModel, .chosen = turbineModelName,
+     .choices = "ideal, engine", .noun = "turbine model"},
+    {.path = "turbine.K_P", .type = Type::Number, .bound = Bound::NonNegative, .unit = "1/s", .doc = "engine: proportional gain of the thrust-rate tracker",
+     .number = [](Scenario& s) -> double& { return s.plant.turbine.K_P; }},
+    {.path = "turbine.K_I", .type = Type::Number, .bound = Bound::NonNegative, .unit = "1/s²", .doc = "engine: integral gain of the thrust-rate tracker",
+     .number = [](Scenario& s) -> double& { return s.plant.turbine.K_I; }},
+    {.path = "turbine.u_min", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "engine: lowest throttle",
+     .number = [](Scenario& s) -> double& { return s.plant.turbine.u_min; }},
+    {.path = "turbine.u_max", .type = Type::Number, .bound = Bound::Positive, .unit = "-", .doc = "engine: highest throttle",
+     .number = [](Scenario& s) -> double& { return s.plant.turbine.u_max; }},
+    {.path = "turbine.shutdown_rate_Nps", .type = Type::Number, .bound = Bound::Interval, .lo = -1000000.0, .hi = 0.0, .unit = "N/s", .doc = "ideal: thrust rate of a shut-down jet",
+     .number = [](Scenario& s) -> double& { return s.plant.turbine.shutdown_rate_Nps; }},
+    {.path = "turbine.engine_flameout_thrust_N", .type = Type::Number, .bound = Bound::NonNegative, .unit = "N", .doc = "engine: a shut-down engine flames out below this thrust",
+     .number = [](Scenario& s) -> double& { return s.plant.turbine.engine_flameout_thrust_N; }},
+    {.path = "initial_state", .type = Type::Object, .doc = "where the run starts: airborne in hover (ν = 0, static-balance thrusts) unless on_ground"},
+    {.path = "initial_state.posture", .type = Type::Custom, .unit = "", .doc = "joint posture file", .choices = "file", .noun = "file path", .default_text = "all joints at 0"},
+    {.path = "initial_state.base_position_m", .type = Type::Vec3, .unit = "m", .doc = "base-link origin in the world (z ignored on the ground)", .vec3 = [](Scenario& s) -> Vec3& { return s.initial.base_position_m; }},
+    {.path = "initial_state.base_rpy_deg", .type = Type::Custom, .unit = "deg", .doc = "roll, pitch, yaw of the base", .choices = "[3 numbers], |roll|, |pitch| < 90", .noun = "[3 numbers]", .default_text = "[0, 0, 0]"},
+    {.path = "initial_state.on_ground", .type = Type::Boolean, .doc = "standing at t = 0, jets at 0 N (needs world.ground)", .boolean = [](Scenario& s) -> bool& { return s.initial.on_ground; }},
+    {.path = "faults", .type = Type::Custom, .unit = "", .doc = "the fault timeline: an array of the objects below", .choices = "array", .noun = "array", .default_text = "[]"},
+    {.path = "faults[].t_s", .type = Type::Custom, .unit = "s", .doc = "when (required)", .choices = "[0, duration_s]", .noun = "number", .default_text = "required"},
+    {.path = "faults[].jet", .type = Type::Custom, .unit = "", .doc = "0-based jet index (required; the paper's jet 2 is 1)", .choices = "integer in [0, jets)", .noun = "integer", .default_text = "required"},
+    {.path = "faults[].kind", .type = Type::Custom, .unit = "", .doc = "shutdown, partial, stuck, rpm_sensor or clear (required)", .choices = "one of the kinds", .noun = "string", .default_text = "required"},
+    {.path = "faults[].fraction", .type = Type::Custom, .unit = "-", .doc = "partial only: the thrust fraction left", .choices = "(0, 1)", .noun = "number", .default_text = "required for partial"},
+    {.path = "faults[].rpm_mode", .type = Type::Custom, .unit = "", .doc = "rpm_sensor only: freeze or zero", .choices = "freeze, zero", .noun = "string", .default_text = "freeze"},
+    {.path = "sensor_noise", .type = Type::Object, .doc = "standard deviations of the readings' Gaussian noise"},
+    {.path = "sensor_noise.base_position_m", .type = Type::Number, .bound = Bound::NonNegative, .unit = "m", .doc = "noise of the base position reading",
+     .number = [](Scenario& s) -> double& { return s.plant.noise.base_position_m; }},
+    {.path = "sensor_noise.base_orientation_rad", .type = Type::Number, .bound = Bound::NonNegative, .unit = "rad", .doc = "noise of the base orientation reading",
+     .number = [](Scenario& s) -> double& { return s.plant.noise.base_orientation_rad; }},
+    {.path = "sensor_noise.base_linear_velocity_mps", .type = Type::Number, .bound = Bound::NonNegative, .unit = "m/s", .doc = "noise of the base linear velocity reading",
+     .number = [](Scenario& s) -> double& { return s.plant.noise.base_linear_velocity_mps; }},
+    {.path = "sensor_noise.base_angular_velocity_radps", .type = Type::Number, .bound = Bound::NonNegative, .unit = "rad/s", .doc = "noise of the base angular velocity reading",
+     .number = [](Scenario& s) -> double& { return s.plant.noise.base_angular_velocity_radps; }},
+    {.path = "sensor_noise.joint_position_rad", .type = Type::Number, .bound = Bound::NonNegative, .unit = "rad", .doc = "noise of the joint position reading",
+     .number = [](Scenario& s) -> double& { return s.plant.noise.joint_position_rad; }},
+    {.path = "sensor_noise.joint_velocity_radps", .type = Type::Number, .bound = Bound::NonNegative, .unit = "rad/s", .doc = "noise of the joint velocity reading",
+     .number = [](Scenario& s) -> double& { return s.plant.noise.joint_velocity_radps; }},
+    {.path = "sensor_noise.thrust_N", .type = Type::Number, .bound = Bound::NonNegative, .unit = "N", .doc = "noise of the thrust reading",
+     .number = [](Scenario& s) -> double& { return s.plant.noise.thrust_N; }},
+    {.path = "sensor_noise.contact_force_N", .type = Type::Number, .bound = Bound::NonNegative, .unit = "N", .doc = "noise of the contact force reading",
+     .number = [](Scenario& s) -> double& { return s.plant.noise.contact_force_N; }},
+    {.path = "sensor_noise.rpm", .type = Type::Number, .bound = Bound::NonNegative, .unit = "RPM", .doc = "noise of the turbine-speed reading (before the 100-RPM quantization)",
+     .number = [](Scenario& s) -> double& { return s.plant.rpm.noise_std_rpm; }},
+    {.path = "rates", .type = Type::Object, .doc = "loop rates"},
+    {.path = "rates.control_hz", .type = Type::Number, .bound = Bound::Interval, .lo = 1.0, .hi = 10000.0, .unit = "Hz", .doc = "controller and detector rate",
+     .number = [](Scenario& s) -> double& { return s.rates.control_hz; }},
+    {.path = "rates.physics_hz", .type = Type::Number, .bound = Bound::Interval, .lo = 1.0, .hi = 1000000.0, .unit = "Hz", .doc = "physics steps per second (a whole multiple of control_hz)",
+     .number = [](Scenario& s) -> double& { return s.rates.physics_hz; }},
+    {.path = "world", .type = Type::Object, .doc = "the physics world and the joint servo (sim::PlantSettings)"},
+    {.path = "world.ground", .type = Type::Boolean, .doc = "ground contact (off: flight)", .boolean = [](Scenario& s) -> bool& { return s.plant.world.ground; }},
+    {.path = "world.gravity_mps2", .type = Type::Number, .bound = Bound::Interval, .lo = 0.0, .hi = 100.0, .unit = "m/s²", .doc = "gravity",
+     .number = [](Scenario& s) -> double& { return s.plant.world.gravity; }},
+    {.path = "world.momentum_projection", .type = Type::Boolean, .doc = "in the air, correct Bullet's base motion to the Newton–Euler momentum (plant.hpp)", .boolean = [](Scenario& s) -> bool& { return s.plant.momentum_projection; }},
+    {.path = "world.servo_period_s", .type = Type::Number, .bound = Bound::Interval, .lo = 1e-06, .hi = 1.0, .unit = "s", .doc = "joint servo period in the air (a whole multiple of the physics step)",
+     .number = [](Scenario& s) -> double& { return s.plant.servo.period_s; }},
+    {.path = "world.servo_contact_period_s", .type = Type::Number, .bound = Bound::Interval, .lo = 1e-06, .hi = 1.0, .unit = "s", .doc = "joint servo period while a body touches the ground",
+     .number = [](Scenario& s) -> double& { return s.plant.servo.contact_period_s; }},
+    {.path = "world.servo_balancing", .type = Type::Boolean, .doc = "standing on both feet, the servo's balancing QP picks torques and feet wrenches (spec §4.10)", .boolean = [](Scenario& s) -> bool& { return s.plant.servo.balancing; }},
+    {.path = "world.servo_balancing_feet_weight", .type = Type::Number, .bound = Bound::Positive, .unit = "-", .doc = "balancing QP: weight of the feet's acceleration",
+     .number = [](Scenario& s) -> double& { return s.plant.servo.balancing_feet_weight; }},
+    {.path = "world.servo_balancing_wrench_weight", .type = Type::Number, .bound = Bound::Positive, .unit = "-", .doc = "balancing QP: weight of the wrench's distance to the planned one",
+     .number = [](Scenario& s) -> double& { return s.plant.servo.balancing_wrench_weight; }},
+    {.path = "detector", .type = Type::Object, .doc = "the RPM fault detector (spec §3)"},
+    {.path = "detector.rpm_threshold", .type = Type::Number, .bound = Bound::Positive, .unit = "RPM", .doc = "threshold on the window mean of |RPM residual|",
+     .number = [](Scenario& s) -> double& { return s.detector.rpm_threshold; }},
+    {.path = "detector.confirmation_time_s", .type = Type::Number, .bound = Bound::NonNegative, .unit = "s", .doc = "the mean must stay above the threshold this long",
+     .number = [](Scenario& s) -> double& { return s.detector.confirmation_time_s; }},
+    {.path = "detector.window", .type = Type::Integer, .bound = Bound::Interval, .lo = 1, .hi = 100000, .unit = "samples", .doc = "samples in the moving mean",
+     .integer = [](Scenario& s) -> int& { return s.detector.window; }},
+    {.path = "controller", .type = Type::Object, .doc = "the momentum-based flight controller (spec §4) and its contact phase (docs/ground.md)"},
+    {.path = "controller.weight_momentum", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "W_mom, the momentum task's weight (scheduled after a fault)",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_momentum; }},
+    {.path = "controller.weight_consistency", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "angular-momentum consistency weight",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_consistency; }},
+    {.path = "controller.weight_postural", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "postural task weight",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_postural; }},
+    {.path = "controller.weight_joint_velocity", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "joint-velocity regularization weight",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_joint_velocity; }},
+    {.path = "controller.weight_thrust_rate", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "thrust-rate regularization weight (every jet)",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_thrust_rate; }},
+    {.path = "controller.hessian_regularization", .type = Type::Number, .bound = Bound::Positive, .unit = "-", .doc = "added to the QP's Hessian diagonal",
+     .number = [](Scenario& s) -> double& { return s.controller.hessian_regularization; }},
+    {.path = "controller.thrust_rate_max_Nps", .type = Type::Number, .bound = Bound::Positive, .unit = "N/s", .doc = "Ṫ_max, the thrust-rate bound (§4.7)",
+     .number = [](Scenario& s) -> double& { return s.controller.thrust_rate_max_Nps; }},
+    {.path = "controller.joint_velocity_max_radps", .type = Type::Number, .bound = Bound::Positive, .unit = "rad/s", .doc = "ṡ_max, the joint-velocity bound (§4.7)",
+     .number = [](Scenario& s) -> double& { return s.controller.joint_velocity_max_radps; }},
+    {.path = "controller.epsilon_T", .type = Type::Number, .bound = Bound::Positive, .unit = "1/N", .doc = "steepness of the tanh thrust bounds (§4.7)",
+     .number = [](Scenario& s) -> double& { return s.controller.epsilon_T; }},
+    {.path = "controller.epsilon_s", .type = Type::Number, .bound = Bound::Positive, .unit = "1/rad", .doc = "steepness of the tanh joint bounds (§4.7)",
+     .number = [](Scenario& s) -> double& { return s.controller.epsilon_s; }},
+    {.path = "controller.thrust_bound_decay_rate", .type = Type::Number, .bound = Bound::NonNegative, .unit = "1/s", .doc = "faulty jet: T_max,k·exp(−rate·τ_f) (§4.8)",
+     .number = [](Scenario& s) -> double& { return s.controller.thrust_bound_decay_rate; }},
+    {.path = "controller.K_P", .type = Type::Vec3, .bound = Bound::Positive, .unit = "1/s", .doc = "linear momentum task: gain on m(p_G − p_d), per axis (§4.2)",
+     .vec3 = [](Scenario& s) -> Vec3& { return s.controller.K_P; }},
+    {.path = "controller.K_D", .type = Type::Vec3, .bound = Bound::Positive, .unit = "-", .doc = "linear momentum task: derivative gain, per axis",
+     .vec3 = [](Scenario& s) -> Vec3& { return s.controller.K_D; }},
+    {.path = "controller.K_O", .type = Type::Number, .bound = Bound::Positive, .unit = "-", .doc = "auxiliary-state gain; K̃ = K_P + 1/K_O + K_D",
+     .number = [](Scenario& s) -> double& { return s.controller.K_O; }},
+    {.path = "controller.c0", .type = Type::Vec3, .bound = Bound::Positive, .unit = "-", .doc = "attitude-error gain (§4.4)",
+     .vec3 = [](Scenario& s) -> Vec3& { return s.controller.c0; }},
+    {.path = "controller.c1", .type = Type::Vec3, .bound = Bound::Positive, .unit = "-", .doc = "angular-momentum-error gain (§4.4)",
+     .vec3 = [](Scenario& s) -> Vec3& { return s.controller.c1; }},
+    {.path = "controller.schedule", .type = Type::Object, .doc = "the momentum weight after a fault: W_mom → W_mom/α over ramp_s, held to hold_s, back (§4.8)"},
+    {.path = "controller.schedule.alpha", .type = Type::Number, .bound = Bound::Interval, .lo = 1.0, .hi = 1000000.0, .unit = "-", .doc = "α",
+     .number = [](Scenario& s) -> double& { return s.controller.schedule.alpha; }},
+    {.path = "controller.schedule.ramp_s", .type = Type::Number, .bound = Bound::NonNegative, .unit = "s", .doc = "ramp time",
+     .number = [](Scenario& s) -> double& { return s.controller.schedule.ramp_s; }},
+    {.path = "controller.schedule.hold_s", .type = Type::Number, .bound = Bound::NonNegative, .unit = "s", .doc = "hold time",
+     .number = [](Scenario& s) -> double& { return s.controller.schedule.hold_s; }},
+    {.path = "controller.weight_feet_velocity", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "standing: ‖J_F ν‖² of both soles",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_feet_velocity; }},
+    {.path = "controller.weight_contact_rate", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "standing: ½‖ḟ_c‖²",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_contact_rate; }},
+    {.path = "controller.contact_rate_max", .type = Type::Number, .bound = Bound::Positive, .unit = "N/s", .doc = "standing: bound of every ground-wrench rate component",
+     .number = [](Scenario& s) -> double& { return s.controller.contact_rate_max; }},
+    {.path = "controller.takeoff_epsilon_step", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "take-off: ε_to increment per step",
+     .number = [](Scenario& s) -> double& { return s.controller.takeoff_epsilon_step; }},
+    {.path = "controller.takeoff_force_threshold_N", .type = Type::Number, .bound = Bound::NonNegative, .unit = "N", .doc = "take-off: drive f̂_z down while both feet carry more",
+     .number = [](Scenario& s) -> double& { return s.controller.takeoff_force_threshold_N; }},
+    {.path = "controller.contact_wrench_from_measurement", .type = Type::Boolean, .doc = "f̂_c is the measured feet wrench (false: the spec's integral of ḟ_c)", .boolean = [](Scenario& s) -> bool& { return s.controller.contact_wrench_from_measurement; }},
+    {.path = "controller.contact_wrench_projection", .type = Type::Boolean, .doc = "a loaded foot's measured wrench is projected onto the sole's rows first", .boolean = [](Scenario& s) -> bool& { return s.controller.contact_wrench_projection; }},
+    {.path = "controller.contact_load_N", .type = Type::Number, .bound = Bound::NonNegative, .unit = "N", .doc = "a foot with more measured f_z is loaded (spec §5.3)",
+     .number = [](Scenario& s) -> double& { return s.controller.contact_load_N; }},
+    {.path = "controller.hold_legs_in_contact", .type = Type::Boolean, .doc = "standing: the joints between base and soles are held", .boolean = [](Scenario& s) -> bool& { return s.controller.hold_legs_in_contact; }},
+    {.path = "controller.weight_contact_jet_moment", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "standing: the jets' moment about the CoM decays (weight)",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_contact_jet_moment; }},
+    {.path = "controller.contact_jet_moment_gain", .type = Type::Number, .bound = Bound::NonNegative, .unit = "1/s", .doc = "standing: that moment's decay rate",
+     .number = [](Scenario& s) -> double& { return s.controller.contact_jet_moment_gain; }},
+    {.path = "controller.settle_thrust_decay_rate", .type = Type::Number, .bound = Bound::NonNegative, .unit = "1/s", .doc = "settling: Ṫ_k = −rate·T_k (0: the ground-force ramp instead)",
+     .number = [](Scenario& s) -> double& { return s.controller.settle_thrust_decay_rate; }},
+    {.path = "controller.settle_thrust_decay_floor_Nps", .type = Type::Number, .bound = Bound::NonNegative, .unit = "N/s", .doc = "settling: the decay asks at least this much",
+     .number = [](Scenario& s) -> double& { return s.controller.settle_thrust_decay_floor_Nps; }},
+    {.path = "controller.settle_momentum_fade_power", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "settling: angular momentum rows weighted by (jets' share)^power",
+     .number = [](Scenario& s) -> double& { return s.controller.settle_momentum_fade_power; }},
+    {.path = "controller.settle_linear_weight_scale", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "settling: linear rows' weight relative to the angular ones",
+     .number = [](Scenario& s) -> double& { return s.controller.settle_linear_weight_scale; }},
+    {.path = "controller.settle_rate_max", .type = Type::Number, .bound = Bound::NonNegative, .unit = "N/s", .doc = "settling: vertical ground-force rate per foot (ramp mode)",
+     .number = [](Scenario& s) -> double& { return s.controller.settle_rate_max; }},
+    {.path = "controller.settle_idle_thrust_N", .type = Type::Number, .bound = Bound::NonNegative, .unit = "N", .doc = "settling ends when every jet is at or below this",
+     .number = [](Scenario& s) -> double& { return s.controller.settle_idle_thrust_N; }},
+    {.path = "controller.settle_share_after_fault", .type = Type::Boolean, .doc = "after a jet loss the jets carry what the soles cannot balance (docs/ground.md)", .boolean = [](Scenario& s) -> bool& { return s.controller.settle_share_after_fault; }},
+    {.path = "controller.weight_settle_cop", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "shared settle: jets' moment about the soles' centre (w_c)",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_settle_cop; }},
+    {.path = "controller.settle_cop_gain", .type = Type::Number, .bound = Bound::NonNegative, .unit = "1/s", .doc = "shared settle: its rate k",
+     .number = [](Scenario& s) -> double& { return s.controller.settle_cop_gain; }},
+    {.path = "controller.weight_settle_decay", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "shared settle: vertical-force decay weight (w_d)",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_settle_decay; }},
+    {.path = "controller.settle_cop_ratio_lo", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "shared settle: full throttle-down while the CoP is within this share of the sole",
+     .number = [](Scenario& s) -> double& { return s.controller.settle_cop_ratio_lo; }},
+    {.path = "controller.settle_cop_ratio_hi", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "shared settle: none beyond this share (> ratio_lo)",
+     .number = [](Scenario& s) -> double& { return s.controller.settle_cop_ratio_hi; }},
+    {.path = "controller.settle_shared_holds_posture", .type = Type::Boolean, .doc = "shared settle: every joint held", .boolean = [](Scenario& s) -> bool& { return s.controller.settle_shared_holds_posture; }},
+    {.path = "controller.settle_joint_integral_leak", .type = Type::Boolean, .doc = "settling: the joint servo's velocity-error integral leaks", .boolean = [](Scenario& s) -> bool& { return s.controller.settle_joint_integral_leak; }},
+    {.path = "controller.landing_posture_limit_margin_deg", .type = Type::Number, .bound = Bound::NonNegative, .unit = "deg", .doc = "landing posture: joint limits contain the reference ± this",
+     .number = [](Scenario& s) -> double& { return s.controller.landing_posture_limit_margin_deg; }},
+    {.path = "controller.weight_feet_level", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "before a touchdown: sole-tilt task weight",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_feet_level; }},
+    {.path = "controller.feet_level_gain", .type = Type::Number, .bound = Bound::NonNegative, .unit = "1/s", .doc = "before a touchdown: sole tilt decays at this rate",
+     .number = [](Scenario& s) -> double& { return s.controller.feet_level_gain; }},
+    {.path = "controller.weight_feet_centring", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "before a touchdown: feet under the CoM (weight)",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_feet_centring; }},
+    {.path = "controller.weight_feet_centring_landing_posture", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "the same while the posture is a landing posture",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_feet_centring_landing_posture; }},
+    {.path = "controller.weight_feet_centring_one_sole_posture", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "the same for a one-sole landing posture",
+     .number = [](Scenario& s) -> double& { return s.controller.weight_feet_centring_one_sole_posture; }},
+    {.path = "controller.feet_centring_gain", .type = Type::Number, .bound = Bound::NonNegative, .unit = "1/s", .doc = "feet-centring rate",
+     .number = [](Scenario& s) -> double& { return s.controller.feet_centring_gain; }},
+    {.path = "controller.contact_rate_deadzone", .type = Type::Number, .bound = Bound::NonNegative, .unit = "N/s", .doc = "standing: |ḟ_c,i*| below this is not integrated",
+     .number = [](Scenario& s) -> double& { return s.controller.contact_rate_deadzone; }},
+    {.path = "controller.settle_epsilon_step", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "settling: ε_land increment per step (ramp mode)",
+     .number = [](Scenario& s) -> double& { return s.controller.settle_epsilon_step; }},
+    {.path = "controller.landing_leg_limit_scale", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "landing: the legs get this fraction of the model's limits",
+     .number = [](Scenario& s) -> double& { return s.controller.landing_leg_limit_scale; }},
+    {.path = "controller.left_sole_frame", .type = Type::Text, .doc = "the left sole's frame", .text = [](Scenario& s) -> std::string& { return s.controller.left_sole_frame; }},
+    {.path = "controller.right_sole_frame", .type = Type::Text, .doc = "the right sole's frame", .text = [](Scenario& s) -> std::string& { return s.controller.right_sole_frame; }},
+    {.path = "controller.K_s", .type = Type::Vector, .bound = Bound::Positive, .unit = "1/s", .doc = "postural gains per joint (§4.6)",
+     .vector = [](Scenario& s) -> Eigen::VectorXd& { return s.controller.K_s; }, .default_text = "[] (the spec's diag(2,2,2, 1.3333×8, 2×12), 2 for another joint count)"},
+    {.path = "controller.thrust_max_N", .type = Type::Vector, .bound = Bound::Positive, .unit = "N", .doc = "T_max per jet as the controller knows it",
+     .vector = [](Scenario& s) -> Eigen::VectorXd& { return s.controller.thrust_max_N; }, .default_text = "[] (the model's jets)"},
+    {.path = "controller.joint_limits_deg", .type = Type::Custom, .unit = "deg", .doc = "controller joint limits: [{joint, lower_deg, upper_deg}]; joints not listed get the model's scaled by §4.7", .choices = "array", .noun = "array", .default_text = "the spec's"},
+    {.path = "controller.contact", .type = Type::Object, .doc = "the sole's contact rows (friction cone, torsion, CoP), shared with the plant's balancing servo"},
+    {.path = "controller.contact.mu", .type = Type::Number, .bound = Bound::Positive, .unit = "-", .doc = "Coulomb friction coefficient",
+     .number = [](Scenario& s) -> double& { return s.controller.contact.mu; }},
+    {.path = "controller.contact.mu_torsional", .type = Type::Number, .bound = Bound::NonNegative, .unit = "m", .doc = "|τ_z| ≤ μ_t f_z",
+     .number = [](Scenario& s) -> double& { return s.controller.contact.mu_torsional; }},
+    {.path = "controller.contact.fz_min_N", .type = Type::Number, .bound = Bound::NonNegative, .unit = "N", .doc = "minimum normal force",
+     .number = [](Scenario& s) -> double& { return s.controller.contact.fz_min_N; }},
+    {.path = "controller.contact.sides", .type = Type::Integer, .bound = Bound::Interval, .lo = 3, .hi = 64, .unit = "-", .doc = "sides of the friction polygon",
+     .integer = [](Scenario& s) -> int& { return s.controller.contact.sides; }},
+    {.path = "controller.contact.cop_x_min_m", .type = Type::Number, .bound = Bound::Any, .unit = "m", .doc = "CoP rectangle, sole frame: x min",
+     .number = [](Scenario& s) -> double& { return s.controller.contact.cop_x_min_m; }},
+    {.path = "controller.contact.cop_x_max_m", .type = Type::Number, .bound = Bound::Any, .unit = "m", .doc = "x max",
+     .number = [](Scenario& s) -> double& { return s.controller.contact.cop_x_max_m; }},
+    {.path = "controller.contact.cop_y_min_m", .type = Type::Number, .bound = Bound::Any, .unit = "m", .doc = "y min",
+     .number = [](Scenario& s) -> double& { return s.controller.contact.cop_y_min_m; }},
+    {.path = "controller.contact.cop_y_max_m", .type = Type::Number, .bound = Bound::Any, .unit = "m", .doc = "y max",
+     .number = [](Scenario& s) -> double& { return s.controller.contact.cop_y_max_m; }},
+    {.path = "controller.qp", .type = Type::Object, .doc = "the active-set QP solver"},
+    {.path = "controller.qp.max_iterations", .type = Type::Integer, .bound = Bound::Interval, .lo = 1, .hi = 1000000, .unit = "-", .doc = "working-set changes per solve",
+     .integer = [](Scenario& s) -> int& { return s.controller.qp.max_iterations; }},
+    {.path = "controller.qp.feasibility_tolerance", .type = Type::Number, .bound = Bound::Positive, .unit = "-", .doc = "a constraint counts as violated beyond this",
+     .number = [](Scenario& s) -> double& { return s.controller.qp.feasibility_tolerance; }},
+    {.path = "controller.qp.linear_dependence_tolerance", .type = Type::Number, .bound = Bound::Positive, .unit = "-", .doc = "linear-dependence test of a new constraint",
+     .number = [](Scenario& s) -> double& { return s.controller.qp.linear_dependence_tolerance; }},
+    {.path = "controller.qp.pivot_tolerance", .type = Type::Number, .bound = Bound::Positive, .unit = "-", .doc = "smallest pivot",
+     .number = [](Scenario& s) -> double& { return s.controller.qp.pivot_tolerance; }},
+    {.path = "controller.qp.refinement_steps", .type = Type::Integer, .bound = Bound::Interval, .lo = 0, .hi = 100, .unit = "-", .doc = "iterative refinement steps",
+     .integer = [](Scenario& s) -> int& { return s.controller.qp.refinement_steps; }},
+    {.path = "controller.qp.acceptance_tolerance", .type = Type::Number, .bound = Bound::Positive, .unit = "-", .doc = "a solution is accepted within this",
+     .number = [](Scenario& s) -> double& { return s.controller.qp.acceptance_tolerance; }},
+    {.path = "maneuvers", .type = Type::Custom, .unit = "", .doc = "the pilot's timeline (spec §5.3): an array of the objects below", .choices = "array", .noun = "array", .default_text = "[]"},
+    {.path = "maneuvers[].start_s", .type = Type::Custom, .unit = "s", .doc = "buttons held from (required)", .choices = "[0, 86400]", .noun = "number", .default_text = "required"},
+    {.path = "maneuvers[].end_s", .type = Type::Custom, .unit = "s", .doc = "until (required)", .choices = "> start_s, ≤ 86400", .noun = "number", .default_text = "required"},
+    {.path = "maneuvers[].maneuver", .type = Type::Custom, .unit = "", .doc = "up, down, forward, backward, left, right, yaw_left, yaw_right, hover, takeoff, land (required)", .choices = "one of the maneuvers", .noun = "string", .default_text = "required"},
+    {.path = "references", .type = Type::Object, .doc = "the reference generator (spec §5.1–§5.2)"},
+    {.path = "references.post_fault", .type = Type::Custom, .unit = "", .doc = "offline-optimizer files (jetsim refgen): posture and roll/pitch after their jet's fault", .choices = "array of files", .noun = "array", .default_text = "[]"},
+    {.path = "references.landing_after_fault", .type = Type::Custom, .unit = "", .doc = "landing postures (jetsim refgen --landing) taken before landing after their jet's fault", .choices = "array of files", .noun = "array", .default_text = "[]"},
+    {.path = "references.landing_posture_blend_s", .type = Type::Number, .bound = Bound::NonNegative, .unit = "s", .doc = "blend time into a landing posture",
+     .number = [](Scenario& s) -> double& { return s.references.landing_posture_blend_s; }},
+    {.path = "references.landing_posture_settle_s", .type = Type::Number, .bound = Bound::NonNegative, .unit = "s", .doc = "the descent waits this long after the blend",
+     .number = [](Scenario& s) -> double& { return s.references.landing_posture_settle_s; }},
+    {.path = "references.landing_posture_blend_headroom_N", .type = Type::Number, .bound = Bound::NonNegative, .unit = "N", .doc = "the blend slows while the healthy jets have less thrust headroom (0: no wait)",
+     .number = [](Scenario& s) -> double& { return s.references.landing_posture_blend_headroom_N; }},
+    {.path = "references.landing_posture_blend_max_s", .type = Type::Number, .bound = Bound::NonNegative, .unit = "s", .doc = "the slowest blend (≥ landing_posture_blend_s)",
+     .number = [](Scenario& s) -> double& { return s.references.landing_posture_blend_max_s; }},
+    {.path = "references.step_m", .type = Type::Vec3, .bound = Bound::NonNegative, .unit = "m", .doc = "pilot step per control step (x, y, z of the yaw frame)",
+     .vec3 = [](Scenario& s) -> Vec3& { return s.references.step_m; }},
+    {.path = "references.step_rpy_deg", .type = Type::Vec3, .bound = Bound::NonNegative, .unit = "deg", .doc = "pilot attitude step per control step",
+     .vec3 = [](Scenario& s) -> Vec3& { return s.references.step_rpy_deg; }},
+    {.path = "references.fault_slowdown_rate", .type = Type::Number, .bound = Bound::NonNegative, .unit = "1/s", .doc = "after a fault: Δp ← Δp e^(−rate τ)",
+     .number = [](Scenario& s) -> double& { return s.references.fault_slowdown_rate; }},
+    {.path = "references.fault_slowdown_s", .type = Type::Number, .bound = Bound::NonNegative, .unit = "s", .doc = "how long translations are slowed",
+     .number = [](Scenario& s) -> double& { return s.references.fault_slowdown_s; }},
+    {.path = "references.roll_limit_deg", .type = Type::Number, .bound = Bound::Interval, .lo = 0, .hi = 90, .unit = "deg", .doc = "|roll reference| ≤ this",
+     .number = [](Scenario& s) -> double& { return s.references.roll_limit_deg; }},
+    {.path = "references.pitch_min_deg", .type = Type::Number, .bound = Bound::Interval, .lo = -90, .hi = 90, .unit = "deg", .doc = "pitch reference ≥ this (≤ pitch_max_deg)",
+     .number = [](Scenario& s) -> double& { return s.references.pitch_min_deg; }},
+    {.path = "references.pitch_max_deg", .type = Type::Number, .bound = Bound::Interval, .lo = -90, .hi = 90, .unit = "deg", .doc = "pitch reference ≤ this",
+     .number = [](Scenario& s) -> double& { return s.references.pitch_max_deg; }},
+    {.path = "references.com_settling_s", .type = Type::Number, .bound = Bound::Positive, .unit = "s", .doc = "minimum-jerk time of the CoM reference",
+     .number = [](Scenario& s) -> double& { return s.references.com_settling_s; }},
+    {.path = "references.jerk_settling_s", .type = Type::Number, .bound = Bound::Positive, .unit = "s", .doc = "minimum-jerk time giving the jerk",
+     .number = [](Scenario& s) -> double& { return s.references.jerk_settling_s; }},
+    {.path = "references.joint_settling_s", .type = Type::Number, .bound = Bound::Positive, .unit = "s", .doc = "minimum-jerk time of the joint references",
+     .number = [](Scenario& s) -> double& { return s.references.joint_settling_s; }},
+    {.path = "references.omega_settling_s", .type = Type::Number, .bound = Bound::Positive, .unit = "s", .doc = "minimum-jerk time of ω_d",
+     .number = [](Scenario& s) -> double& { return s.references.omega_settling_s; }},
+    {.path = "references.rotation_gain", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "k_R of the SO(3) smoother",
+     .number = [](Scenario& s) -> double& { return s.references.rotation_gain; }},
+    {.path = "references.landing_gain", .type = Type::Number, .bound = Bound::NonNegative, .unit = "1/s", .doc = "landing: descent speed = gain · clearance, clamped",
+     .number = [](Scenario& s) -> double& { return s.references.landing_gain; }},
+    {.path = "references.landing_speed_min", .type = Type::Number, .bound = Bound::Positive, .unit = "m/s", .doc = "landing: slowest descent",
+     .number = [](Scenario& s) -> double& { return s.references.landing_speed_min; }},
+    {.path = "references.landing_speed_max", .type = Type::Number, .bound = Bound::Positive, .unit = "m/s", .doc = "landing: fastest descent",
+     .number = [](Scenario& s) -> double& { return s.references.landing_speed_max; }},
+    {.path = "references.feet_level_start_m", .type = Type::Number, .bound = Bound::NonNegative, .unit = "m", .doc = "landing: feet levelling starts at this clearance",
+     .number = [](Scenario& s) -> double& { return s.references.feet_level_start_m; }},
+    {.path = "references.feet_level_full_m", .type = Type::Number, .bound = Bound::NonNegative, .unit = "m", .doc = "landing: and is full at this one",
+     .number = [](Scenario& s) -> double& { return s.references.feet_level_full_m; }},
+    {.path = "references.feet_level_start_after_fault_m", .type = Type::Number, .bound = Bound::NonNegative, .unit = "m", .doc = "the same after a jet loss",
+     .number = [](Scenario& s) -> double& { return s.references.feet_level_start_after_fault_m; }},
+    {.path = "references.feet_level_full_after_fault_m", .type = Type::Number, .bound = Bound::NonNegative, .unit = "m", .doc = "the same after a jet loss",
+     .number = [](Scenario& s) -> double& { return s.references.feet_level_full_after_fault_m; }},
+    {.path = "references.stand_on_level_soles", .type = Type::Boolean, .doc = "after a touchdown the attitude reference keeps the soles level", .boolean = [](Scenario& s) -> bool& { return s.references.stand_on_level_soles; }},
+    {.path = "references.ground_box_min_m", .type = Type::Vec3, .bound = Bound::Any, .unit = "m", .doc = "standing: the CoM reference stays in this box around the landing point (min)",
+     .vec3 = [](Scenario& s) -> Vec3& { return s.references.ground_box_min_m; }},
+    {.path = "references.ground_box_max_m", .type = Type::Vec3, .bound = Bound::Any, .unit = "m", .doc = "and max",
+     .vec3 = [](Scenario& s) -> Vec3& { return s.references.ground_box_max_m; }},
+  };
+  return table;
+}
+// clang-format on
+
+std::vector<std::string> childrenOf(const std::string& path) {
+  std::vector<std::string> out;
+  for (const Field& f : fields())
+    if (parentOf(f.path) == path) out.push_back(leafOf(f.path));
+  return out;
+}
+
+void readSection(const Reader& r, const json& j, const std::string& path, Scenario& sc) {
+  r.object(j, path, childrenOf(path));
+  for (const Field& f : fields()) {
+    if (f.type == Type::Custom || parentOf(f.path) != path) continue;
+    const std::string key = leafOf(f.path);
+    if (j.contains(key)) readValue(r, f, j[key], f.path, sc);
+  }
+}
+
+Scenario defaultScenario() {
+  Scenario sc;
+  sc.plant.world.ground = false;
+  sc.plant.turbine.model = sim::TurbineModel::Ideal;
+  return sc;
+}
+
+}  // namespace jetsim::scenario::detail
