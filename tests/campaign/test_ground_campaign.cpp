@@ -1,4 +1,4 @@
-// Ground phases over seeds 1–10 (docs/ground.md; label long, ./test.sh runs it):
+// Ground phases over seeds 1–10 (docs/ground.md; label campaign, ./test.sh runs it):
 //   - the paper's fault scenarios from the ground: fly the paper's timeline to their landing at 45 s, lift
 //     off between 1 and 5 s with the soles slipping < 2 cm, no false alarm, status 1 within 0.30 ± 0.06 s of
 //     the fault (the hover campaign's window; hover gives 0.28 s for the right arm and 0.31 s for the left
@@ -79,12 +79,11 @@ FailureLanding judgeFailureLanding(const session::Session& s) {
 // fall before the landing leaves no touchdown), lift off between 1 and 5 s with the soles slipping < 2 cm,
 // and detect the fault as in hover. Both landings go through the optimizer's landing posture for the lost jet,
 // whose blend waits while the healthy jets lack thrust headroom (after the paper's flight they sit at T_max, so
-// the blends take about 8 s). After the right-arm jet loss all 10 runs meet the criteria (slower than 0.7 m/s,
-// both soles within 5°, no fall for 5 s after the touchdown) and are still up at 66 s, about 7 s after the
-// touchdown (with the fixed 4-s blend seed 4 touched down with the CoM 5.6 cm off and fell 1.7 s later). After the
-// left-back jet loss (the one-sole posture: the CoM a tenth of the way from the left sole to the right one) all 10
-// meet them and all 10 are still up at 66 s. The issue asks that these flights survive seeds 1-10: the test requires
-// all 20 touchdowns within the limits, all 20 runs meeting the criteria and up at the end, and prints every run.
+// the blends take about 8 s; docs/decisions/017-blend-waits-for-headroom.md); after the left-back jet loss it is
+// the one-sole posture (the CoM a tenth of the way from the left sole to the right one). The criteria: slower than
+// 0.7 m/s, both soles within 5°, no fall for 5 s after the touchdown, and still up at 66 s, about 7 s after the
+// touchdown. The issue asks that these flights survive seeds 1-10: the test requires all 20 touchdowns within the
+// limits, all 20 runs meeting the criteria and up at the end, and prints every run.
 TEST(PaperFromGround, SeedsOneToTen) {
   int touchdowns_ok = 0, met = 0, standing_at_end = 0, met_arm = 0, standing_at_end_arm = 0, met_back = 0,
       standing_at_end_back = 0;
@@ -198,9 +197,9 @@ LandingOutcome landing(const test::CampaignCase& c) {
 }  // namespace
 
 // takeoff-hover-land.json over seeds 1-20. Every touchdown must meet the issue's criteria. Standing still
-// with the jets at idle within 3 s is not robust yet (issue 10 is open; docs/ground.md "Landing"): all 20 of
-// these seeds stand (seed 33 of seeds 21-40 falls), and the test guards 18 instead of naming the seeds that
-// fall, which change with small changes of the settle.
+// with the jets at idle within 3 s is not robust yet (issue 10 is open): the test guards 18 of the 20 instead of
+// naming the seeds that fall, which change with small changes of the settle
+// (docs/decisions/008-settle-throttle-down.md).
 TEST(HealthyLanding, SeedsOneToTwenty) {
   int touchdowns_ok = 0, stood = 0;
   const int n = 20;
@@ -267,12 +266,12 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
 // Every run lands through the optimizer's landing posture for the lost jet (references.landing_after_fault): after
 // an arm-jet loss the CoM over the soles' mid-point, after a back-jet loss a tenth of the way from the sole on the
 // lost jet's side to the other one, in a wide stance (three jets cannot hold it over the mid-point with the thrust
-// margin; docs/ground.md "One-sole landing posture after a back-jet loss"); the posture's blend waits while the
-// healthy jets lack thrust headroom. All 40 runs meet the criteria and are still up at 40 s. The test guards 39
-// touchdowns within the limits, 38 runs meeting the criteria, 19 of each group and 19 arm runs and 19 back-jet runs
-// up at the end, and prints every run. Counter-case: the same 40 runs with the healthy landing's uniform settle
-// (settle_share_after_fault=false), which meets the criteria in 8 of the arm runs (4 left-arm, 4 right-arm) and none
-// of the back-jet runs; the shared settle must meet them in at least 25 more runs.
+// margin; docs/decisions/016-one-sole-landing-posture.md); the posture's blend waits while the healthy jets lack
+// thrust headroom. The test guards 39 touchdowns within the limits, 38 runs meeting the criteria, 19 of each group
+// and 19 arm runs and 19 back-jet runs up at the end, and prints every run (today's levels: docs/ground.md, "Where
+// it stands"). Counter-case: the same 40 runs with the healthy landing's uniform settle
+// (settle_share_after_fault=false); the shared settle must meet the criteria in at least 25 more runs
+// (docs/decisions/013-shared-settle.md).
 TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
   const FailureLandings shared = failureLandings("", "land-after-failure");
   const FailureLandings uniform = failureLandings("controller.settle_share_after_fault=false", "uniform settle");

@@ -6,7 +6,7 @@
 //   - the faulty jet's true thrust is 0 from then on; every jet's true thrust stays in [0, T_max];
 //   - right arm: the momentum error norm ‖(l̃, k̃)‖, averaged over 1 s, returns below 3× its mean over
 //     10–15 s within 10 s of the fault (the paper's arm case converges without references).
-// nominal-flight.json: zero false alarms and survival. The long label: ./test.sh runs it too.
+// nominal-flight.json: zero false alarms and survival. Label campaign: ./test.sh runs it too.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -106,10 +106,8 @@ TEST_P(PaperCampaign, Run) {
   }
 }
 
-// Seed 9 of the right-arm fault without references used to be quarantined here: with the joint servo at
-// 1 kHz in the air it lost its attitude at 32.2 s (38 of seeds 1-40 survived). With the servo at the
-// spec's 100 Hz (torques held for the 10 physics steps) seeds 1-40 of this fault survive with and without
-// the references (docs/campaign.md), so all ten seeds are back.
+// All ten seeds of each scenario, none quarantined (the servo rate that made this possible:
+// docs/decisions/001-joint-servo-rates.md).
 INSTANTIATE_TEST_SUITE_P(RightArm, PaperCampaign, testing::ValuesIn(test::seedsOneToTen("paper-right-arm-fault.json")),
                          test::campaignCaseName);
 INSTANTIATE_TEST_SUITE_P(LeftBack, PaperCampaign, testing::ValuesIn(test::seedsOneToTen("paper-left-back-fault.json")),

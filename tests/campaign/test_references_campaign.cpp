@@ -9,7 +9,7 @@
 // 20 s after the fault (15 ≤ t < 35 s) and over seeds 1–10 is lower with references than without; the
 // without-references runs of the same seeds are part of this test (run by the comparison test itself, so
 // that it also holds when ctest runs it in its own process). The right-arm numbers are printed too.
-// The long label: ./test.sh runs it.
+// Label campaign: ./test.sh runs it.
 #include <gtest/gtest.h>
 
 #include <cmath>

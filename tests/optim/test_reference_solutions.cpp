@@ -178,7 +178,7 @@ TEST(ReferenceSolutions, DerivativesAtTheSolution) {
 // succeeds, the soles end level and at one height, the CoM inside its box over the soles' centre, the robot
 // still balances and is collision free, the failed jet is off. The torso and arms get the §6.4 table's whole
 // range (torso pitch from −20°, not −6°). (With a back jet lost Ipopt does not find a landing posture with the
-// 10 % thrust margin: docs/ground.md, "Landing posture after a failure".)
+// 10 % thrust margin over the soles' mid-point: docs/decisions/016-one-sole-landing-posture.md.)
 TEST(ReferenceSolutions, LandingPosturesOfTheHealthyRobotAndAfterAnArmJetLoss) {
   const auto& in = test::defaultInputs();
   optim::ReferenceSettings settings;

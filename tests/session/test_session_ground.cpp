@@ -346,8 +346,8 @@ TEST(SessionGround, TickDoesNotAllocateWhileSharingTheLoad) {
 }
 
 // A healthy landing raises no alarm: settling, a jet throttled below 10 N leaves the detector's watch as on a
-// standing start (before, the thrust noise at idle flagged healthy jets for 3725 steps of seed 1). A jet lost
-// in flight stays flagged through its landing.
+// standing start (at idle the thrust noise would flag healthy jets: docs/decisions/005-detector-deviations.md). A
+// jet lost in flight stays flagged through its landing.
 TEST(SessionGround, LandingRaisesNoFalseAlarmAtIdle) {
   for (const char* seed : {"seed=1", "seed=2"}) {
     SCOPED_TRACE(seed);

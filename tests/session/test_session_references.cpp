@@ -264,9 +264,9 @@ TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
 // After a back-jet loss three jets cannot hold the CoM over the soles' mid-point with the thrust margin; the
 // shipped landing posture puts it near the left sole, at 0.9 c_L + 0.1 c_R (refgen --landing-com-over-sole l_sole
 // --landing-com-sole-weight 0.9). Seed 1 of land-after-failure-left-back: the frame names that posture, and at
-// the touchdown the CoM is within 10 cm of the left sole's centre (seeds 1-10: 3.9-7.0 cm; the feet-centring task
-// is off for this posture), the right sole a wide step away. Counter-case: without the postures the CoM touches
-// down more than 10 cm from both soles' centres (seeds 1-10: 11-23 cm from the nearer one).
+// the touchdown the CoM is within 10 cm of the left sole's centre (the feet-centring task is off for this
+// posture), the right sole a wide step away. Counter-case: without the postures the CoM touches down more than
+// 10 cm from both soles' centres (docs/decisions/016-one-sole-landing-posture.md).
 TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   const scenario::Scenario sc = load("land-after-failure-left-back.json", {"duration_s=32"});
   const scenario::PostFaultReferenceFile* file = nullptr;

@@ -208,9 +208,8 @@ void FlightController::addSharedSettle() {
   settle_sigma_ =
       std::clamp((s.settle_cop_ratio_hi - settle_ratio_) / (s.settle_cop_ratio_hi - s.settle_cop_ratio_lo), 0.0, 1.0);
 
-  // c: the mid-point of the soles' CoP-rectangle centres, also after a one-sole landing posture (at that posture's
-  // sole the robot tipped over the sole's edge; at the posture's own point fewer landings met the criteria:
-  // docs/ground.md)
+  // c: the mid-point of the soles' CoP-rectangle centres, also after a one-sole landing posture (a point under the
+  // CoM asks the jets for no moment as the robot tips: docs/decisions/016-one-sole-landing-posture.md)
   Vec3 c = Vec3::Zero();
   for (int i = 0; i < 2; ++i) c += 0.5 * (X_F_[i].p + X_F_[i].R * c_S);
 

@@ -233,17 +233,8 @@ ReferenceProblem::ReferenceProblem(const model::RobotModel& model, const Referen
 
   // Bounds (spec §6.4): base position ± 0.1 m, roll/pitch ± 50°, yaw ± 18° around x₀; joint table; thrusts.
   // Thrusts deviate from the spec: healthy jets T ≤ (1 − thrust_margin) T_max instead of T_max. The cost grows
-  // like T¹² and balance does not limit ΣT (the jets can be tilted against each other), so without the margin
-  // the optimum sits at T_max: 160/160/220 N (ΣT = 540 N for m g = 439 N) for the left-back failure. The
-  // controller itself keeps no margin: its upper rate bound Ṫ_max tanh(ε_T (T_max − T)) with ε_T = 2 N⁻¹
-  // (spec §4.7) is already 96% of Ṫ_max 1 N below T_max and 0 at it, so a jet held at T_max by the posture
-  // reference can only be throttled down, and the momentum task loses the thrust increases it needs to reject
-  // disturbances and fly the maneuvers (in the closed loop the jets then sit at T_max for seconds and the
-  // momentum error peaks). The default 0.1 leaves 16/16/22/22 N per jet, 54 N in total for three healthy
-  // jets: twice the largest total-thrust increase over hover that the paper's timeline needs in nominal flight
-  // (27 N, 6% of m g; an arm jet rises by up to 21 N). The back-jet failure bounds it from above: the three
-  // healthy jets must still lift m g with tilted axes (1 − 439/540 = 19% even with vertical jets; Ipopt does
-  // not converge at 0.15). The closed loop is insensitive between 0.08 and 0.12.
+  // like T¹², so without the margin the optimum sits at T_max, where the controller's tanh rate bound (spec §4.7)
+  // leaves the jet no room to push (docs/decisions/004-refgen-thrust-margin.md).
   auto [s_lo, s_hi] = referenceJointBounds(model, failed_jet, settings_.landing);
   if (settings_.landing) {  // the soles: frames, and the legs' landing range (the joints that move a sole)
     for (int i = 0; i < 2; ++i) {

@@ -84,23 +84,24 @@ struct FlightControllerSettings {
   // ---- contact phase (§4.11) -----------------------------------------------------------------------
   double weight_feet_velocity = 150.0;  ///< ‖J_F ν(ṡ)‖² of both soles while standing
   /// While standing, the joints between the base and the soles are held (ṡ bounds 0): the spec's feet
-  /// velocity task then only sees the base. Moving the legs against the measured base motion, with the
-  /// plant's velocity servo on stiff contacts, rocked the robot off its soles during the take-off ramp.
+  /// velocity task then only sees the base. Moving the legs against the measured base motion rocked the robot
+  /// off its soles during the take-off ramp (docs/decisions/006-contact-qp-departures.md).
   bool hold_legs_in_contact = true;
   double weight_contact_rate = 0.001;      ///< ½‖ḟ_c‖²
   double contact_rate_max = 100.0;         ///< [N/s, N m/s] |ḟ_c,i| bound of every component
   double takeoff_epsilon_step = 0.05;      ///< ε_to increment per step while taking off
   double takeoff_force_threshold_N = 2.5;  ///< take-off drives f̂_z down while both exceed this
   double contact_rate_deadzone = 1e-5;     ///< |ḟ_c,i*| below this is not integrated
-  /// f̂_c each step: true = the measured feet wrenches (this project's default: the plant's closed-form joint
-  /// servo carries the measured wrenches and its balancing QP tracks the planned one only weakly, so an
-  /// integrated f̂_c drifts away from the real ground force); false = the spec's integral of ḟ_c*, reset from
-  /// the measured vertical forces when contact begins.
+  /// f̂_c each step: true = the measured feet wrenches (this project's default: the plant's joint servo tracks
+  /// the planned wrench only weakly, so an integrated f̂_c drifts away from the real ground force;
+  /// docs/decisions/006-contact-qp-departures.md); false = the spec's integral of ḟ_c*, reset from the measured
+  /// vertical forces when contact begins.
   bool contact_wrench_from_measurement = true;
   /// With f̂_c measured: the measured wrench of a loaded foot (f_z > contact_load_N) is first projected onto
   /// the sole's rows (the nearest wrench they allow, torques weighted by (1/0.1 m)²), so that every planned
   /// wrench f̂_c + Ts ḟ_c of a loaded foot satisfies them (impacts, scuffs and a servo that squeezes the ground
-  /// break them on the measured wrench). false: the measurement as it is, rows it breaks may only not get worse.
+  /// break them on the measured wrench; docs/decisions/007-contact-wrench-projection.md). false: the measurement
+  /// as it is, rows it breaks may only not get worse.
   bool contact_wrench_projection = true;
   double contact_load_N = 3.5;  ///< [N] a foot with more measured f_z is loaded (spec §5.3's contact threshold)
   /// Friction-cone, torsional and CoP rows imposed on f̂_c + Ts ḟ_c (the scenario hands the same rows to the
@@ -108,7 +109,8 @@ struct FlightControllerSettings {
   ContactWrenchSettings contact{};
   /// w·½‖A_ω (Ṫ + k T)‖² while standing: the jets' moment about the CoM decays at rate k. With f̂_c
   /// measured, the ground answers any jet moment at once, so without this term the split of the moment
-  /// between jets and ground is unobservable to the momentum task and drifts until a sole tips.
+  /// between jets and ground is unobservable to the momentum task and drifts until a sole tips
+  /// (docs/decisions/006-contact-qp-departures.md).
   double weight_contact_jet_moment = 100.0;
   double contact_jet_moment_gain = 5.0;  ///< [1/s] k
   double settle_epsilon_step = 0.05;     ///< ε_land increment per step while the weight moves to the feet
@@ -118,20 +120,21 @@ struct FlightControllerSettings {
   /// hover is kept while the ground takes the weight); 0: the ground-force ramp above instead.
   double settle_thrust_decay_rate = 1.0;
   /// [N/s] ≥ 0: the decay never asks less than this, Ṫ_k = −max(rate·T_k, floor) (down to 0 N): the
-  /// exponential's tail, where the feet already carry most of the weight, ends in finite time. With 25 the
-  /// jets of a healthy landing are at idle (≤ 2 N) 2.4-2.5 s after the touchdown instead of 4.1 s (0: none).
+  /// exponential's tail, where the feet already carry most of the weight, ends in finite time (0: none;
+  /// docs/decisions/008-settle-throttle-down.md).
   double settle_thrust_decay_floor_Nps = 25.0;
   /// Settling: the momentum task's angular rows are weighted by (jets' share of the weight)^power — the
   /// jets' authority over the attitude vanishes as they throttle down, and the QP then only moved the arms
-  /// against the measured ground wrench, which rocked the robot from foot to foot (0: no fade).
+  /// against the measured ground wrench, which rocked the robot from foot to foot (0: no fade;
+  /// docs/decisions/008-settle-throttle-down.md).
   double settle_momentum_fade_power = 0.5;
   /// Settling: the linear rows get this fraction of the angular rows' weight. Standing, the feet carry any
   /// force; with the jets fixed, the linear rows asked the arms to tilt the jets against every measured
-  /// ground-force transient.
+  /// ground-force transient (docs/decisions/008-settle-throttle-down.md).
   double settle_linear_weight_scale = 0.0;
   /// Settling with a jet lost (a jet status ≠ 0 when the contact began): the three jets' hover posture leaves the CoM
-  /// 9–15 cm off the soles' centre, so a uniform throttle-down tips the robot over a sole edge. Instead the jets carry
-  /// the share of the weight the soles cannot balance:
+  /// off the soles' centre, so a uniform throttle-down tips the robot over a sole edge
+  /// (docs/decisions/013-shared-settle.md). Instead the jets carry the share of the weight the soles cannot balance:
   ///  - jets' moment about c (the mid-point of the soles' CoP-rectangle centres; world x, y) → the weight's
   ///    moment about c, so that the soles' load acts at c whatever its size:
   ///    w_c·½‖P_xy (B Ṫ + Λ_B ν + k (B T − M_g))‖², B = A_ω + S(p_G − c) A_l, Λ_B = Λ_ω + S(p_G − c) Λ_l (the
@@ -155,17 +158,17 @@ struct FlightControllerSettings {
   /// Feet under the CoM before a touchdown (scaled by ContactCommand::feet_level like the levelling):
   /// ‖P_xy (J_G − J_c) ν(ṡ) + k (p_G − c)‖², c the mid-point of the two soles' CoP-rectangle centres. A base
   /// tilted by a failure swings the legs off the vertical below the CoM; standing, the CoM must be over the soles.
-  /// Off by default (0): it did not change how often a healthy landing stands, and after a failure its leg
-  /// motion upset the three-jet balance during the descent (docs/ground.md, "Landing").
+  /// Off by default (0): it did not make healthy landings stand more often, and after a failure its leg motion
+  /// upset the three-jet balance during the descent (docs/decisions/010-feet-centring.md).
   double weight_feet_centring = 0.0;
   double feet_centring_gain = 2.0;  ///< [1/s] k
   /// The feet-centring weight while the postural reference is a landing posture (ContactCommand::
   /// landing_posture). The posture puts the CoM over level soles; the levelling task alone leaves the legs
-  /// free to level the soles anywhere under it (docs/ground.md, "Landing posture after a failure").
+  /// free to level the soles anywhere under it (docs/decisions/015-landing-posture-arm-jet.md).
   double weight_feet_centring_landing_posture = 1000.0;
   /// The same for a landing posture that puts the CoM over or near one sole (ContactCommand::com_sole_weights off
-  /// the mid-point; refgen --landing-com-over-sole, after a back-jet loss). Off by default: at 1000 fewer of those
-  /// landings stood (docs/ground.md, "One-sole landing posture after a back-jet loss").
+  /// the mid-point; refgen --landing-com-over-sole, after a back-jet loss). Off by default: with it fewer of those
+  /// landings stood (docs/decisions/016-one-sole-landing-posture.md).
   double weight_feet_centring_one_sole_posture = 0.0;
   /// While landing, the joints between the base and the soles get this fraction of the model's limits
   /// instead of the §4.7 ones (legs ×0.2 keep the feet from levelling under a base tilted by a failure).
@@ -175,7 +178,7 @@ struct FlightControllerSettings {
   /// Settling after a landing, the command asks the plant's joint servo to let its velocity-error integral leak
   /// (ActuatorCommand::joint_integral_leak, time constant in sim::JointServoSettings): with both feet down the
   /// legs close a kinematic chain, and the integral of errors the stance cannot undo rocked landed robots heel
-  /// to toe until 3 of 40 fell (docs/ground.md, "Standing after a landing"). false: the integral is kept.
+  /// to toe until they fell (docs/decisions/011-servo-integral-leak.md). false: the integral is kept.
   bool settle_joint_integral_leak = true;
   // ---- timing / model ------------------------------------------------------------------------------
   double Ts = 0.01;       ///< [s] control period (τ_f increment)

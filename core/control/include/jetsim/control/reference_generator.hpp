@@ -118,12 +118,13 @@ struct ReferenceGeneratorSettings {
   /// three jets can hold). While landing with a faulty jet that has one, the raw postural and roll/pitch
   /// references move from their values at the landing's start to it, linearly in the blend's progress β, over
   /// landing_posture_blend_s (up to landing_posture_blend_max_s while the healthy jets lack thrust headroom), and
-  /// the descent waits landing_posture_settle_s more.
+  /// the descent waits landing_posture_settle_s more (docs/ground.md, "Landing after a failure").
   std::vector<PostFaultReference> landing_after_fault;
   double landing_posture_blend_s = 4.0;  ///< [s]
   /// The blend advances at rate g / landing_posture_blend_s, g = clamp(h / this, g_min, 1) with h the healthy jets'
   /// smallest thrust headroom (GroundInput::thrust_headroom_N) and g_min = blend_s / blend_max_s: with saturated
-  /// jets the robot cannot follow the blend, so it waits (0: g = 1, a blend of blend_s always).
+  /// jets the robot cannot follow the blend, so it waits (0: g = 1, a blend of blend_s always;
+  /// docs/decisions/017-blend-waits-for-headroom.md).
   double landing_posture_blend_headroom_N = 10.0;  ///< [N]
   double landing_posture_blend_max_s = 8.0;        ///< [s] the slowest blend (≥ landing_posture_blend_s)
   double landing_posture_settle_s = 1.0;           ///< [s]
@@ -131,17 +132,15 @@ struct ReferenceGeneratorSettings {
   Vec3 ground_box_min_m = Vec3(-0.02, -0.02, -0.01), ground_box_max_m = Vec3(0.02, 0.02, 0.25);
   // landing (this project): descent speed of the raw CoM reference from the sole clearance
   double landing_gain = 0.6;  ///< [1/s] v = gain · clearance, clamped to the range below
-  /// [m/s] 0.05: the last decimetre is flown slowly, so a sole meets the ground softly (after a failure, at 0.15
-  /// the loaded sole bounced off in most of the back-jet landings that fell; docs/ground.md)
+  /// [m/s] 0.05: the last decimetre is flown slowly, so a sole meets the ground softly and does not bounce off
+  /// (docs/decisions/009-descent-speed.md)
   double landing_speed_min = 0.05;
   double landing_speed_max = 0.4;  ///< [m/s]
   /// The feet-levelling task (flight_controller.hpp) fades in while landing from this sole clearance
   /// down to the second one, where it has its full weight [m].
   double feet_level_start_m = 1.0, feet_level_full_m = 0.4;
-  /// The same window while a jet status is ≠ 0. A failure leaves the base rolled or pitched by 5–17°, and
-  /// levelling the soles from 1.0 m swung the legs so fast that the three-jet balance broke in 8 of 40 descents
-  /// (seeds 1–10, every jet); fading in from 1.7 m to 1.0 m, every one of 80 (seeds 1–20) touched down within
-  /// the limits (docs/ground.md, "Landing after a failure").
+  /// The same window while a jet status is ≠ 0. A failure leaves the base tilted, and levelling the soles from
+  /// 1.0 m swung the legs so fast that the three-jet balance broke (docs/decisions/014-levelling-after-failure.md).
   double feet_level_start_after_fault_m = 1.7, feet_level_full_after_fault_m = 1.0;
   /// On the ground after a landing, the roll/pitch reference is the attitude with level soles
   /// (GroundInput::level_roll/pitch) instead of 0, taken without the rotational smoother.

@@ -1,9 +1,8 @@
 // RPM residual fault detector (controller-spec §3; paper §IV-A). Per jet k, every control step:
 //   T̂_k(t)       = clamp(T̂_k(t − Ts) + Ts·Ṫ*_k(t − Ts), 0, T_max,k),  T̂_k(0) = T_meas,k(0)
 //                  (the QP's command, integrated and saturated like the turbine it mirrors, spec §2.1. The
-//                  spec's integrator has no clamp; without it, measurement noise on a healthy jet running at
-//                  T_max makes the tanh bound command Ṫ* < 0 that the saturated turbine never follows, T̂
-//                  drifts below the true thrust and the healthy jet is declared faulty)
+//                  spec's integrator has no clamp; without it, a healthy jet running at T_max is declared
+//                  faulty: docs/decisions/005-detector-deviations.md)
 //   RPM_ref,k(t) = 1000·ω_k(T̂_k(t))                                       (static map, not quantized)
 //   e_k          = |RPM_meas,k − RPM_ref,k|                                (RPM_meas quantized by the sensor)
 //   ē_k          = mean of the window of the 25 PREVIOUS errors (zeros at start)
@@ -11,16 +10,12 @@
 //                  ("off") when, in addition, RPM_meas,k ≤ 0; recomputed from scratch every step, except
 //                  that a jet that was off stays off while its RPM still reads ≤ 0 (below).
 // Second deviation from the spec, a consequence of the first: a jet declared off keeps status 2 while its
-// measured RPM stays at 0. The spec recomputes the status from scratch, and in the authors' runs T̂ of the
-// dead jet stays at tens of newtons so the error never falls (spec §3.2 notes). With the clamp, the QP's
-// small negative commands on the dead jet bring T̂ to 0 about 17 s after the shutdown; the RPM error then
-// vanishes, the status went back to 0, the controller gave the jet its full bound and weights back, T̂
-// rose, and the status flapped 2 → 0 → 2 every 0.2-1 s for the rest of the flight (seen in the paper's
-// left-back scenario from 32 s on). A turbine reading 0 RPM is off whatever its reference says; once its
-// RPM rises again the spec's rule applies again. A jet that is off gets no thrust from the controller, so
-// its RPM cannot rise by itself: rearm(k) is the operator re-arming the monitoring of a restarted turbine
-// (the session calls it when a `clear` fault event is applied to that jet: the operator's action, not the
-// detector looking at the injected fault).
+// measured RPM stays at 0. With the clamp, T̂ of the dead jet reaches 0, its RPM error vanishes, and a status
+// recomputed from scratch would flap between 2 and 0 (docs/decisions/005-detector-deviations.md). A turbine
+// reading 0 RPM is off whatever its reference says; once its RPM rises again the spec's rule applies again. A
+// jet that is off gets no thrust from the controller, so its RPM cannot rise by itself: rearm(k) is the operator
+// re-arming the monitoring of a restarted turbine (the session calls it when a `clear` fault event is applied to
+// that jet: the operator's action, not the detector looking at the injected fault).
 // The detector sees only readings and the controller's own commands, never the injected faults.
 // Nothing allocates after construction.
 #pragma once

@@ -86,7 +86,8 @@ struct ReferenceSettings {
   // a sole get landing_leg_range of their model range about its middle instead of the §6.4 leg bounds, the torso and
   // arms the §6.4 table's unscaled range (with its 0.2–0.5 fractions no single-jet failure has a solution; with the
   // whole range an arm-jet failure has one, a back-jet failure none over the mid-point but one over or near the
-  // sole on the lost jet's side, e.g. (0.9, 0.1): docs/ground.md).
+  // sole on the lost jet's side, e.g. (0.9, 0.1): docs/decisions/015-landing-posture-arm-jet.md,
+  // 016-one-sole-landing-posture.md).
   bool landing = false;
   std::string landing_soles[2] = {"l_sole", "r_sole"};
   Vec3 landing_sole_centre_S = Vec3(0.025, 0.0025, 0.0);  // sole centre in the sole frame: the controller's CoP box

@@ -72,8 +72,8 @@
 //   swallow a 1 mm sole plate). Bodies without such geometry get a non-colliding placeholder collider
 //   (a small sphere with collision filter group and mask 0 and CF_NO_CONTACT_RESPONSE) only where one is
 //   needed: Bullet 3.24 files a btMultiBodyJointLimitConstraint under the simulation island of the
-//   link's (or its parent's) collider and silently drops it when neither has one — measured: without
-//   placeholders 18 of the 23 joints of the default robot ran through their limits under 10 N m. So the
+//   link's (or its parent's) collider and silently drops it when neither has one (without
+//   placeholders 18 of the 23 joints of the default robot ran through their limits under 10 N m). So the
 //   base always gets one, and a link gets one iff its joint has a limit constraint and its parent has
 //   no collider (real or placeholder); bodies are visited parent first. This covers every limit with
 //   about half the placeholders (the broadphase updates and self-overlap tests scale with them): 10

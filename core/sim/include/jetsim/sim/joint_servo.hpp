@@ -46,14 +46,14 @@ namespace jetsim::sim {
 struct JointServoSettings {
   double k_p = 31.6227766;  // [1/s]   velocity gain, 2·√250
   double k_i = 250.0;       // [1/s²]  integral gain (flight)
-  // [1/s²] integral gain while a foot touches the ground. Standing on the soles, k_i = 250 sits at the edge of
-  // stability (the robot rocks heel to toe and drifts ~1.3 cm in 5 s); 50–200 all stand still (< 1 mm).
+  // [1/s²] integral gain while a foot touches the ground: standing on the soles, the flight's 250 sits at the edge
+  // of stability (docs/decisions/001-joint-servo-rates.md).
   double k_i_contact = 100.0;
   // [s] time constant with which the integral leaks on the ground when the command asks for it (0: never).
   // Standing on both feet the legs close a kinematic chain, and the integral of joint errors the stance cannot
   // undo (a landing's impact deflection, legs held in their touchdown posture) does not move the joints:
-  // without the leak, landed robots rocked heel to toe with growing amplitude and 3 of 40 fell 2-13 s after
-  // the touchdown, two of them 5-11 s after the jets were at idle (docs/ground.md, "Standing after a landing").
+  // without the leak, landed robots rocked heel to toe with growing amplitude until they fell
+  // (docs/decisions/011-servo-integral-leak.md).
   double integral_leak_contact_s = 2.0;
   double integral_limit_rad = 50.0 * M_PI / 180.0;  // [rad] clamp of the velocity-error integral
   double torque_limit_Nm = 50.0;                    // [N m]
@@ -61,19 +61,18 @@ struct JointServoSettings {
   double torque_weight = 1e-3;                      // w_τ of the torque QP
   double regularization = 1e-4;                     // added to the Hessian
   // [s] servo period in the air (a multiple of the physics step): the spec's torque loop runs with the
-  // controller at 100 Hz and its torques are held for the 10 physics steps in between.
+  // controller at 100 Hz and its torques are held for the 10 physics steps in between
+  // (docs/decisions/001-joint-servo-rates.md).
   double period_s = 0.01;
-  // [s] servo period while any body touches the ground. Standing on the soles with the spec's gains and the
-  // torques held for 10 ms, the ankle loop oscillated and the robot fell within 3 s, so on the ground the
-  // servo runs with every 1 ms physics step (tests/sim/test_plant.cpp, StandsOnTheGroundWithJetsOff, checks
-  // standing at the defaults).
+  // [s] servo period while any body touches the ground: with the torques held for 10 ms the standing ankle loop
+  // oscillates, so on the ground the servo runs with every 1 ms physics step (docs/decisions/001-joint-servo-rates.md;
+  // tests/sim/test_plant.cpp, StandsOnTheGroundWithJetsOff, checks standing at the defaults).
   double contact_period_s = 0.001;
   // Balancing torque QP while a foot touches the ground (see the header comment).
   bool balancing = true;
   double balancing_feet_weight = 50.0;  // w_a, on the soles' accelerations [(m/s²)⁻², (rad/s²)⁻²]
   // w_w, on the distance to the planned wrenches [N⁻², (N m)⁻²]. The spec's 1 makes the wrench a state the
-  // joints barely move: a healthy landing rocked heel to toe with growing amplitude and fell 12 s after the
-  // touchdown. At 1e-3, 1e-4 and 1e-5 the robot stood in 20, 20 and 19 of seeds 1-20 (docs/ground.md).
+  // joints barely move, and a landed robot rocked heel to toe until it fell (docs/decisions/012-balancing-servo.md).
   double balancing_wrench_weight = 1e-4;
   signals::ContactWrenchSettings contact;  // the rows of each sole (the session copies the controller's)
   void validate() const;                   // throws InputError naming the field
