@@ -38,9 +38,13 @@ jetsim_module(scenario
   PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals jetsim_sim jetsim_control jetsim_fault
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
+jetsim_module(telemetry
+  PUBLIC_DEPS jetsim_common jetsim_model
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+
 jetsim_module(session
   PUBLIC_DEPS jetsim_common jetsim_model jetsim_dynamics jetsim_signals jetsim_sim jetsim_qp jetsim_control
-              jetsim_fault jetsim_scenario Threads::Threads
+              jetsim_fault jetsim_scenario jetsim_telemetry Threads::Threads
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 jetsim_module(optim

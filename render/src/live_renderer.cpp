@@ -57,7 +57,7 @@ LiveRenderer::~LiveRenderer() {
   if (thread_.joinable()) thread_.join();
 }
 
-void LiveRenderer::publish(const session::TelemetryFrame& frame) {
+void LiveRenderer::publish(const telemetry::TelemetryFrame& frame) {
   if (!frame_mutex_.try_lock()) {
     skipped_.fetch_add(1, std::memory_order_relaxed);
     return;
@@ -153,8 +153,8 @@ LiveRenderer::Stats LiveRenderer::stats() const {
   return s;
 }
 
-session::TelemetryFrame LiveRenderer::restFrame() const {
-  session::TelemetryFrame f;
+telemetry::TelemetryFrame LiveRenderer::restFrame() const {
+  telemetry::TelemetryFrame f;
   const int K = static_cast<int>(model_.jets.size());
   f.base_position = Vec3(0.0, 0.0, 1.0);
   f.joint_positions = Eigen::VectorXd::Zero(model_.dofs());
@@ -179,7 +179,7 @@ void LiveRenderer::loop() {
   SceneBuilder builder(model_, settings_.scene);
   Scene scene;
   Image image;
-  session::TelemetryFrame current = restFrame();
+  telemetry::TelemetryFrame current = restFrame();
   bool have_frame = false;
   std::uint64_t sequence = 0;
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / settings_.fps));

@@ -195,7 +195,7 @@ RunLog readRunLog(const std::string& dir, const model::RobotModel& model) {
     auto at = [&](int col) {
       return col >= 0 && col < static_cast<int>(v.size()) ? v[static_cast<std::size_t>(col)] : std::nan("");
     };
-    session::TelemetryFrame f;
+    telemetry::TelemetryFrame f;
     f.t = at(t_col);
     if (!std::isfinite(f.t)) throwInputError(log_path + ":" + std::to_string(row), "t_s is not a number");
     f.base_position = Vec3(at(bx), at(by), at(bz));

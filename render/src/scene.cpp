@@ -245,7 +245,7 @@ void SceneBuilder::pushTrail(double t, const Vec3& com) {
   if (drop > 0) trail_.erase(trail_.begin(), trail_.begin() + static_cast<long>(drop));
 }
 
-Configuration SceneBuilder::configurationOf(const session::TelemetryFrame& f) const {
+Configuration SceneBuilder::configurationOf(const telemetry::TelemetryFrame& f) const {
   Configuration q = Configuration::zero(model_.dofs());
   q.p_WB = f.base_position;
   q.R_WB = rotationFromRpy(f.rpy);
@@ -253,13 +253,13 @@ Configuration SceneBuilder::configurationOf(const session::TelemetryFrame& f) co
   return q;
 }
 
-Scene SceneBuilder::build(const session::TelemetryFrame& frame) {
+Scene SceneBuilder::build(const telemetry::TelemetryFrame& frame) {
   Scene s;
   build(frame, s);
   return s;
 }
 
-void SceneBuilder::build(const session::TelemetryFrame& f, Scene& out) {
+void SceneBuilder::build(const telemetry::TelemetryFrame& f, Scene& out) {
   out.clear();
   out.t = f.t;
   out.ground = options_.ground;
@@ -343,7 +343,7 @@ void SceneBuilder::build(const session::TelemetryFrame& f, Scene& out) {
   if (options_.overlay) addOverlay(f, out);
 }
 
-void SceneBuilder::addPlumes(const session::TelemetryFrame& f, Scene& out) {
+void SceneBuilder::addPlumes(const telemetry::TelemetryFrame& f, Scene& out) {
   const int K = static_cast<int>(model_.jets.size());
   for (int k = 0; k < K; ++k) {
     const model::Jet& jet = model_.jets[static_cast<std::size_t>(k)];
@@ -427,7 +427,7 @@ void SceneBuilder::addPlumes(const session::TelemetryFrame& f, Scene& out) {
   }
 }
 
-void SceneBuilder::addOverlay(const session::TelemetryFrame& f, Scene& out) const {
+void SceneBuilder::addOverlay(const telemetry::TelemetryFrame& f, Scene& out) const {
   char buf[160];
   const std::string name = options_.scenario_name.empty() ? model_.name : options_.scenario_name;
   std::snprintf(buf, sizeof buf, "%s   t = %.2f s", name.c_str(), f.t);

@@ -124,7 +124,7 @@ class ClipWriter {
   double nextTime() const { return from_ + static_cast<double>(next_) / args_.fps; }
 
   /// Feeds one telemetry frame (in time order).
-  void feed(const session::TelemetryFrame& f) {
+  void feed(const telemetry::TelemetryFrame& f) {
     if (f.t >= from_ - builder_.options().trail_s) builder_.pushTrail(f.t, f.com.allFinite() ? f.com : Vec3::Zero());
     while (!finished() && nextTime() <= f.t + half_dt_) emit(f);
     last_ = f;
@@ -146,7 +146,7 @@ class ClipWriter {
   }
 
  private:
-  void emit(const session::TelemetryFrame& f) {
+  void emit(const telemetry::TelemetryFrame& f) {
     builder_.build(f, scene_);
     renderer_.render(scene_, render::makeCamera(camera_, scene_.focus, scene_.heading_rad), args_.width, args_.height,
                      image_);
@@ -169,13 +169,13 @@ class ClipWriter {
   long total_, next_ = 0;
   bool tty_;
   std::chrono::steady_clock::time_point start_;
-  session::TelemetryFrame last_;
+  telemetry::TelemetryFrame last_;
   bool have_last_ = false;
 };
 
 /// Fills what an older session's frame does not carry yet (base position, joints, true thrust) from the
 /// plant's exact state, so that a scenario always renders.
-void completeFrame(session::Session& s, session::TelemetryFrame& f) {
+void completeFrame(session::Session& s, telemetry::TelemetryFrame& f) {
   const model::RobotModel& m = s.robot();
   if (f.joint_positions.size() != m.dofs()) {
     Configuration q;
@@ -214,7 +214,7 @@ int renderScenario(const RenderArgs& a) {
 
   session::Session run(sc);
   ClipWriter clip(a, run.robot(), sceneOptions(a, sc.name), faults, from, to, 1.0 / sc.rates.control_hz);
-  session::TelemetryFrame f;
+  telemetry::TelemetryFrame f;
   while (!clip.finished() && run.tick()) {
     f = run.frame();
     completeFrame(run, f);
@@ -241,7 +241,7 @@ int renderRunDir(const RenderArgs& a) {
   if (from > t1 + dt) throwInputError("jetsim render: --from", "the log ends at " + std::to_string(t1) + " s");
   ClipWriter clip(a, robot, sceneOptions(a, log.scenario_name.empty() ? sc.name : log.scenario_name), log.faults, from,
                   to, dt);
-  for (const session::TelemetryFrame& f : log.frames) {
+  for (const telemetry::TelemetryFrame& f : log.frames) {
     if (clip.finished()) break;
     clip.feed(f);
   }

@@ -10,7 +10,8 @@
 #include "commands.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/scenario/scenario.hpp"
-#include "jetsim/session/output.hpp"
+#include "jetsim/telemetry/csv_log.hpp"
+#include "jetsim/telemetry/summary.hpp"
 #include "jetsim/session/session.hpp"
 
 namespace jetsim::cli {
@@ -64,11 +65,11 @@ int cmdRun(const std::vector<std::string>& args) {
   if (ec) throwInputError(out_dir, "cannot create the output directory: " + ec.message());
 
   session::Session run(sc);
-  session::CsvLog log(out_dir + "/log.csv", run.robot());
+  telemetry::CsvLog log(out_dir + "/log.csv", run.robot());
   const bool tty = isatty(STDERR_FILENO) != 0;
   const long total = run.totalSteps();
   const long every = std::max<long>(1, total / 200);
-  run.run([&](const session::TelemetryFrame& frame) {
+  run.run([&](const telemetry::TelemetryFrame& frame) {
     log.write(frame);
     if (tty && (run.steps() % every == 0 || run.steps() == total))
       progress(static_cast<double>(run.steps()) / static_cast<double>(total), frame.t + 1.0 / sc.rates.control_hz,
@@ -77,11 +78,11 @@ int cmdRun(const std::vector<std::string>& args) {
   if (tty) std::fputc('\n', stderr);
   log.close();
 
-  const session::Summary summary = run.summary();
+  const telemetry::Summary summary = run.summary();
   const std::string summary_path = out_dir + "/summary.json";
   std::ofstream out(summary_path);
   if (!out) throwInputError(summary_path, "cannot open for writing");
-  out << session::summaryJson(summary);
+  out << telemetry::summaryJson(summary);
   out.close();
 
   std::cout << sc.name << ": " << (summary.survived ? "survived" : "FAILED") << ", " << summary.sim_duration_s

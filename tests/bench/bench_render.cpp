@@ -18,9 +18,9 @@ using namespace jetsim;
 
 namespace {
 
-session::TelemetryFrame hover(double t) {
+telemetry::TelemetryFrame hover(double t) {
   const model::RobotModel& m = test::defaultRobot();
-  session::TelemetryFrame f;
+  telemetry::TelemetryFrame f;
   f.t = t;
   f.base_position = Vec3(0.0, 0.0, 5.0);
   f.joint_positions = test::initialPosture(m);
@@ -63,7 +63,7 @@ void BM_RenderFrame(benchmark::State& state) {
   renderer().render(scene, render::makeCamera(cam, scene.focus, scene.heading_rad), w, h, image);
   const double cpu0 = cpuSeconds();
   for (auto _ : state) {
-    session::TelemetryFrame f = hover(t += 1.0 / 30.0);
+    telemetry::TelemetryFrame f = hover(t += 1.0 / 30.0);
     builder.build(f, scene);
     renderer().render(scene, render::makeCamera(cam, scene.focus, scene.heading_rad), w, h, image);
     benchmark::DoNotOptimize(image.rgba.data());
@@ -105,7 +105,7 @@ BENCHMARK(BM_RenderFrameVariant)->DenseRange(0, 2)->Unit(benchmark::kMillisecond
 void BM_SceneBuild(benchmark::State& state) {
   render::SceneBuilder builder(test::defaultRobot());
   render::Scene scene;
-  const session::TelemetryFrame f = hover(1.0);
+  const telemetry::TelemetryFrame f = hover(1.0);
   for (auto _ : state) {
     builder.build(f, scene);
     benchmark::DoNotOptimize(scene.shapes.data());
@@ -141,7 +141,7 @@ void BM_VideoEncode(benchmark::State& state) {
   for (auto _ : state) {
     render::VideoEncoder video(path, w, h);
     for (int i = 0; i < 60; ++i) {
-      session::TelemetryFrame f = hover(i / 30.0);
+      telemetry::TelemetryFrame f = hover(i / 30.0);
       f.thrust_N[1] = 110.0 - i;  // something changes from frame to frame
       builder.build(f, scene);
       renderer().render(scene, render::makeCamera(cam, scene.focus, scene.heading_rad), w, h, image);

@@ -46,8 +46,8 @@ struct FailureLanding {
 };
 
 FailureLanding judgeFailureLanding(const session::Session& s) {
-  const session::Summary sum = s.summary();
-  const session::Summary::Ground& g = sum.ground;
+  const telemetry::Summary sum = s.summary();
+  const telemetry::Summary::Ground& g = sum.ground;
   FailureLanding out;
   char line[512];
   if (!g.touchdown_t_s) {
@@ -92,8 +92,8 @@ TEST(PaperFromGround, SeedsOneToTen) {
       SCOPED_TRACE(c.scenario + " seed " + std::to_string(c.seed));
       std::unique_ptr<session::Session> s(makeSession(c));
       s->run();
-      const session::Summary sum = s->summary();
-      const session::Summary::Ground& g = sum.ground;
+      const telemetry::Summary sum = s->summary();
+      const telemetry::Summary::Ground& g = sum.ground;
       ASSERT_TRUE(g.liftoff_t_s.has_value());
       ASSERT_TRUE(g.touchdown_t_s.has_value())
           << "the flight ended before the landing: " << sum.failure_reason.value_or("");
@@ -103,7 +103,7 @@ TEST(PaperFromGround, SeedsOneToTen) {
       EXPECT_LT(g.feet_slip_before_liftoff_m, 0.02);
       EXPECT_EQ(sum.false_alarms, 0);
       ASSERT_EQ(sum.detection.size(), 1u);
-      const session::DetectionRecord& d = sum.detection[0];
+      const telemetry::DetectionRecord& d = sum.detection[0];
       ASSERT_TRUE(d.status1_t_s && d.status2_t_s);
       EXPECT_NEAR(*d.status1_t_s - d.onset_s, 0.30, 0.06 + 1e-9);
       EXPECT_LT(*d.status2_t_s - d.onset_s, 1.0);
@@ -153,7 +153,7 @@ LandingOutcome landing(const test::CampaignCase& c) {
   bool have_start = false;
   double drift = 0.0;
   std::vector<std::pair<double, double>> max_true_thrust;  // (t, max_k T_k) of every frame
-  s->run([&](const session::TelemetryFrame& f) {
+  s->run([&](const telemetry::TelemetryFrame& f) {
     max_true_thrust.emplace_back(f.t, f.thrust_true_N.maxCoeff());
     if (f.t < t_end - 3.0) return;
     standing = standing && f.contact_phase == 2;
@@ -164,7 +164,7 @@ LandingOutcome landing(const test::CampaignCase& c) {
     }
     drift = std::max(drift, (f.com - com_start).norm());
   });
-  const session::Summary sum = s->summary();
+  const telemetry::Summary sum = s->summary();
   LandingOutcome out;
   out.touched_down = sum.ground.touchdown_t_s.has_value();
   char line[400];
@@ -237,7 +237,7 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
       std::unique_ptr<session::Session> session(
           makeSession({std::string("land-after-failure-") + jet + ".json", seed}, override));
       session::Session& s = *session;
-      s.run([](const session::TelemetryFrame&) {});
+      s.run([](const telemetry::TelemetryFrame&) {});
       const FailureLanding landing = judgeFailureLanding(s);
       result.touchdowns_in_limits += landing.touchdown_ok;
       result.standing_at_end += landing.standing_at_end;

@@ -46,7 +46,7 @@ TEST_P(PaperCampaign, Run) {
   long pre_n = 0;
   std::deque<double> window;
   int out_of_limits = 0, nonzero_after_off = 0;
-  s.run([&](const session::TelemetryFrame& f) {
+  s.run([&](const telemetry::TelemetryFrame& f) {
     for (int k = 0; k < K; ++k) {
       const double T = f.thrust_true_N[k];
       if (T < -1e-12 || T > jets[static_cast<std::size_t>(k)].max_thrust_N + 1e-9) ++out_of_limits;
@@ -74,7 +74,7 @@ TEST_P(PaperCampaign, Run) {
         returned_t = f.t;
     }
   });
-  const session::Summary sum = s.summary();
+  const telemetry::Summary sum = s.summary();
   const double mean_pre = pre_sum / static_cast<double>(std::max(1L, pre_n));
   std::printf("[%s seed %d] survived %d, false alarms %ld, CoM err max %.3f m, attitude err max %.1f deg",
               c.scenario.c_str(), c.seed, sum.survived, sum.false_alarms, sum.com_error_max_m,
@@ -92,7 +92,7 @@ TEST_P(PaperCampaign, Run) {
   EXPECT_EQ(out_of_limits, 0) << "true thrust left [0, T_max]";
   if (!has_fault) return;
   ASSERT_EQ(sum.detection.size(), 1u);
-  const session::DetectionRecord& d = sum.detection[0];
+  const telemetry::DetectionRecord& d = sum.detection[0];
   ASSERT_TRUE(d.status1_t_s.has_value());
   ASSERT_TRUE(d.status2_t_s.has_value());
   EXPECT_NEAR(*d.status1_t_s - t_fault, 0.30, 0.06);

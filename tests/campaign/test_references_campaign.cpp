@@ -40,7 +40,7 @@ std::map<std::pair<std::string, int>, double>& meanErrors() {
 }
 
 struct RunResult {
-  session::Summary summary;
+  telemetry::Summary summary;
   double mean_error = 0.0;  // over [kWindowStart, kWindowEnd)
   double T_at_fault = -1.0, first_zero_t = -1.0;
   int nonzero_after_off = 0, out_of_limits = 0;
@@ -61,7 +61,7 @@ RunResult runScenario(const std::string& scenario, int seed) {
   RunResult r;
   double sum = 0.0;
   long n = 0;
-  s.run([&](const session::TelemetryFrame& f) {
+  s.run([&](const telemetry::TelemetryFrame& f) {
     for (int k = 0; k < K; ++k) {
       const double T = f.thrust_true_N[k];
       if (T < -1e-12 || T > jets[static_cast<std::size_t>(k)].max_thrust_N + 1e-9) ++r.out_of_limits;
@@ -105,7 +105,7 @@ TEST_P(ReferencesCampaign, Run) {
   const double Ts = 1.0 / sc.rates.control_hz;
   const RunResult r = runScenario(c.scenario, c.seed);
   meanErrors()[{c.scenario, c.seed}] = r.mean_error;
-  const session::Summary& sum = r.summary;
+  const telemetry::Summary& sum = r.summary;
   std::printf("[%s seed %d] survived %d, false alarms %ld, CoM err max %.3f m, attitude err max %.1f deg",
               c.scenario.c_str(), c.seed, sum.survived, sum.false_alarms, sum.com_error_max_m,
               sum.attitude_error_max_deg);
@@ -122,7 +122,7 @@ TEST_P(ReferencesCampaign, Run) {
   ASSERT_FALSE(sc.faults.empty());
   ASSERT_EQ(sc.post_fault_references.size(), 1u) << "the scenario should name one references file";
   ASSERT_EQ(sum.detection.size(), 1u);
-  const session::DetectionRecord& d = sum.detection[0];
+  const telemetry::DetectionRecord& d = sum.detection[0];
   ASSERT_TRUE(d.status1_t_s.has_value());
   ASSERT_TRUE(d.status2_t_s.has_value());
   EXPECT_NEAR(*d.status1_t_s - t_fault, 0.30, 0.06);

@@ -7,10 +7,10 @@
 
 namespace jetsim::test {
 
-session::TelemetryFrame hoverFrame(const Vec3& base, double t) {
+telemetry::TelemetryFrame hoverFrame(const Vec3& base, double t) {
   const model::RobotModel& robot = defaultRobot();
   const int K = static_cast<int>(robot.jets.size());
-  session::TelemetryFrame f;
+  telemetry::TelemetryFrame f;
   f.t = t;
   f.base_position = base;
   f.rpy = Vec3::Zero();

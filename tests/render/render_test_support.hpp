@@ -11,7 +11,7 @@
 namespace jetsim::test {
 
 /// The default robot at its initial posture, base at `base`, thrusts `thrust` (N per jet), statuses.
-session::TelemetryFrame hoverFrame(const Vec3& base = Vec3(0, 0, 1.3), double t = 10.0);
+telemetry::TelemetryFrame hoverFrame(const Vec3& base = Vec3(0, 0, 1.3), double t = 10.0);
 
 /// Pixels within `tol` (per channel, 0–255) of the colour rgb (0–1 components).
 long countColor(const render::Image& image, const Eigen::Vector4d& rgb, int tol);

@@ -38,7 +38,7 @@ void saveArtifact(const std::string& name, const Image& img) {
   writeFile(test::binaryPath("artifacts/" + name), encodePng(img));
 }
 
-Scene robotOnly(const session::TelemetryFrame& f) {
+Scene robotOnly(const telemetry::TelemetryFrame& f) {
   SceneOptions o;
   o.plumes = false;
   o.overlay = false;
@@ -72,7 +72,7 @@ TEST(Render, HoveringRobotIsNotBlank) {
 }
 
 TEST(Render, RobotPixelsSitWhereTheCameraProjectsItsCom) {
-  const session::TelemetryFrame f = hoverFrame(Vec3(0.4, -0.2, 2.0));
+  const telemetry::TelemetryFrame f = hoverFrame(Vec3(0.4, -0.2, 2.0));
   SceneOptions o;
   o.plumes = false;
   o.overlay = false;
@@ -137,7 +137,7 @@ TEST(Render, FaultFrameShowsHealthyAndFailedPlumeColours) {
   SceneOptions o;
   o.overlay = false;  // the overlay text uses the status colours too; count plume pixels only
   SceneBuilder builder(defaultRobot(), o, {{1, "shutdown", 15.0}});
-  session::TelemetryFrame f = hoverFrame(Vec3(0, 0, 5.0), 15.3);
+  telemetry::TelemetryFrame f = hoverFrame(Vec3(0, 0, 5.0), 15.3);
   f.status << 0, 1, 0, 0;
   f.thrust_N << 104.0, 60.0, 124.0, 124.0;
   f.thrust_true_N << 104.0, 55.0, 124.0, 124.0;
@@ -157,7 +157,7 @@ TEST(Render, FaultFrameShowsHealthyAndFailedPlumeColours) {
 
 TEST(Render, SameFrameRenderedTwiceIsIdentical) {
   SceneBuilder builder(defaultRobot());
-  session::TelemetryFrame f = hoverFrame(Vec3(0, 0, 1.5), 3.0);
+  telemetry::TelemetryFrame f = hoverFrame(Vec3(0, 0, 1.5), 3.0);
   f.status << 0, 1, 2, 0;
   const Scene scene = builder.build(f);
   const Camera cam = makeCamera(parseCamera("orbit:35,20,3"), scene.focus, scene.heading_rad);
@@ -175,7 +175,7 @@ TEST(Render, RealIronCubUrdfRendersWithPrimitiveFallbacks) {
   const model::RobotModel* robot = test::realRobot();
   if (!robot) GTEST_SKIP() << "../shared/models/iRonCub-Mk1_1 is not available";
   SceneBuilder builder(*robot);
-  session::TelemetryFrame f;
+  telemetry::TelemetryFrame f;
   f.t = 1.0;
   f.base_position = Vec3(0, 0, 1.2);
   f.joint_positions = Eigen::VectorXd::Zero(robot->dofs());
@@ -258,7 +258,7 @@ TEST(LiveRenderer, StreamsJpegFramesAndRendersOnDemand) {
   const std::vector<std::uint8_t> first = live.renderNow(FrameRequest{});
   EXPECT_EQ(first[0], 0xFF);
 
-  session::TelemetryFrame f = hoverFrame();
+  telemetry::TelemetryFrame f = hoverFrame();
   std::shared_ptr<const EncodedFrame> got;
   for (int i = 0; i < 200 && !got; ++i) {  // publish like the sim does, until the stream produces a frame
     f.t = 10.0 + 0.01 * i;

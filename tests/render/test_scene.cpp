@@ -37,7 +37,7 @@ TEST(SceneBuilder, BodyPosesEqualForwardKinematics) {
   dynamics::FloatingBaseDynamics dyn(robot);
   for (int trial = 0; trial < 5; ++trial) {
     const Configuration q = test::randomConfiguration(robot, rng);
-    session::TelemetryFrame f = hoverFrame();
+    telemetry::TelemetryFrame f = hoverFrame();
     f.base_position = q.p_WB;
     f.rpy = rpyFromRotation(q.R_WB);
     f.joint_positions = q.s;
@@ -69,7 +69,7 @@ TEST(SceneBuilder, BodyPosesEqualForwardKinematics) {
 TEST(SceneBuilder, PlumeLengthsFollowThrustAndPointAlongTheExhaust) {
   const model::RobotModel& robot = defaultRobot();
   SceneBuilder builder(robot);
-  session::TelemetryFrame f = hoverFrame();
+  telemetry::TelemetryFrame f = hoverFrame();
   f.thrust_N << 40.0, 80.0, 120.0, 160.0;
   const Scene scene = builder.build(f);
   ASSERT_EQ(scene.plumes.size(), 4u);
@@ -103,7 +103,7 @@ TEST(SceneBuilder, PlumeLengthsFollowThrustAndPointAlongTheExhaust) {
 
 TEST(SceneBuilder, ColoursFollowStatus) {
   SceneBuilder builder(defaultRobot());
-  session::TelemetryFrame f = hoverFrame();
+  telemetry::TelemetryFrame f = hoverFrame();
   f.status << 0, 1, 2, 0;
   const Scene scene = builder.build(f);
   for (const Plume& p : scene.plumes) {
@@ -128,7 +128,7 @@ TEST(SceneBuilder, InjectedTruthIsOutlinedFromItsTime) {
     for (const Lines& l : s.lines) n += l.rgba == injectedOutlineColor() ? 1 : 0;
     return n;
   };
-  session::TelemetryFrame f = hoverFrame(Vec3(0, 0, 1.3), 14.99);
+  telemetry::TelemetryFrame f = hoverFrame(Vec3(0, 0, 1.3), 14.99);
   Scene before = builder.build(f);
   EXPECT_EQ(outlines(before), 0);
   EXPECT_FALSE(before.plumes[1].injected);
@@ -147,7 +147,7 @@ TEST(SceneBuilder, OverlayShowsTimeThrustsStatusesAndScenario) {
   SceneOptions o;
   o.scenario_name = "paper-right-arm-fault";
   SceneBuilder builder(defaultRobot(), o, {{1, "shutdown", 15.0}});
-  session::TelemetryFrame f = hoverFrame(Vec3(0, 0, 1.3), 15.25);
+  telemetry::TelemetryFrame f = hoverFrame(Vec3(0, 0, 1.3), 15.25);
   f.status << 0, 1, 0, 0;
   f.thrust_N << 101.5, 42.0, 120.0, 121.0;
   const Scene s = builder.build(f);
@@ -166,7 +166,7 @@ TEST(SceneBuilder, OptionalSpheresExhaustLinesAndTrail) {
   o.collision_spheres = true;
   o.exhaust_lines = true;
   SceneBuilder builder(robot, o);
-  session::TelemetryFrame f = hoverFrame();
+  telemetry::TelemetryFrame f = hoverFrame();
   f.status << 0, 0, 2, 0;
   const Scene s = builder.build(f);
   std::size_t expected_spheres = 0;
@@ -207,7 +207,7 @@ TEST(SceneBuilder, RealIronCubUrdfFallsBackToPrimitives) {
   ASSERT_FALSE(builder.warnings().empty());
   EXPECT_THAT(builder.warnings().front(), testing::HasSubstr("package://"));
   EXPECT_THAT(builder.warnings().front(), testing::HasSubstr("bounding primitives"));
-  session::TelemetryFrame f;
+  telemetry::TelemetryFrame f;
   f.base_position = Vec3(0, 0, 1.2);
   f.joint_positions = Eigen::VectorXd::Zero(robot->dofs());
   f.thrust_N = Eigen::VectorXd::Constant(4, 100.0);
@@ -342,7 +342,7 @@ TEST_F(MeshFiles, UrdfMeshesLoadWhenPresentAndFallBackWhenMissing) {
   SceneBuilder builder(robot);
   ASSERT_EQ(builder.warnings().size(), 1u);
   EXPECT_THAT(builder.warnings()[0], testing::HasSubstr("package://nowhere/meshes/arm.obj"));
-  session::TelemetryFrame f;
+  telemetry::TelemetryFrame f;
   f.joint_positions = Eigen::VectorXd::Zero(robot.dofs());
   const Scene s = builder.build(f);
   int meshes = 0, arm_shapes = 0;

@@ -13,7 +13,8 @@
 #include "jetsim/common/error.hpp"
 #include "jetsim/render/replay.hpp"
 #include "jetsim/scenario/scenario.hpp"
-#include "jetsim/session/output.hpp"
+#include "jetsim/telemetry/csv_log.hpp"
+#include "jetsim/telemetry/summary.hpp"
 #include "jetsim/session/session.hpp"
 #include "render_test_support.hpp"
 
@@ -107,10 +108,10 @@ std::string recordRun(const std::string& name, double seconds) {
       scenario::loadScenario(sourcePath("scenarios/hover.json"), {"duration_s=" + std::to_string(seconds)});
   session::Session run(sc);
   {
-    session::CsvLog log(dir + "/log.csv", run.robot());
-    run.run([&](const session::TelemetryFrame& f) { log.write(f); });
+    telemetry::CsvLog log(dir + "/log.csv", run.robot());
+    run.run([&](const telemetry::TelemetryFrame& f) { log.write(f); });
   }
-  std::ofstream(dir + "/summary.json") << session::summaryJson(run.summary());
+  std::ofstream(dir + "/summary.json") << telemetry::summaryJson(run.summary());
   return dir;
 }
 
@@ -165,7 +166,7 @@ TEST(RunLog, ReadsColumnsByNameInAnyOrder) {
   ASSERT_EQ(r.faults.size(), 1u);
   EXPECT_EQ(r.faults[0].jet, 1);
   EXPECT_FALSE(r.has_true_thrust);
-  const session::TelemetryFrame& f = r.frames[2];
+  const telemetry::TelemetryFrame& f = r.frames[2];
   EXPECT_DOUBLE_EQ(f.t, 0.02);
   EXPECT_EQ(f.base_position, Vec3(0, 0, 5));
   EXPECT_NEAR(f.rpy.z(), 3.14159265358979 / 2, 1e-12);

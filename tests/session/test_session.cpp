@@ -24,12 +24,12 @@ TEST(Session, HoverFiveSecondsSurvives) {
   session::Session s(load("hover.json", {"duration_s=5"}));
   long frames = 0;
   double last_t = -1.0;
-  s.run([&](const session::TelemetryFrame& f) {
+  s.run([&](const telemetry::TelemetryFrame& f) {
     ++frames;
     EXPECT_GT(f.t, last_t);
     last_t = f.t;
   });
-  const session::Summary sum = s.summary();
+  const telemetry::Summary sum = s.summary();
   std::printf(
       "[hover 5 s] survived %d, CoM err max %.4f m, attitude err max %.3f deg, realtime x%.2f, QP median %.0f us\n",
       sum.survived, sum.com_error_max_m, sum.attitude_error_max_deg, sum.realtime_factor, sum.qp_median_us);
@@ -49,9 +49,9 @@ TEST(Session, HoverFiveSecondsSurvives) {
 TEST(Session, RightArmShutdownIsDetectedAndSurvived) {
   session::Session s(load("paper-right-arm-fault.json", {"duration_s=20"}));
   s.run();
-  const session::Summary sum = s.summary();
+  const telemetry::Summary sum = s.summary();
   ASSERT_EQ(sum.detection.size(), 1u);
-  const session::DetectionRecord& d = sum.detection[0];
+  const telemetry::DetectionRecord& d = sum.detection[0];
   ASSERT_TRUE(d.status1_t_s.has_value());
   std::printf(
       "[right arm, 20 s] survived %d, status 1 latency %.3f s, status 2 latency %.3f s, false alarms %ld, "
@@ -88,7 +88,7 @@ TEST(Session, AClearedJetIsReArmedAndFliesAgain) {
     if (t > 18.0) thrust_late = std::max(thrust_late, s.frame().thrust_true_N[1]);
     status_at_end = st;
   }
-  const session::Summary sum = s.summary();
+  const telemetry::Summary sum = s.summary();
   EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
   EXPECT_TRUE(off_before_clear);
   EXPECT_FALSE(flapped);
@@ -116,7 +116,7 @@ TEST(Session, CommandQueuePausesInjectsAndStops) {
   producer.join();
   EXPECT_FALSE(s.tick());
   EXPECT_TRUE(s.finished());
-  const session::Summary sum = s.summary();
+  const telemetry::Summary sum = s.summary();
   EXPECT_FALSE(sum.survived);
   ASSERT_TRUE(sum.failure_reason.has_value());
   EXPECT_NE(sum.failure_reason->find("stopped"), std::string::npos);
@@ -148,7 +148,7 @@ TEST(Session, PaperScenariosSurviveOnTheRealUrdf) {
     SCOPED_TRACE(name);
     session::Session s(load(name, real));
     s.run();
-    const session::Summary sum = s.summary();
+    const telemetry::Summary sum = s.summary();
     EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
     EXPECT_EQ(sum.false_alarms, 0);
     if (std::string(name) == "nominal-flight.json") {

@@ -9,7 +9,8 @@
 #include "allocation_counter.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/scenario/scenario.hpp"
-#include "jetsim/session/output.hpp"
+#include "jetsim/telemetry/csv_log.hpp"
+#include "jetsim/telemetry/summary.hpp"
 #include "jetsim/session/session.hpp"
 #include "test_support.hpp"
 
@@ -35,7 +36,7 @@ TEST(SessionGround, TakesOffFromStandingAndClimbs) {
     double max_thrust_standing = 0.0, max_row_violation_standing = -1e9;
     bool contact_qp_before_liftoff = true;
     long standing_frames = 0;
-    s.run([&](const session::TelemetryFrame& f) {
+    s.run([&](const telemetry::TelemetryFrame& f) {
       if (f.t < 1.0) {
         ++standing_frames;
         EXPECT_EQ(f.contact_phase, 2) << "t = " << f.t;
@@ -47,7 +48,7 @@ TEST(SessionGround, TakesOffFromStandingAndClimbs) {
       if (f.t < 3.0 && f.contact_phase == 2)
         contact_qp_before_liftoff = contact_qp_before_liftoff && f.takeoff == (f.t > 1.0);
     });
-    const session::Summary sum = s.summary();
+    const telemetry::Summary sum = s.summary();
     ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
     ASSERT_TRUE(sum.ground.enabled && sum.ground.started_on_ground);
     EXPECT_EQ(standing_frames, 100);
@@ -74,7 +75,7 @@ TEST(SessionGround, LandingDescendsSlowlyWithLevelSoles) {
   double max_descent = 0.0, tilt_low = -1.0, prev_z = 0.0, prev_t = -1.0;
   bool touched = false;
   while (s.tick()) {
-    const session::TelemetryFrame& f = s.frame();
+    const telemetry::TelemetryFrame& f = s.frame();
     if (f.t > 10.0 && !touched && prev_t > 0.0) {
       max_descent = std::max(max_descent, -(f.com_ref.z() - prev_z) / (f.t - prev_t));
       if (f.sole_clearance_m < 0.3 && tilt_low < 0.0) tilt_low = std::max(f.sole_tilt_deg[0], f.sole_tilt_deg[1]);
@@ -84,7 +85,7 @@ TEST(SessionGround, LandingDescendsSlowlyWithLevelSoles) {
     if (s.summary().ground.touchdown_t_s) touched = true;
     if (touched) break;
   }
-  const session::Summary sum = s.summary();
+  const telemetry::Summary sum = s.summary();
   ASSERT_TRUE(touched);
   EXPECT_FALSE(s.finished()) << sum.failure_reason.value_or("");  // stopped at the touchdown, not by a failure
   EXPECT_TRUE(s.frame().landing);
@@ -197,10 +198,10 @@ TEST(SessionGround, SummaryCountsTheTimeAfterTheTouchdownByContactPhase) {
                                         R"({"start_s":5,"end_s":6,"maneuver":"up"},)"
                                         R"({"start_s":8,"end_s":8.5,"maneuver":"land"}])"}));
   int steps[3] = {0, 0, 0};
-  s.run([&](const session::TelemetryFrame& f) {
+  s.run([&](const telemetry::TelemetryFrame& f) {
     if (s.summary().ground.touchdown_t_s && f.t >= *s.summary().ground.touchdown_t_s - 1e-9) ++steps[f.contact_phase];
   });
-  const session::Summary sum = s.summary();
+  const telemetry::Summary sum = s.summary();
   ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
   ASSERT_TRUE(sum.ground.touchdown_t_s);
   const double dt = 1.0 / s.scenario().rates.control_hz;
@@ -209,7 +210,7 @@ TEST(SessionGround, SummaryCountsTheTimeAfterTheTouchdownByContactPhase) {
                        sum.ground.after_touchdown_phase_s[2];
   EXPECT_NEAR(total, s.scenario().duration_s - *sum.ground.touchdown_t_s + dt, 1.5 * dt);
   EXPECT_GT(sum.ground.after_touchdown_phase_s[2], 0.9 * total);
-  const auto j = nlohmann::json::parse(session::summaryJson(sum));
+  const auto j = nlohmann::json::parse(telemetry::summaryJson(sum));
   EXPECT_DOUBLE_EQ(j["ground"]["after_touchdown_s"]["both_feet"].get<double>(), sum.ground.after_touchdown_phase_s[2]);
   EXPECT_DOUBLE_EQ(j["ground"]["after_touchdown_s"]["one_foot"].get<double>(), sum.ground.after_touchdown_phase_s[1]);
   EXPECT_DOUBLE_EQ(j["ground"]["after_touchdown_s"]["flight"].get<double>(), sum.ground.after_touchdown_phase_s[0]);
@@ -217,7 +218,7 @@ TEST(SessionGround, SummaryCountsTheTimeAfterTheTouchdownByContactPhase) {
   // no touchdown, no time after it
   session::Session air(load(kFromGround, {"duration_s=3", "faults=[]"}));
   air.run();
-  EXPECT_TRUE(nlohmann::json::parse(session::summaryJson(air.summary()))["ground"]["after_touchdown_s"].is_null());
+  EXPECT_TRUE(nlohmann::json::parse(telemetry::summaryJson(air.summary()))["ground"]["after_touchdown_s"].is_null());
 }
 
 namespace {
@@ -279,7 +280,7 @@ TEST(SessionGround, BalancingKeepsTheStandingWrenchesInsideTheRows) {
                               {seed, std::string("world.servo_balancing=") + (balancing ? "true" : "false")}));
       int standing_ticks = 0, balancing_in_takeoff = 0, balancing_standing = 0;
       while (s.tick()) {
-        const session::TelemetryFrame& f = s.frame();
+        const telemetry::TelemetryFrame& f = s.frame();
         if (f.takeoff) balancing_in_takeoff += s.command().joint_balancing;
         const auto& td = s.summary().ground.touchdown_t_s;
         if (!td || f.t < *td + 1.0 || f.contact_phase != 2) continue;

@@ -44,9 +44,9 @@ std::string weightsKeyText(const std::string& text) {
 }
 
 /// Runs to the end and keeps the frame at each requested time (nearest control step).
-std::vector<session::TelemetryFrame> framesAt(session::Session& s, const std::vector<double>& times) {
-  std::vector<session::TelemetryFrame> out(times.size());
-  s.run([&](const session::TelemetryFrame& f) {
+std::vector<telemetry::TelemetryFrame> framesAt(session::Session& s, const std::vector<double>& times) {
+  std::vector<telemetry::TelemetryFrame> out(times.size());
+  s.run([&](const telemetry::TelemetryFrame& f) {
     for (std::size_t i = 0; i < times.size(); ++i)
       if (std::abs(f.t - times[i]) < 0.005) out[i] = f;
   });
@@ -67,7 +67,7 @@ TEST(SessionReferences, NominalFlightFollowsThePaperTimeline) {
   // attitude smoother is first order with k_R = 1 s⁻¹: after the 2 s yaw ramp it lags ≈ 35°·e⁻¹ at 32 s
   // and ≈ 0.2° at 36 s.
   const auto f = framesAt(s, {4.99, 15.0, 24.9, 32.0, 44.9, 36.0});
-  const session::Summary sum = s.summary();
+  const telemetry::Summary sum = s.summary();
   std::printf("[nominal flight] survived %d, false alarms %ld, CoM err max %.3f m, attitude err max %.2f deg, x%.1f\n",
               sum.survived, sum.false_alarms, sum.com_error_max_m, sum.attitude_error_max_deg, sum.realtime_factor);
   ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
@@ -159,7 +159,7 @@ TEST(SessionReferences, PostFaultReferencesFromAFileSwitchAtDetection) {
                           {"duration_s=22", "maneuvers=[]", "references.post_fault=[\"" + file + "\"]"}));
   const Eigen::VectorXd s0 = s.frame().joint_references;
   const auto f = framesAt(s, {15.2, 21.9});  // the attitude smoother has a 1 s time constant
-  const session::Summary sum = s.summary();
+  const telemetry::Summary sum = s.summary();
   ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
   ASSERT_TRUE(sum.detection.at(0).status1_t_s.has_value());
   EXPECT_TRUE(f[0].joint_references.isApprox(s0, 1e-12));    // before detection: the initial posture
@@ -210,7 +210,7 @@ TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
     if (file->joint_names[i] == "torso_pitch") pitch_file = file->joint_positions_rad[i];
   ASSERT_LT(pitch_file, -15.0 / kRadToDeg);
   const auto f = framesAt(s, {15.9, 18.0, 20.9, 22.0, 23.5});
-  const session::Summary sum = s.summary();
+  const telemetry::Summary sum = s.summary();
   ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
   ASSERT_TRUE(sum.ground.touchdown_t_s.has_value());
   EXPECT_GT(*sum.ground.touchdown_t_s, 22.0);  // 5 s of posture first
@@ -231,8 +231,8 @@ TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
   EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
 
   session::Session without(load("land-after-failure-right-arm.json", {"references.landing_after_fault=[]"}));
-  without.run([](const session::TelemetryFrame&) {});
-  const session::Summary sum_without = without.summary();
+  without.run([](const telemetry::TelemetryFrame&) {});
+  const telemetry::Summary sum_without = without.summary();
   ASSERT_TRUE(sum_without.ground.touchdown_t_s.has_value());
   EXPECT_LT(*sum_without.ground.touchdown_t_s, 22.0);
   EXPECT_GT(sum_without.ground.touchdown_com_offset_m, 0.05);
@@ -245,8 +245,8 @@ TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
 TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
   auto touchdown = [](const std::vector<std::string>& overrides) {
     session::Session s(load("land-after-failure-right-arm.json", overrides));
-    s.run([](const session::TelemetryFrame&) {});
-    const session::Summary sum = s.summary();
+    s.run([](const telemetry::TelemetryFrame&) {});
+    const telemetry::Summary sum = s.summary();
     EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
     EXPECT_LT(sum.ground.touchdown_com_offset_m, 0.03);
     EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
@@ -276,9 +276,9 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   EXPECT_NEAR(file->landing_com_sole_weights[0], 0.9, 1e-12);
   EXPECT_NEAR(file->landing_com_sole_weights[1], 0.1, 1e-12);
   auto touchdown = [](session::Session& s) {  // the first frame on the ground after the land button (16 s)
-    session::TelemetryFrame first;
+    telemetry::TelemetryFrame first;
     bool seen = false;
-    s.run([&](const session::TelemetryFrame& f) {
+    s.run([&](const telemetry::TelemetryFrame& f) {
       if (f.t > 16.0 && !seen && f.contact_phase != 0) {
         first = f;
         seen = true;
@@ -287,20 +287,20 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
     EXPECT_TRUE(seen);
     return first;
   };
-  auto distance = [](const session::TelemetryFrame& f, int sole) {
+  auto distance = [](const telemetry::TelemetryFrame& f, int sole) {
     return std::hypot(f.com_sole_offset_m[2 * sole], f.com_sole_offset_m[2 * sole + 1]);
   };
   // from the posture's point 0.9 c_L + 0.1 c_R: p_G − c = 0.9 (p_G − c_L) + 0.1 (p_G − c_R)
-  auto from_point = [](const session::TelemetryFrame& f) {
+  auto from_point = [](const telemetry::TelemetryFrame& f) {
     const double* d = f.com_sole_offset_m;
     return std::hypot(0.9 * d[0] + 0.1 * d[2], 0.9 * d[1] + 0.1 * d[3]);
   };
   session::Session s(sc);
-  const session::TelemetryFrame f = touchdown(s);
+  const telemetry::TelemetryFrame f = touchdown(s);
   EXPECT_EQ(f.landing_posture_jet, 2);
   EXPECT_LT(distance(f, 0), 0.1);  // the CoM nearer the lost jet's sole than without the postures (below)
   EXPECT_GT(distance(f, 1), 0.2);
-  const session::Summary sum = s.summary();
+  const telemetry::Summary sum = s.summary();
   ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
   EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
   EXPECT_LT(std::max(sum.ground.touchdown_sole_tilt_deg[0], sum.ground.touchdown_sole_tilt_deg[1]), 1.0);
@@ -311,7 +311,7 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
 
   session::Session without(
       load("land-after-failure-left-back.json", {"duration_s=24", "references.landing_after_fault=[]"}));
-  const session::TelemetryFrame g = touchdown(without);
+  const telemetry::TelemetryFrame g = touchdown(without);
   EXPECT_EQ(g.landing_posture_jet, -1);
   EXPECT_GT(std::min(distance(g, 0), distance(g, 1)), 0.1);
 
@@ -320,7 +320,7 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   // other way round (and the weights with them) means the same point.
   const std::string centred = "controller.weight_feet_centring_one_sole_posture=1000";
   session::Session on(load("land-after-failure-left-back.json", {"duration_s=32", centred}));
-  const session::TelemetryFrame h = touchdown(on);
+  const telemetry::TelemetryFrame h = touchdown(on);
   EXPECT_LT(from_point(h), 0.015);
   std::string text = leftBackLandingPostureText();
   for (const auto& [from, to] :
@@ -337,7 +337,7 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   session::Session reversed(
       load("land-after-failure-left-back.json",
            {"duration_s=32", centred, "references.landing_after_fault=[\"" + dir + "/reversed.json\"]"}));
-  const session::TelemetryFrame k = touchdown(reversed);
+  const telemetry::TelemetryFrame k = touchdown(reversed);
   EXPECT_EQ(k.landing_posture_jet, 2);
   EXPECT_LT(from_point(k), 0.015);
   EXPECT_GT(distance(k, 1), 0.2);

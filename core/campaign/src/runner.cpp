@@ -19,7 +19,8 @@
 #include "jetsim/campaign/campaign.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/scenario/scenario.hpp"
-#include "jetsim/session/output.hpp"
+#include "jetsim/telemetry/csv_log.hpp"
+#include "jetsim/telemetry/summary.hpp"
 #include "jetsim/session/session.hpp"
 #include "state.hpp"
 
@@ -228,16 +229,16 @@ RunOutcome executeRun(const Run& run, const std::string& run_dir, std::atomic<do
   const scenario::Scenario sc = scenario::loadScenario(run.scenario, run.overrides);
   session::Session s(sc);
   {
-    session::CsvLog log(run_dir + "/log.csv", s.robot());
+    telemetry::CsvLog log(run_dir + "/log.csv", s.robot());
     const long total = std::max(1L, s.totalSteps());
-    s.run([&](const session::TelemetryFrame& frame) {
+    s.run([&](const telemetry::TelemetryFrame& frame) {
       log.write(frame);
       if (s.steps() % 50 == 0) fraction.store(static_cast<double>(s.steps()) / static_cast<double>(total));
     });
     log.close();
   }
-  const session::Summary summary = s.summary();
-  writeFileAtomically(run_dir + "/summary.json", session::summaryJson(summary));
+  const telemetry::Summary summary = s.summary();
+  writeFileAtomically(run_dir + "/summary.json", telemetry::summaryJson(summary));
   o.status = summary.survived ? RunStatus::Survived : RunStatus::Failed;
   o.message = summary.failure_reason.value_or("");
   o.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -12,6 +12,11 @@
 
 namespace jetsim::session {
 
+using telemetry::DetectionRecord;
+using telemetry::FaultRecord;
+using telemetry::Summary;
+using telemetry::TelemetryFrame;
+
 namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
@@ -271,7 +276,7 @@ double Session::time() const {
 void Session::recordFault(const signals::FaultEvent& e) {
   faults_.push_back({e.jet, std::string(signals::toString(e.kind)), e.t});
   if (!isActuatorOrSensorFault(e.kind)) return;
-  detection_.push_back({e.jet, e.t, std::nullopt, std::nullopt});
+  detection_.push_back({{}, e.jet, e.t});
   first_onset_[e.jet] = std::min(first_onset_[e.jet], e.t);
   if (first_fault_t_ < 0.0 || e.t < first_fault_t_) first_fault_t_ = e.t;
 }
@@ -406,12 +411,8 @@ bool Session::tick() {
     frame_.window_mean_rpm[k] = d.window_mean;
     if (status_[k] != 0 && t < first_onset_[k] - 1e-12) ++false_alarms_;
   }
-  for (DetectionRecord& r : detection_) {
-    if (t < r.onset_s - 1e-12) continue;
-    const int s = status_[r.jet];
-    if (s >= 1 && !r.status1_t_s) r.status1_t_s = t;
-    if (s >= 2 && !r.status2_t_s) r.status2_t_s = t;
-  }
+  for (DetectionRecord& r : detection_)
+    if (t >= r.onset_s - 1e-12) r.observe(t, status_[r.jet]);
 
   // pilot (the scenario's timeline, or the runtime maneuver) and references (Appendix C steps 5–7)
   pilot_ = {};

@@ -484,7 +484,7 @@ HttpReply Api::state() const {
 }
 
 HttpReply Api::jets() const {
-  session::TelemetryFrame f;
+  telemetry::TelemetryFrame f;
   FrameMeta meta;
   std::shared_ptr<const RunInfo> run;
   if (!host_.hub().latest(f, meta, run)) return error({503, "no_frame", "no telemetry yet", ""});

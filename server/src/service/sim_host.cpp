@@ -35,7 +35,8 @@ struct SimulationHost::FaultRecord {
   std::optional<double> at_s;
   State state = State::Scheduled;
   Clock::time_point received;
-  std::optional<double> applied_t_s, apply_latency_ms, status1_t_s, status2_t_s;
+  std::optional<double> applied_t_s, apply_latency_ms;
+  telemetry::DetectionLatch detection;
   std::string note;
 };
 
@@ -175,10 +176,10 @@ json SimulationHost::faultsJson() const {
       auto latency = [&](const std::optional<double>& t) {
         return t && r.applied_t_s ? json(*t - *r.applied_t_s) : json(nullptr);
       };
-      j["detection"] = {{"status1_t_s", optionalNumber(r.status1_t_s)},
-                        {"status2_t_s", optionalNumber(r.status2_t_s)},
-                        {"latency_status1_s", latency(r.status1_t_s)},
-                        {"latency_status2_s", latency(r.status2_t_s)}};
+      j["detection"] = {{"status1_t_s", optionalNumber(r.detection.status1_t_s)},
+                        {"status2_t_s", optionalNumber(r.detection.status2_t_s)},
+                        {"latency_status1_s", latency(r.detection.status1_t_s)},
+                        {"latency_status2_s", latency(r.detection.status2_t_s)}};
     }
     if (!r.note.empty()) j["note"] = r.note;
     faults.push_back(std::move(j));
@@ -224,7 +225,7 @@ void SimulationHost::buildSession(const scenario::Scenario& sc, const std::strin
   std::error_code ec;
   std::filesystem::create_directories(info->run_dir, ec);
   if (ec) throwInputError(info->run_dir, "cannot create the run directory: " + ec.message());
-  auto log = std::make_unique<session::CsvLog>(info->log_path, static_cast<int>(robot.jets.size()));
+  auto log = std::make_unique<telemetry::CsvLog>(info->log_path, static_cast<int>(robot.jets.size()));
 
   if (session_) finishRun(reason == "reset" ? "reset" : "replaced");
   session_ = std::move(session);
@@ -298,7 +299,7 @@ void SimulationHost::writeSummary() {
   {
     std::ofstream out(tmp);
     if (!out) return;
-    out << session::summaryJson(session_->summary());
+    out << telemetry::summaryJson(session_->summary());
   }
   std::error_code ec;
   std::filesystem::rename(tmp, run_->summary_path, ec);
@@ -310,7 +311,7 @@ void SimulationHost::finishRun(const char* why) {
   run_closed_ = true;
   if (log_) log_->close();
   writeSummary();
-  const session::Summary summary = session_->summary();
+  const telemetry::Summary summary = session_->summary();
   json event = eventBase(summary.survived || !session_->finished() ? "run_finished" : "crash");
   event["why"] = why;
   event["survived"] = summary.survived;
@@ -329,7 +330,7 @@ void SimulationHost::publishStatus() {
   status_.run_id = run_ ? run_->run_id : 0;
   status_.steps = session_ ? session_->steps() : 0;
   if (session_ && status_.finished) {
-    const session::Summary s = session_->summary();
+    const telemetry::Summary s = session_->summary();
     status_.failure = s.failure_reason;
     status_.survived = s.survived;
   } else {
@@ -515,7 +516,7 @@ void SimulationHost::tickOnce() {
 }
 
 void SimulationHost::afterTick(Clock::time_point tick_start, std::int64_t tick_start_unix_us) {
-  const session::TelemetryFrame& f = session_->frame();
+  const telemetry::TelemetryFrame& f = session_->frame();
   if (log_) log_->write(f);
   const double dt = 1.0 / scenario_->rates.control_hz;
   {
@@ -543,9 +544,7 @@ void SimulationHost::afterTick(Clock::time_point tick_start, std::int64_t tick_s
       }
       if (r.state == FaultRecord::State::Applied && r.event.kind != signals::FaultKind::Clear &&
           f.t >= *r.applied_t_s - 1e-9 && r.event.jet < f.status.size()) {
-        const int s = f.status[r.event.jet];
-        if (s >= 1 && !r.status1_t_s) r.status1_t_s = f.t;
-        if (s >= 2 && !r.status2_t_s) r.status2_t_s = f.t;
+        r.detection.observe(f.t, f.status[r.event.jet]);
       }
     }
     for (Eigen::Index k = 0; k < f.status.size() && k < previous_status_.size(); ++k) {

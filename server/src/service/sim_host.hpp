@@ -24,7 +24,8 @@
 
 #include "jetsim/render/live_renderer.hpp"
 #include "jetsim/scenario/scenario.hpp"
-#include "jetsim/session/output.hpp"
+#include "jetsim/telemetry/csv_log.hpp"
+#include "jetsim/telemetry/summary.hpp"
 #include "jetsim/session/session.hpp"
 #include "protocol.hpp"
 #include "telemetry.hpp"
@@ -142,7 +143,7 @@ class SimulationHost {
   // simulation thread only
   std::unique_ptr<scenario::Scenario> scenario_;
   std::unique_ptr<session::Session> session_;
-  std::unique_ptr<session::CsvLog> log_;
+  std::unique_ptr<telemetry::CsvLog> log_;
   bool run_closed_ = false;
   double speed_ = 1.0;
   bool paused_ = false;

@@ -60,7 +60,7 @@ json RunInfo::toJson() const {
           {"joints", joint_names}};
 }
 
-json telemetryJson(const session::TelemetryFrame& f, const RunInfo& run, const FrameMeta& meta) {
+json telemetryJson(const telemetry::TelemetryFrame& f, const RunInfo& run, const FrameMeta& meta) {
   json jets = json::array();
   for (std::size_t k = 0; k < run.jet_names.size(); ++k) {
     const auto i = static_cast<Eigen::Index>(k);
@@ -115,7 +115,7 @@ void TelemetryHub::notify() {
   if (listener_) listener_();
 }
 
-void TelemetryHub::publishFrame(const session::TelemetryFrame& frame, const std::shared_ptr<const RunInfo>& run,
+void TelemetryHub::publishFrame(const telemetry::TelemetryFrame& frame, const std::shared_ptr<const RunInfo>& run,
                                 const FrameMeta& meta) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -144,7 +144,7 @@ std::uint64_t TelemetryHub::publishEvent(json body) {
 }
 
 std::shared_ptr<const std::string> TelemetryHub::frameText(std::uint64_t* seq) {
-  session::TelemetryFrame frame;
+  telemetry::TelemetryFrame frame;
   FrameMeta meta;
   std::shared_ptr<const RunInfo> run;
   {
@@ -166,7 +166,7 @@ std::shared_ptr<const std::string> TelemetryHub::frameText(std::uint64_t* seq) {
   return text;
 }
 
-bool TelemetryHub::latest(session::TelemetryFrame& frame, FrameMeta& meta, std::shared_ptr<const RunInfo>& run) const {
+bool TelemetryHub::latest(telemetry::TelemetryFrame& frame, FrameMeta& meta, std::shared_ptr<const RunInfo>& run) const {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!have_frame_) return false;
   frame = frame_;

@@ -40,7 +40,7 @@ struct FrameMeta {
 };
 
 /// The telemetry message (type "telemetry", version kProtocolVersion).
-nlohmann::json telemetryJson(const session::TelemetryFrame& frame, const RunInfo& run, const FrameMeta& meta);
+nlohmann::json telemetryJson(const telemetry::TelemetryFrame& frame, const RunInfo& run, const FrameMeta& meta);
 
 /// Microseconds since the Unix epoch (system clock).
 std::int64_t unixMicros();
@@ -51,7 +51,7 @@ class TelemetryHub {
   void setListener(std::function<void()> listener);
 
   /// Simulation thread: the latest frame (copied) of run `run`.
-  void publishFrame(const session::TelemetryFrame& frame, const std::shared_ptr<const RunInfo>& run,
+  void publishFrame(const telemetry::TelemetryFrame& frame, const std::shared_ptr<const RunInfo>& run,
                     const FrameMeta& meta);
   /// Any thread: an event message; `body` gets type, version, seq and wall_unix_us. Returns its seq.
   std::uint64_t publishEvent(nlohmann::json body);
@@ -59,7 +59,7 @@ class TelemetryHub {
   /// The latest frame as JSON text (nullptr before the first frame) and its seq.
   std::shared_ptr<const std::string> frameText(std::uint64_t* seq = nullptr);
   /// The latest frame, copied (false before the first frame).
-  bool latest(session::TelemetryFrame& frame, FrameMeta& meta, std::shared_ptr<const RunInfo>& run) const;
+  bool latest(telemetry::TelemetryFrame& frame, FrameMeta& meta, std::shared_ptr<const RunInfo>& run) const;
   /// Events published after `cursor` (oldest first; the hub keeps the last kEventLog); advances cursor.
   std::vector<std::shared_ptr<const std::string>> eventsSince(std::uint64_t& cursor) const;
   std::uint64_t eventSeq() const;
@@ -71,7 +71,7 @@ class TelemetryHub {
   mutable std::mutex mutex_;
   std::mutex listener_mutex_;
   std::function<void()> listener_;
-  session::TelemetryFrame frame_;
+  telemetry::TelemetryFrame frame_;
   FrameMeta meta_;
   std::shared_ptr<const RunInfo> run_;
   bool have_frame_ = false;

@@ -20,7 +20,7 @@
 #include "jetsim/model/robot_model.hpp"
 #include "jetsim/render/renderer.hpp"
 #include "jetsim/render/scene.hpp"
-#include "jetsim/session/session.hpp"
+#include "jetsim/telemetry/frame.hpp"
 
 namespace jetsim::render {
 
@@ -67,7 +67,7 @@ class LiveRenderer {
 
   /// Sim side: hands over the newest frame. Never blocks: if the render thread is copying the previous
   /// frame at that instant, this frame is skipped (counted in Stats::skipped); the next one goes through.
-  void publish(const session::TelemetryFrame& frame);
+  void publish(const telemetry::TelemetryFrame& frame);
 
   /// Scenario name for the overlay, injected faults for the truth outline; safe from any thread.
   void setScenarioName(const std::string& name);
@@ -106,14 +106,14 @@ class LiveRenderer {
     std::promise<Image> image;
   };
   void loop();
-  session::TelemetryFrame restFrame() const;
+  telemetry::TelemetryFrame restFrame() const;
 
   const model::RobotModel& model_;
   LiveSettings settings_;
 
   // sim → render hand-over
   std::mutex frame_mutex_;
-  session::TelemetryFrame pending_;
+  telemetry::TelemetryFrame pending_;
   std::atomic<bool> has_pending_{false};
   std::atomic<std::uint64_t> published_{0}, skipped_{0};
 

@@ -8,14 +8,14 @@
 
 #include "jetsim/model/robot_model.hpp"
 #include "jetsim/render/scene.hpp"
-#include "jetsim/session/session.hpp"
+#include "jetsim/telemetry/frame.hpp"
 
 namespace jetsim::render {
 
 struct RunLog {
   std::string scenario_name;                    ///< from summary.json (empty when absent)
   std::vector<FaultMark> faults;                ///< summary.json `faults`
-  std::vector<session::TelemetryFrame> frames;  ///< one per log row, in file order
+  std::vector<telemetry::TelemetryFrame> frames;  ///< one per log row, in file order
   bool has_true_thrust = false;                 ///< the log carries thrust_true_N_k
 };
 

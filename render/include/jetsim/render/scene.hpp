@@ -1,5 +1,5 @@
 // Scene description (no GL): what one telemetry frame looks like. The SceneBuilder turns RobotModel +
-// session::TelemetryFrame into world-placed shapes — every body's visuals at its forward-kinematics pose,
+// telemetry::TelemetryFrame into world-placed shapes — every body's visuals at its forward-kinematics pose,
 // mesh visuals as triangle meshes when their files exist or else the body's bounding primitives, jet
 // plumes (cone length ∝ thrust, colour = detector status, outline = injected truth), CoM and CoM-reference
 // markers, the CoM trail, optional collision spheres and exhaust-cone lines (model-notes §8), a ground plane
@@ -14,7 +14,7 @@
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "jetsim/model/robot_model.hpp"
 #include "jetsim/render/mesh.hpp"
-#include "jetsim/session/session.hpp"
+#include "jetsim/telemetry/frame.hpp"
 
 namespace jetsim::render {
 
@@ -160,11 +160,11 @@ class SceneBuilder {
 
   /// The scene of one frame (reuses `out`'s storage). Missing fields are tolerated: joints default to 0
   /// when joint_positions has the wrong size, true thrusts to NaN.
-  void build(const session::TelemetryFrame& frame, Scene& out);
-  Scene build(const session::TelemetryFrame& frame);
+  void build(const telemetry::TelemetryFrame& frame, Scene& out);
+  Scene build(const telemetry::TelemetryFrame& frame);
 
   /// The configuration a frame describes: base position, R_WB from rpy, joint positions.
-  Configuration configurationOf(const session::TelemetryFrame& frame) const;
+  Configuration configurationOf(const telemetry::TelemetryFrame& frame) const;
 
   /// Messages about mesh visuals drawn with bounding primitives (one per mesh URI).
   const std::vector<std::string>& warnings() const { return warnings_; }
@@ -177,8 +177,8 @@ class SceneBuilder {
   };
   void collectVisuals();
   void addFallback(int body, const std::string& link);
-  void addPlumes(const session::TelemetryFrame& frame, Scene& out);
-  void addOverlay(const session::TelemetryFrame& frame, Scene& out) const;
+  void addPlumes(const telemetry::TelemetryFrame& frame, Scene& out);
+  void addOverlay(const telemetry::TelemetryFrame& frame, Scene& out) const;
 
   const model::RobotModel& model_;
   SceneOptions options_;

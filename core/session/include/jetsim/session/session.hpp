@@ -30,6 +30,8 @@
 #include "jetsim/model/robot_model.hpp"
 #include "jetsim/scenario/scenario.hpp"
 #include "jetsim/sim/plant.hpp"
+#include "jetsim/telemetry/frame.hpp"
+#include "jetsim/telemetry/summary.hpp"
 
 namespace jetsim::session {
 
@@ -90,101 +92,6 @@ class CommandQueue {
   std::vector<SessionCommand> pending_;
 };
 
-/// Telemetry of one control step (sizes fixed at construction).
-struct TelemetryFrame {
-  double t = 0.0;                                   ///< [s] time of the readings
-  Eigen::VectorXd thrust_N;                         ///< measured thrust per jet
-  Eigen::VectorXd thrust_rate_cmd_Nps;              ///< Ṫ* commanded at this step
-  Eigen::VectorXd rpm_meas, rpm_ref;                ///< detector inputs
-  Eigen::VectorXd window_mean_rpm;                  ///< detector ē
-  Eigen::VectorXi status;                           ///< 0 healthy, 1 fault, 2 off
-  double linear_momentum_error = 0.0;               ///< [kg m/s]
-  double angular_momentum_error = 0.0;              ///< [kg m²/s]
-  double joint_error = 0.0;                         ///< ‖s − s_d‖ [rad]
-  Vec3 com = Vec3::Zero(), com_ref = Vec3::Zero();  ///< [m]
-  Vec3 rpy = Vec3::Zero(), rpy_ref = Vec3::Zero();  ///< [rad] base roll/pitch/yaw, smoothed reference
-  Vec3 base_position = Vec3::Zero();                ///< [m] base-link origin (world), measured
-  Eigen::VectorXd joint_positions;                  ///< [rad] measured s (controlled-joint order)
-  Eigen::VectorXd joint_references;                 ///< [rad] smoothed s_d
-  Eigen::VectorXd thrust_true_N;                    ///< true thrust per jet (plant truth, for logs only)
-  double com_error = 0.0;                           ///< [m]
-  double attitude_error_rad = 0.0;                  ///< angle of R_dᵀ R_B [rad]
-  double weight_momentum = 0.0;
-  int qp_status = 0;  ///< qp::Status as int (0 = solved)
-  int qp_iterations = 0;
-  double qp_solve_time_us = 0.0;
-  double controller_step_us = 0.0;  ///< wall time of controller.step
-  // ground (scenarios with world.ground)
-  int contact_phase = 0;  ///< 0 flight, 1 one foot, 2 both feet (from the measured feet forces)
-  std::array<Vec6, 2> foot_wrench{Vec6::Zero(), Vec6::Zero()};  ///< measured (left, right), world axes, about the soles
-  Eigen::Matrix<double, 12, 1> foot_wrench_cmd = Eigen::Matrix<double, 12, 1>::Zero();  ///< f̂_c of the contact QP
-  double sole_tilt_deg[2] = {0.0, 0.0};  ///< angle of each sole's normal to the vertical
-  double sole_clearance_m = 0.0;         ///< height of the lowest sole origin
-  /// (p_G − c_F)_xy, world axes: the CoM's horizontal offset from each sole's CoP-rectangle centre c_F
-  /// (left x, y, right x, y)
-  double com_sole_offset_m[4] = {0.0, 0.0, 0.0, 0.0};
-  bool shared_settle = false;  ///< the controller's shared settle ran (a landing after a failure)
-  double settle_sigma = 0.0;   ///< its throttle-down factor σ
-  /// max (C w − d) of the contact rows this step over the loaded feet (f_z > 3.5 N) for the measured wrenches,
-  /// and over the contact QP's planned ones (0 when no foot is loaded / the contact QP did not run)
-  double row_violation_meas = 0.0, row_violation_cmd = 0.0;
-  bool landing = false, takeoff = false;
-  int landing_posture_jet = -1;  ///< jet whose landing posture is the postural reference (0-based), −1 none
-};
-
-struct FaultRecord {
-  int jet = 0;
-  std::string kind;
-  double t_s = 0.0;
-};
-
-struct DetectionRecord {
-  int jet = 0;
-  double onset_s = 0.0;
-  std::optional<double> status1_t_s, status2_t_s;
-};
-
-/// Result of a run (the runner writes it as summary.json).
-struct Summary {
-  std::string scenario;
-  std::uint64_t seed = 0;
-  double sim_duration_s = 0.0;
-  double wall_time_s = 0.0;
-  double realtime_factor = 0.0;
-  bool survived = false;
-  std::optional<std::string> failure_reason;
-  std::vector<FaultRecord> faults;
-  std::vector<DetectionRecord> detection;
-  long false_alarms = 0;
-  double momentum_error_max_after_fault = 0.0, momentum_error_mean_last_10s = 0.0;  ///< ‖(l̃, k̃)‖
-  double joint_error_max_after_fault = 0.0, joint_error_mean_last_10s = 0.0;
-  double com_error_max_m = 0.0;
-  double attitude_error_max_deg = 0.0;
-  long qp_solves = 0, qp_failures = 0;
-  double qp_median_us = 0.0, qp_p99_us = 0.0;
-  double controller_step_median_us = 0.0;
-  /// Ground phases (only for scenarios with world.ground).
-  struct Ground {
-    bool enabled = false;
-    bool started_on_ground = false;
-    std::optional<double> liftoff_t_s;        ///< first flight step after standing
-    double feet_slip_before_liftoff_m = 0.0;  ///< max horizontal sole displacement before lift-off
-    std::optional<double> touchdown_t_s;      ///< first contact of a landing (after a flight)
-    double touchdown_speed_mps = 0.0;         ///< downward speed of the lowest sole at touchdown
-    double touchdown_sole_tilt_deg[2] = {0.0, 0.0};
-    /// horizontal distance of the CoM from the mid-point of the soles' CoP-rectangle centres at touchdown
-    double touchdown_com_offset_m = 0.0;
-    /// horizontal distance of the CoM from each sole's CoP-rectangle centre (left, right) at touchdown: a
-    /// one-sole landing posture puts the CoM over one of them
-    double touchdown_com_sole_distance_m[2] = {0.0, 0.0};
-    double max_row_violation_cmd = 0.0;   ///< max (C f̂_c − d) over contact steps (≤ 0: every row held)
-    double max_row_violation_meas = 0.0;  ///< the same rows on the measured wrenches of feet in contact
-    /// control steps from the landing's touchdown on, in seconds, by contact phase (flight, one foot, both
-    /// feet): a robot standing after its landing spends them on both feet, one hovering on its soles does not
-    double after_touchdown_phase_s[3] = {0.0, 0.0, 0.0};
-  } ground;
-};
-
 class Session {
  public:
   /// Builds the robot, plant, detector and controller and puts the robot in hover at t = 0.
@@ -196,7 +103,7 @@ class Session {
   bool tick();
   /// Runs until over; `on_frame` (may be empty) is called after every control step. While paused it
   /// waits for commands.
-  void run(const std::function<void(const TelemetryFrame&)>& on_frame = {});
+  void run(const std::function<void(const telemetry::TelemetryFrame&)>& on_frame = {});
 
   CommandQueue& commands() { return queue_; }
   /// Why `command` would be rejected (empty when it is valid): unknown jet, bad fraction, non-positive
@@ -208,13 +115,13 @@ class Session {
   const control::ReferenceGenerator& referenceGenerator() const { return *reference_generator_; }
   /// The pilot's buttons applied at the last tick.
   const control::PilotInput& pilot() const { return pilot_; }
-  const TelemetryFrame& frame() const { return frame_; }
+  const telemetry::TelemetryFrame& frame() const { return frame_; }
   double time() const;
   bool finished() const { return finished_; }
   bool paused() const { return paused_; }
   long steps() const { return steps_; }
   long totalSteps() const { return total_steps_; }
-  Summary summary() const;
+  telemetry::Summary summary() const;
 
   const scenario::Scenario& scenario() const { return scenario_; }
   const model::RobotModel& robot() const { return *model_; }
@@ -267,13 +174,13 @@ class Session {
   std::size_t descent_next_ = 0;
   bool was_flying_ = false;
   bool settling_ = false;  // a landing's settle has begun (cleared when the landing ends)
-  Summary::Ground ground_summary_;
+  telemetry::Summary::Ground ground_summary_;
   Eigen::VectorXi status_;
-  TelemetryFrame frame_;
+  telemetry::TelemetryFrame frame_;
 
   // accumulated metrics (preallocated)
-  std::vector<FaultRecord> faults_;
-  std::vector<DetectionRecord> detection_;
+  std::vector<telemetry::FaultRecord> faults_;
+  std::vector<telemetry::DetectionRecord> detection_;
   Eigen::VectorXd first_onset_;  // per jet, +inf until its first fault
   std::vector<char> rearm_;      // per jet: a `clear` was applied, re-arm its detector at the next tick
   std::vector<char> monitored_;  // per jet: the detector watches it (a standing start: once above 10 N)

@@ -1,13 +1,14 @@
-// Run outputs: the 100 Hz telemetry log (CSV) and the summary (JSON) of a Session.
+// The 100 Hz telemetry log (log.csv) of a run.
 #pragma once
 
 #include <cstdio>
 #include <string>
 #include <vector>
 
-#include "jetsim/session/session.hpp"
+#include "jetsim/model/robot_model.hpp"
+#include "jetsim/telemetry/frame.hpp"
 
-namespace jetsim::session {
+namespace jetsim::telemetry {
 
 /// Writes TelemetryFrames as CSV rows. Columns: t_s; per jet k (1-based in the names) thrust_N_k,
 /// thrust_rate_cmd_Nps_k, rpm_meas_k, rpm_ref_k, window_mean_rpm_k, status_k; linear_momentum_error,
@@ -34,7 +35,4 @@ class CsvLog {
   int n_joints_ = 0;
 };
 
-/// The summary as JSON text (keys of the `jetsim run` contract).
-std::string summaryJson(const Summary& summary);
-
-}  // namespace jetsim::session
+}  // namespace jetsim::telemetry

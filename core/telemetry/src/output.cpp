@@ -1,10 +1,11 @@
-#include "jetsim/session/output.hpp"
+#include "jetsim/telemetry/csv_log.hpp"
+#include "jetsim/telemetry/summary.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include "jetsim/common/error.hpp"
 
-namespace jetsim::session {
+namespace jetsim::telemetry {
 
 namespace {
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
@@ -144,4 +145,4 @@ std::string summaryJson(const Summary& s) {
   return j.dump(2) + "\n";
 }
 
-}  // namespace jetsim::session
+}  // namespace jetsim::telemetry

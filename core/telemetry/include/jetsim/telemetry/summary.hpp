@@ -1,0 +1,77 @@
+// The result of a run (summary.json, the `jetsim run` contract) and the records it is made of.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace jetsim::telemetry {
+
+struct FaultRecord {
+  int jet = 0;
+  std::string kind;
+  double t_s = 0.0;
+};
+
+/// When a jet's detector first reported status 1 (fault) and 2 (off); the session and the service latch
+/// their detection latencies with it.
+struct DetectionLatch {
+  std::optional<double> status1_t_s, status2_t_s;
+  void observe(double t, int status) {
+    if (status >= 1 && !status1_t_s) status1_t_s = t;
+    if (status >= 2 && !status2_t_s) status2_t_s = t;
+  }
+};
+
+/// A fault's detection: the latch from the fault's onset on.
+struct DetectionRecord : DetectionLatch {
+  int jet = 0;
+  double onset_s = 0.0;
+};
+
+/// Result of a run (the runner writes it as summary.json).
+struct Summary {
+  std::string scenario;
+  std::uint64_t seed = 0;
+  double sim_duration_s = 0.0;
+  double wall_time_s = 0.0;
+  double realtime_factor = 0.0;
+  bool survived = false;
+  std::optional<std::string> failure_reason;
+  std::vector<FaultRecord> faults;
+  std::vector<DetectionRecord> detection;
+  long false_alarms = 0;
+  double momentum_error_max_after_fault = 0.0, momentum_error_mean_last_10s = 0.0;  ///< ‖(l̃, k̃)‖
+  double joint_error_max_after_fault = 0.0, joint_error_mean_last_10s = 0.0;
+  double com_error_max_m = 0.0;
+  double attitude_error_max_deg = 0.0;
+  long qp_solves = 0, qp_failures = 0;
+  double qp_median_us = 0.0, qp_p99_us = 0.0;
+  double controller_step_median_us = 0.0;
+  /// Ground phases (only for scenarios with world.ground).
+  struct Ground {
+    bool enabled = false;
+    bool started_on_ground = false;
+    std::optional<double> liftoff_t_s;        ///< first flight step after standing
+    double feet_slip_before_liftoff_m = 0.0;  ///< max horizontal sole displacement before lift-off
+    std::optional<double> touchdown_t_s;      ///< first contact of a landing (after a flight)
+    double touchdown_speed_mps = 0.0;         ///< downward speed of the lowest sole at touchdown
+    double touchdown_sole_tilt_deg[2] = {0.0, 0.0};
+    /// horizontal distance of the CoM from the mid-point of the soles' CoP-rectangle centres at touchdown
+    double touchdown_com_offset_m = 0.0;
+    /// horizontal distance of the CoM from each sole's CoP-rectangle centre (left, right) at touchdown: a
+    /// one-sole landing posture puts the CoM over one of them
+    double touchdown_com_sole_distance_m[2] = {0.0, 0.0};
+    double max_row_violation_cmd = 0.0;   ///< max (C f̂_c − d) over contact steps (≤ 0: every row held)
+    double max_row_violation_meas = 0.0;  ///< the same rows on the measured wrenches of feet in contact
+    /// control steps from the landing's touchdown on, in seconds, by contact phase (flight, one foot, both
+    /// feet): a robot standing after its landing spends them on both feet, one hovering on its soles does not
+    double after_touchdown_phase_s[3] = {0.0, 0.0, 0.0};
+  } ground;
+};
+
+/// The summary as JSON text (keys of the `jetsim run` contract).
+std::string summaryJson(const Summary& summary);
+
+}  // namespace jetsim::telemetry
