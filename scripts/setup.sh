@@ -5,6 +5,7 @@
 
 JETSIM_PACKAGES=(
   cmake g++ pkg-config
+  clang libclang-rt-14-dev
   libeigen3-dev libbullet-dev liburdfdom-dev nlohmann-json3-dev coinor-libipopt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libboost-dev

@@ -51,6 +51,7 @@ std::string writeTemp(const std::string& name, const std::string& text) {
 }
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 TEST(BadInput, NegativeMass) {
   const std::string msg = errorOf(
@@ -170,6 +171,43 @@ TEST(BadInput, PostureWithUnknownJoint) {
   const std::string p = writeTemp("p.json", R"({"joint_positions_deg": {"tail": 3}})");
   EXPECT_THAT(errorOf([&] { model::readPosture(p, test::defaultRobot()); }),
               HasSubstr("'tail' is not a controlled joint"));
+}
+
+// Inputs that broke the contract of the fuzz target tests/fuzz/fuzz_model.cpp (kept in tests/fuzz/corpus/fuzz_model/).
+
+TEST(BadInputFuzzFindings, ANumberNoDoubleHoldsIsInvalidJson) {
+  // nlohmann::json reports it as out_of_range, not as a parse error
+  const std::string big = R"({"jets": [{"frame": "a", "max_thrust_n": 1e999}]})";
+  EXPECT_THAT(errorOf([&] { model::readJets(writeTemp("big1.json", big)); }), HasSubstr("invalid JSON in jets file"));
+  EXPECT_THAT(errorOf([&] { model::readControlledJoints(writeTemp("big2.json", big)); }),
+              HasSubstr("invalid JSON in controlled-joints file"));
+  const std::string p = writeTemp("big3.json", R"({"joint_positions_rad": {"torso_pitch": -1e999}})");
+  EXPECT_THAT(errorOf([&] { model::readPosture(p, test::defaultRobot()); }), HasSubstr("invalid JSON in posture file"));
+}
+
+TEST(BadInputFuzzFindings, JointCyclesAreRejectedBeforeUrdfdomLinksThem) {
+  // urdfdom leaked the links of a cycle (its children are shared_ptrs); a joint may not be its link's own parent
+  EXPECT_THAT(
+      errorOf([] {
+        model::buildRobotModel(
+            R"(<robot name=""> <link name="l_hip_2"></link><joint name="" type="fixed"><parent link="l_hip_2"/>)"
+            R"(<child link="l_hip_2"/></joint></robot>)",
+            "self.urdf", {}, {});
+      }),
+      HasSubstr("self.urdf: not a valid URDF: the joints form a cycle (l_hip_2 → l_hip_2)"));
+  EXPECT_THAT(errorOf([] {
+                model::buildRobotModel(robot(link("r") + link("a") + link("b") + link("c") + joint("j0", "r", "a") +
+                                             joint("j1", "a", "b") + joint("j2", "b", "c") + joint("j3", "c", "a")),
+                                       "loop.urdf", {}, {});
+              }),
+              HasSubstr("the joints form a cycle (a → b → c → a)"));
+  // two parents of one link are no cycle: urdfdom's own message stands
+  EXPECT_THAT(errorOf([] {
+                model::buildRobotModel(
+                    robot(link("a") + link("b") + link("c") + joint("j1", "a", "c") + joint("j2", "b", "c")),
+                    "two.urdf", {}, {});
+              }),
+              Not(HasSubstr("the joints form a cycle (")));
 }
 
 }  // namespace

@@ -205,3 +205,37 @@ TEST(ScenarioOverrides, BadPathsAndValuesAreReported) {
   EXPECT_THAT(errorOf(text, {"faults[0].kind=boom"}), HasSubstr("faults[0].kind: unknown fault kind \"boom\""));
   EXPECT_THAT(errorOf(text, {"duration_s.x=1"}), HasSubstr("'duration_s' is not an object"));
 }
+
+// Inputs found by the fuzz target tests/fuzz/fuzz_scenario.cpp (kept in tests/fuzz/corpus/fuzz_scenario/).
+
+TEST(ScenarioFuzzFindings, AFileNameTooLongForTheSystemIsNotFound) {
+  const std::string long_name(300, 'a');  // over NAME_MAX: stat() fails with ENAMETOOLONG
+  const std::string text = withTopLevel("");
+  EXPECT_THAT(errorOf(text, {"robot.urdf=" + long_name + ".urdf"}), HasSubstr("robot.urdf: file not found"));
+  EXPECT_THAT(errorOf(text, {"robot.jets=/" + long_name}), HasSubstr("robot.jets: file not found"));
+  EXPECT_THAT(errorOf(text, {"initial_state.posture=scenarios/" + long_name + "/posture.json"}),
+              HasSubstr("initial_state.posture: file not found"));
+}
+
+TEST(ScenarioFuzzFindings, AnOverrideValueThatIsNotUtf8IsReported) {
+  // not JSON, so taken as a string; the message quotes it
+  const std::string text = withTopLevel("");
+  EXPECT_THAT(errorOf(text, {"faults=fr\331action"}), HasSubstr("faults: expected an array, got \"fr\xef\xbf\xbd"));
+  EXPECT_THAT(errorOf(text, {"duration_s=\xff"}), HasSubstr("duration_s: expected a number, got \"\xef\xbf\xbd\""));
+}
+
+TEST(ScenarioFuzzFindings, DeeplyNestedValuesAreRejectedBeforeTheyArePrinted) {
+  // the message quoting a value that nests 30000 arrays overflowed the stack
+  const std::string deep = std::string(30000, '[') + std::string(30000, ']');
+  EXPECT_THAT(errorOf(R"({"duration_s": )" + deep + "}"),
+              HasSubstr("scenarios/x.json: arrays and objects nest deeper"));
+  EXPECT_THAT(errorOf(withTopLevel(""), {"faults=" + deep}), HasSubstr("--set faults=[[[["));
+  EXPECT_THAT(errorOf(withTopLevel(""), {"faults=" + deep}), HasSubstr("the value nests deeper than 64 levels"));
+}
+
+TEST(ScenarioFuzzFindings, ANumberNoDoubleHoldsIsReported) {
+  // nlohmann::json reports it as out_of_range, not as a parse error
+  EXPECT_THAT(errorOf(R"({"duration_s": 55555555e11111111111111111111111111111})"),
+              HasSubstr("scenarios/x.json: invalid JSON"));
+  EXPECT_THAT(errorOf(withTopLevel(""), {"duration_s=1e999"}), HasSubstr("duration_s: expected a number"));
+}

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "jetsim/common/json_depth.hpp"
 #include "service/protocol.hpp"
 
 using namespace jetsim;
@@ -201,4 +202,18 @@ TEST(Protocol, BearerToken) {
   EXPECT_FALSE(bearerMatches("s3cret", "s3cret"));
   EXPECT_FALSE(bearerMatches("", "s3cret"));
   EXPECT_TRUE(bearerMatches("", ""));  // no token configured
+}
+
+// Inputs that broke the fuzz build (tests/fuzz/fuzz_protocol, kept in tests/fuzz/corpus/fuzz_protocol/).
+
+TEST(ProtocolFuzzFindings, DeeplyNestedValuesAreRejectedBeforeTheyAreCopied) {
+  // copying a request_id or an inline scenario that nests 32000 arrays overflowed the stack
+  const std::string deep = std::string(32000, '[') + std::string(32000, ']');
+  EXPECT_EQ(errorOf(parseWsMessage(R"({"type": "ping", "request_id": )" + deep + "}")).code, "malformed_json");
+  EXPECT_EQ(errorOf(parseJsonObject(R"({"scenario": {"a": )" + deep + "}}")).code, "malformed_json");
+  const std::size_t inner = kMaxJsonDepth - 1;  // inside the body's own object
+  EXPECT_TRUE(ok(parseJsonObject("{\"a\": " + std::string(inner, '[') + std::string(inner, ']') + "}")));
+  EXPECT_FALSE(ok(parseJsonObject("{\"a\": " + std::string(inner + 1, '[') + std::string(inner + 1, ']') + "}")));
+  // brackets inside strings are text
+  EXPECT_TRUE(ok(parseJsonObject("{\"a\": \"" + std::string(1000, '[') + "\"}")));
 }

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "jetsim/common/error.hpp"
+#include "urdf_cycle.hpp"
 
 namespace jetsim::model {
 
@@ -34,7 +35,7 @@ json parseJsonFile(const std::string& path, const std::string& what) {
   const std::string text = readFile(path, what);
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throwInputError(path, "invalid JSON in " + what + ": " + e.what());
   }
 }
@@ -248,6 +249,8 @@ std::vector<JetSpec> readJets(const std::string& path) {
 
 RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& source, const ControlledJoints& controlled,
                            const std::vector<JetSpec>& jets) {
+  if (const auto cycle = detail::findJointCycle(urdf_xml))
+    throwInputError(source, "not a valid URDF: the joints form a cycle (" + *cycle + ")");
   CollectingOutput collector;
   console_bridge::useOutputHandler(&collector);
   urdf::ModelInterfaceSharedPtr urdf_model;

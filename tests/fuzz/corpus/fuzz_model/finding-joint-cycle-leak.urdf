@@ -1,0 +1,1 @@
+<robot name=> <link name="l_hip_2"></link><joint name=""type="fixed"><parent link="l_hip_2"/><child link="l_hip_2"/></joint></robot>
