@@ -1,9 +1,11 @@
 #include "jetsim/render/replay.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -85,9 +87,13 @@ std::vector<FaultMark> readSummaryFaults(const std::string& path, std::string* s
   if (scenario_name && j.contains("scenario") && j["scenario"].is_string()) *scenario_name = j["scenario"];
   if (j.contains("faults") && j["faults"].is_array())
     for (const auto& f : j["faults"]) {
+      // an entry without a jet index and a time in numbers is none of the faults `jetsim run` writes
       if (!f.is_object() || !f.contains("jet") || !f.contains("t_s")) continue;
+      if (!f["jet"].is_number_integer() || !f["t_s"].is_number()) continue;
+      const auto jet = f["jet"].get<std::int64_t>();
+      if (jet < 0 || jet > std::numeric_limits<int>::max()) continue;
       FaultMark m;
-      m.jet = f["jet"].get<int>();
+      m.jet = static_cast<int>(jet);
       m.t_s = f["t_s"].get<double>();
       if (f.contains("kind") && f["kind"].is_string()) m.kind = f["kind"];
       out.push_back(m);

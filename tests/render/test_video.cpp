@@ -214,5 +214,18 @@ TEST(RenderCli, RejectsBadInput) {
   }
 }
 
+// Found by reviewing the fuzz target tests/fuzz/fuzz_replay.cpp's reach (inputs in tests/fuzz/corpus/fuzz_replay/).
+TEST(RunLogFuzzFindings, SummaryFaultsWithoutNumbersAreSkipped) {
+  // a jet that is text threw nlohmann's type_error; one no int holds was undefined behaviour
+  const std::string path = test::scratchDir("runlog-summary") + "/summary.json";
+  std::ofstream(path) << R"({"faults": [{"jet": "x", "t_s": 1}, {"jet": 1e300, "t_s": 1}, {"jet": -1, "t_s": 1},
+      {"jet": 9999999999, "t_s": 1}, {"jet": 2, "t_s": "soon"}, {"jet": 3, "kind": "stuck", "t_s": 4.5}]})";
+  const std::vector<FaultMark> faults = readSummaryFaults(path);
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_EQ(faults[0].jet, 3);
+  EXPECT_EQ(faults[0].kind, "stuck");
+  EXPECT_DOUBLE_EQ(faults[0].t_s, 4.5);
+}
+
 }  // namespace
 }  // namespace jetsim::render
