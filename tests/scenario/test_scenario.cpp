@@ -206,7 +206,7 @@ TEST(ScenarioOverrides, BadPathsAndValuesAreReported) {
   EXPECT_THAT(errorOf(text, {"duration_s.x=1"}), HasSubstr("'duration_s' is not an object"));
 }
 
-// Inputs found by the fuzz target tests/fuzz/fuzz_scenario.cpp (kept in tests/fuzz/corpus/fuzz_scenario/).
+// Inputs that broke the contract of tests/fuzz/fuzz_scenario.cpp (kept in tests/fuzz/corpus/fuzz_scenario/).
 
 TEST(ScenarioFuzzFindings, AFileNameTooLongForTheSystemIsNotFound) {
   const std::string long_name(300, 'a');  // over NAME_MAX: stat() fails with ENAMETOOLONG
