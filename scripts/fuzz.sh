@@ -49,6 +49,7 @@ work=$(mktemp -d "${TMPDIR:-/tmp}/jetsim-fuzz.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 passed=0
 failed=0
+running=0
 for t in "${targets[@]}"; do
   dir="$work/$t"
   mkdir -p "$dir/corpus" "$dir/artifacts"
@@ -60,8 +61,19 @@ for t in "${targets[@]}"; do
   flags+=(${JETSIM_FUZZ_FLAGS:-})
   # stdin is closed: a loader pointed at /dev/stdin must not wait for a terminal
   # the target's scratch files go to $dir too, so that nothing is left behind by a crash
-  (cd "$dir" && TMPDIR="$dir" nice -n 10 "$build/$t" "${flags[@]}" corpus) >"$dir/log" 2>&1 </dev/null
-  status=$?
+  # the targets run side by side, as many at a time as there are cores; each leaves its exit status in a file
+  ( (cd "$dir" && TMPDIR="$dir" nice -n 10 "$build/$t" "${flags[@]}" corpus) >"$dir/log" 2>&1 </dev/null
+    echo $? >"$dir/status" ) &
+  running=$((running + 1))
+  if [ "$running" -ge "$(nproc)" ]; then
+    wait -n
+    running=$((running - 1))
+  fi
+done
+wait
+for t in "${targets[@]}"; do
+  dir="$work/$t"
+  status=$(cat "$dir/status" 2>/dev/null || echo 1)
   mkdir -p "$build/logs" && cp "$dir/log" "$build/logs/$t.log"
   artifacts=("$dir"/artifacts/*)
   if [ "$status" -ne 0 ] || [ -e "${artifacts[0]}" ]; then
