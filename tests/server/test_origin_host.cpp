@@ -3,6 +3,9 @@
 // service's own pages, curl-like clients and --allow-origin pages are served.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include "jetsim/common/error.hpp"
 #include "service_fixture.hpp"
 
@@ -62,12 +65,15 @@ TEST(OriginCheck, ForeignPagesAreRefusedOwnPagesServed) {
                                     "http://LOCALHOST.:" + std::to_string(port), "http://[::1]:" + std::to_string(port)})
     EXPECT_EQ(post(port, "/api/faults", kFault, {{"Origin", origin}}).status, 201) << origin;
   EXPECT_EQ(post(port, "/api/faults", kFault).status, 201);
-  EXPECT_EQ(faultCount(port), 5u);
+  // the simulation thread records accepted faults: wait for them
+  EXPECT_TRUE(pollUntil([&] { return faultCount(port) == 5u; }, 5.0)) << faultCount(port);
   WsClient own(port, "/ws", {{"Origin", self}});
   ASSERT_TRUE(own.connected()) << own.error();
   own.send(R"({"type": "command", "command": "faults", "request_id": 7, "jet": 2, "kind": "stuck"})");
   EXPECT_TRUE(own.waitFor([&](const auto&) { return !own.ofType("ack").empty(); }, 5.0));
-  EXPECT_EQ(faultCount(port), 6u);
+  EXPECT_TRUE(pollUntil([&] { return faultCount(port) == 6u; }, 5.0)) << faultCount(port);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(faultCount(port), 6u);  // no refused request arrived late
   WsClient plain(port);
   EXPECT_TRUE(plain.connected()) << plain.error();
 }
@@ -92,6 +98,8 @@ TEST(OriginCheck, AllowedOriginsGetCorsAnswers) {
   EXPECT_EQ(r.header("Vary"), "Origin");
   EXPECT_EQ(http(port, "GET", "/api/health", "", {{"Origin", "http://notebook.localhost:8888"}}).status, 200);
   EXPECT_EQ(post(port, "/api/faults", kFault, {{"Origin", "http://notebook.localhost:8889"}}).status, 403);
+  EXPECT_TRUE(pollUntil([&] { return faultCount(port) == 1u; }, 5.0)) << faultCount(port);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(faultCount(port), 1u);
   // a wildcard is refused when the service starts
   o.server.access.allow_origins = {"*"};

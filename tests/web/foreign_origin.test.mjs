@@ -161,6 +161,8 @@ async function main() {
       console.log(`      ${JSON.stringify(out)}`);
       expect(out.json === 'status 201', `JSON POST: ${out.json}`);
       expect(out.ws === 'ack 201', `WebSocket command: ${out.ws}`);
+      for (let i = 0; i < 50 && (await faults()) < 3; i++) await sleep(100);  // recorded by the simulation thread
+      await sleep(300);
       expect((await faults()) === 3, `${await faults()} faults, expected 3 (JSON, untyped, WebSocket)`);
     });
   } finally {
