@@ -776,10 +776,6 @@ Server::~Server() {
   stop();
 }
 
-const AccessPolicy& Server::access() const {
-  return *impl_->shared.access;
-}
-
 unsigned short Server::port() const {
   boost::system::error_code ec;
   return impl_->acceptor.local_endpoint(ec).port();

@@ -39,8 +39,6 @@ class Server {
   Server& operator=(const Server&) = delete;
 
   unsigned short port() const;
-  /// The Origin and Host rules in force (built from the settings and the bound port).
-  const AccessPolicy& access() const;
   void start();  ///< runs the io thread
   void stop();   ///< closes the listener and every connection, joins the io thread. Idempotent.
 
