@@ -15,7 +15,7 @@ set(jetsim_integration_suites
   Cli                                     # the model CLI
   CampaignRunner CampaignReport CampaignCli)
 
-foreach(binary test_common test_model test_dynamics test_sim test_fault test_control test_qp test_scenario
+foreach(binary test_common test_model test_dynamics test_sim test_fault test_control test_qp test_scenario test_telemetry
                test_session test_optim test_server test_render test_campaign_runner)
   list(FIND jetsim_integration_binaries ${binary} whole)
   foreach(name IN LISTS ${binary}_TESTS)

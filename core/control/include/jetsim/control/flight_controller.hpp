@@ -201,7 +201,7 @@ struct FlightReferences {
   Eigen::VectorXd s_d;            ///< [rad] desired joint positions (n_joints)
 };
 
-/// What the caller knows about the ground this step (the contact state machine lives in the session).
+/// What the controller is told about the ground this step (FlightModeSupervisor decides it, docs/ground.md "Flight modes").
 struct ContactCommand {
   bool both_feet = false;   ///< feetContactIsActive: the contact QP (39 variables for the 23-DoF robot) runs
   bool takeoff = false;     ///< the take-off button: drive the ground forces down, the jets up (§4.11)

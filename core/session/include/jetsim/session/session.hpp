@@ -1,15 +1,13 @@
-// A running simulation built from a Scenario (architecture.md "One tick, as data"; controller-spec
-// Appendix C). Every control period (default 10 ms):
-//     readings = plant.sense();  health = detector.update(t, readings.rpm, previous command);
-//     command = controller.step(t, readings, status, references);  plant.apply(command);  plant.step(n)
+// A running simulation built from a Scenario (architecture.md "One control step"; controller-spec
+// Appendix C). Every control period (default 10 ms) Session::tick runs named stages:
+//     sense → monitor jets (detector) → pilot → ground estimate → references → flight modes → controller →
+//     actuate (plant) → telemetry → survival
 // The references come from the ReferenceGenerator (spec §5.1–§5.2), driven by the scenario's maneuver
-// timeline or, once a runtime Maneuver/Waypoints command arrives, by those commands. Runtime events arrive
-// through a thread-safe CommandQueue and are applied between ticks. Each tick fills one preallocated
-// TelemetryFrame; after construction nothing in tick() allocates.
-//
-// Survival (summary): the timeline completed, |roll| and |pitch| stayed under 45°, the CoM error under
-// 1 m, and the CoM height above its initial value − 2 m — the proxy for "no body touched the ground"
-// (these scenarios have no ground). A run stops at the first tick that violates one of these.
+// timeline or, once a runtime Maneuver/Waypoints command arrives, by those commands; the ground estimate and
+// the flight modes (control/ground_estimator.hpp, control/flight_modes.hpp) decide which QP the controller
+// runs. Runtime events arrive through a thread-safe CommandQueue and are applied between ticks. Each tick
+// fills one preallocated TelemetryFrame; after construction nothing in tick() allocates. The run's metrics and
+// survival judgement are telemetry units (telemetry/metrics.hpp).
 #pragma once
 
 #include <array>
@@ -25,12 +23,15 @@
 #include <vector>
 
 #include "jetsim/control/flight_controller.hpp"
+#include "jetsim/control/flight_modes.hpp"
+#include "jetsim/control/ground_estimator.hpp"
 #include "jetsim/control/reference_generator.hpp"
 #include "jetsim/fault/rpm_fault_detector.hpp"
 #include "jetsim/model/robot_model.hpp"
 #include "jetsim/scenario/scenario.hpp"
 #include "jetsim/sim/plant.hpp"
 #include "jetsim/telemetry/frame.hpp"
+#include "jetsim/telemetry/metrics.hpp"
 #include "jetsim/telemetry/summary.hpp"
 
 namespace jetsim::session {
@@ -130,7 +131,29 @@ class Session {
   /// The actuator command the last tick handed to the plant.
   const signals::ActuatorCommand& command() const { return command_; }
 
+ /// The flight mode of the last tick.
+  control::FlightMode flightMode() const { return modes_.mode(); }
+
  private:
+  // construction (session_build.cpp)
+  void loadRobot();
+  Configuration initialConfiguration(Eigen::VectorXd& T0);
+  control::ReferenceGeneratorSettings resolveReferences(const Configuration& q0) const;
+  void startGround(const Configuration& q0);
+  void startFrame(const Configuration& q0, const Eigen::VectorXd& T0);
+  // the stages of tick()
+  bool drainCommands();
+  void sense();
+  void monitorJets(double t);
+  void readPilot(double t);
+  void estimateGround(double t);
+  void updateReferences(double t);
+  void superviseModes();
+  void runController(double t);
+  void actuate();
+  void recordTelemetry(double t);
+  void judgeSurvival(double t);
+
   void handle(const SessionCommand& command);
   void recordFault(const signals::FaultEvent& event);
   void fail(const std::string& reason);
@@ -153,45 +176,31 @@ class Session {
 
   int K_ = 0, n_physics_ = 10;
   long steps_ = 0, total_steps_ = 0;
-  double z0_ = 0.0;
   bool finished_ = false, paused_ = false, stopped_ = false;
   std::optional<std::string> failure_;
 
   signals::SensorReadings readings_;
   signals::ActuatorCommand command_;
   control::FlightDiagnostics diag_;
-  // ground
-  bool ground_on_ = false;
-  std::unique_ptr<dynamics::FloatingBaseDynamics> kinematics_;  // measured configuration → CoM, soles
-  Configuration q_meas_;
-  int sole_frame_[2] = {-1, -1};
-  Vec3 sole_start_[2] = {Vec3::Zero(), Vec3::Zero()};
-  control::ContactState contact_state_;
-  control::ContactCommand contact_cmd_;
-  control::GroundInput ground_;
-  double clearance_prev_ = 0.0;
-  std::array<double, 5> descent_mps_{};  // downward sole speed of the last 5 control steps
-  std::size_t descent_next_ = 0;
-  bool was_flying_ = false;
-  bool settling_ = false;  // a landing's settle has begun (cleared when the landing ends)
-  telemetry::Summary::Ground ground_summary_;
   Eigen::VectorXi status_;
   telemetry::TelemetryFrame frame_;
-
-  // accumulated metrics (preallocated)
-  std::vector<telemetry::FaultRecord> faults_;
-  std::vector<telemetry::DetectionRecord> detection_;
-  Eigen::VectorXd first_onset_;  // per jet, +inf until its first fault
+  std::chrono::steady_clock::time_point control_start_, control_end_;
+  // jets the detector watches
   std::vector<char> rearm_;      // per jet: a `clear` was applied, re-arm its detector at the next tick
   std::vector<char> monitored_;  // per jet: the detector watches it (a standing start: once above 10 N)
   std::size_t faults_seen_ = 0;  // scheduled fault events already looked at for `clear`
-  std::vector<double> qp_us_, step_us_;
-  long false_alarms_ = 0, qp_failures_ = 0;
-  double first_fault_t_ = -1.0;
-  double mom_max_after_ = 0.0, joint_max_after_ = 0.0;
-  double mom_sum_last_ = 0.0, joint_sum_last_ = 0.0;
-  long n_last_ = 0;
-  double com_err_max_ = 0.0, att_err_max_ = 0.0;
+  // ground and flight modes
+  bool ground_on_ = false;
+  std::unique_ptr<control::GroundEstimator> ground_estimator_;
+  control::GroundInput ground_;
+  control::FlightModeSupervisor modes_;
+
+  // metrics (preallocated)
+  telemetry::DetectionTracker detection_;
+  telemetry::ErrorStatistics errors_;
+  telemetry::GroundMetrics ground_metrics_;
+  telemetry::SurvivalJudge survival_{0.0};
+  long qp_failures_ = 0;
   std::chrono::steady_clock::time_point wall_start_;
   double wall_s_ = 0.0;
   bool wall_started_ = false;

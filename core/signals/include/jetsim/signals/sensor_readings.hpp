@@ -1,4 +1,4 @@
-// What the robot's software sees each control step (architecture.md "One tick, as data"; controller-spec
+// What the robot's software sees each control step (architecture.md "One control step"; controller-spec
 // §1.2 for the state, §2.1 for the published thrust, §3.1 for the quantized RPM). No ground truth of the
 // faults here: that is PlantTruth.
 #pragma once

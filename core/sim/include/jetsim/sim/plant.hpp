@@ -1,4 +1,4 @@
-// The plant: what the controller flies and what users break (architecture.md "One tick, as data").
+// The plant: what the controller flies and what users break (architecture.md "One control step").
 // A Bullet multibody robot (bullet_robot.hpp) with ground contact, one turbine model per jet
 // (turbine.hpp, controller-spec §2.1/§2.3), the joint velocity servo (joint_servo.hpp, §4.10), RPM and
 // state sensors with optional seeded noise (rpm_sensor.hpp, §2.4, §3.1) and fault injection

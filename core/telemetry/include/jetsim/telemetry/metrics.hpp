@@ -1,0 +1,104 @@
+// The run's metrics as small units, each fed once per control step and each filling its part of the Summary
+// (docs/architecture.md "Telemetry"): fault and detection tracking, error statistics, the ground phases, and
+// the survival judgement. Each preallocates in its constructor; recording allocates nothing.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "jetsim/common/spatial.hpp"
+#include "jetsim/telemetry/frame.hpp"
+#include "jetsim/telemetry/summary.hpp"
+
+namespace jetsim::telemetry {
+
+/// Every fault event of the run, and each detectable one's detection latencies and the false alarms (a
+/// status ≠ 0 before the jet's first fault).
+class DetectionTracker {
+ public:
+  DetectionTracker() : DetectionTracker(0, 0) {}
+  DetectionTracker(int jets, std::size_t capacity);
+  /// `detectable`: the event is a fault the detector should flag (not a `clear`).
+  void recordFault(int jet, std::string_view kind, double t, bool detectable);
+  /// The detector's status per jet at time t.
+  void observe(double t, const Eigen::VectorXi& status);
+  /// Onset of the earliest detectable fault; < 0 before any.
+  double firstFaultTime() const { return first_fault_t_; }
+  void fill(Summary& summary) const;
+
+ private:
+  std::vector<FaultRecord> faults_;
+  std::vector<DetectionRecord> detection_;
+  Eigen::VectorXd first_onset_;  // per jet, +inf until its first fault
+  double first_fault_t_ = -1.0;
+  long false_alarms_ = 0;
+};
+
+/// Momentum, joint, CoM and attitude error statistics and the controller's timing.
+class ErrorStatistics {
+ public:
+  ErrorStatistics() : ErrorStatistics(0.0, 0) {}
+  /// `duration_s`: the timeline's length (the last-10-s means end there); `steps`: the run's control steps.
+  ErrorStatistics(double duration_s, long steps);
+  void record(const TelemetryFrame& frame, double t, double first_fault_t);
+  void fill(Summary& summary) const;
+
+ private:
+  double duration_s_;
+  std::vector<double> qp_us_, step_us_;
+  double mom_max_after_ = 0.0, joint_max_after_ = 0.0;
+  double mom_sum_last_ = 0.0, joint_sum_last_ = 0.0;
+  long n_last_ = 0;
+  double com_err_max_ = 0.0, att_err_max_ = 0.0;
+};
+
+/// The ground phases of a run with a ground (Summary::Ground): lift-off, feet slip while standing, the landing's
+/// touchdown, time per contact phase after it, and the worst contact-row violations.
+class GroundMetrics {
+ public:
+  /// `sole_start`: the soles' positions at t = 0; `clearance0`: the lowest sole's height then.
+  void start(bool started_on_ground, const Vec3 sole_start[2], double clearance0, double control_hz);
+  /// One control step: contact phase (0 flight, 1 one foot, 2 both feet), whether a landing runs, the soles'
+  /// positions and the lowest one's height, and the frame's sole tilt, CoM-sole offsets and measured row
+  /// violation (`loaded`: a foot carried more than the contact load).
+  void record(double t, int phase, bool landing, const Vec3& p_L, const Vec3& p_R, double clearance_m,
+              const TelemetryFrame& frame, bool loaded);
+  /// The contact QP's planned row violation of this step.
+  void recordCommand(double row_violation);
+  const Summary::Ground& summary() const { return g_; }
+
+ private:
+  Summary::Ground g_;
+  Vec3 sole_start_[2] = {Vec3::Zero(), Vec3::Zero()};
+  double control_hz_ = 100.0;
+  double clearance_prev_ = 0.0;
+  double descent_mps_[5] = {0.0, 0.0, 0.0, 0.0, 0.0};  // downward sole speed of the last 5 control steps
+  int descent_next_ = 0;
+  bool was_flying_ = false;
+};
+
+/// The survival limits of a run (docs/campaign.md "Survival").
+struct SurvivalLimits {
+  double max_tilt_deg = 45.0;    ///< |roll|, |pitch|
+  double max_com_error_m = 1.0;  ///< ‖p_G − p_d‖
+  double max_com_drop_m = 2.0;   ///< below the initial CoM height (the "touched the ground" proxy without ground)
+};
+
+/// Why a frame breaks a survival limit (the first that fails, with the time), or nothing.
+class SurvivalJudge {
+ public:
+  explicit SurvivalJudge(double z0, const SurvivalLimits& limits = {}) : z0_(z0), limits_(limits) {}
+  std::optional<std::string> judge(const TelemetryFrame& frame, double t) const;
+  /// The reason when a body other than the feet touched the ground.
+  static std::string bodyTouched(const std::string& body, double t);
+
+ private:
+  double z0_;
+  SurvivalLimits limits_;
+};
+
+}  // namespace jetsim::telemetry

@@ -1,0 +1,161 @@
+#include "jetsim/telemetry/metrics.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cmath>
+#include <limits>
+
+namespace jetsim::telemetry {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+constexpr double kLastWindow_s = 10.0;  // the "last 10 s" means
+
+std::string number(double x) {  // 45 → "45", 0.5 → "0.5"
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", x);
+  return text;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = p * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+}  // namespace
+
+// ---- DetectionTracker ----------------------------------------------------------------------------------
+
+DetectionTracker::DetectionTracker(int jets, std::size_t capacity)
+    : first_onset_(Eigen::VectorXd::Constant(jets, std::numeric_limits<double>::infinity())) {
+  faults_.reserve(capacity);
+  detection_.reserve(capacity);
+}
+
+void DetectionTracker::recordFault(int jet, std::string_view kind, double t, bool detectable) {
+  faults_.push_back({jet, std::string(kind), t});
+  if (!detectable) return;
+  detection_.push_back({{}, jet, t});
+  first_onset_[jet] = std::min(first_onset_[jet], t);
+  if (first_fault_t_ < 0.0 || t < first_fault_t_) first_fault_t_ = t;
+}
+
+void DetectionTracker::observe(double t, const Eigen::VectorXi& status) {
+  for (int k = 0; k < status.size(); ++k)
+    if (status[k] != 0 && t < first_onset_[k] - 1e-12) ++false_alarms_;
+  for (DetectionRecord& r : detection_)
+    if (t >= r.onset_s - 1e-12) r.observe(t, status[r.jet]);
+}
+
+void DetectionTracker::fill(Summary& s) const {
+  s.faults = faults_;
+  s.detection = detection_;
+  s.false_alarms = false_alarms_;
+}
+
+// ---- ErrorStatistics -----------------------------------------------------------------------------------
+
+ErrorStatistics::ErrorStatistics(double duration_s, long steps) : duration_s_(duration_s) {
+  qp_us_.reserve(static_cast<std::size_t>(steps) + 1);
+  step_us_.reserve(static_cast<std::size_t>(steps) + 1);
+}
+
+void ErrorStatistics::record(const TelemetryFrame& f, double t, double first_fault_t) {
+  qp_us_.push_back(f.qp_solve_time_us);
+  step_us_.push_back(f.controller_step_us);
+  const double mom = std::hypot(f.linear_momentum_error, f.angular_momentum_error);
+  if (first_fault_t < 0.0 || t >= first_fault_t) {
+    mom_max_after_ = std::max(mom_max_after_, mom);
+    joint_max_after_ = std::max(joint_max_after_, f.joint_error);
+  }
+  if (t >= duration_s_ - kLastWindow_s - 1e-9) {
+    mom_sum_last_ += mom;
+    joint_sum_last_ += f.joint_error;
+    ++n_last_;
+  }
+  com_err_max_ = std::max(com_err_max_, f.com_error);
+  att_err_max_ = std::max(att_err_max_, f.attitude_error_rad);
+}
+
+void ErrorStatistics::fill(Summary& s) const {
+  s.momentum_error_max_after_fault = mom_max_after_;
+  s.joint_error_max_after_fault = joint_max_after_;
+  s.momentum_error_mean_last_10s = n_last_ > 0 ? mom_sum_last_ / static_cast<double>(n_last_) : 0.0;
+  s.joint_error_mean_last_10s = n_last_ > 0 ? joint_sum_last_ / static_cast<double>(n_last_) : 0.0;
+  s.com_error_max_m = com_err_max_;
+  s.attitude_error_max_deg = att_err_max_ * kRadToDeg;
+  s.qp_median_us = percentile(qp_us_, 0.5);
+  s.qp_p99_us = percentile(qp_us_, 0.99);
+  s.controller_step_median_us = percentile(step_us_, 0.5);
+}
+
+// ---- GroundMetrics -------------------------------------------------------------------------------------
+
+void GroundMetrics::start(bool started_on_ground, const Vec3 sole_start[2], double clearance0, double control_hz) {
+  g_ = {};
+  g_.enabled = true;
+  g_.started_on_ground = started_on_ground;
+  for (int i = 0; i < 2; ++i) sole_start_[i] = sole_start[i];
+  clearance_prev_ = clearance0;
+  control_hz_ = control_hz;
+}
+
+void GroundMetrics::record(double t, int phase, bool landing, const Vec3& p_L, const Vec3& p_R, double clearance_m,
+                           const TelemetryFrame& f, bool loaded) {
+  const bool flying = phase == 0;
+  if (g_.started_on_ground && !g_.liftoff_t_s) {
+    if (flying) {
+      g_.liftoff_t_s = t;
+    } else {
+      for (int i = 0; i < 2; ++i) {
+        const Vec3 p = i == 0 ? p_L : p_R;
+        g_.feet_slip_before_liftoff_m = std::max(g_.feet_slip_before_liftoff_m, (p - sole_start_[i]).head<2>().norm());
+      }
+    }
+  }
+  // downward sole speed of the last steps (the touchdown step itself is already slowed by the contact)
+  descent_mps_[descent_next_] = (clearance_prev_ - clearance_m) * control_hz_;
+  descent_next_ = (descent_next_ + 1) % 5;
+  if (was_flying_ && !flying && landing && !g_.touchdown_t_s) {  // the landing's touchdown
+    g_.touchdown_t_s = t;
+    g_.touchdown_speed_mps = *std::max_element(std::begin(descent_mps_), std::end(descent_mps_));
+    g_.touchdown_sole_tilt_deg[0] = f.sole_tilt_deg[0];
+    g_.touchdown_sole_tilt_deg[1] = f.sole_tilt_deg[1];
+    const double* d = f.com_sole_offset_m;  // (p_G − c_L)_xy, (p_G − c_R)_xy
+    g_.touchdown_com_offset_m = std::hypot(0.5 * (d[0] + d[2]), 0.5 * (d[1] + d[3]));
+    g_.touchdown_com_sole_distance_m[0] = std::hypot(d[0], d[1]);
+    g_.touchdown_com_sole_distance_m[1] = std::hypot(d[2], d[3]);
+  }
+  if (g_.touchdown_t_s) g_.after_touchdown_phase_s[phase] += 1.0 / control_hz_;
+  if (loaded) g_.max_row_violation_meas = std::max(g_.max_row_violation_meas, f.row_violation_meas);
+  was_flying_ = flying;
+  clearance_prev_ = clearance_m;
+}
+
+void GroundMetrics::recordCommand(double row_violation) {
+  g_.max_row_violation_cmd = std::max(g_.max_row_violation_cmd, row_violation);
+}
+
+// ---- SurvivalJudge -------------------------------------------------------------------------------------
+
+std::optional<std::string> SurvivalJudge::judge(const TelemetryFrame& f, double t) const {
+  const auto at = [t] { return " at t = " + std::to_string(t) + " s"; };  // built only on a breach
+  if (!std::isfinite(f.com_error) || !f.rpy.allFinite()) return "state became non-finite" + at();
+  if (std::abs(f.rpy[0]) * kRadToDeg >= limits_.max_tilt_deg || std::abs(f.rpy[1]) * kRadToDeg >= limits_.max_tilt_deg)
+    return "|roll| or |pitch| reached " + number(limits_.max_tilt_deg) + " deg" + at() + " (roll " + std::to_string(f.rpy[0] * kRadToDeg) +
+           ", pitch " + std::to_string(f.rpy[1] * kRadToDeg) + ")";
+  if (f.com_error >= limits_.max_com_error_m) return "CoM error reached " + number(limits_.max_com_error_m) + " m" + at();
+  if (f.com.z() < z0_ - limits_.max_com_drop_m) return "CoM fell more than " + number(limits_.max_com_drop_m) + " m below its initial height" + at();
+  return std::nullopt;
+}
+
+std::string SurvivalJudge::bodyTouched(const std::string& body, double t) {
+  return "body '" + body + "' touched the ground at t = " + std::to_string(t) + " s";
+}
+
+}  // namespace jetsim::telemetry
