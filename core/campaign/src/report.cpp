@@ -1,20 +1,12 @@
-// Aggregation of a campaign directory: statistics, resampled curves, gnuplot figures, summary.md, index.html.
+// The campaign report: the runs read into statistics and curves, DIR/report/ written (docs/campaign.md "The report").
 #include "jetsim/campaign/report.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -22,11 +14,15 @@
 #include "jetsim/campaign/campaign.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/scenario/scenario.hpp"
+#include "report_detail.hpp"
 #include "state.hpp"
 
-extern char** environ;
-
 namespace jetsim::campaign {
+
+using detail::fmt;
+using detail::kGrid;
+using detail::kNaN;
+using detail::RunCurves;
 
 void Stat::add(double v) {
   if (!std::isfinite(v)) return;
@@ -45,15 +41,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-constexpr double kGrid = 0.01;  // common resampling grid [s]
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-/// The columns of one run's log.csv that the report needs, on the 10 ms grid (NaN after the run ended).
-struct RunCurves {
-  std::vector<std::vector<double>> thrust;        // per jet
-  std::vector<double> momentum, joint;            // ‖(l̃, k̃)‖, ‖s − s_d‖
-  std::vector<double> rpm_meas, rpm_ref, status;  // of the faulty jet
-};
 
 std::vector<std::string> splitCsv(const std::string& line) {
   std::vector<std::string> out;
@@ -124,30 +111,6 @@ RunCurves readCurves(const std::string& path, int n_jets, int faulty, std::size_
   return r;
 }
 
-/// Mean and max over runs at each grid time (NaN where no run has a value).
-struct Band {
-  std::vector<double> mean, max;
-};
-Band band(const std::vector<const std::vector<double>*>& curves, std::size_t n) {
-  Band b{std::vector<double>(n, kNaN), std::vector<double>(n, kNaN)};
-  for (std::size_t i = 0; i < n; ++i) {
-    double sum = 0.0, mx = -std::numeric_limits<double>::infinity();
-    int count = 0;
-    for (const auto* c : curves) {
-      const double v = (*c)[i];
-      if (!std::isfinite(v)) continue;
-      sum += v;
-      mx = std::max(mx, v);
-      ++count;
-    }
-    if (count > 0) {
-      b.mean[i] = sum / count;
-      b.max[i] = mx;
-    }
-  }
-  return b;
-}
-
 double windowMean(const std::vector<double>& v, double from, double to) {
   double sum = 0.0;
   int n = 0;
@@ -175,115 +138,18 @@ std::vector<std::string> jetNames(const std::string& jets_file, int n_fallback) 
   return names;
 }
 
-std::string fmt(double v, int digits = 3) {
+}  // namespace
+
+namespace detail {
+
+std::string fmt(double v, int digits) {
   if (!std::isfinite(v)) return "NaN";
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
 }
 
-std::string statText(const Stat& s, int digits = 3, const char* unit = "") {
-  if (s.n == 0) return "–";
-  return fmt(s.mean, digits) + unit + " (" + fmt(s.min, digits) + " – " + fmt(s.max, digits) + ")";
-}
-
-json statJson(const Stat& s) {
-  if (s.n == 0) return {{"n", 0}};
-  return {{"n", s.n}, {"mean", s.mean}, {"min", s.min}, {"max", s.max}};
-}
-
-const char* kColors[] = {"#1f4fbf", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"};
-const char* color(std::size_t v) {
-  return kColors[v % (sizeof kColors / sizeof kColors[0])];
-}
-
-std::string gnuplotQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string htmlEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
-/// Runs `program script` in `dir` with its output in log; true on exit status 0.
-bool runGnuplot(const std::string& program, const std::string& dir, const std::string& script, const std::string& log,
-                std::string& error) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  const std::string cd_script = script;
-  std::vector<std::string> args = {program, "-e", "cd " + gnuplotQuote(dir), cd_script};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    error = "cannot start '" + program + "' (install the Debian package gnuplot-nox): " + std::strerror(rc);
-    return false;
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    error = "'" + program + " " + script + "' failed (see " + log + ")";
-    return false;
-  }
-  return true;
-}
-
-/// Column layout of data/<group>.dat: 1 = t, then per variant v a block of (n_jets·2 + 4·2 + 3) columns.
-struct Layout {
-  int n_jets = 4;
-  int block() const { return 2 * n_jets + 4 + 3 + 1; }
-  int base(std::size_t v) const { return 2 + static_cast<int>(v) * block(); }
-  int thrustMean(std::size_t v, int k) const { return base(v) + 2 * k; }
-  int thrustMax(std::size_t v, int k) const { return base(v) + 2 * k + 1; }
-  int momMean(std::size_t v) const { return base(v) + 2 * n_jets; }
-  int momMax(std::size_t v) const { return momMean(v) + 1; }
-  int jointMean(std::size_t v) const { return momMean(v) + 2; }
-  int jointMax(std::size_t v) const { return momMean(v) + 3; }
-  int rpmMeas(std::size_t v) const { return momMean(v) + 4; }
-  int rpmRef(std::size_t v) const { return momMean(v) + 5; }
-  int status(std::size_t v) const { return momMean(v) + 6; }
-  int count(std::size_t v) const { return momMean(v) + 7; }
-};
-
-/// One figure drawn twice (PNG, SVG) by the script.
-void emitFigure(std::ostream& gp, const std::string& name, const std::string& size_png, const std::string& size_svg,
-                const std::string& body) {
-  gp << "set terminal pngcairo size " << size_png << " enhanced font 'Liberation Sans,10'\n"
-     << "set output " << gnuplotQuote(name + ".png") << "\n"
-     << body << "unset multiplot\nset output\n"
-     << "set terminal svg size " << size_svg << " enhanced font 'Liberation Sans,10' background '#ffffff'\n"
-     << "set output " << gnuplotQuote(name + ".svg") << "\n"
-     << body << "unset multiplot\nset output\nreset\n";
-}
-
-}  // namespace
+}  // namespace detail
 
 Report writeReport(const std::string& dir, const ReportOptions& options) {
   const detail::State state = detail::readState(dir);
@@ -414,134 +280,9 @@ Report writeReport(const std::string& dir, const ReportOptions& options) {
       g.variants.push_back(std::move(vs));
     }
 
-    // Resampled bands, written as data/<group>.dat.
-    Layout L{n_jets};
-    std::vector<std::vector<std::vector<double>>> columns(kase->variants.size());
-    for (std::size_t v = 0; v < kase->variants.size(); ++v) {
-      auto pick = [&](auto member) {
-        std::vector<const std::vector<double>*> out;
-        for (const RunCurves& c : curves[v]) out.push_back(&member(c));
-        return out;
-      };
-      auto& cols = columns[v];
-      for (int k = 0; k < n_jets; ++k) {
-        Band b = band(pick([k](const RunCurves& c) -> const std::vector<double>& {
-                        return c.thrust[static_cast<std::size_t>(k)];
-                      }),
-                      n_grid);
-        cols.push_back(std::move(b.mean));
-        cols.push_back(std::move(b.max));
-      }
-      for (auto m : {&RunCurves::momentum, &RunCurves::joint}) {
-        Band b = band(pick([m](const RunCurves& c) -> const std::vector<double>& { return c.*m; }), n_grid);
-        cols.push_back(std::move(b.mean));
-        cols.push_back(std::move(b.max));
-      }
-      for (auto m : {&RunCurves::rpm_meas, &RunCurves::rpm_ref, &RunCurves::status})
-        cols.push_back(curves[v].empty() ? std::vector<double>(n_grid, kNaN) : curves[v].front().*m);
-      std::vector<double> count(n_grid, 0.0);
-      for (const RunCurves& c : curves[v])
-        for (std::size_t i = 0; i < n_grid; ++i) count[i] += std::isfinite(c.momentum[i]) ? 1.0 : 0.0;
-      cols.push_back(std::move(count));
-    }
-    const std::string data_name = "data/" + group + ".dat";
-    {
-      std::ostringstream d;
-      d << "# " << group << ": runs resampled on the 10 ms grid. Column 1 t_s; then per variant:";
-      for (std::size_t v = 0; v < kase->variants.size(); ++v)
-        d << " [" << kase->variants[v].name << " from column " << L.base(v) << "]";
-      d << "\n# per variant: thrust_N_k mean, max (k = 1.." << n_jets
-        << "); momentum error norm mean, max; joint error norm mean, max; rpm_meas, rpm_ref and status of the "
-           "faulty jet (lowest seed); runs with data\n";
-      for (std::size_t i = 0; i < n_grid; ++i) {
-        d << fmt(static_cast<double>(i) * kGrid, 2);
-        for (const auto& cols : columns)
-          for (const auto& c : cols) d << ' ' << fmt(c[i], 5);
-        d << '\n';
-      }
-      writeFileAtomically((fs::path(report.dir) / data_name).string(), d.str());
-    }
-
-    // Figures.
-    const std::string dat = gnuplotQuote(data_name);
-    std::ostringstream common;
-    common << "set grid lc rgb '#dddddd'\nset key top right opaque\nset xlabel 't [s]'\nset xrange [0:"
-           << fmt(duration, 2) << "]\nset style fill transparent solid 0.25 noborder\n";
-    if (g.fault_t_s)
-      common << "set arrow from " << fmt(t_fault, 3) << ", graph 0 to " << fmt(t_fault, 3)
-             << ", graph 1 nohead dt 2 lc rgb '#555555'\n";
-    auto bandPlot = [&](auto meanCol, auto maxCol) {
-      std::ostringstream p;
-      p << "plot ";
-      for (std::size_t v = 0; v < kase->variants.size(); ++v) {
-        if (v) p << ", ";
-        p << dat << " using 1:" << meanCol(v) << ":" << maxCol(v) << " with filledcurves lc rgb '" << color(v)
-          << "' notitle, " << dat << " using 1:" << meanCol(v) << " with lines lw 3 lc rgb '" << color(v) << "' title "
-          << gnuplotQuote(kase->variants[v].title + " (mean; band up to max)");
-      }
-      p << "\n";
-      return p.str();
-    };
-    const std::string base = group;
-    {  // thrust intensities, one panel per jet
-      std::ostringstream b;
-      b << common.str() << "set multiplot layout 2," << (n_jets + 1) / 2 << " title "
-        << gnuplotQuote(g.title + ": thrust intensities (mean over runs, band up to the per-time max)") << "\n"
-        << "set ylabel 'T [N]'\n";
-      for (int k = 0; k < n_jets; ++k) {
-        b << "set title " << gnuplotQuote(jets[static_cast<std::size_t>(k)]) << " noenhanced\n";
-        b << bandPlot([&](std::size_t v) { return L.thrustMean(v, k); },
-                      [&](std::size_t v) { return L.thrustMax(v, k); });
-      }
-      emitFigure(gp, base + "-thrust", "1200,800", "1200,800", b.str());
-      g.figures.push_back(base + "-thrust");
-    }
-    {
-      std::ostringstream b;
-      b << common.str() << "set title " << gnuplotQuote(g.title + ": momentum error norm ||(l~, k~)||")
-        << " noenhanced\n"
-        << "set ylabel 'momentum error norm' noenhanced\n"
-        << bandPlot([&](std::size_t v) { return L.momMean(v); }, [&](std::size_t v) { return L.momMax(v); });
-      emitFigure(gp, base + "-momentum", "1000,450", "1000,450", b.str());
-      g.figures.push_back(base + "-momentum");
-    }
-    {
-      std::ostringstream b;
-      b << common.str() << "set title " << gnuplotQuote(g.title + ": joint position error norm ||s - s_d||")
-        << " noenhanced\nset ylabel '||s - s_d|| [rad]' noenhanced\n"
-        << bandPlot([&](std::size_t v) { return L.jointMean(v); }, [&](std::size_t v) { return L.jointMax(v); });
-      emitFigure(gp, base + "-joint", "1000,450", "1000,450", b.str());
-      g.figures.push_back(base + "-joint");
-    }
-    if (g.fault_t_s && g.faulty_jet >= 0 && g.faulty_jet < n_jets) {  // detection (the paper's Fig. 3)
-      const std::string jet = jets[static_cast<std::size_t>(g.faulty_jet)];
-      std::ostringstream b;
-      b << "set grid lc rgb '#dddddd'\nset lmargin 12\nset rmargin 3\nset key bottom left opaque\nset xrange ["
-        << fmt(t_fault - 1.0, 2) << ":" << fmt(std::min(duration, t_fault + 2.0), 2) << "]\n"
-        << "set arrow from " << fmt(t_fault, 3) << ", graph 0 to " << fmt(t_fault, 3)
-        << ", graph 1 nohead dt 2 lc rgb '#555555'\n"
-        << "set multiplot layout 2,1 title " << gnuplotQuote(g.title + ": detection of the " + jet + " fault")
-        << " noenhanced\n"
-        << "set title 'measured vs reference RPM of the faulty jet (lowest seed of each variant)'\nset ylabel 'RPM'\n"
-        << "plot ";
-      for (std::size_t v = 0; v < kase->variants.size(); ++v) {
-        if (v) b << ", ";
-        const std::string who = kase->variants[v].title + ", seed " + std::to_string(rep_seed[v]);
-        b << dat << " using 1:" << L.rpmMeas(v) << " with lines lw 2 lc rgb '" << color(v) << "' title "
-          << gnuplotQuote("measured (" + who + ")") << ", " << dat << " using 1:" << L.rpmRef(v)
-          << " with lines lw 2 dt 2 lc rgb '" << color(v) << "' title " << gnuplotQuote("reference (" + who + ")");
-      }
-      b << "\nset title 'detector status of the faulty jet (0 healthy, 1 fault, 2 off)'\nset key top left opaque\n"
-        << "set xlabel 't [s]'\nset ylabel 'status'\nset yrange [-0.2:2.4]\nset ytics 0,1,2\nplot ";
-      for (std::size_t v = 0; v < kase->variants.size(); ++v) {
-        if (v) b << ", ";
-        b << dat << " using 1:(column(" << L.status(v) << ")+" << fmt(0.04 * static_cast<double>(v), 2)
-          << ") with steps lw 2 lc rgb '" << color(v) << "' title " << gnuplotQuote(kase->variants[v].title);
-      }
-      b << "\n";
-      emitFigure(gp, base + "-detection", "1000,700", "1000,700", b.str());
-      g.figures.push_back(base + "-detection");
-    }
+    // Resampled bands, written as data/<group>.dat, and the figures drawn from them.
+    const std::string data_name = detail::writeGroupData(report.dir, group, *kase, curves, n_jets, n_grid);
+    detail::writeGroupFigures(gp, g, *kase, data_name, jets, rep_seed, duration, t_fault);
     report.groups.push_back(std::move(g));
   }
 
@@ -554,197 +295,12 @@ Report writeReport(const std::string& dir, const ReportOptions& options) {
     const std::string log = (fs::path(report.dir) / "gnuplot.log").string();
     fs::remove(log, ec);
     std::string error;
-    report.figures_drawn = runGnuplot(program, fs::absolute(report.dir).string(), "figures.gp", log, error);
+    report.figures_drawn = detail::runGnuplot(program, fs::absolute(report.dir).string(), "figures.gp", log, error);
     if (!report.figures_drawn) report.warnings.push_back("figures not drawn: " + error);
   }
 
-  // aggregate.json / aggregate.csv.
-  const ReportSettings& rs = campaign.report;
-  json agg = {{"campaign", campaign.name},
-              {"paper",
-               {{"detection_s", rs.paper_detection_s},
-                {"shutdown_s", rs.paper_shutdown_s},
-                {"survival_rate", rs.paper_survival_rate}}},
-              {"tolerance", {{"detection_s", rs.detection_tolerance_s}, {"shutdown_s", rs.shutdown_tolerance_s}}},
-              {"post_fault_window_s", rs.post_fault_window_s},
-              {"groups", json::array()}};
-  std::ostringstream csv;
-  csv << "group,variant,runs,complete,survived,errors,survival_rate,detection_mean_s,detection_min_s,detection_max_s,"
-         "detection_within,shutdown_mean_s,shutdown_min_s,shutdown_max_s,shutdown_within,momentum_error_mean,"
-         "momentum_error_mean_min,momentum_error_mean_max,momentum_error_max,joint_error_mean_rad,joint_error_max_rad,"
-         "false_alarms,qp_failures,qp_solves,realtime_factor_mean,realtime_factor_min,realtime_factor_max\n";
-  for (const GroupStats& g : report.groups) {
-    json jg = {{"group", g.group},
-               {"case", g.case_name},
-               {"title", g.title},
-               {"sweep", g.sweep_labels},
-               {"fault_t_s", g.fault_t_s ? json(*g.fault_t_s) : json(nullptr)},
-               {"faulty_jet", g.faulty_jet},
-               {"figures", g.figures},
-               {"variants", json::array()}};
-    for (const VariantStats& v : g.variants) {
-      const double rate = v.complete > 0 ? static_cast<double>(v.survived) / v.complete : kNaN;
-      jg["variants"].push_back({{"variant", v.variant},
-                                {"title", v.title},
-                                {"runs", v.runs},
-                                {"complete", v.complete},
-                                {"survived", v.survived},
-                                {"errors", v.errors},
-                                {"survival_rate", std::isfinite(rate) ? json(rate) : json(nullptr)},
-                                {"failures", v.failures},
-                                {"detection_latency_s", statJson(v.detection_latency_s)},
-                                {"detection_within_tolerance", v.detection_within},
-                                {"detected", v.detected},
-                                {"shutdown_s", statJson(v.shutdown_s)},
-                                {"shutdown_within_tolerance", v.shutdown_within},
-                                {"momentum_error_mean_after_fault", statJson(v.momentum_error_mean)},
-                                {"momentum_error_max_after_fault", statJson(v.momentum_error_max)},
-                                {"joint_error_mean_after_fault_rad", statJson(v.joint_error_mean)},
-                                {"joint_error_max_after_fault_rad", statJson(v.joint_error_max)},
-                                {"false_alarms", v.false_alarms},
-                                {"qp_failures", v.qp_failures},
-                                {"qp_solves", v.qp_solves},
-                                {"realtime_factor", statJson(v.realtime_factor)}});
-      auto s3 = [&](const Stat& s) {
-        return s.n ? fmt(s.mean, 6) + "," + fmt(s.min, 6) + "," + fmt(s.max, 6) : std::string(",,");
-      };
-      csv << g.group << ',' << v.variant << ',' << v.runs << ',' << v.complete << ',' << v.survived << ',' << v.errors
-          << ',' << fmt(rate, 4) << ',' << s3(v.detection_latency_s) << ',' << v.detection_within << ','
-          << s3(v.shutdown_s) << ',' << v.shutdown_within << ',' << s3(v.momentum_error_mean) << ','
-          << (v.momentum_error_max.n ? fmt(v.momentum_error_max.max, 6) : "") << ','
-          << (v.joint_error_mean.n ? fmt(v.joint_error_mean.mean, 6) : "") << ','
-          << (v.joint_error_max.n ? fmt(v.joint_error_max.max, 6) : "") << ',' << v.false_alarms << ',' << v.qp_failures
-          << ',' << v.qp_solves << ',' << s3(v.realtime_factor) << '\n';
-    }
-    agg["groups"].push_back(jg);
-  }
-  agg["figures_drawn"] = report.figures_drawn;
-  agg["warnings"] = report.warnings;
-  writeFileAtomically((fs::path(report.dir) / "aggregate.json").string(), agg.dump(2) + "\n");
-  writeFileAtomically((fs::path(report.dir) / "aggregate.csv").string(), csv.str());
-
-  // summary.md and index.html: one table per group, the paper's values next to each variant.
-  struct Row {
-    std::string metric, paper;
-    std::vector<std::string> values;
-  };
-  std::ostringstream md, html;
-  md << "# Campaign " << campaign.name << "\n\n"
-     << "Paper (Nava & Pucci, ICRA 2023): detection " << fmt(rs.paper_detection_s, 2) << " s after the fault, "
-     << "complete shutdown " << fmt(rs.paper_shutdown_s, 2) << " s, all flights completed. Tolerances used here: "
-     << "detection ± " << fmt(rs.detection_tolerance_s, 2) << " s, shutdown ± " << fmt(rs.shutdown_tolerance_s, 2)
-     << " s. Errors after the fault are averaged over [t_fault, t_fault + " << fmt(rs.post_fault_window_s, 1)
-     << " s). Values: mean (min – max) over runs.\n\n";
-  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>Campaign "
-       << htmlEscape(campaign.name)
-       << "</title>\n<style>body{font-family:sans-serif;max-width:1250px;margin:2em auto;padding:0 1em}"
-          "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;text-align:left}"
-          "th{background:#f0f0f0}img{max-width:100%;border:1px solid #ddd;margin:.5em 0}.bad{color:#b00}"
-          "figcaption{color:#444;font-size:90%}</style></head><body>\n<h1>Campaign "
-       << htmlEscape(campaign.name) << "</h1>\n<p>Paper (Nava &amp; Pucci, ICRA 2023): detection "
-       << fmt(rs.paper_detection_s, 2) << " s after the fault, complete shutdown " << fmt(rs.paper_shutdown_s, 2)
-       << " s, all flights completed. Tolerances: detection ± " << fmt(rs.detection_tolerance_s, 2) << " s, shutdown ± "
-       << fmt(rs.shutdown_tolerance_s, 2) << " s. Errors after the fault averaged over "
-       << "[t<sub>fault</sub>, t<sub>fault</sub> + " << fmt(rs.post_fault_window_s, 1)
-       << " s). Values: mean (min – max) over runs.</p>\n";
-  if (!report.warnings.empty()) {
-    md << "**Warnings:**\n\n";
-    html << "<p class=\"bad\"><b>Warnings:</b></p><ul>";
-    for (const auto& w : report.warnings) {
-      md << "- " << w << "\n";
-      html << "<li>" << htmlEscape(w) << "</li>";
-    }
-    md << "\n";
-    html << "</ul>\n";
-  }
-  const std::map<std::string, std::string> captions = {
-      {"thrust",
-       "Thrust intensities per jet: mean over runs (thick line) and band up to the per-time maximum; "
-       "dashed line at the fault."},
-      {"momentum", "Momentum error norm ‖(l̃, k̃)‖: mean over runs (thick line) and band up to the per-time maximum."},
-      {"joint",
-       "Joint position error norm ‖s − s_d‖: mean over runs (thick line) and band up to the per-time maximum."},
-      {"detection",
-       "Detection (cf. the paper's Fig. 3): measured (solid) vs reference (dashed) RPM of the faulty jet "
-       "and the detector status 0/1/2, lowest seed of each variant."}};
-  for (const GroupStats& g : report.groups) {
-    std::vector<Row> rows;
-    auto row = [&](const std::string& metric, const std::string& paper, auto value) {
-      Row r{metric, paper, {}};
-      for (const VariantStats& v : g.variants) r.values.push_back(value(v));
-      rows.push_back(std::move(r));
-    };
-    row("runs complete", "", [](const VariantStats& v) {
-      return std::to_string(v.complete) + " / " + std::to_string(v.runs) +
-             (v.errors ? " (" + std::to_string(v.errors) + " errors)" : "");
-    });
-    row("survival rate", "all flights completed", [](const VariantStats& v) {
-      return v.complete ? fmt(100.0 * v.survived / v.complete, 0) + " % (" + std::to_string(v.survived) + "/" +
-                              std::to_string(v.complete) + ")"
-                        : std::string("–");
-    });
-    row("detection latency [s]", fmt(rs.paper_detection_s, 2),
-        [](const VariantStats& v) { return statText(v.detection_latency_s); });
-    row("runs with detection within ± " + fmt(rs.detection_tolerance_s, 2) + " s", "",
-        [](const VariantStats& v) { return std::to_string(v.detection_within) + " / " + std::to_string(v.complete); });
-    row("shutdown time [s]", fmt(rs.paper_shutdown_s, 2), [](const VariantStats& v) { return statText(v.shutdown_s); });
-    row("runs with shutdown within ± " + fmt(rs.shutdown_tolerance_s, 2) + " s", "",
-        [](const VariantStats& v) { return std::to_string(v.shutdown_within) + " / " + std::to_string(v.complete); });
-    row("momentum error ‖(l̃, k̃)‖, mean after fault", "",
-        [](const VariantStats& v) { return statText(v.momentum_error_mean); });
-    row("momentum error, max after fault", "", [](const VariantStats& v) { return statText(v.momentum_error_max); });
-    row("joint error ‖s − s_d‖ [rad], mean after fault", "",
-        [](const VariantStats& v) { return statText(v.joint_error_mean, 4); });
-    row("joint error [rad], max after fault", "", [](const VariantStats& v) { return statText(v.joint_error_max, 4); });
-    row("false alarms (total)", "", [](const VariantStats& v) { return std::to_string(v.false_alarms); });
-    row("QP failures / solves (total)", "",
-        [](const VariantStats& v) { return std::to_string(v.qp_failures) + " / " + std::to_string(v.qp_solves); });
-    row("realtime factor", "", [](const VariantStats& v) { return statText(v.realtime_factor, 2); });
-
-    md << "## " << g.title << "\n\n";
-    if (g.fault_t_s) md << "Fault at t = " << fmt(*g.fault_t_s, 2) << " s on jet index " << g.faulty_jet << ".\n\n";
-    md << "| metric | paper |";
-    for (const VariantStats& v : g.variants) md << ' ' << v.title << " |";
-    md << "\n|---|---|";
-    for (std::size_t i = 0; i < g.variants.size(); ++i) md << "---|";
-    md << "\n";
-    for (const Row& r : rows) {
-      md << "| " << r.metric << " | " << r.paper << " |";
-      for (const auto& v : r.values) md << ' ' << v << " |";
-      md << "\n";
-    }
-    md << "\n";
-    for (const VariantStats& v : g.variants)
-      for (const auto& f : v.failures) md << "- not survived (" << v.title << "): " << f << "\n";
-    md << "\n";
-
-    html << "<h2>" << htmlEscape(g.title) << "</h2>\n";
-    if (g.fault_t_s)
-      html << "<p>Fault at t = " << fmt(*g.fault_t_s, 2) << " s on jet index " << g.faulty_jet << ".</p>\n";
-    html << "<table><tr><th>metric</th><th>paper</th>";
-    for (std::size_t i = 0; i < g.variants.size(); ++i)
-      html << "<th style=\"color:" << color(i) << "\">" << htmlEscape(g.variants[i].title) << "</th>";
-    html << "</tr>\n";
-    for (const Row& r : rows) {
-      html << "<tr><td>" << htmlEscape(r.metric) << "</td><td>" << htmlEscape(r.paper) << "</td>";
-      for (const auto& v : r.values) html << "<td>" << htmlEscape(v) << "</td>";
-      html << "</tr>\n";
-    }
-    html << "</table>\n";
-    for (const VariantStats& v : g.variants)
-      for (const auto& f : v.failures)
-        html << "<p class=\"bad\">not survived (" << htmlEscape(v.title) << "): " << htmlEscape(f) << "</p>\n";
-    for (const std::string& f : g.figures) {
-      const std::string kind = f.substr(f.rfind('-') + 1);
-      const std::string caption = captions.count(kind) ? captions.at(kind) : f;
-      md << "![" << caption << "](" << f << ".svg)\n\n*" << caption << "* ([PNG](" << f << ".png))\n\n";
-      html << "<figure><img src=\"" << htmlEscape(f) << ".svg\" alt=\"" << htmlEscape(caption) << "\"><figcaption>"
-           << htmlEscape(caption) << " (<a href=\"" << htmlEscape(f) << ".png\">PNG</a>)</figcaption></figure>\n";
-    }
-  }
-  html << "</body></html>\n";
-  writeFileAtomically((fs::path(report.dir) / "summary.md").string(), md.str());
-  writeFileAtomically((fs::path(report.dir) / "index.html").string(), html.str());
+  detail::writeAggregate(campaign, report);
+  detail::writeSummary(campaign, report);
   return report;
 }
 

@@ -1,0 +1,49 @@
+// The report's pieces shared by report.cpp, report_figures.cpp and report_tables.cpp (docs/campaign.md "The report").
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "jetsim/campaign/campaign.hpp"
+#include "jetsim/campaign/report.hpp"
+
+namespace jetsim::campaign::detail {
+
+inline constexpr double kGrid = 0.01;  // common resampling grid [s]
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// The columns of one run's log.csv that the report needs, on the 10 ms grid (NaN after the run ended).
+struct RunCurves {
+  std::vector<std::vector<double>> thrust;        // per jet
+  std::vector<double> momentum, joint;            // ‖(l̃, k̃)‖, ‖s − s_d‖
+  std::vector<double> rpm_meas, rpm_ref, status;  // of the faulty jet
+};
+
+/// v with `digits` decimals ("NaN" when not finite).
+std::string fmt(double v, int digits = 3);
+/// The colour of variant v in the figures and the tables.
+const char* color(std::size_t v);
+
+// report_figures.cpp
+/// Runs `program script` in `dir` with its output in log; true on exit status 0.
+bool runGnuplot(const std::string& program, const std::string& dir, const std::string& script, const std::string& log,
+                std::string& error);
+/// Writes the group's runs, resampled, as report_dir/data/<group>.dat; returns that name relative to report_dir.
+std::string writeGroupData(const std::string& report_dir, const std::string& group, const Case& kase,
+                           const std::vector<std::vector<RunCurves>>& curves, int n_jets, std::size_t n_grid);
+/// Appends the group's figures (thrust, momentum, joint, detection) to the script gp, drawn from data_name, and
+/// their names to g.figures. rep_seed: the lowest seed of each variant.
+void writeGroupFigures(std::ostream& gp, GroupStats& g, const Case& kase, const std::string& data_name,
+                       const std::vector<std::string>& jets, const std::vector<std::uint64_t>& rep_seed,
+                       double duration, double t_fault);
+
+// report_tables.cpp
+/// report.dir/aggregate.json and aggregate.csv.
+void writeAggregate(const Campaign& campaign, const Report& report);
+/// report.dir/summary.md and index.html: one table per group, the paper's values next to each variant.
+void writeSummary(const Campaign& campaign, const Report& report);
+
+}  // namespace jetsim::campaign::detail
