@@ -69,22 +69,32 @@ void FlightController::projectOntoRows() {
   }
 }
 
-void FlightController::assembleContactProblem(const FlightReferences& ref, double W_mom,
-                                              const ContactCommand& contact) {
+/// The contact QP: the momentum rows over (Ṫ, ḟ_c, ṡ), its tasks, the rate bounds with the legs held, the
+/// contact-rate bounds with the take-off and settling ramps, the sole rows, the solve and f̂_c.
+void FlightController::solveContactPhase(const FlightReferences& ref, double W_mom, const ContactCommand& contact) {
   const FlightControllerSettings& s = settings_;
-  const int off_f = K_, off_s = K_ + 12;
-  const Mat3 bR_w = q_.R_WB.transpose();
+  buildContactMomentumRows(contact);
+  const bool shared = contact.settle && fault_at_contact_ && s.settle_share_after_fault;
+  shared_settle_ = shared;
+  const TaskInputs in{ref, W_mom, contact, task_Bw_, task_bw_, shared};
+  addTasks(kContactTasks, problem_c_, layout_c_, in);
+  addRateBounds(problem_c_, layout_c_, s.hold_legs_in_contact, shared && s.settle_shared_holds_posture);
+  addContactRateBounds(problem_c_, layout_c_, contact, shared);
+  addContactRows(problem_c_, layout_c_);
+  solveContact();
+}
 
-  // momentum task [Ã B̃] over (Ṫ, ḟ_c, ṡ): the flight columns plus A_c (angular rows in body axes)
+// Momentum task [Ã B̃] over (Ṫ, ḟ_c, ṡ): the flight columns plus A_c (angular rows in body axes). Settling: the
+// linear rows are the ground's (standing feet carry any force the task would ask the jets for), the angular rows
+// fade with the jets' share of the weight (their authority over the attitude).
+void FlightController::buildContactMomentumRows(const ContactCommand& contact) {
+  const FlightControllerSettings& s = settings_;
+  const int off_f = layout_c_.f_c_dot;
+  const Mat3 bR_w = q_.R_WB.transpose();
   task_Bc_.leftCols(K_) = task_B_.leftCols(K_);
   task_Bc_.block(0, off_f, 3, 12) = A_c_.topRows<3>();
   task_Bc_.block(3, off_f, 3, 12).noalias() = bR_w * A_c_.bottomRows<3>();
   task_Bc_.rightCols(nj_) = task_B_.rightCols(nj_);
-
-  Eigen::MatrixXd& H = problem_c_.H;
-  Eigen::VectorXd& g = problem_c_.g;
-  // settling: the linear rows are the ground's (standing feet carry any force the task would ask the jets
-  // for), the angular rows fade with the jets' share of the weight (their authority over the attitude)
   task_Bw_ = task_Bc_;
   task_bw_ = task_b_;
   if (contact.settle) {
@@ -96,59 +106,41 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
     task_Bw_.bottomRows<3>() *= w_a;
     task_bw_.tail<3>() *= w_a;
   }
-  H.noalias() = task_Bw_.transpose() * task_Bw_;
-  H *= W_mom;
-  g.noalias() = task_Bw_.transpose() * task_bw_;
-  g *= W_mom;
+}
 
-  const Mat3 bI_c = bR_w * dyn_.lockedCentroidalInertia() * q_.R_WB;
-  const Vec3 inertia_mismatch = (bI_c - I0_) * omega_body_;
-  H.block(off_s, off_s, nj_, nj_).noalias() += s.weight_consistency * (bJ_H_.transpose() * bJ_H_);
-  g.segment(off_s, nj_).noalias() += s.weight_consistency * (bJ_H_.transpose() * inertia_mismatch);
-  H.diagonal().segment(off_s, nj_).array() += s.weight_postural + s.weight_joint_velocity;
-  g.segment(off_s, nj_).array() += s.weight_postural * K_s_.array() * (q_.s - ref.s_d).array();
-  H.diagonal().head(K_).array() += s.weight_thrust_rate;
-  H.diagonal().segment(off_f, 12).array() += s.weight_contact_rate;
-  const bool shared = contact.settle && fault_at_contact_ && s.settle_share_after_fault;
-  shared_settle_ = shared;
-  if (shared) {
-    addSharedSettle();
-  } else {
-    addJetMomentDecay(3, 3);  // jets' moment about the CoM → 0 (world axes)
-  }
-  for (int i = 0; i < 2; ++i) {  // feet velocity J_F,s ṡ + J_F,b ν_b → 0
+void FlightController::contactRateTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs&) {
+  P.H.diagonal().segment(L.f_c_dot, 12).array() += settings_.weight_contact_rate;
+}
+
+void FlightController::settleTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in) {
+  if (in.shared_settle)
+    addSharedSettle(P, L);
+  else
+    addJetMomentDecay(P, L, 3, 3);  // jets' moment about the CoM → 0 (world axes)
+}
+
+// Feet velocity J_F,s ṡ + J_F,b ν_b → 0.
+void FlightController::feetVelocityTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs&) {
+  const double w = settings_.weight_feet_velocity;
+  for (int i = 0; i < 2; ++i) {
     const auto J_s = J_F_[i].rightCols(nj_);
-    H.block(off_s, off_s, nj_, nj_).noalias() += s.weight_feet_velocity * (J_s.transpose() * J_s);
+    P.H.block(L.s_dot, L.s_dot, nj_, nj_).noalias() += w * (J_s.transpose() * J_s);
     const Vec6 v_b = J_F_[i].leftCols<6>() * nu_.head<6>();
-    g.segment(off_s, nj_).noalias() += s.weight_feet_velocity * (J_s.transpose() * v_b);
+    P.g.segment(L.s_dot, nj_).noalias() += w * (J_s.transpose() * v_b);
   }
-  for (int i = 0; i < nc_; ++i) {
-    for (int j = i + 1; j < nc_; ++j) {
-      const double mean = 0.5 * (H(i, j) + H(j, i));
-      H(i, j) = mean;
-      H(j, i) = mean;
-    }
-    H(i, i) += s.hessian_regularization;
-  }
+}
 
-  // bounds: thrust and joint rates as in flight, contact rates ±max with the take-off / settling ramps
-  for (int k = 0; k < K_; ++k) {
-    const RateBounds b = tanhRateBounds(T_[k], 0.0, T_max_eff_[k], s.thrust_rate_max_Nps, s.epsilon_T);
-    problem_c_.lb[k] = b.lower;
-    problem_c_.ub[k] = b.upper;
-  }
-  for (int j = 0; j < nj_; ++j) {
-    const RateBounds b = tanhRateBounds(q_.s[j], s_lo_[j], s_hi_[j], s.joint_velocity_max_radps, s.epsilon_s);
-    const bool hold = (s.hold_legs_in_contact && holds_sole_[j] != 0) || (shared && s.settle_shared_holds_posture);
-    problem_c_.lb[off_s + j] = hold ? 0.0 : b.lower;
-    problem_c_.ub[off_s + j] = hold ? 0.0 : b.upper;
-  }
-  problem_c_.lb.segment(off_f, 12).setConstant(-s.contact_rate_max);
-  problem_c_.ub.segment(off_f, 12).setConstant(s.contact_rate_max);
+// Contact rates ±max, with the take-off and settling ramps on the vertical forces.
+void FlightController::addContactRateBounds(qp::Problem& P, const DecisionLayout& L, const ContactCommand& contact,
+                                            bool shared) {
+  const FlightControllerSettings& s = settings_;
+  const int off_f = L.f_c_dot;
+  P.lb.segment(off_f, 12).setConstant(-s.contact_rate_max);
+  P.ub.segment(off_f, 12).setConstant(s.contact_rate_max);
   if (contact.takeoff && f_c_[2] > s.takeoff_force_threshold_N && f_c_[8] > s.takeoff_force_threshold_N) {
     const double ub = (1.0 - 2.0 * std::tanh(eps_to_)) * s.contact_rate_max;
-    problem_c_.ub[off_f + 2] = ub;
-    problem_c_.ub[off_f + 8] = ub;
+    P.ub[off_f + 2] = ub;
+    P.ub[off_f + 8] = ub;
     eps_to_ += s.takeoff_epsilon_step;
   } else if (shared) {
     // Ṫ inside the tanh bounds only: the shared-settle terms choose the throttle-down
@@ -156,40 +148,42 @@ void FlightController::assembleContactProblem(const FlightReferences& ref, doubl
     for (int k = 0; k < K_; ++k) {  // Ṫ = −max(r T, floor), not below 0 N, inside the tanh bounds
       const double decay =
           std::min(std::max(s.settle_thrust_decay_rate * T_[k], s.settle_thrust_decay_floor_Nps), T_[k] / s.Ts);
-      const double rate = std::clamp(-decay, problem_c_.lb[k], problem_c_.ub[k]);
-      problem_c_.lb[k] = problem_c_.ub[k] = rate;
+      const double rate = std::clamp(-decay, P.lb[L.T_dot + k], P.ub[L.T_dot + k]);
+      P.lb[L.T_dot + k] = P.ub[L.T_dot + k] = rate;
     }
   } else if (contact.settle && T_.maxCoeff() > s.settle_idle_thrust_N) {
     const double lb = std::min(2.0 * std::tanh(eps_land_) * s.contact_rate_max - s.contact_rate_max, s.settle_rate_max);
-    problem_c_.lb[off_f + 2] = lb;
-    problem_c_.lb[off_f + 8] = lb;
+    P.lb[off_f + 2] = lb;
+    P.lb[off_f + 8] = lb;
     eps_land_ += s.settle_epsilon_step;
   }
+}
 
-  // rows: C_W (f̂ + Ts ḟ) ≤ d per foot
+// Rows: C_W (f̂ + Ts ḟ) ≤ d per foot.
+void FlightController::addContactRows(qp::Problem& P, const DecisionLayout& L) {
   const Eigen::VectorXd& d = contact_rows_.bounds();
   const int r = contact_rows_.rows();
   for (int i = 0; i < 2; ++i) {
     contact_rows_.mixedRows(X_F_[i].R, C_W_[i]);
-    problem_c_.A.block(i * r, off_f + 6 * i, r, 6) = s.Ts * C_W_[i];
+    P.A.block(i * r, L.f_c_dot + 6 * i, r, 6) = settings_.Ts * C_W_[i];
     // C (f̂ + Ts ḟ) ≤ d; a row the measured f̂ already breaks may not get worse (ḟ = 0 stays feasible)
-    problem_c_.uA.segment(i * r, r) = d;
-    problem_c_.uA.segment(i * r, r).noalias() -= C_W_[i] * f_c_.segment<6>(6 * i);
-    problem_c_.uA.segment(i * r, r) = problem_c_.uA.segment(i * r, r).cwiseMax(0.0);
-    problem_c_.lA.segment(i * r, r).setConstant(-std::numeric_limits<double>::infinity());
+    P.uA.segment(i * r, r) = d;
+    P.uA.segment(i * r, r).noalias() -= C_W_[i] * f_c_.segment<6>(6 * i);
+    P.uA.segment(i * r, r) = P.uA.segment(i * r, r).cwiseMax(0.0);
+    P.lA.segment(i * r, r).setConstant(-std::numeric_limits<double>::infinity());
   }
 }
 
-void FlightController::addJetMomentDecay(int first_row, int rows) {
+void FlightController::addJetMomentDecay(qp::Problem& P, const DecisionLayout& L, int first_row, int rows) {
   const FlightControllerSettings& s = settings_;
   const auto A_w = dyn_.jetMap().middleRows(first_row, rows);
-  problem_c_.H.topLeftCorner(K_, K_).noalias() += s.weight_contact_jet_moment * (A_w.transpose() * A_w);
+  P.H.block(L.T_dot, L.T_dot, K_, K_).noalias() += s.weight_contact_jet_moment * (A_w.transpose() * A_w);
   jet_moment_.head(rows).noalias() = A_w * T_;
-  problem_c_.g.head(K_).noalias() +=
+  P.g.segment(L.T_dot, K_).noalias() +=
       s.weight_contact_jet_moment * s.contact_jet_moment_gain * (A_w.transpose() * jet_moment_.head(rows));
 }
 
-void FlightController::addSharedSettle() {
+void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) {
   const FlightControllerSettings& s = settings_;
   const ContactWrenchSettings& cs = contact_rows_.settings();
   const Vec3 c_S = cs.copCentre();
@@ -213,8 +207,8 @@ void FlightController::addSharedSettle() {
   Vec3 c = Vec3::Zero();
   for (int i = 0; i < 2; ++i) c += 0.5 * (X_F_[i].p + X_F_[i].R * c_S);
 
-  Eigen::MatrixXd& H = problem_c_.H;
-  Eigen::VectorXd& g = problem_c_.g;
+  Eigen::MatrixXd& H = P.H;
+  Eigen::VectorXd& g = P.g;
   const auto& A = dyn_.jetMap();
   const auto& Lambda = dyn_.jetMapDerivative();  // d(A T)/dt at fixed T = Λ ν
   // x, y: the jets' moment about c → the weight's moment about c (the soles' load then acts at c, whatever
@@ -230,26 +224,26 @@ void FlightController::addSharedSettle() {
   const Eigen::Vector2d rest =
       jet_moment_c_rate_.topLeftCorner<2, 6>() * nu_.head<6>() + s.settle_cop_gain * moment_error.head<2>();
   const double w = s.weight_settle_cop;
-  const int off_s = K_ + 12;
-  H.topLeftCorner(K_, K_).noalias() += w * (B_xy.transpose() * B_xy);
-  H.block(0, off_s, K_, nj_).noalias() += w * (B_xy.transpose() * L_s);
-  H.block(off_s, 0, nj_, K_).noalias() += w * (L_s.transpose() * B_xy);
+  const int off_T = L.T_dot, off_s = L.s_dot;
+  H.block(off_T, off_T, K_, K_).noalias() += w * (B_xy.transpose() * B_xy);
+  H.block(off_T, off_s, K_, nj_).noalias() += w * (B_xy.transpose() * L_s);
+  H.block(off_s, off_T, nj_, K_).noalias() += w * (L_s.transpose() * B_xy);
   H.block(off_s, off_s, nj_, nj_).noalias() += w * (L_s.transpose() * L_s);
-  g.head(K_).noalias() += w * (B_xy.transpose() * rest);
+  g.segment(off_T, K_).noalias() += w * (B_xy.transpose() * rest);
   g.segment(off_s, nj_).noalias() += w * (L_s.transpose() * rest);
   // yaw: the jets' moment about the CoM decays as in the healthy settle
-  addJetMomentDecay(5, 1);
+  addJetMomentDecay(P, L, 5, 1);
   // the jets' vertical force decays at σ r
   const auto e_z = A.row(2);
-  H.topLeftCorner(K_, K_).noalias() += s.weight_settle_decay * (e_z.transpose() * e_z);
-  g.head(K_).noalias() +=
+  H.block(off_T, off_T, K_, K_).noalias() += s.weight_settle_decay * (e_z.transpose() * e_z);
+  g.segment(off_T, K_).noalias() +=
       (s.weight_settle_decay * settle_sigma_ * s.settle_thrust_decay_rate * e_z.dot(T_)) * e_z.transpose();
 }
 
 void FlightController::solveContact() {
   solveKeepingLast(solver_c_, problem_c_, warm_c_, u_c_);
   for (int i = 0; i < 12; ++i) {  // f̂_c ← f̂_c + Ts ḟ_c* (dead zone on the rate): the planned next wrench
-    const double rate = u_c_[K_ + i];
+    const double rate = u_c_[layout_c_.f_c_dot + i];
     if (std::abs(rate) > settings_.contact_rate_deadzone) f_c_[i] += settings_.Ts * rate;
   }
   // over the loaded feet (a foot off the ground has no contact wrench to check); 0 when none is loaded
@@ -263,10 +257,14 @@ void FlightController::solveContact() {
   }
 }
 
-void FlightController::addFeetLevelling(double scale) {
+// A landing's soles flat and at one height, and the CoM over them (weighted by ContactCommand::feet_level).
+void FlightController::feetLevellingTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in) {
+  const double scale = in.contact.feet_level;
+  if (!(scale > 0.0)) return;
   const double w = scale * settings_.weight_feet_level;
-  Eigen::MatrixXd& H = problem_.H;
-  Eigen::VectorXd& g = problem_.g;
+  Eigen::MatrixXd& H = P.H;
+  Eigen::VectorXd& g = P.g;
+  const int off_s = L.s_dot;
   for (int i = 0; i < 2; ++i) {
     // world ω_x, ω_y of the sole toward ω = k (z_F × e_z): the sole normal turns to the vertical
     const Vec3 z_F = X_F_[i].R.col(2);
@@ -274,27 +272,26 @@ void FlightController::addFeetLevelling(double scale) {
     const auto J_s = J_F_[i].block(3, 6, 2, nj_);
     const Eigen::Vector2d target = settings_.feet_level_gain * phi.head<2>();
     const Eigen::Vector2d offset = J_F_[i].block<2, 6>(3, 0) * nu_.head<6>() - target;
-    H.bottomRightCorner(nj_, nj_).noalias() += w * (J_s.transpose() * J_s);
-    g.tail(nj_).noalias() += w * (J_s.transpose() * offset);
+    H.block(off_s, off_s, nj_, nj_).noalias() += w * (J_s.transpose() * J_s);
+    g.segment(off_s, nj_).noalias() += w * (J_s.transpose() * offset);
   }
   // both soles at one height: ż_L − ż_R → −k (z_L − z_R) (a tilted base puts one hip lower than the other)
   Eigen::RowVectorXd& dz_s = level_dz_;
   dz_s = J_F_[0].block(2, 6, 1, nj_) - J_F_[1].block(2, 6, 1, nj_);
   const double dz_offset = (J_F_[0].block<1, 6>(2, 0) - J_F_[1].block<1, 6>(2, 0)).dot(nu_.head<6>()) +
                            settings_.feet_level_gain * (X_F_[0].p.z() - X_F_[1].p.z());
-  H.bottomRightCorner(nj_, nj_).noalias() += w * (dz_s.transpose() * dz_s);
-  g.tail(nj_).noalias() += (w * dz_offset) * dz_s.transpose();
+  H.block(off_s, off_s, nj_, nj_).noalias() += w * (dz_s.transpose() * dz_s);
+  g.segment(off_s, nj_).noalias() += (w * dz_offset) * dz_s.transpose();
 
   const bool one_sole = std::abs(com_sole_weights_[0] - com_sole_weights_[1]) > 1e-9;
   const double w_c = scale * (!landing_posture_ ? settings_.weight_feet_centring
                               : one_sole        ? settings_.weight_feet_centring_one_sole_posture
                                                 : settings_.weight_feet_centring_landing_posture);
-  addCentring(problem_, w_c, settings_.feet_centring_gain);
+  addCentring(P, L, w_c, settings_.feet_centring_gain);
 }
 
-void FlightController::addCentring(qp::Problem& P, double w, double k) {
-  // the CoM over the soles: d/dt (p_G − c)_xy → −k (p_G − c)_xy, c = Σ w_i (p_F + R_F c_S); ṡ is the last nj_
-  // entries of P's decision vector (the flight QP's (Ṫ, ṡ) and the contact QP's (Ṫ, ḟ_c, ṡ) alike)
+void FlightController::addCentring(qp::Problem& P, const DecisionLayout& L, double w, double k) {
+  // the CoM over the soles: d/dt (p_G − c)_xy → −k (p_G − c)_xy, c = Σ w_i (p_F + R_F c_S)
   if (w <= 0.0) return;
   const Vec3 c_S = contact_rows_.settings().copCentre();
   centring_J_ = dyn_.comJacobian().topRows<2>();
@@ -308,8 +305,8 @@ void FlightController::addCentring(qp::Problem& P, double w, double k) {
   }
   const auto J_s = centring_J_.rightCols(nj_);
   const Eigen::Vector2d offset = centring_J_.leftCols<6>() * nu_.head<6>() + k * (dyn_.com() - c).head<2>();
-  P.H.bottomRightCorner(nj_, nj_).noalias() += w * (J_s.transpose() * J_s);
-  P.g.tail(nj_).noalias() += w * (J_s.transpose() * offset);
+  P.H.block(L.s_dot, L.s_dot, nj_, nj_).noalias() += w * (J_s.transpose() * J_s);
+  P.g.segment(L.s_dot, nj_).noalias() += w * (J_s.transpose() * offset);
 }
 
 }  // namespace jetsim::control

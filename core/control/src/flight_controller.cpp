@@ -187,6 +187,8 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   problem_c_.addSlice("T_dot", 0, K_);
   problem_c_.addSlice("f_c_dot", K_, 12);
   problem_c_.addSlice("s_dot", K_ + 12, nj_);
+  layout_ = DecisionLayout::of(problem_);
+  layout_c_ = DecisionLayout::of(problem_c_);
   solver_c_.resize(nc_, rows);
   u_c_ = Eigen::VectorXd::Zero(nc_);
   task_Bc_ = Eigen::MatrixXd::Zero(6, nc_);
@@ -279,6 +281,26 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
 void FlightController::step(double t, const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
                             const FlightReferences& references, const ContactCommand& contact,
                             signals::ActuatorCommand& out, FlightDiagnostics& diag) {
+  checkInputs(readings, jet_status, references, contact);
+  if (!initialized_) reset(readings);
+  readState(readings);  // q, ν, T → dynamics (A, Λ, J_CMM, I_c)
+  updateJointRanges(references, contact);
+  updateContact(readings, jet_status, contact);
+  if (hasFeet()) updateFeet(contact_ || contact.feet_level > 0.0);  // sole poses, Jacobians, A_c, Λ_c
+  buildLinearMomentumTask(references);                              // §4.2, rows 0–2
+  buildAttitudeTask(references);                                    // §4.4, rows 3–5
+  const double W_mom = updateFaultSchedule(jet_status);             // §4.8: τ_f, W_mom, T_max^eff
+  if (contact_)
+    solveContactPhase(references, W_mom, contact);  // §4.11
+  else
+    solveFlight(references, W_mom, contact);  // §4.5–§4.9
+  writeCommand(contact, out);
+  was_in_contact_ = contact_;
+  writeDiagnostics(t, references, W_mom, diag);
+}
+
+void FlightController::checkInputs(const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
+                                   const FlightReferences& references, const ContactCommand& contact) const {
   if (readings.nJoints() != nj_ || readings.nJets() != K_ || readings.s_dot.size() != nj_ || jet_status.size() != K_ ||
       references.s_d.size() != nj_)
     throwInputError("FlightController::step", "readings, jet_status or references have the wrong size");
@@ -287,10 +309,10 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
                                                   settings_.right_sole_frame + "' for the contact phase");
   if (!convexWeights(contact.com_sole_weights))  // (the check alone: no message built in the loop)
     requireConvexWeights("FlightController::step: ContactCommand", "com_sole_weights", contact.com_sole_weights);
-  if (!initialized_) reset(readings);
+}
 
-  readState(readings);  // q, ν, T → dynamics (A, Λ, J_CMM, I_c)
-  contact_ = contact.both_feet;
+/// This step's joint ranges: the flight limits, the legs' wider landing limits, a landing posture's margin.
+void FlightController::updateJointRanges(const FlightReferences& references, const ContactCommand& contact) {
   landing_ = contact.landing;
   landing_posture_ = contact.landing_posture;
   com_sole_weights_ = contact.com_sole_weights;
@@ -304,6 +326,12 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
       s_hi_[j] = std::max(s_hi_[j], std::min(joint.upper, references.s_d[j] + posture_margin));
     }
   }
+}
+
+/// Contact begins or ends; f̂_c and the measured feet wrenches of this step.
+void FlightController::updateContact(const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
+                                     const ContactCommand& contact) {
+  contact_ = contact.both_feet;
   if (contact_ && !was_in_contact_) {  // contact begins: f̂_c from the measured vertical forces (§4.11)
     f_c_.setZero();
     f_c_[2] = std::max(readings.wrench_feet_W[signals::kLeftFoot][2], settings_.contact.fz_min_N);
@@ -325,24 +353,22 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   f_meas_.head<6>() = readings.wrench_feet_W[signals::kLeftFoot];
   f_meas_.tail<6>() = readings.wrench_feet_W[signals::kRightFoot];
   for (int i = 0; i < 2; ++i) foot_loaded_[i] = f_meas_[6 * i + 2] > settings_.contact_load_N;
-  if (hasFeet()) updateFeet(contact_ || contact.feet_level > 0.0);  // sole poses, Jacobians, A_c, Λ_c
-  buildLinearMomentumTask(references);                              // §4.2, rows 0–2
-  buildAttitudeTask(references);                                    // §4.4, rows 3–5
-  const double W_mom = updateFaultSchedule(jet_status);             // §4.8: τ_f, W_mom, T_max^eff
+}
+
+/// The flight QP: its tasks, the rate bounds, the solve (§4.5–§4.9).
+void FlightController::solveFlight(const FlightReferences& ref, double W_mom, const ContactCommand& contact) {
+  const TaskInputs in{ref, W_mom, contact, task_B_, task_b_, false};
+  addTasks(kFlightTasks, problem_, layout_, in);
+  addRateBounds(problem_, layout_, false, false);
+  solveKeepingLast(solver_, problem_, warm_, u_);
+}
+
+void FlightController::writeCommand(const ContactCommand& contact, signals::ActuatorCommand& out) const {
   if (out.nJets() != K_ || out.nJoints() != nj_) out.resize(nj_, K_);
-  if (contact_) {
-    assembleContactProblem(references, W_mom, contact);  // §4.11
-    solveContact();
-    out.thrust_rate_Nps = u_c_.head(K_);
-    out.joint_velocity = u_c_.tail(nj_);
-  } else {
-    assembleCost(references, W_mom);  // §4.5–§4.6
-    if (contact.feet_level > 0.0) addFeetLevelling(contact.feet_level);
-    assembleBounds();                                // §4.7
-    solveKeepingLast(solver_, problem_, warm_, u_);  // §4.9
-    out.thrust_rate_Nps = u_.head(K_);
-    out.joint_velocity = u_.tail(nj_);
-  }
+  const Eigen::VectorXd& u = contact_ ? u_c_ : u_;
+  const DecisionLayout& L = contact_ ? layout_c_ : layout_;
+  out.thrust_rate_Nps = u.segment(L.T_dot, K_);
+  out.joint_velocity = u.segment(L.s_dot, nj_);
   // standing after a landing, the joint servo's integral leaks (sim/joint_servo.hpp)
   out.joint_integral_leak = contact_ && contact.settle && settings_.settle_joint_integral_leak;
   // the feet wrenches planned for this step (f̂_c + Ts ḟ_c*), for the plant's balancing servo
@@ -351,8 +377,6 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   // ... and may balance the feet wrenches itself while standing: not during the take-off (the ground forces
   // go to zero and the soles scuff the ground after the lift-off) and not while sharing the load after a failure
   out.joint_balancing = contact_ && !contact.takeoff && !(fault_at_contact_ && settings_.settle_share_after_fault);
-  was_in_contact_ = contact_;
-  writeDiagnostics(t, references, W_mom, diag);
 }
 
 void FlightController::readState(const signals::SensorReadings& readings) {
@@ -444,52 +468,6 @@ double FlightController::updateFaultSchedule(const Eigen::VectorXi& jet_status) 
         jet_status[k] != 0 ? decayedThrustBound(T_max_[k], tau_f_, settings_.thrust_bound_decay_rate) : T_max_[k];
   }
   return W_mom;
-}
-
-// §4.5–§4.6: H, g of the flight QP, then H ← ½(H + Hᵀ) + ε·𝟙.
-void FlightController::assembleCost(const FlightReferences& ref, double W_mom) {
-  Eigen::MatrixXd& H = problem_.H;
-  Eigen::VectorXd& g = problem_.g;
-  const FlightControllerSettings& s = settings_;
-
-  H.noalias() = task_B_.transpose() * task_B_;  // momentum task
-  H *= W_mom;
-  g.noalias() = task_B_.transpose() * task_b_;
-  g *= W_mom;
-
-  const Mat3 bR_w = q_.R_WB.transpose();
-  const Mat3 bI_c = bR_w * dyn_.lockedCentroidalInertia() * q_.R_WB;
-  const Vec3 inertia_mismatch = (bI_c - I0_) * omega_body_;
-  H.bottomRightCorner(nj_, nj_).noalias() += s.weight_consistency * (bJ_H_.transpose() * bJ_H_);
-  g.tail(nj_).noalias() += s.weight_consistency * (bJ_H_.transpose() * inertia_mismatch);
-
-  H.diagonal().tail(nj_).array() += s.weight_postural + s.weight_joint_velocity;
-  g.tail(nj_).array() += s.weight_postural * K_s_.array() * (q_.s - ref.s_d).array();
-  H.diagonal().head(K_).array() += s.weight_thrust_rate;
-
-  for (int i = 0; i < n_; ++i) {
-    for (int j = i + 1; j < n_; ++j) {
-      const double mean = 0.5 * (H(i, j) + H(j, i));
-      H(i, j) = mean;
-      H(j, i) = mean;
-    }
-    H(i, i) += s.hessian_regularization;
-  }
-}
-
-// §4.7: tanh-modulated rate bounds from the measured thrusts and joint positions.
-void FlightController::assembleBounds() {
-  const FlightControllerSettings& s = settings_;
-  for (int k = 0; k < K_; ++k) {
-    const RateBounds b = tanhRateBounds(T_[k], 0.0, T_max_eff_[k], s.thrust_rate_max_Nps, s.epsilon_T);
-    problem_.lb[k] = b.lower;
-    problem_.ub[k] = b.upper;
-  }
-  for (int j = 0; j < nj_; ++j) {
-    const RateBounds b = tanhRateBounds(q_.s[j], s_lo_[j], s_hi_[j], s.joint_velocity_max_radps, s.epsilon_s);
-    problem_.lb[K_ + j] = b.lower;
-    problem_.ub[K_ + j] = b.upper;
-  }
 }
 
 // §4.9: warm-started solve; on failure the previous u is kept and the failure counted. Shared by the

@@ -239,6 +239,14 @@ struct FlightDiagnostics {
   long qp_failures = 0;                  ///< total failed solves since construction
 };
 
+/// Where each block of a QP's decision vector sits, read once from the problem's named slices: the flight QP's
+/// u = (Ṫ, ṡ) and the contact QP's u = (Ṫ, ḟ_c, ṡ) (no "f_c_dot" slice: f_c_dot = −1).
+struct DecisionLayout {
+  int T_dot = 0, f_c_dot = -1, s_dot = 0;
+  int jets = 0, joints = 0;
+  static DecisionLayout of(const qp::Problem& problem);
+};
+
 class FlightController {
  public:
   using Settings = FlightControllerSettings;
@@ -291,30 +299,70 @@ class FlightController {
   long failureCount() const { return failures_; }
 
  private:
+  /// What the QP tasks of one step read beyond the controller's state.
+  struct TaskInputs {
+    const FlightReferences& ref;
+    double W_mom;
+    const ContactCommand& contact;
+    const Eigen::MatrixXd& B;  // momentum task rows [Ã B̃] over this QP's decision vector
+    const Vec6& b;             // δ̃
+    bool shared_settle;        // contact QP: the shared settle runs this step
+  };
+  /// A QP task adds its terms to a problem it does not own, at the offsets of the layout (tasks.cpp).
+  using Task = void (FlightController::*)(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);
+  struct NamedTask {
+    const char* name;
+    Task add;
+  };
+  static const NamedTask kFlightTasks[];   // the flight QP, in the order its terms are added
+  static const NamedTask kContactTasks[];  // the contact QP
+
+  // the stages of step()
+  void checkInputs(const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
+                   const FlightReferences& references, const ContactCommand& contact) const;
   void readState(const signals::SensorReadings& readings);
+  void updateJointRanges(const FlightReferences& references, const ContactCommand& contact);
+  void updateContact(const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
+                     const ContactCommand& contact);
   void buildLinearMomentumTask(const FlightReferences& ref);
   void buildAttitudeTask(const FlightReferences& ref);
   double updateFaultSchedule(const Eigen::VectorXi& jet_status);
-  void assembleCost(const FlightReferences& ref, double W_mom);
-  void assembleBounds();
+  void solveFlight(const FlightReferences& ref, double W_mom, const ContactCommand& contact);
+  void solveContactPhase(const FlightReferences& ref, double W_mom, const ContactCommand& contact);
+  void writeCommand(const ContactCommand& contact, signals::ActuatorCommand& out) const;
   void solveKeepingLast(qp::ActiveSetSolver& solver, const qp::Problem& problem, bool& warm, Eigen::VectorXd& u);
   void writeDiagnostics(double t, const FlightReferences& ref, double W_mom, FlightDiagnostics& diag) const;
   void initJointLimits();
-  // contact phase (contact_phase.cpp)
+  void addTasks(const NamedTask* tasks, qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);
+
+  // tasks shared by both QPs (tasks.cpp)
+  void momentumTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);       // §4.5: W‖B u + b‖²
+  void consistencyTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);    // §4.5: ᵇJ_H ṡ
+  void posturalTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);       // §4.5: ṡ → −K_s s̃
+  void thrustRateTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);     // ‖Ṫ‖²
+  void symmetriseTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);     // §4.6: ½(H+Hᵀ) + ε𝟙
+  /// §4.7: tanh-modulated rate bounds of Ṫ and ṡ (while standing, `hold` joints get ṡ = 0).
+  void addRateBounds(qp::Problem& P, const DecisionLayout& L, bool hold_legs, bool hold_all) const;
+  // flight-only task
+  void feetLevellingTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);  // landing: soles flat
+  // contact-phase tasks and rows (contact_phase.cpp)
+  void contactRateTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);   // ‖ḟ_c‖²
+  void settleTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);        // jets' moment
+  void feetVelocityTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);  // J_F ν → 0
+  void addContactRateBounds(qp::Problem& P, const DecisionLayout& L, const ContactCommand& contact, bool shared);
+  void addContactRows(qp::Problem& P, const DecisionLayout& L);
+  void buildContactMomentumRows(const ContactCommand& contact);
   void updateFeet(bool jacobians);
-  void addContactTerms();
-  void assembleContactProblem(const FlightReferences& ref, double W_mom, const ContactCommand& contact);
   void solveContact();
-  void addFeetLevelling(double scale);
   /// Settling with a jet lost: the jets keep the share of the weight the soles cannot balance
   /// (FlightControllerSettings::settle_share_after_fault); sets settle_sigma_.
-  void addSharedSettle();
+  void addSharedSettle(qp::Problem& P, const DecisionLayout& L);
   /// The CoM over the soles, ‖P_xy (J_G − J_c) ν(ṡ) + k (p_G − c)‖² with c the ContactCommand's weighted
-  /// point of the soles' centres; ṡ the last nj_ entries of P's decision vector.
-  void addCentring(qp::Problem& P, double w, double k);
+  /// point of the soles' centres.
+  void addCentring(qp::Problem& P, const DecisionLayout& L, double w, double k);
   /// w·½‖A_r (Ṫ + k T)‖² over rows [first_row, first_row + rows) of the jet map (weight_contact_jet_moment,
   /// contact_jet_moment_gain): the jets' moment about the CoM decays while standing.
-  void addJetMomentDecay(int first_row, int rows);
+  void addJetMomentDecay(qp::Problem& P, const DecisionLayout& L, int first_row, int rows);
 
   const model::RobotModel& model_;
   FlightControllerSettings settings_;
@@ -325,6 +373,7 @@ class FlightController {
   dynamics::FloatingBaseDynamics dyn_;
   qp::Problem problem_;
   qp::ActiveSetSolver solver_;
+  DecisionLayout layout_, layout_c_;  // of problem_ and problem_c_
 
   // parameters
   Eigen::VectorXd K_s_, s_min_, s_max_, T_max_, T_max_eff_;
