@@ -113,6 +113,94 @@ std::optional<ApiError> checkSize(const std::optional<std::string>& value, const
   return std::nullopt;
 }
 
+/// The HTTP status of a host error (docs/server.md "Status codes").
+int statusOf(HostError::Kind kind) {
+  switch (kind) {
+    case HostError::Kind::Invalid:
+      return 400;
+    case HostError::Kind::Conflict:
+      return 409;
+    case HostError::Kind::Unavailable:
+      return 503;
+  }
+  return 500;
+}
+
+ApiError toApiError(const HostError& e) {
+  return ApiError{statusOf(e.kind), e.code, e.message, e.field};
+}
+
+json optionalNumber(const std::optional<double>& v) {
+  return v ? json(*v) : json(nullptr);
+}
+
+const char* stateName(TrackedFault::State state) {
+  switch (state) {
+    case TrackedFault::State::Scheduled:
+      return "scheduled";
+    case TrackedFault::State::Pending:
+      return "pending";
+    case TrackedFault::State::Applied:
+      return "applied";
+    case TrackedFault::State::Dropped:
+      return "dropped";
+  }
+  return "unknown";
+}
+
+/// GET /api/faults: {"run_id", "faults": [...], "detector": [...]}
+json faultsBody(const FaultsSnapshot& snapshot) {
+  const std::vector<std::string> no_jets;
+  const std::vector<std::string>& jet_names = snapshot.run ? snapshot.run->jet_names : no_jets;
+  json faults = json::array();
+  for (const TrackedFault& r : snapshot.faults) {
+    const signals::FaultEvent& e = r.event;
+    json j = {{"id", r.id},
+              {"source", r.from_scenario ? "scenario" : "api"},
+              {"jet", e.jet},
+              {"jet_name", static_cast<std::size_t>(e.jet) < jet_names.size()
+                               ? jet_names[static_cast<std::size_t>(e.jet)]
+                               : std::string()},
+              {"kind", signals::toString(e.kind)},
+              {"state", stateName(r.state)},
+              {"at_s", optionalNumber(r.at_s)},
+              {"applied_t_s", optionalNumber(r.applied_t_s)},
+              {"apply_latency_ms", optionalNumber(r.apply_latency_ms)}};
+    if (e.kind == signals::FaultKind::Partial) j["fraction"] = e.fraction;
+    if (e.kind == signals::FaultKind::RpmSensor) j["rpm_mode"] = signals::toString(e.rpm_mode);
+    if (e.kind != signals::FaultKind::Clear) {
+      auto latency = [&](const std::optional<double>& t) {
+        return t && r.applied_t_s ? json(*t - *r.applied_t_s) : json(nullptr);
+      };
+      j["detection"] = {{"status1_t_s", optionalNumber(r.detection.status1_t_s)},
+                        {"status2_t_s", optionalNumber(r.detection.status2_t_s)},
+                        {"latency_status1_s", latency(r.detection.status1_t_s)},
+                        {"latency_status2_s", latency(r.detection.status2_t_s)}};
+    }
+    if (!r.note.empty()) j["note"] = r.note;
+    faults.push_back(std::move(j));
+  }
+  json detector = json::array();
+  for (const DetectorChange& c : snapshot.detector)
+    detector.push_back(
+        {{"t_s", c.t_s}, {"jet", c.jet}, {"jet_name", c.jet_name}, {"status", c.status}, {"previous", c.previous}});
+  return {{"run_id", snapshot.run ? snapshot.run->run_id : 0}, {"faults", faults}, {"detector", detector}};
+}
+
+/// POST /api/sim once applied: {id, action, sim_time_s, paused, running, speed, run_id}, or {id, action,
+/// interrupted} for a step a newer step request cut short.
+json simBody(const CommandResult& r, SimRequest::Action action) {
+  if (r.interrupted) return {{"id", r.id}, {"action", actionName(action)}, {"interrupted", true}};
+  const HostStatus& st = r.status;
+  return {{"id", r.id},
+          {"action", actionName(action)},
+          {"sim_time_s", st.sim_time_s},
+          {"paused", st.paused},
+          {"running", st.running()},
+          {"speed", speedJson(st.speed)},
+          {"run_id", st.run_id}};
+}
+
 /// A multipart/x-mixed-replace body of the live renderer's JPEG frames: one part per new stream frame
 /// (LiveRenderer::waitNext), the latest one again after a second without any (keep-alive while paused).
 /// It follows a scenario load to the new renderer. Holding it counts as one of the Api's open streams.
@@ -326,7 +414,7 @@ void Api::route(const HttpRequest& req, const Reply& reply) {
         return reply(json(200, run->toJson()));
       }
       if (path == "/api/jets") return reply(jets());
-      if (path == "/api/faults") return reply(json(200, host_.faultsJson()));
+      if (path == "/api/faults") return reply(json(200, faultsBody(host_.faults())));
       if (path == "/api/openapi.json") return reply(json(200, openApi()));
       if (path == "/api/runs/current/log.csv") return reply(runFile("log.csv"));
       if (path == "/api/frame.png") return frame(req, true, reply);
@@ -396,9 +484,11 @@ void Api::post(const std::string& resource, const nlohmann::json& body, Reply re
   if (resource == "sim") {
     Parsed<SimRequest> r = parseSim(body);
     if (!ok(r)) return reply(error(std::get<ApiError>(r)));
-    host_.control(std::get<SimRequest>(r), [reply](const nlohmann::json& result, const std::optional<ApiError>& e) {
-      reply(e ? error(*e) : json(200, result));
-    });
+    const SimRequest::Action action = std::get<SimRequest>(r).action;
+    host_.control(std::get<SimRequest>(r),
+                  [reply, action](const CommandResult& result, const std::optional<HostError>& e) {
+                    reply(e ? error(toApiError(*e)) : json(200, simBody(result, action)));
+                  });
     return;
   }
   if (resource == "session") return postSession(body, std::move(reply));
@@ -439,8 +529,8 @@ void Api::postSession(const nlohmann::json& body, Reply reply) {
   } catch (const std::exception& e) {
     return reply(error({400, "invalid_scenario", publicMessage(e), "scenario"}));
   }
-  host_.load(sc, [reply](const nlohmann::json& result, const std::optional<ApiError>& e) {
-    reply(e ? error(*e) : json(200, result));
+  host_.load(sc, [reply](const CommandResult& result, const std::optional<HostError>& e) {
+    reply(e ? error(toApiError(*e)) : json(200, {{"id", result.id}, {"run", result.run->toJson()}}));
   });
 }
 

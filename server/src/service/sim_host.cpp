@@ -27,25 +27,7 @@ struct SimulationHost::Command {
   Clock::time_point received;
 };
 
-struct SimulationHost::FaultRecord {
-  enum class State { Scheduled, Pending, Applied, Dropped };
-  std::uint64_t id = 0;
-  bool from_scenario = false;
-  signals::FaultEvent event;
-  std::optional<double> at_s;
-  State state = State::Scheduled;
-  Clock::time_point received;
-  std::optional<double> applied_t_s, apply_latency_ms;
-  telemetry::DetectionLatch detection;
-  std::string note;
-};
-
 namespace {
-
-const char* stateName(int state) {
-  static const char* names[] = {"scheduled", "pending", "applied", "dropped"};
-  return names[state];
-}
 
 json optionalNumber(const std::optional<double>& v) {
   return v ? json(*v) : json(nullptr);
@@ -154,37 +136,9 @@ HostStatus SimulationHost::status() const {
   return status_;
 }
 
-json SimulationHost::faultsJson() const {
+FaultsSnapshot SimulationHost::faults() const {
   std::lock_guard<std::mutex> lock(snapshot_mutex_);
-  json faults = json::array();
-  for (const FaultRecord& r : records_) {
-    const signals::FaultEvent& e = r.event;
-    json j = {{"id", r.id},
-              {"source", r.from_scenario ? "scenario" : "api"},
-              {"jet", e.jet},
-              {"jet_name", static_cast<std::size_t>(e.jet) < run_->jet_names.size()
-                               ? run_->jet_names[static_cast<std::size_t>(e.jet)]
-                               : std::string()},
-              {"kind", signals::toString(e.kind)},
-              {"state", stateName(static_cast<int>(r.state))},
-              {"at_s", optionalNumber(r.at_s)},
-              {"applied_t_s", optionalNumber(r.applied_t_s)},
-              {"apply_latency_ms", optionalNumber(r.apply_latency_ms)}};
-    if (e.kind == signals::FaultKind::Partial) j["fraction"] = e.fraction;
-    if (e.kind == signals::FaultKind::RpmSensor) j["rpm_mode"] = signals::toString(e.rpm_mode);
-    if (e.kind != signals::FaultKind::Clear) {
-      auto latency = [&](const std::optional<double>& t) {
-        return t && r.applied_t_s ? json(*t - *r.applied_t_s) : json(nullptr);
-      };
-      j["detection"] = {{"status1_t_s", optionalNumber(r.detection.status1_t_s)},
-                        {"status2_t_s", optionalNumber(r.detection.status2_t_s)},
-                        {"latency_status1_s", latency(r.detection.status1_t_s)},
-                        {"latency_status2_s", latency(r.detection.status2_t_s)}};
-    }
-    if (!r.note.empty()) j["note"] = r.note;
-    faults.push_back(std::move(j));
-  }
-  return {{"run_id", run_ ? run_->run_id : 0}, {"faults", faults}, {"detector", detector_log_}};
+  return {run_, faults_, detector_log_};
 }
 
 std::shared_ptr<LiveView> SimulationHost::live() const {
@@ -240,14 +194,14 @@ void SimulationHost::buildSession(const scenario::Scenario& sc, const std::strin
   {
     std::lock_guard<std::mutex> lock(snapshot_mutex_);
     run_ = info;
-    records_.clear();
+    faults_.clear();
     detector_log_.clear();
     for (const signals::FaultEvent& e : sc.faults) {
-      FaultRecord r;
+      TrackedFault r;
       r.from_scenario = true;
       r.event = e;
       r.at_s = e.t;
-      records_.push_back(r);
+      faults_.push_back(r);
     }
   }
   writeSummary();
@@ -339,11 +293,11 @@ void SimulationHost::publishStatus() {
   }
 }
 
-void SimulationHost::pushFault(FaultRecord& r, Clock::time_point now) {
+void SimulationHost::pushFault(TrackedFault& r) {
   try {
     r.event.validate(static_cast<int>(previous_status_.size()));
   } catch (const std::exception& e) {
-    r.state = FaultRecord::State::Dropped;
+    r.state = TrackedFault::State::Dropped;
     r.note = e.what();
     return;
   }
@@ -351,15 +305,14 @@ void SimulationHost::pushFault(FaultRecord& r, Clock::time_point now) {
   c.kind = session::SessionCommand::Kind::InjectFault;
   c.fault = r.event;
   session_->commands().push(c);
-  r.state = FaultRecord::State::Pending;
-  (void)now;
+  r.state = TrackedFault::State::Pending;
 }
 
 void SimulationHost::apply(Command& c) {
   const bool over = !session_ || session_->finished() || run_closed_;
   switch (c.kind) {
     case Command::Kind::Fault: {
-      FaultRecord r;
+      TrackedFault r;
       r.id = c.id;
       r.received = c.received;
       r.event.jet = c.fault.jet;
@@ -370,10 +323,10 @@ void SimulationHost::apply(Command& c) {
       r.event.t = c.fault.at_s.value_or(session_->time());
       std::lock_guard<std::mutex> lock(snapshot_mutex_);
       if (over) {
-        r.state = FaultRecord::State::Dropped;
+        r.state = TrackedFault::State::Dropped;
         r.note = "the run is over (reset or load a scenario)";
       } else if (r.at_s && *r.at_s > session_->time() + 1e-9) {
-        r.state = FaultRecord::State::Scheduled;
+        r.state = TrackedFault::State::Scheduled;
         json event = eventBase("fault_scheduled");
         event["command_id"] = c.id;
         event["jet"] = r.event.jet;
@@ -381,15 +334,15 @@ void SimulationHost::apply(Command& c) {
         event["at_s"] = *r.at_s;
         hub_.publishEvent(std::move(event));
       } else {
-        pushFault(r, c.received);
+        pushFault(r);
       }
-      if (r.state == FaultRecord::State::Dropped) {
+      if (r.state == TrackedFault::State::Dropped) {
         json event = eventBase("command_dropped");
         event["command_id"] = c.id;
         event["message"] = r.note;
         hub_.publishEvent(std::move(event));
       }
-      records_.push_back(std::move(r));
+      faults_.push_back(std::move(r));
       break;
     }
     case Command::Kind::Trajectory: {
@@ -427,7 +380,7 @@ void SimulationHost::apply(Command& c) {
         event["speed"] = speedJson(speed_);
         hub_.publishEvent(std::move(event));
       }
-      std::optional<ApiError> error;
+      std::optional<HostError> error;
       switch (s.action) {
         case SimRequest::Action::None:
           break;
@@ -444,10 +397,11 @@ void SimulationHost::apply(Command& c) {
           break;
         case SimRequest::Action::Step:
           if (over) {
-            error = ApiError{409, "run_finished", "the run is over; reset or load a scenario first", "action"};
+            error = HostError{HostError::Kind::Conflict, "run_finished",
+                              "the run is over; reset or load a scenario first", "action"};
             break;
           }
-          if (step_done_) step_done_({{"id", step_id_}, {"action", "step"}, {"interrupted", true}}, std::nullopt);
+          if (step_done_) step_done_(CommandResult{step_id_, true, {}, nullptr}, std::nullopt);
           paused_ = true;
           step_budget_ = s.steps;
           step_done_ = std::move(c.done);
@@ -459,24 +413,16 @@ void SimulationHost::apply(Command& c) {
             const scenario::Scenario copy = *scenario_;
             buildSession(copy, "reset");
           } catch (const std::exception& e) {
-            error = ApiError{400, "invalid_scenario", publicMessage(e), "action"};
+            error = HostError{HostError::Kind::Invalid, "invalid_scenario", publicMessage(e), "action"};
           }
           break;
       }
       publishStatus();
       if (c.done) {
         if (error) {
-          c.done(nullptr, error);
+          c.done(CommandResult{c.id, false, {}, nullptr}, error);
         } else {
-          const HostStatus st = status();
-          c.done({{"id", c.id},
-                  {"action", actionName(s.action)},
-                  {"sim_time_s", st.sim_time_s},
-                  {"paused", st.paused},
-                  {"running", st.running()},
-                  {"speed", speedJson(st.speed)},
-                  {"run_id", st.run_id}},
-                 std::nullopt);
+          c.done(CommandResult{c.id, false, status(), nullptr}, std::nullopt);
         }
       }
       break;
@@ -485,10 +431,12 @@ void SimulationHost::apply(Command& c) {
       try {
         buildSession(*c.scenario, "load");
       } catch (const std::exception& e) {
-        if (c.done) c.done(nullptr, ApiError{400, "invalid_scenario", publicMessage(e), "scenario"});
+        if (c.done)
+          c.done(CommandResult{c.id, false, {}, nullptr},
+                 HostError{HostError::Kind::Invalid, "invalid_scenario", publicMessage(e), "scenario"});
         break;
       }
-      if (c.done) c.done({{"id", c.id}, {"run", run()->toJson()}}, std::nullopt);
+      if (c.done) c.done(CommandResult{c.id, false, status(), run()}, std::nullopt);
       break;
     }
   }
@@ -500,9 +448,8 @@ void SimulationHost::tickOnce() {
   {
     std::lock_guard<std::mutex> lock(snapshot_mutex_);
     const double t = session_->time();
-    for (FaultRecord& r : records_)
-      if (!r.from_scenario && r.state == FaultRecord::State::Scheduled && r.at_s && t >= *r.at_s - 1e-9)
-        pushFault(r, start);
+    for (TrackedFault& r : faults_)
+      if (!r.from_scenario && r.state == TrackedFault::State::Scheduled && r.at_s && t >= *r.at_s - 1e-9) pushFault(r);
   }
   try {
     session_->tick();
@@ -521,11 +468,11 @@ void SimulationHost::afterTick(Clock::time_point tick_start, std::int64_t tick_s
   const double dt = 1.0 / scenario_->rates.control_hz;
   {
     std::lock_guard<std::mutex> lock(snapshot_mutex_);
-    for (FaultRecord& r : records_) {
+    for (TrackedFault& r : faults_) {
       const bool due_scenario =
-          r.from_scenario && r.state == FaultRecord::State::Scheduled && r.at_s && f.t + dt > *r.at_s + 1e-9;
-      if (r.state == FaultRecord::State::Pending || due_scenario) {
-        r.state = FaultRecord::State::Applied;
+          r.from_scenario && r.state == TrackedFault::State::Scheduled && r.at_s && f.t + dt > *r.at_s + 1e-9;
+      if (r.state == TrackedFault::State::Pending || due_scenario) {
+        r.state = TrackedFault::State::Applied;
         r.applied_t_s = due_scenario ? *r.at_s : f.t;
         if (!r.from_scenario && !r.at_s)
           r.apply_latency_ms = std::chrono::duration<double, std::milli>(tick_start - r.received).count();
@@ -542,22 +489,23 @@ void SimulationHost::afterTick(Clock::time_point tick_start, std::int64_t tick_s
         if (live_ && !r.from_scenario)
           live_->renderer->addFault({r.event.jet, std::string(signals::toString(r.event.kind)), *r.applied_t_s});
       }
-      if (r.state == FaultRecord::State::Applied && r.event.kind != signals::FaultKind::Clear &&
+      if (r.state == TrackedFault::State::Applied && r.event.kind != signals::FaultKind::Clear &&
           f.t >= *r.applied_t_s - 1e-9 && r.event.jet < f.status.size()) {
         r.detection.observe(f.t, f.status[r.event.jet]);
       }
     }
     for (Eigen::Index k = 0; k < f.status.size() && k < previous_status_.size(); ++k) {
       if (f.status[k] == previous_status_[k]) continue;
-      json change = {{"t_s", f.t},
-                     {"jet", k},
-                     {"jet_name", run_->jet_names[static_cast<std::size_t>(k)]},
-                     {"status", f.status[k]},
-                     {"previous", previous_status_[k]}};
-      if (detector_log_.size() < 10000) detector_log_.push_back(change);
+      const DetectorChange change{f.t, k, run_->jet_names[static_cast<std::size_t>(k)], f.status[k],
+                                  previous_status_[k]};
       json event = eventBase("detector_status");
-      event.update(change);
+      event["t_s"] = change.t_s;
+      event["jet"] = change.jet;
+      event["jet_name"] = change.jet_name;
+      event["status"] = change.status;
+      event["previous"] = change.previous;
       hub_.publishEvent(std::move(event));
+      if (detector_log_.size() < FaultsSnapshot::kMaxDetectorLog) detector_log_.push_back(change);
       previous_status_[k] = f.status[k];
     }
   }
@@ -601,16 +549,7 @@ void SimulationHost::loop() {
         step_budget_ = 0;
         publishStatus();
         writeSummary();  // before the answer: a client reading summary.json next sees this step's state
-        const HostStatus st = status();
-        if (step_done_)
-          step_done_({{"id", step_id_},
-                      {"action", "step"},
-                      {"sim_time_s", st.sim_time_s},
-                      {"paused", st.paused},
-                      {"running", st.running()},
-                      {"speed", speedJson(st.speed)},
-                      {"run_id", st.run_id}},
-                     std::nullopt);
+        if (step_done_) step_done_(CommandResult{step_id_, false, status(), nullptr}, std::nullopt);
         step_done_ = nullptr;
       }
       continue;
@@ -639,7 +578,8 @@ void SimulationHost::loop() {
     }
     tickOnce();
   }
-  if (step_done_) step_done_(nullptr, ApiError{503, "shutting_down", "the server is stopping", ""});
+  const HostError stopping{HostError::Kind::Unavailable, "shutting_down", "the server is stopping", ""};
+  if (step_done_) step_done_(CommandResult{step_id_, false, {}, nullptr}, stopping);
   step_done_ = nullptr;
   // answer whatever is still queued so no client waits forever
   {
@@ -647,7 +587,7 @@ void SimulationHost::loop() {
     commands.swap(pending_);
   }
   for (Command& c : commands)
-    if (c.done) c.done(nullptr, ApiError{503, "shutting_down", "the server is stopping", ""});
+    if (c.done) c.done(CommandResult{c.id, false, {}, nullptr}, stopping);
   finishRun("server stopped");
 }
 

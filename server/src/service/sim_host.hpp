@@ -24,6 +24,7 @@
 
 #include "jetsim/render/live_renderer.hpp"
 #include "jetsim/scenario/scenario.hpp"
+#include "jetsim/signals/fault_event.hpp"
 #include "jetsim/telemetry/csv_log.hpp"
 #include "jetsim/telemetry/summary.hpp"
 #include "jetsim/session/session.hpp"
@@ -37,8 +38,8 @@ struct HostSettings {
   std::string runs_dir = "out/runs";  ///< each run gets runs_dir/<stamp>-<pid>-<n>-<scenario>/
   bool start_paused = false;
   double summary_period_s = 1.0;  ///< [s wall] how often summary.json is rewritten while a run goes on
-  /// Live rendering (GET /api/frame.*, /api/stream.mjpg). Off by default in the library (in-process tests
-  /// skip the GL cost); `jetsim serve` turns it on unless --no-render.
+  /// Live rendering (docs/server.md "Rendering"). Off by default in the library (in-process tests skip the
+  /// GL cost); `jetsim serve` turns it on unless --no-render.
   bool render = false;
   render::LiveSettings live = defaultLiveSettings();
   static render::LiveSettings defaultLiveSettings() {
@@ -69,10 +70,64 @@ struct HostStatus {
   bool survived = false;               ///< meaningful when finished
 };
 
+/// Why the simulation thread refused or could not finish a command. Transport-neutral: the API maps the kind
+/// to a status code (docs/server.md "Status codes").
+struct HostError {
+  enum class Kind {
+    Invalid,      ///< the command cannot be carried out as given (a scenario that does not build)
+    Conflict,     ///< the run's state forbids it (stepping a finished run)
+    Unavailable,  ///< the host is stopping
+  };
+  Kind kind = Kind::Invalid;
+  std::string code;     ///< machine-readable ("invalid_scenario", "run_finished", "shutting_down")
+  std::string message;  ///< for people
+  std::string field;    ///< the request key at fault, "" when none
+};
+
+/// What a completed control or load command reports (the API turns it into its answer).
+struct CommandResult {
+  std::uint64_t id = 0;
+  bool interrupted = false;            ///< a step cut short by a newer step request (`status` then unset)
+  HostStatus status;                   ///< after the command (and its steps)
+  std::shared_ptr<const RunInfo> run;  ///< load: the new run
+};
+
+/// One fault the host follows from its request (or the scenario's timeline) through its application to its
+/// detection (docs/server.md "Endpoints", the faults list). Not telemetry::FaultRecord, which is one entry of
+/// summary.json's fault timeline.
+struct TrackedFault {
+  enum class State { Scheduled, Pending, Applied, Dropped };
+  std::uint64_t id = 0;  ///< the command id (0 for the scenario's faults)
+  bool from_scenario = false;
+  signals::FaultEvent event;
+  std::optional<double> at_s;
+  State state = State::Scheduled;
+  std::chrono::steady_clock::time_point received;
+  std::optional<double> applied_t_s, apply_latency_ms;
+  telemetry::DetectionLatch detection;
+  std::string note;  ///< why it was dropped
+};
+
+/// A change of one jet's detector status.
+struct DetectorChange {
+  double t_s = 0.0;
+  Eigen::Index jet = 0;
+  std::string jet_name;
+  int status = 0, previous = 0;
+};
+
+/// The faults of the current run, with its detector log (a consistent snapshot).
+struct FaultsSnapshot {
+  std::shared_ptr<const RunInfo> run;
+  std::vector<TrackedFault> faults;
+  std::vector<DetectorChange> detector;  ///< at most kMaxDetectorLog, oldest first
+  static constexpr std::size_t kMaxDetectorLog = 10000;
+};
+
 class SimulationHost {
  public:
-  /// Result of a command that the simulation thread completes (`result` or `error`).
-  using Done = std::function<void(const nlohmann::json& result, const std::optional<ApiError>& error)>;
+  /// Called on the simulation thread once a control or load command is done (`result`, or `error`).
+  using Done = std::function<void(const CommandResult& result, const std::optional<HostError>& error)>;
 
   /// Builds the first session (throws InputError like session::Session) and its run directory.
   SimulationHost(const scenario::Scenario& initial, HostSettings settings);
@@ -98,15 +153,13 @@ class SimulationHost {
   // ---- snapshots (any thread) ----
   std::shared_ptr<const RunInfo> run() const;
   HostStatus status() const;
-  /// GET /api/faults: {"run_id", "faults": [...], "detector": [...]}
-  nlohmann::json faultsJson() const;
+  FaultsSnapshot faults() const;
   /// The current live renderer, nullptr when rendering is off (HostSettings::render or GL unavailable).
   std::shared_ptr<LiveView> live() const;
   bool renderEnabled() const { return static_cast<bool>(live()); }
 
  private:
   struct Command;
-  struct FaultRecord;
   void loop();
   void apply(Command& command);
   void buildSession(const scenario::Scenario& scenario, const std::string& reason);
@@ -114,7 +167,7 @@ class SimulationHost {
   void writeSummary();
   void tickOnce();
   void afterTick(std::chrono::steady_clock::time_point tick_start, std::int64_t tick_start_unix_us);
-  void pushFault(FaultRecord& record, std::chrono::steady_clock::time_point now);
+  void pushFault(TrackedFault& fault);
   void publishStatus();
   void buildRenderer(const session::Session& session, const scenario::Scenario& scenario, bool same_robot);
   std::uint64_t enqueue(Command command);
@@ -135,8 +188,8 @@ class SimulationHost {
   mutable std::mutex snapshot_mutex_;
   HostStatus status_;
   std::shared_ptr<const RunInfo> run_;
-  std::vector<FaultRecord> records_;
-  std::vector<nlohmann::json> detector_log_;
+  std::vector<TrackedFault> faults_;
+  std::vector<DetectorChange> detector_log_;
   std::shared_ptr<LiveView> live_;
   std::uint64_t live_generation_ = 0;
 
