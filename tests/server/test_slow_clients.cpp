@@ -2,7 +2,6 @@
 // stop /api/health from answering or the simulation from running, and its sockets are closed once their
 // header time is up; one connection over the limit gets 503 and is closed.
 #include <gtest/gtest.h>
-#include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -17,19 +16,6 @@ using namespace jetsim::test;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-int connectTo(unsigned short port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(port);
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (fd < 0 || ::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    if (fd >= 0) ::close(fd);
-    return -1;
-  }
-  return fd;
-}
 
 void sendText(int fd, const std::string& text) {
   (void)::send(fd, text.data(), text.size(), MSG_NOSIGNAL);
@@ -58,7 +44,7 @@ TEST(SlowClients, SlowlorisDoesNotStopTheService) {
   const unsigned short port = s.port();
   std::vector<int> sockets;
   for (int i = 0; i < 200; ++i) {
-    const int fd = connectTo(port);
+    const int fd = connectLoopback(port);
     ASSERT_GE(fd, 0) << "connection " << i;
     sendText(fd, "GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n");
     sockets.push_back(fd);
@@ -92,9 +78,9 @@ TEST(SlowClients, OneOverTheLimitGets503) {
   service::Service s(o);
   const unsigned short port = s.port();
   std::vector<int> idle;
-  for (int i = 0; i < 8; ++i) idle.push_back(connectTo(port));
+  for (int i = 0; i < 8; ++i) idle.push_back(connectLoopback(port));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // accepted before the next one
-  const int extra = connectTo(port);
+  const int extra = connectLoopback(port);
   ASSERT_GE(extra, 0);
   sendText(extra, "GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
   std::string answer;

@@ -160,9 +160,7 @@ HttpResult http(unsigned short port, const std::string& method, const std::strin
 
 // ---- raw sockets --------------------------------------------------------------------------------------
 
-namespace {
-
-int connectRaw(unsigned short port, int rcvbuf = 0) {
+int connectLoopback(unsigned short port, int rcvbuf) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   if (fd < 0) return -1;
   if (rcvbuf > 0) ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
@@ -177,6 +175,8 @@ int connectRaw(unsigned short port, int rcvbuf = 0) {
   return fd;
 }
 
+namespace {
+
 bool sendAll(int fd, const std::string& bytes) {
   std::size_t sent = 0;
   while (sent < bytes.size()) {
@@ -190,7 +190,7 @@ bool sendAll(int fd, const std::string& bytes) {
 }  // namespace
 
 std::string rawExchange(unsigned short port, const std::string& bytes, double timeout_s) {
-  const int fd = connectRaw(port);
+  const int fd = connectLoopback(port);
   if (fd < 0) return "";
   sendAll(fd, bytes);
   std::string answer;
@@ -263,7 +263,7 @@ std::string MultipartResult::Part::header(const std::string& name) const {
 
 MultipartResult getMultipart(unsigned short port, const std::string& target, std::size_t max_parts, double timeout_s) {
   MultipartResult r;
-  const int fd = connectRaw(port);
+  const int fd = connectLoopback(port);
   if (fd < 0) {
     r.error = "cannot connect";
     return r;
@@ -345,7 +345,7 @@ MultipartResult getMultipart(unsigned short port, const std::string& target, std
 }
 
 StalledWsClient::StalledWsClient(unsigned short port, const std::string& target) {
-  fd_ = connectRaw(port, 4096);
+  fd_ = connectLoopback(port, 4096);
   if (fd_ < 0) return;
   const std::string request = "GET " + target +
                               " HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"

@@ -1,7 +1,7 @@
 // Test clients for the service over loopback: HTTP (one request, or many on a keep-alive connection), a
-// WebSocket client that collects every message on its own thread, raw bytes over a socket (for malformed
-// requests) and a WebSocket client that completes the handshake and then never reads. Beast is confined to
-// client.cpp; this header shows plain types only.
+// WebSocket client that collects every message on its own thread, raw sockets and raw bytes over them (for
+// malformed requests and slow clients) and a WebSocket client that completes the handshake and then never
+// reads. Beast is confined to client.cpp; this header shows plain types only.
 #pragma once
 
 #include <chrono>
@@ -52,6 +52,10 @@ inline HttpResult post(unsigned short port, const std::string& target, const nlo
                        const Headers& headers = {}) {
   return http(port, "POST", target, body.dump(), headers);
 }
+
+/// A blocking TCP socket connected to 127.0.0.1:port, or -1 when the connection fails; `rcvbuf` > 0 sets its
+/// receive buffer (SO_RCVBUF) first. The caller closes it.
+int connectLoopback(unsigned short port, int rcvbuf = 0);
 
 /// Sends `bytes` as they are and returns everything the server answers until it closes or `timeout_s`.
 std::string rawExchange(unsigned short port, const std::string& bytes, double timeout_s = 5.0);
