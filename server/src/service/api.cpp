@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "jetsim/common/error.hpp"
 #include "jetsim/render/camera.hpp"
@@ -246,38 +247,15 @@ class MjpegStream final : public PartStream {
 
 }  // namespace
 
-Api::Api(SimulationHost& host, ApiSettings settings) : host_(host), settings_(std::move(settings)) {
-  worker_ = std::thread([this] { frameWorker(); });
-}
+Api::Api(SimulationHost& host, ApiSettings settings)
+    : host_(host), settings_(std::move(settings)), render_jobs_(settings_.max_queued_frames) {}
 
 Api::~Api() {
   stop();
 }
 
 void Api::stop() {
-  {
-    std::lock_guard<std::mutex> lock(jobs_mutex_);
-    if (jobs_stop_) return;
-    jobs_stop_ = true;
-  }
-  jobs_cv_.notify_all();
-  if (worker_.joinable()) worker_.join();
-}
-
-void Api::frameWorker() {
-  for (;;) {
-    std::function<void(bool)> job;
-    bool run = true;
-    {
-      std::unique_lock<std::mutex> lock(jobs_mutex_);
-      jobs_cv_.wait(lock, [&] { return jobs_stop_ || !jobs_.empty(); });
-      if (jobs_.empty()) return;
-      job = std::move(jobs_.front());
-      jobs_.pop_front();
-      run = !jobs_stop_;
-    }
-    job(run);
-  }
+  render_jobs_.stop();
 }
 
 void Api::frame(const HttpRequest& req, bool png, const Reply& reply) {
@@ -301,28 +279,30 @@ void Api::frame(const HttpRequest& req, bool png, const Reply& reply) {
   }
   std::shared_ptr<LiveView> view = host_.live();
   if (!view) return reply(error({503, "render_off", "rendering is off (the server was started with --no-render)", ""}));
-  auto job = [view, request, png, reply](bool run) {
-    if (!run) return reply(error({503, "shutting_down", "the server is stopping", ""}));
-    HttpReply r;
-    try {
-      const std::vector<std::uint8_t> bytes = view->renderer->renderNow(request);
-      r.body.assign(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-      r.content_type = png ? "image/png" : "image/jpeg";
-    } catch (const InputError& e) {
-      r = error({400, "invalid_value", e.what(), ""});
-    } catch (const std::exception& e) {
-      r = error({500, "render_failed", e.what(), ""});
+  auto done = [png, reply](RenderOutcome outcome) {
+    switch (outcome.kind) {
+      case RenderOutcome::Kind::Rendered: {
+        HttpReply r;
+        r.body.assign(reinterpret_cast<const char*>(outcome.image.data()), outcome.image.size());
+        r.content_type = png ? "image/png" : "image/jpeg";
+        return reply(std::move(r));
+      }
+      case RenderOutcome::Kind::InvalidRequest:
+        return reply(error({400, "invalid_value", outcome.message, ""}));
+      case RenderOutcome::Kind::Failed:
+        return reply(error({500, "render_failed", outcome.message, ""}));
+      case RenderOutcome::Kind::Stopped:
+        break;
     }
-    reply(std::move(r));
+    reply(error({503, "shutting_down", "the server is stopping", ""}));
   };
-  {
-    std::lock_guard<std::mutex> lock(jobs_mutex_);
-    if (jobs_stop_) return reply(error({503, "shutting_down", "the server is stopping", ""}));
-    if (jobs_.size() < settings_.max_queued_frames) {
-      jobs_.push_back(std::move(job));
-      jobs_cv_.notify_one();
+  switch (render_jobs_.submit(std::move(view), request, std::move(done))) {
+    case RenderJobs::Submitted::Queued:
       return;
-    }
+    case RenderJobs::Submitted::Stopped:
+      return reply(error({503, "shutting_down", "the server is stopping", ""}));
+    case RenderJobs::Submitted::Full:
+      break;
   }
   HttpReply busy = error({503, "busy", "too many frame requests are waiting; try again", ""});
   busy.headers.emplace_back("Retry-After", "1");

@@ -6,20 +6,18 @@
 
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "protocol.hpp"
+#include "render_jobs.hpp"
 #include "sim_host.hpp"
 
 namespace jetsim::service {
@@ -84,7 +82,7 @@ class Api {
   ~Api();
   Api(const Api&) = delete;
   Api& operator=(const Api&) = delete;
-  /// Stops the frame worker (waiting requests get 503). Before the network layer goes. Idempotent.
+  /// Stops the render jobs (waiting frame requests get 503). Before the network layer goes. Idempotent.
   void stop();
 
   /// Handles one request; `reply` is called exactly once (now, or later from the simulation thread).
@@ -122,19 +120,13 @@ class Api {
   void frame(const HttpRequest& request, bool png, const Reply& reply);
   HttpReply stream();
   nlohmann::json renderJson() const;
-  void frameWorker();
 
   SimulationHost& host_;
   ApiSettings settings_;
   mutable std::mutex stats_mutex_;
   NetworkStats stats_;
 
-  // on-demand frames: rendering blocks for tens of ms, so it happens on this worker, never the io thread
-  std::mutex jobs_mutex_;
-  std::condition_variable jobs_cv_;
-  std::deque<std::function<void(bool run)>> jobs_;  ///< run = false: the server stops, answer 503
-  bool jobs_stop_ = false;
-  std::thread worker_;
+  RenderJobs render_jobs_;  ///< on-demand frames, rendered off the io thread
   std::shared_ptr<std::atomic<int>> streams_ = std::make_shared<std::atomic<int>>(0);
 };
 
