@@ -51,7 +51,7 @@ Service::~Service() {
 
 void Service::stop() {
   if (host_) host_->stop();
-  if (api_) api_->stop();  // the frame worker's replies go through the network layer: stop it first
+  if (api_) api_->stop();  // the render worker's replies go through the network layer: stop it first
   if (server_) server_->stop();
 }
 
