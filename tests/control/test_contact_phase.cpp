@@ -104,7 +104,7 @@ TEST(ContactPhase, TaskColumnsMatchFiniteDifferencesOfTheMomentumRate) {
   st.r.wrench_feet_W[0] << 3.0, -2.0, 150.0, 1.0, -2.0, 0.5;
   st.r.wrench_feet_W[1] << -1.0, 4.0, 180.0, -1.5, 2.5, -0.3;
   control::FlightControllerSettings settings;
-  settings.contact_wrench_projection = false;  // Λ_c at exactly these wrenches (the sole tilt puts them off the rows)
+  settings.contact.contact_wrench_projection = false;  // Λ_c at exactly these wrenches (the sole tilt puts them off the rows)
   FlightController c(st.m, settings);
   ContactCommand contact;
   contact.both_feet = true;
@@ -157,9 +157,9 @@ TEST(ContactPhase, FeetCentringColumnsMatchFiniteDifferences) {
   for (const Eigen::Vector2d& w : {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(1.0, 0.0)}) {
     const bool one_sole = w[0] != w[1];
     control::FlightControllerSettings settings;
-    settings.weight_feet_centring = one_sole ? 0.0 : 200.0;  // off by default
-    settings.weight_feet_centring_one_sole_posture = one_sole ? 200.0 : 0.0;
-    settings.weight_feet_centring_landing_posture = 0.0;  // a one-sole posture must take its own weight
+    settings.landing.weight_feet_centring = one_sole ? 0.0 : 200.0;  // off by default
+    settings.landing.weight_feet_centring_one_sole_posture = one_sole ? 200.0 : 0.0;
+    settings.landing.weight_feet_centring_landing_posture = 0.0;  // a one-sole posture must take its own weight
     FlightController c(st.m, settings);
     ContactCommand contact;
     contact.landing = true;
@@ -197,7 +197,7 @@ TEST(ContactPhase, LandingPostureWidensTheJointLimitsAroundIt) {
   const int j = *st.m.jointIndex("torso_pitch");
   const double deg = M_PI / 180.0;
   control::FlightControllerSettings settings;
-  settings.landing_posture_limit_margin_deg = 2.0;
+  settings.landing.landing_posture_limit_margin_deg = 2.0;
   const model::Joint& joint = st.m.joints[static_cast<std::size_t>(j)];
   ASSERT_LT(joint.lower, -19.0 * deg);  // the model's range holds the posture, the §4.7 limit does not
   st.r.s[j] = -13.0 * deg;
@@ -216,7 +216,7 @@ TEST(ContactPhase, LandingPostureWidensTheJointLimitsAroundIt) {
   };
   const double lo_flight = -14.0 * deg, hi = 49.0 * deg;  // §4.7, torso pitch
   const double lo_posture = -19.0 * deg;
-  const double rate = settings.joint_velocity_max_radps, eps = settings.epsilon_s;
+  const double rate = settings.bounds.joint_velocity_max_radps, eps = settings.bounds.epsilon_s;
   for (bool contact_qp : {false, true}) {
     EXPECT_NEAR(lowerRate(false, contact_qp), control::tanhRateBounds(st.r.s[j], lo_flight, hi, rate, eps).lower,
                 1e-12);
@@ -293,15 +293,15 @@ TEST(ContactPhase, SettlingMovesTheWeightToTheFeetUntilTheJetsIdle) {
     FlightController c(st.m);
     for (int k = 0; k < 5; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
     for (int k = 0; k < K; ++k)
-      EXPECT_NEAR(st.out.thrust_rate_Nps[k], -c.settings().settle_thrust_decay_rate * 60.0, 1e-9);
+      EXPECT_NEAR(st.out.thrust_rate_Nps[k], -c.settings().settle.settle_thrust_decay_rate * 60.0, 1e-9);
     EXPECT_GT(c.contactSolution()[K + 2] + c.contactSolution()[K + 8], 0.0);  // the feet take the weight
   }
   control::FlightControllerSettings ramp;
-  ramp.settle_thrust_decay_rate = 0.0;
+  ramp.settle.settle_thrust_decay_rate = 0.0;
   FlightController c(st.m, ramp);
   for (int k = 0; k < 30; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
   EXPECT_GT(c.contactProblem().lb[K + 2], 0.0);
-  EXPECT_LE(c.contactProblem().lb[K + 2], c.settings().settle_rate_max + 1e-12);
+  EXPECT_LE(c.contactProblem().lb[K + 2], c.settings().settle.settle_rate_max + 1e-12);
   EXPECT_GE(c.contactSolution()[K + 2], c.contactProblem().lb[K + 2] - 1e-9);
   EXPECT_LT(c.contactSolution().head(K).sum(), 0.0);  // the jets throttle down
   st.r.thrust_N.setConstant(1.0);                     // at idle
@@ -321,13 +321,13 @@ TEST(ContactPhase, SettleDecayFloorEndsTheExponentialTail) {
   contact.settle = true;
   auto rates = [&](double T, double floor) {
     control::FlightControllerSettings s;
-    s.settle_thrust_decay_floor_Nps = floor;
+    s.settle.settle_thrust_decay_floor_Nps = floor;
     FlightController c(st.m, s);
     st.r.thrust_N.setConstant(T);
     for (int k = 0; k < 3; ++k) c.step(0.01 * k, st.r, st.status, st.ref, contact, st.out, st.diag);
     return Eigen::VectorXd(st.out.thrust_rate_Nps);
   };
-  const double r = control::FlightControllerSettings{}.settle_thrust_decay_rate;
+  const double r = control::FlightControllerSettings{}.settle.settle_thrust_decay_rate;
   const Eigen::VectorXd plain = rates(10.0, 0.0), floored = rates(10.0, 25.0), last = rates(0.1, 25.0);
   for (int k = 0; k < K; ++k) {
     EXPECT_NEAR(plain[k], -r * 10.0, 1e-9);  // without the floor: the exponential
@@ -356,7 +356,7 @@ TEST(ContactPhase, LandingStepsDoNotAllocate) {
   Standing st;
   for (Vec6& w : st.r.wrench_feet_W) w.setZero();
   control::FlightControllerSettings settings;
-  settings.weight_feet_centring = 200.0;
+  settings.landing.weight_feet_centring = 200.0;
   FlightController c(st.m, settings);
   ContactCommand contact;
   contact.landing = true;

@@ -64,14 +64,14 @@ struct Fixture {
 
 FlightControllerSettings wideBoundsSettings() {
   FlightControllerSettings s;
-  s.weight_momentum = 1e6;
-  s.thrust_rate_max_Nps = 1e6;
-  s.joint_velocity_max_radps = 1e4;
-  for (auto& l : s.joint_limits_deg) {
+  s.tasks.weight_momentum = 1e6;
+  s.bounds.thrust_rate_max_Nps = 1e6;
+  s.bounds.joint_velocity_max_radps = 1e4;
+  for (auto& l : s.bounds.joint_limits_deg) {
     l.lower_deg = -1e4;
     l.upper_deg = 1e4;
   }
-  s.thrust_max_N = Eigen::Vector4d::Constant(1e4);
+  s.bounds.thrust_max_N = Eigen::Vector4d::Constant(1e4);
   return s;
 }
 
@@ -80,17 +80,17 @@ FlightControllerSettings wideBoundsSettings() {
 TEST(FlightController, DefaultSettingsAreTheSpecNumbersAndValidate) {
   FlightControllerSettings s;
   EXPECT_NO_THROW(s.validate());
-  EXPECT_DOUBLE_EQ(s.K_D.x(), 2.0 * std::sqrt(15.0));
-  EXPECT_NEAR(s.joint_velocity_max_radps, 0.785398, 1e-6);
-  EXPECT_EQ(s.joint_limits_deg.size(), 23u);
+  EXPECT_DOUBLE_EQ(s.tasks.K_D.x(), 2.0 * std::sqrt(15.0));
+  EXPECT_NEAR(s.bounds.joint_velocity_max_radps, 0.785398, 1e-6);
+  EXPECT_EQ(s.bounds.joint_limits_deg.size(), 23u);
   FlightControllerSettings bad;
-  bad.weight_postural = -1.0;
+  bad.tasks.weight_postural = -1.0;
   EXPECT_THROW(bad.validate(), InputError);
   bad = {};
   bad.Ts = 0.0;
   EXPECT_THROW(bad.validate(), InputError);
   bad = {};
-  bad.joint_limits_deg[0].lower_deg = 100.0;
+  bad.bounds.joint_limits_deg[0].lower_deg = 100.0;
   EXPECT_THROW(bad.validate(), InputError);
 
   FlightController c(test::defaultRobot());

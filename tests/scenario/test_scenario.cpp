@@ -111,11 +111,11 @@ TEST(Scenario, ReadsEverySection) {
   EXPECT_TRUE(s.plant.world.ground);
   EXPECT_DOUBLE_EQ(s.controller.gravity, 9.8);
   EXPECT_EQ(s.detector.window, 10);
-  EXPECT_DOUBLE_EQ(s.controller.weight_momentum, 20.0);
-  EXPECT_DOUBLE_EQ(s.controller.K_P.z(), 12.0);
-  EXPECT_FALSE(s.controller.contact_wrench_projection);
-  EXPECT_DOUBLE_EQ(s.controller.contact_load_N, 5.0);
-  EXPECT_DOUBLE_EQ(s.controller.schedule.alpha, 5.0);
+  EXPECT_DOUBLE_EQ(s.controller.tasks.weight_momentum, 20.0);
+  EXPECT_DOUBLE_EQ(s.controller.tasks.K_P.z(), 12.0);
+  EXPECT_FALSE(s.controller.contact.contact_wrench_projection);
+  EXPECT_DOUBLE_EQ(s.controller.contact.contact_load_N, 5.0);
+  EXPECT_DOUBLE_EQ(s.controller.fault.schedule.alpha, 5.0);
 }
 
 TEST(ScenarioBadInput, UnknownFaultKindNamesFileAndKeyPath) {
@@ -188,7 +188,7 @@ TEST(ScenarioOverrides, SetValuesOfEveryType) {
   ASSERT_EQ(s.faults.size(), 1u);
   EXPECT_DOUBLE_EQ(s.faults[0].t, 3.0);
   EXPECT_EQ(s.faults[0].jet, 3);
-  EXPECT_DOUBLE_EQ(s.controller.K_P.y(), 2.0);
+  EXPECT_DOUBLE_EQ(s.controller.tasks.K_P.y(), 2.0);
   EXPECT_TRUE(s.plant.world.ground);
   EXPECT_EQ(s.seed, 42u);
   EXPECT_DOUBLE_EQ(s.plant.rpm.noise_std_rpm, 25.0);

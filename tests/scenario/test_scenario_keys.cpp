@@ -69,20 +69,20 @@ TEST(ScenarioKeys, ControllerSettingsOnceFixedInCodeAreSettable) {
                                       "controller.thrust_max_N=[150,150,220,220]",
                                       R"(controller.joint_limits_deg=[{"joint":"neck_pitch","lower_deg":-5,"upper_deg":5}])",
                                       "references.ground_box_max_m=[0.1,0.1,0.3]"});
-  EXPECT_EQ(s.controller.settle_epsilon_step, 0.1);
-  EXPECT_EQ(s.controller.contact_rate_deadzone, 1e-4);
-  EXPECT_EQ(s.controller.landing_leg_limit_scale, 0.8);
-  EXPECT_EQ(s.controller.left_sole_frame, "l_foot");
-  EXPECT_EQ(s.controller.contact.mu, 0.5);
+  EXPECT_EQ(s.controller.settle.settle_epsilon_step, 0.1);
+  EXPECT_EQ(s.controller.contact.contact_rate_deadzone, 1e-4);
+  EXPECT_EQ(s.controller.landing.landing_leg_limit_scale, 0.8);
+  EXPECT_EQ(s.controller.contact.left_sole_frame, "l_foot");
+  EXPECT_EQ(s.controller.contact.rows.mu, 0.5);
   EXPECT_EQ(s.plant.servo.contact.mu, 0.5);  // the balancing servo keeps the controller's rows
-  EXPECT_EQ(s.controller.contact.sides, 6);
+  EXPECT_EQ(s.controller.contact.rows.sides, 6);
   EXPECT_EQ(s.controller.qp.max_iterations, 50);
-  ASSERT_EQ(s.controller.K_s.size(), 3);
-  EXPECT_EQ(s.controller.K_s[2], 3.0);
-  ASSERT_EQ(s.controller.thrust_max_N.size(), 4);
-  ASSERT_EQ(s.controller.joint_limits_deg.size(), 1u);
-  EXPECT_EQ(s.controller.joint_limits_deg[0].joint, "neck_pitch");
-  EXPECT_EQ(s.controller.joint_limits_deg[0].upper_deg, 5.0);
+  ASSERT_EQ(s.controller.tasks.K_s.size(), 3);
+  EXPECT_EQ(s.controller.tasks.K_s[2], 3.0);
+  ASSERT_EQ(s.controller.bounds.thrust_max_N.size(), 4);
+  ASSERT_EQ(s.controller.bounds.joint_limits_deg.size(), 1u);
+  EXPECT_EQ(s.controller.bounds.joint_limits_deg[0].joint, "neck_pitch");
+  EXPECT_EQ(s.controller.bounds.joint_limits_deg[0].upper_deg, 5.0);
   EXPECT_EQ(s.references.ground_box_max_m.x(), 0.1);
   EXPECT_THAT(errorOf({"controller.K_s=[1,-2]"}), HasSubstr("controller.K_s[1]"));
   EXPECT_THAT(errorOf({R"(controller.joint_limits_deg=[{"joint":"x"}])"}),

@@ -160,7 +160,7 @@ TEST(SessionGround, TickDoesNotAllocateWhileLanding) {
 }
 
 // Settling after a touchdown, the command asks the plant's joint servo to let its integral leak; in the air and
-// before the take-off it does not; with controller.settle_joint_integral_leak=false it never does.
+// before the take-off it does not; with controller.settle.settle_joint_integral_leak=false it never does.
 TEST(SessionGround, SettlingLetsTheJointIntegralLeak) {
   for (const bool leak : {true, false}) {
     SCOPED_TRACE(leak ? "leak" : "no leak");

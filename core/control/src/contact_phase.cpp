@@ -33,7 +33,7 @@ void FlightController::updateFeet(bool jacobians) {
     if (jacobians) dyn_.frameJacobian(sole_frame_[i], J_F_[i]);
   }
   if (!contact_) return;
-  if (settings_.contact_wrench_from_measurement && settings_.contact_wrench_projection) projectOntoRows();
+  if (settings_.contact.contact_wrench_from_measurement && settings_.contact.contact_wrench_projection) projectOntoRows();
   const Vec3& p_G = dyn_.com();
   const auto& J_G = dyn_.comJacobian();
   Lambda_c_.setZero();
@@ -74,11 +74,11 @@ void FlightController::projectOntoRows() {
 void FlightController::solveContactPhase(const FlightReferences& ref, double W_mom, const ContactCommand& contact) {
   const FlightControllerSettings& s = settings_;
   buildContactMomentumRows(contact);
-  const bool shared = contact.settle && fault_at_contact_ && s.settle_share_after_fault;
+  const bool shared = contact.settle && fault_at_contact_ && s.settle.settle_share_after_fault;
   shared_settle_ = shared;
   const TaskInputs in{ref, W_mom, contact, task_Bw_, task_bw_, shared};
   addTasks(kContactTasks, problem_c_, layout_c_, in);
-  addRateBounds(problem_c_, layout_c_, s.hold_legs_in_contact, shared && s.settle_shared_holds_posture);
+  addRateBounds(problem_c_, layout_c_, s.contact.hold_legs_in_contact, shared && s.settle.settle_shared_holds_posture);
   addContactRateBounds(problem_c_, layout_c_, contact, shared);
   addContactRows(problem_c_, layout_c_);
   solveContact();
@@ -99,8 +99,8 @@ void FlightController::buildContactMomentumRows(const ContactCommand& contact) {
   task_bw_ = task_b_;
   if (contact.settle) {
     const double share = std::clamp(dyn_.jetMap().row(2).dot(T_) / (m_ * s.gravity), 0.0, 1.0);
-    const double w_a = std::sqrt(std::pow(share, s.settle_momentum_fade_power));
-    const double w_l = std::sqrt(s.settle_linear_weight_scale) * w_a;
+    const double w_a = std::sqrt(std::pow(share, s.settle.settle_momentum_fade_power));
+    const double w_l = std::sqrt(s.settle.settle_linear_weight_scale) * w_a;
     task_Bw_.topRows<3>() *= w_l;
     task_bw_.head<3>() *= w_l;
     task_Bw_.bottomRows<3>() *= w_a;
@@ -109,7 +109,7 @@ void FlightController::buildContactMomentumRows(const ContactCommand& contact) {
 }
 
 void FlightController::contactRateTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs&) {
-  P.H.diagonal().segment(L.f_c_dot, 12).array() += settings_.weight_contact_rate;
+  P.H.diagonal().segment(L.f_c_dot, 12).array() += settings_.contact.weight_contact_rate;
 }
 
 void FlightController::settleTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in) {
@@ -121,7 +121,7 @@ void FlightController::settleTask(qp::Problem& P, const DecisionLayout& L, const
 
 // Feet velocity J_F,s ṡ + J_F,b ν_b → 0.
 void FlightController::feetVelocityTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs&) {
-  const double w = settings_.weight_feet_velocity;
+  const double w = settings_.contact.weight_feet_velocity;
   for (int i = 0; i < 2; ++i) {
     const auto J_s = J_F_[i].rightCols(nj_);
     P.H.block(L.s_dot, L.s_dot, nj_, nj_).noalias() += w * (J_s.transpose() * J_s);
@@ -135,27 +135,27 @@ void FlightController::addContactRateBounds(qp::Problem& P, const DecisionLayout
                                             bool shared) {
   const FlightControllerSettings& s = settings_;
   const int off_f = L.f_c_dot;
-  P.lb.segment(off_f, 12).setConstant(-s.contact_rate_max);
-  P.ub.segment(off_f, 12).setConstant(s.contact_rate_max);
-  if (contact.takeoff && f_c_[2] > s.takeoff_force_threshold_N && f_c_[8] > s.takeoff_force_threshold_N) {
-    const double ub = (1.0 - 2.0 * std::tanh(eps_to_)) * s.contact_rate_max;
+  P.lb.segment(off_f, 12).setConstant(-s.contact.contact_rate_max);
+  P.ub.segment(off_f, 12).setConstant(s.contact.contact_rate_max);
+  if (contact.takeoff && f_c_[2] > s.contact.takeoff_force_threshold_N && f_c_[8] > s.contact.takeoff_force_threshold_N) {
+    const double ub = (1.0 - 2.0 * std::tanh(eps_to_)) * s.contact.contact_rate_max;
     P.ub[off_f + 2] = ub;
     P.ub[off_f + 8] = ub;
-    eps_to_ += s.takeoff_epsilon_step;
+    eps_to_ += s.contact.takeoff_epsilon_step;
   } else if (shared) {
     // Ṫ inside the tanh bounds only: the shared-settle terms choose the throttle-down
-  } else if (contact.settle && s.settle_thrust_decay_rate > 0.0) {
+  } else if (contact.settle && s.settle.settle_thrust_decay_rate > 0.0) {
     for (int k = 0; k < K_; ++k) {  // Ṫ = −max(r T, floor), not below 0 N, inside the tanh bounds
       const double decay =
-          std::min(std::max(s.settle_thrust_decay_rate * T_[k], s.settle_thrust_decay_floor_Nps), T_[k] / s.Ts);
+          std::min(std::max(s.settle.settle_thrust_decay_rate * T_[k], s.settle.settle_thrust_decay_floor_Nps), T_[k] / s.Ts);
       const double rate = std::clamp(-decay, P.lb[L.T_dot + k], P.ub[L.T_dot + k]);
       P.lb[L.T_dot + k] = P.ub[L.T_dot + k] = rate;
     }
-  } else if (contact.settle && T_.maxCoeff() > s.settle_idle_thrust_N) {
-    const double lb = std::min(2.0 * std::tanh(eps_land_) * s.contact_rate_max - s.contact_rate_max, s.settle_rate_max);
+  } else if (contact.settle && T_.maxCoeff() > s.settle.settle_idle_thrust_N) {
+    const double lb = std::min(2.0 * std::tanh(eps_land_) * s.contact.contact_rate_max - s.contact.contact_rate_max, s.settle.settle_rate_max);
     P.lb[off_f + 2] = lb;
     P.lb[off_f + 8] = lb;
-    eps_land_ += s.settle_epsilon_step;
+    eps_land_ += s.settle.settle_epsilon_step;
   }
 }
 
@@ -177,10 +177,10 @@ void FlightController::addContactRows(qp::Problem& P, const DecisionLayout& L) {
 void FlightController::addJetMomentDecay(qp::Problem& P, const DecisionLayout& L, int first_row, int rows) {
   const FlightControllerSettings& s = settings_;
   const auto A_w = dyn_.jetMap().middleRows(first_row, rows);
-  P.H.block(L.T_dot, L.T_dot, K_, K_).noalias() += s.weight_contact_jet_moment * (A_w.transpose() * A_w);
+  P.H.block(L.T_dot, L.T_dot, K_, K_).noalias() += s.contact.weight_contact_jet_moment * (A_w.transpose() * A_w);
   jet_moment_.head(rows).noalias() = A_w * T_;
   P.g.segment(L.T_dot, K_).noalias() +=
-      s.weight_contact_jet_moment * s.contact_jet_moment_gain * (A_w.transpose() * jet_moment_.head(rows));
+      s.contact.weight_contact_jet_moment * s.contact.contact_jet_moment_gain * (A_w.transpose() * jet_moment_.head(rows));
 }
 
 void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) {
@@ -200,7 +200,7 @@ void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) 
   const double a = s.Ts / (s.Ts + kSharedSettleRatioTimeConstant_s);
   settle_ratio_ += a * (ratio - settle_ratio_);
   settle_sigma_ =
-      std::clamp((s.settle_cop_ratio_hi - settle_ratio_) / (s.settle_cop_ratio_hi - s.settle_cop_ratio_lo), 0.0, 1.0);
+      std::clamp((s.settle.settle_cop_ratio_hi - settle_ratio_) / (s.settle.settle_cop_ratio_hi - s.settle.settle_cop_ratio_lo), 0.0, 1.0);
 
   // c: the mid-point of the soles' CoP-rectangle centres, also after a one-sole landing posture (a point under the
   // CoM asks the jets for no moment as the robot tips: docs/decisions/016-one-sole-landing-posture.md)
@@ -222,8 +222,8 @@ void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) 
   const auto B_xy = jet_moment_c_.topRows<2>();
   const auto L_s = jet_moment_c_rate_.block(0, 6, 2, nj_);
   const Eigen::Vector2d rest =
-      jet_moment_c_rate_.topLeftCorner<2, 6>() * nu_.head<6>() + s.settle_cop_gain * moment_error.head<2>();
-  const double w = s.weight_settle_cop;
+      jet_moment_c_rate_.topLeftCorner<2, 6>() * nu_.head<6>() + s.settle.settle_cop_gain * moment_error.head<2>();
+  const double w = s.settle.weight_settle_cop;
   const int off_T = L.T_dot, off_s = L.s_dot;
   H.block(off_T, off_T, K_, K_).noalias() += w * (B_xy.transpose() * B_xy);
   H.block(off_T, off_s, K_, nj_).noalias() += w * (B_xy.transpose() * L_s);
@@ -235,16 +235,16 @@ void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) 
   addJetMomentDecay(P, L, 5, 1);
   // the jets' vertical force decays at σ r
   const auto e_z = A.row(2);
-  H.block(off_T, off_T, K_, K_).noalias() += s.weight_settle_decay * (e_z.transpose() * e_z);
+  H.block(off_T, off_T, K_, K_).noalias() += s.settle.weight_settle_decay * (e_z.transpose() * e_z);
   g.segment(off_T, K_).noalias() +=
-      (s.weight_settle_decay * settle_sigma_ * s.settle_thrust_decay_rate * e_z.dot(T_)) * e_z.transpose();
+      (s.settle.weight_settle_decay * settle_sigma_ * s.settle.settle_thrust_decay_rate * e_z.dot(T_)) * e_z.transpose();
 }
 
 void FlightController::solveContact() {
   solveKeepingLast(solver_c_, problem_c_, warm_c_, u_c_);
   for (int i = 0; i < 12; ++i) {  // f̂_c ← f̂_c + Ts ḟ_c* (dead zone on the rate): the planned next wrench
     const double rate = u_c_[layout_c_.f_c_dot + i];
-    if (std::abs(rate) > settings_.contact_rate_deadzone) f_c_[i] += settings_.Ts * rate;
+    if (std::abs(rate) > settings_.contact.contact_rate_deadzone) f_c_[i] += settings_.Ts * rate;
   }
   // over the loaded feet (a foot off the ground has no contact wrench to check); 0 when none is loaded
   row_violation_ = 0.0;
@@ -261,7 +261,7 @@ void FlightController::solveContact() {
 void FlightController::feetLevellingTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in) {
   const double scale = in.contact.feet_level;
   if (!(scale > 0.0)) return;
-  const double w = scale * settings_.weight_feet_level;
+  const double w = scale * settings_.landing.weight_feet_level;
   Eigen::MatrixXd& H = P.H;
   Eigen::VectorXd& g = P.g;
   const int off_s = L.s_dot;
@@ -270,7 +270,7 @@ void FlightController::feetLevellingTask(qp::Problem& P, const DecisionLayout& L
     const Vec3 z_F = X_F_[i].R.col(2);
     const Vec3 phi = z_F.cross(Vec3::UnitZ());
     const auto J_s = J_F_[i].block(3, 6, 2, nj_);
-    const Eigen::Vector2d target = settings_.feet_level_gain * phi.head<2>();
+    const Eigen::Vector2d target = settings_.landing.feet_level_gain * phi.head<2>();
     const Eigen::Vector2d offset = J_F_[i].block<2, 6>(3, 0) * nu_.head<6>() - target;
     H.block(off_s, off_s, nj_, nj_).noalias() += w * (J_s.transpose() * J_s);
     g.segment(off_s, nj_).noalias() += w * (J_s.transpose() * offset);
@@ -279,15 +279,15 @@ void FlightController::feetLevellingTask(qp::Problem& P, const DecisionLayout& L
   Eigen::RowVectorXd& dz_s = level_dz_;
   dz_s = J_F_[0].block(2, 6, 1, nj_) - J_F_[1].block(2, 6, 1, nj_);
   const double dz_offset = (J_F_[0].block<1, 6>(2, 0) - J_F_[1].block<1, 6>(2, 0)).dot(nu_.head<6>()) +
-                           settings_.feet_level_gain * (X_F_[0].p.z() - X_F_[1].p.z());
+                           settings_.landing.feet_level_gain * (X_F_[0].p.z() - X_F_[1].p.z());
   H.block(off_s, off_s, nj_, nj_).noalias() += w * (dz_s.transpose() * dz_s);
   g.segment(off_s, nj_).noalias() += (w * dz_offset) * dz_s.transpose();
 
   const bool one_sole = std::abs(com_sole_weights_[0] - com_sole_weights_[1]) > 1e-9;
-  const double w_c = scale * (!landing_posture_ ? settings_.weight_feet_centring
-                              : one_sole        ? settings_.weight_feet_centring_one_sole_posture
-                                                : settings_.weight_feet_centring_landing_posture);
-  addCentring(P, L, w_c, settings_.feet_centring_gain);
+  const double w_c = scale * (!landing_posture_ ? settings_.landing.weight_feet_centring
+                              : one_sole        ? settings_.landing.weight_feet_centring_one_sole_posture
+                                                : settings_.landing.weight_feet_centring_landing_posture);
+  addCentring(P, L, w_c, settings_.landing.feet_centring_gain);
 }
 
 void FlightController::addCentring(qp::Problem& P, const DecisionLayout& L, double w, double k) {

@@ -73,7 +73,7 @@ std::vector<JointLimitDeg> specJointLimitsDeg() {
   return limits;
 }
 
-void FlightControllerSettings::validate() const {
+void TaskSettings::validate() const {
   requirePositive(K_P, "K_P");
   requirePositive(K_D, "K_D");
   requirePositive(K_O, "K_O");
@@ -86,6 +86,9 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(weight_joint_velocity, "weight_joint_velocity");
   requireNonNegative(weight_thrust_rate, "weight_thrust_rate");
   requirePositive(hessian_regularization, "hessian_regularization");
+}
+
+void BoundSettings::validate() const {
   requirePositive(thrust_rate_max_Nps, "thrust_rate_max_Nps");
   requirePositive(joint_velocity_max_radps, "joint_velocity_max_radps");
   requirePositive(epsilon_T, "epsilon_T");
@@ -95,17 +98,29 @@ void FlightControllerSettings::validate() const {
       throwInputError(kWhere, "joint_limits_deg[" + l.joint + "]: expected finite lower <= upper");
   }
   for (Eigen::Index k = 0; k < thrust_max_N.size(); ++k) requirePositive(thrust_max_N[k], "thrust_max_N");
+}
+
+void FaultScheduleSettings::validate() const {
   requirePositive(schedule.alpha, "schedule.alpha");
   requirePositive(schedule.ramp_s, "schedule.ramp_s");
   requireNonNegative(schedule.hold_s, "schedule.hold_s");
   requireNonNegative(thrust_bound_decay_rate, "thrust_bound_decay_rate");
+}
+
+void ContactPhaseSettings::validate() const {
   requireNonNegative(weight_feet_velocity, "weight_feet_velocity");
   requireNonNegative(weight_contact_rate, "weight_contact_rate");
   requirePositive(contact_rate_max, "contact_rate_max");
   requireNonNegative(takeoff_epsilon_step, "takeoff_epsilon_step");
   requireNonNegative(takeoff_force_threshold_N, "takeoff_force_threshold_N");
   requireNonNegative(contact_rate_deadzone, "contact_rate_deadzone");
-  contact.validate();
+  rows.validate();
+  requireNonNegative(weight_contact_jet_moment, "weight_contact_jet_moment");
+  requireNonNegative(contact_jet_moment_gain, "contact_jet_moment_gain");
+  requireNonNegative(contact_load_N, "contact_load_N");
+}
+
+void SettleSettings::validate() const {
   requireNonNegative(settle_epsilon_step, "settle_epsilon_step");
   requireNonNegative(settle_idle_thrust_N, "settle_idle_thrust_N");
   requireNonNegative(settle_rate_max, "settle_rate_max");
@@ -113,8 +128,15 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(settle_thrust_decay_floor_Nps, "settle_thrust_decay_floor_Nps");
   requireNonNegative(settle_momentum_fade_power, "settle_momentum_fade_power");
   requireNonNegative(settle_linear_weight_scale, "settle_linear_weight_scale");
-  requireNonNegative(weight_contact_jet_moment, "weight_contact_jet_moment");
-  requireNonNegative(contact_jet_moment_gain, "contact_jet_moment_gain");
+  requireNonNegative(weight_settle_cop, "weight_settle_cop");
+  requireNonNegative(settle_cop_gain, "settle_cop_gain");
+  requireNonNegative(weight_settle_decay, "weight_settle_decay");
+  requireNonNegative(settle_cop_ratio_lo, "settle_cop_ratio_lo");
+  if (!(settle_cop_ratio_hi > settle_cop_ratio_lo))
+    throwInputError(kWhere, "settle_cop_ratio_hi must exceed settle_cop_ratio_lo");
+}
+
+void LandingSettings::validate() const {
   requireNonNegative(weight_feet_level, "weight_feet_level");
   requireNonNegative(feet_level_gain, "feet_level_gain");
   requireNonNegative(weight_feet_centring, "weight_feet_centring");
@@ -122,15 +144,17 @@ void FlightControllerSettings::validate() const {
   requireNonNegative(weight_feet_centring_one_sole_posture, "weight_feet_centring_one_sole_posture");
   requireNonNegative(landing_posture_limit_margin_deg, "landing_posture_limit_margin_deg");
   requireNonNegative(feet_centring_gain, "feet_centring_gain");
-  requireNonNegative(weight_settle_cop, "weight_settle_cop");
-  requireNonNegative(settle_cop_gain, "settle_cop_gain");
-  requireNonNegative(weight_settle_decay, "weight_settle_decay");
-  requireNonNegative(contact_load_N, "contact_load_N");
-  requireNonNegative(settle_cop_ratio_lo, "settle_cop_ratio_lo");
-  if (!(settle_cop_ratio_hi > settle_cop_ratio_lo))
-    throwInputError(kWhere, "settle_cop_ratio_hi must exceed settle_cop_ratio_lo");
   if (!(landing_leg_limit_scale > 0.0 && landing_leg_limit_scale <= 1.0))
     throwInputError(kWhere, "landing_leg_limit_scale: expected a fraction in (0, 1]");
+}
+
+void FlightControllerSettings::validate() const {
+  tasks.validate();
+  bounds.validate();
+  fault.validate();
+  contact.validate();
+  settle.validate();
+  landing.validate();
   requirePositive(Ts, "Ts");
   requirePositive(gravity, "gravity");
   qp.validate();
@@ -146,20 +170,20 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
       n_(K_ + nj_),
       dyn_(model, settings.gravity),
       solver_(settings.qp),
-      contact_rows_(settings.contact),
+      contact_rows_(settings.contact.rows),
       solver_c_(settings.qp) {
   settings_.validate();
   if (K_ == 0) throwInputError("FlightController", "model '" + model.name + "' has no jets");
   m_ = dyn_.totalMass();
-  settings_.schedule.nominal = settings_.weight_momentum;
+  settings_.fault.schedule.nominal = settings_.tasks.weight_momentum;
 
-  K_s_ = settings_.K_s.size() == 0 ? defaultPosturalGain(nj_) : settings_.K_s;
+  K_s_ = settings_.tasks.K_s.size() == 0 ? defaultPosturalGain(nj_) : settings_.tasks.K_s;
   if (K_s_.size() != nj_) throwInputError(kWhere, "K_s has the wrong size (expected one gain per joint)");
-  if (settings_.thrust_max_N.size() == 0) {
+  if (settings_.bounds.thrust_max_N.size() == 0) {
     T_max_.resize(K_);
     for (int k = 0; k < K_; ++k) T_max_[k] = model.jets[static_cast<std::size_t>(k)].max_thrust_N;
   } else {
-    T_max_ = settings_.thrust_max_N;
+    T_max_ = settings_.bounds.thrust_max_N;
   }
   if (T_max_.size() != K_ || !(T_max_.array() > 0.0).all())
     throwInputError(kWhere, "thrust_max_N: expected one positive T_max per jet");
@@ -179,8 +203,8 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   u_ = Eigen::VectorXd::Zero(n_);
 
   // contact phase: u = (Ṫ, ḟ_c (left 6, right 6), ṡ), friction/CoP rows on both feet
-  if (auto l = model.frameIndex(settings_.left_sole_frame)) sole_frame_[0] = *l;
-  if (auto r = model.frameIndex(settings_.right_sole_frame)) sole_frame_[1] = *r;
+  if (auto l = model.frameIndex(settings_.contact.left_sole_frame)) sole_frame_[0] = *l;
+  if (auto r = model.frameIndex(settings_.contact.right_sole_frame)) sole_frame_[1] = *r;
   nc_ = K_ + 12 + nj_;
   const int rows = 2 * contact_rows_.rows();
   problem_c_.resize(nc_, rows);
@@ -222,8 +246,8 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
     const model::Joint& joint = model_.joints[static_cast<std::size_t>(j)];
     if (!holds_sole_[j] || !(joint.lower > -1e100 && joint.upper < 1e100)) continue;
     const double mid = 0.5 * (joint.lower + joint.upper), half = 0.5 * (joint.upper - joint.lower);
-    s_min_land_[j] = std::min(s_min_[j], mid - settings_.landing_leg_limit_scale * half);
-    s_max_land_[j] = std::max(s_max_[j], mid + settings_.landing_leg_limit_scale * half);
+    s_min_land_[j] = std::min(s_min_[j], mid - settings_.landing.landing_leg_limit_scale * half);
+    s_max_land_[j] = std::max(s_max_[j], mid + settings_.landing.landing_leg_limit_scale * half);
   }
 }
 
@@ -233,7 +257,7 @@ void FlightController::initJointLimits() {
   for (int j = 0; j < nj_; ++j) {
     const model::Joint& joint = model_.joints[static_cast<std::size_t>(j)];
     bool found = false;
-    for (const JointLimitDeg& l : settings_.joint_limits_deg) {
+    for (const JointLimitDeg& l : settings_.bounds.joint_limits_deg) {
       if (l.joint != joint.name) continue;
       s_min_[j] = l.lower_deg * kDegToRad;
       s_max_[j] = l.upper_deg * kDegToRad;
@@ -305,8 +329,8 @@ void FlightController::checkInputs(const signals::SensorReadings& readings, cons
       references.s_d.size() != nj_)
     throwInputError("FlightController::step", "readings, jet_status or references have the wrong size");
   if ((contact.both_feet || contact.feet_level > 0.0) && !hasFeet())
-    throwInputError("FlightController::step", "the model has no sole frames '" + settings_.left_sole_frame + "' and '" +
-                                                  settings_.right_sole_frame + "' for the contact phase");
+    throwInputError("FlightController::step", "the model has no sole frames '" + settings_.contact.left_sole_frame + "' and '" +
+                                                  settings_.contact.right_sole_frame + "' for the contact phase");
   if (!convexWeights(contact.com_sole_weights))  // (the check alone: no message built in the loop)
     requireConvexWeights("FlightController::step: ContactCommand", "com_sole_weights", contact.com_sole_weights);
 }
@@ -316,7 +340,7 @@ void FlightController::updateJointRanges(const FlightReferences& references, con
   landing_ = contact.landing;
   landing_posture_ = contact.landing_posture;
   com_sole_weights_ = contact.com_sole_weights;
-  const double posture_margin = settings_.landing_posture_limit_margin_deg * kDegToRad;
+  const double posture_margin = settings_.landing.landing_posture_limit_margin_deg * kDegToRad;
   for (int j = 0; j < nj_; ++j) {
     s_lo_[j] = landing_ ? s_min_land_[j] : s_min_[j];
     s_hi_[j] = landing_ ? s_max_land_[j] : s_max_[j];
@@ -334,8 +358,8 @@ void FlightController::updateContact(const signals::SensorReadings& readings, co
   contact_ = contact.both_feet;
   if (contact_ && !was_in_contact_) {  // contact begins: f̂_c from the measured vertical forces (§4.11)
     f_c_.setZero();
-    f_c_[2] = std::max(readings.wrench_feet_W[signals::kLeftFoot][2], settings_.contact.fz_min_N);
-    f_c_[8] = std::max(readings.wrench_feet_W[signals::kRightFoot][2], settings_.contact.fz_min_N);
+    f_c_[2] = std::max(readings.wrench_feet_W[signals::kLeftFoot][2], settings_.contact.rows.fz_min_N);
+    f_c_[8] = std::max(readings.wrench_feet_W[signals::kRightFoot][2], settings_.contact.rows.fz_min_N);
     warm_c_ = false;
     eps_to_ = eps_land_ = 0.0;
     // the shared settle is for a jet lost before this contact, not for an alarm raised later on the ground
@@ -346,13 +370,13 @@ void FlightController::updateContact(const signals::SensorReadings& readings, co
     eps_to_ = eps_land_ = settle_ratio_ = 0.0;
     shared_settle_ = false;
   }
-  if (contact_ && settings_.contact_wrench_from_measurement) {
+  if (contact_ && settings_.contact.contact_wrench_from_measurement) {
     f_c_.head<6>() = readings.wrench_feet_W[signals::kLeftFoot];
     f_c_.tail<6>() = readings.wrench_feet_W[signals::kRightFoot];
   }
   f_meas_.head<6>() = readings.wrench_feet_W[signals::kLeftFoot];
   f_meas_.tail<6>() = readings.wrench_feet_W[signals::kRightFoot];
-  for (int i = 0; i < 2; ++i) foot_loaded_[i] = f_meas_[6 * i + 2] > settings_.contact_load_N;
+  for (int i = 0; i < 2; ++i) foot_loaded_[i] = f_meas_[6 * i + 2] > settings_.contact.contact_load_N;
 }
 
 /// The flight QP: its tasks, the rate bounds, the solve (§4.5–§4.9).
@@ -370,13 +394,13 @@ void FlightController::writeCommand(const ContactCommand& contact, signals::Actu
   out.thrust_rate_Nps = u.segment(L.T_dot, K_);
   out.joint_velocity = u.segment(L.s_dot, nj_);
   // standing after a landing, the joint servo's integral leaks (sim/joint_servo.hpp)
-  out.joint_integral_leak = contact_ && contact.settle && settings_.settle_joint_integral_leak;
+  out.joint_integral_leak = contact_ && contact.settle && settings_.settle.settle_joint_integral_leak;
   // the feet wrenches planned for this step (f̂_c + Ts ḟ_c*), for the plant's balancing servo
   out.contact_wrench_planned = contact_;
   if (contact_) out.contact_wrench_W = f_c_;
   // ... and may balance the feet wrenches itself while standing: not during the take-off (the ground forces
   // go to zero and the soles scuff the ground after the lift-off) and not while sharing the load after a failure
-  out.joint_balancing = contact_ && !contact.takeoff && !(fault_at_contact_ && settings_.settle_share_after_fault);
+  out.joint_balancing = contact_ && !contact.takeoff && !(fault_at_contact_ && settings_.settle.settle_share_after_fault);
 }
 
 void FlightController::readState(const signals::SensorReadings& readings) {
@@ -396,9 +420,9 @@ void FlightController::buildLinearMomentumTask(const FlightReferences& ref) {
   const auto& A = dyn_.jetMap();
   const auto& Lambda = dyn_.jetMapDerivative();
   const auto& J_CMM = dyn_.centroidalMomentumMatrix();
-  const Vec3& K_P = settings_.K_P;
-  const Vec3& K_D = settings_.K_D;
-  const Vec3 K_tilde = K_P + K_D + Vec3::Constant(1.0 / settings_.K_O);
+  const Vec3& K_P = settings_.tasks.K_P;
+  const Vec3& K_D = settings_.tasks.K_D;
+  const Vec3 K_tilde = K_P + K_D + Vec3::Constant(1.0 / settings_.tasks.K_O);
 
   const Vec3 l_d = m_ * ref.p_d_dot;
   const Vec3 l_d_dot = m_ * ref.p_d_ddot;
@@ -434,8 +458,8 @@ void FlightController::buildAttitudeTask(const FlightReferences& ref) {
   const Mat3 E = ref.R_d.transpose() * R_B;
   const Vec3 psi = skv(E);
   const Vec3 psi_dot = skv(E * skew(w) - skew(ref.omega_d) * E);
-  const Mat3 c0_I0inv = settings_.c0.asDiagonal() * I0_inv_;
-  const Mat3 c1_I0inv = settings_.c1.asDiagonal() * I0_inv_;
+  const Mat3 c0_I0inv = settings_.tasks.c0.asDiagonal() * I0_inv_;
+  const Mat3 c1_I0inv = settings_.tasks.c1.asDiagonal() * I0_inv_;
   bL_ddot_star_ = -psi_dot - (Mat3::Identity() + c0_I0inv) * bL_dot - c0_I0inv * psi - c1_I0inv * (bL - bL_d);
 
   const Vec3 w_dot = I0_inv_ * bL_dot;
@@ -458,14 +482,14 @@ void FlightController::buildAttitudeTask(const FlightReferences& ref) {
 // §4.8: the fault timer is used, then incremented; the faulty jets' bounds use the incremented timer.
 double FlightController::updateFaultSchedule(const Eigen::VectorXi& jet_status) {
   const bool any_fault = (jet_status.array() != 0).any();
-  double W_mom = settings_.weight_momentum;
+  double W_mom = settings_.tasks.weight_momentum;
   if (any_fault) {
-    W_mom = settings_.schedule.weight(true, tau_f_);
+    W_mom = settings_.fault.schedule.weight(true, tau_f_);
     tau_f_ += settings_.Ts;
   }
   for (int k = 0; k < K_; ++k) {
     T_max_eff_[k] =
-        jet_status[k] != 0 ? decayedThrustBound(T_max_[k], tau_f_, settings_.thrust_bound_decay_rate) : T_max_[k];
+        jet_status[k] != 0 ? decayedThrustBound(T_max_[k], tau_f_, settings_.fault.thrust_bound_decay_rate) : T_max_[k];
   }
   return W_mom;
 }

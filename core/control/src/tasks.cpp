@@ -56,7 +56,7 @@ void FlightController::momentumTask(qp::Problem& P, const DecisionLayout&, const
 
 // The consistency of the frozen inertia: ᵇJ_H ṡ + (ᵇI_c − I_0) ω → 0.
 void FlightController::consistencyTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs&) {
-  const double w = settings_.weight_consistency;
+  const double w = settings_.tasks.weight_consistency;
   const Mat3 bR_w = q_.R_WB.transpose();
   const Mat3 bI_c = bR_w * dyn_.lockedCentroidalInertia() * q_.R_WB;
   const Vec3 inertia_mismatch = (bI_c - I0_) * omega_body_;
@@ -67,12 +67,12 @@ void FlightController::consistencyTask(qp::Problem& P, const DecisionLayout& L, 
 // Postural ṡ → −K_s (s − s_d), with the joint-velocity regularisation on the same diagonal.
 void FlightController::posturalTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in) {
   const FlightControllerSettings& s = settings_;
-  P.H.diagonal().segment(L.s_dot, nj_).array() += s.weight_postural + s.weight_joint_velocity;
-  P.g.segment(L.s_dot, nj_).array() += s.weight_postural * K_s_.array() * (q_.s - in.ref.s_d).array();
+  P.H.diagonal().segment(L.s_dot, nj_).array() += s.tasks.weight_postural + s.tasks.weight_joint_velocity;
+  P.g.segment(L.s_dot, nj_).array() += s.tasks.weight_postural * K_s_.array() * (q_.s - in.ref.s_d).array();
 }
 
 void FlightController::thrustRateTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs&) {
-  P.H.diagonal().segment(L.T_dot, K_).array() += settings_.weight_thrust_rate;
+  P.H.diagonal().segment(L.T_dot, K_).array() += settings_.tasks.weight_thrust_rate;
 }
 
 // §4.6: H ← ½(H + Hᵀ) + ε𝟙.
@@ -85,7 +85,7 @@ void FlightController::symmetriseTask(qp::Problem& P, const DecisionLayout&, con
       H(i, j) = mean;
       H(j, i) = mean;
     }
-    H(i, i) += settings_.hessian_regularization;
+    H(i, i) += settings_.tasks.hessian_regularization;
   }
 }
 
@@ -93,12 +93,12 @@ void FlightController::symmetriseTask(qp::Problem& P, const DecisionLayout&, con
 void FlightController::addRateBounds(qp::Problem& P, const DecisionLayout& L, bool hold_legs, bool hold_all) const {
   const FlightControllerSettings& s = settings_;
   for (int k = 0; k < K_; ++k) {
-    const RateBounds b = tanhRateBounds(T_[k], 0.0, T_max_eff_[k], s.thrust_rate_max_Nps, s.epsilon_T);
+    const RateBounds b = tanhRateBounds(T_[k], 0.0, T_max_eff_[k], s.bounds.thrust_rate_max_Nps, s.bounds.epsilon_T);
     P.lb[L.T_dot + k] = b.lower;
     P.ub[L.T_dot + k] = b.upper;
   }
   for (int j = 0; j < nj_; ++j) {
-    const RateBounds b = tanhRateBounds(q_.s[j], s_lo_[j], s_hi_[j], s.joint_velocity_max_radps, s.epsilon_s);
+    const RateBounds b = tanhRateBounds(q_.s[j], s_lo_[j], s_hi_[j], s.bounds.joint_velocity_max_radps, s.bounds.epsilon_s);
     const bool hold = (hold_legs && holds_sole_[j] != 0) || hold_all;
     P.lb[L.s_dot + j] = hold ? 0.0 : b.lower;
     P.ub[L.s_dot + j] = hold ? 0.0 : b.upper;

@@ -362,7 +362,7 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   if (doc.contains("controller")) {
     readSection(r, doc["controller"], "controller", sc);
     if (doc["controller"].contains("joint_limits_deg"))
-      readJointLimits(r, doc["controller"]["joint_limits_deg"], sc.controller.joint_limits_deg);
+      readJointLimits(r, doc["controller"]["joint_limits_deg"], sc.controller.bounds.joint_limits_deg);
   }
   if (doc.contains("maneuvers")) readManeuvers(r, doc["maneuvers"], sc);
   if (doc.contains("references")) readReferences(r, doc["references"], base_dir, sc);
@@ -375,7 +375,7 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   sc.detector.Ts = Ts;
   sc.controller.Ts = Ts;
   sc.controller.gravity = sc.plant.world.gravity;
-  sc.plant.servo.contact = sc.controller.contact;  // the balancing servo keeps the controller's sole rows
+  sc.plant.servo.contact = sc.controller.contact.rows;  // the balancing servo keeps the controller's sole rows
   sc.references.Ts = Ts;
   r.validated(sc.references, "references");
   r.validated(sc.plant.world, "world");

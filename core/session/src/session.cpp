@@ -251,7 +251,7 @@ void Session::estimateGround(double t) {
   frame_.row_violation_meas = 0.0;
   bool loaded = false;
   for (int i = 0; i < 2; ++i)
-    if (readings_.wrench_feet_W[i][2] > scenario_.controller.contact_load_N) {  // the controller's loaded foot
+    if (readings_.wrench_feet_W[i][2] > scenario_.controller.contact.contact_load_N) {  // the controller's loaded foot
       const double v = controller_->contactConstraints().worstViolation(e.X_sole[i].R, readings_.wrench_feet_W[i]);
       frame_.row_violation_meas = loaded ? std::max(frame_.row_violation_meas, v) : v;
       loaded = true;

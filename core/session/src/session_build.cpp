@@ -176,8 +176,8 @@ control::ReferenceGeneratorSettings Session::resolveReferences(const Configurati
     r.pitch_rad = f.rpy_rad[1];
     r.com_sole_weights = f.landing_com_sole_weights;
     if (!f.landing_soles.empty()) {  // the weights are (left, right) for the controller
-      const std::string& left = scenario_.controller.left_sole_frame;
-      const std::string& right = scenario_.controller.right_sole_frame;
+      const std::string& left = scenario_.controller.contact.left_sole_frame;
+      const std::string& right = scenario_.controller.contact.right_sole_frame;
       if (f.landing_soles[0] == right && f.landing_soles[1] == left) {
         r.com_sole_weights = f.landing_com_sole_weights.reverse();
       } else if (f.landing_soles[0] != left || f.landing_soles[1] != right) {

@@ -47,7 +47,8 @@ struct JointLimitDeg {
 /// The §4.7 table of scaled controller joint limits [deg] (torso ×0.7, arms ×0.8, legs ×0.2).
 std::vector<JointLimitDeg> specJointLimitsDeg();
 
-struct FlightControllerSettings {
+/// The flight QP's tasks and weights: linear momentum (§4.2), attitude (§4.4), postural and the weights (§4.6).
+struct TaskSettings {
   // ---- linear momentum task (§4.2) -----------------------------------------------------------------
   Vec3 K_P = Vec3::Constant(15.0);                   ///< [1/s] gain on m(p_G − p_d) (per axis)
   Vec3 K_D = Vec3::Constant(2.0 * std::sqrt(15.0));  ///< 2√K_P
@@ -66,7 +67,11 @@ struct FlightControllerSettings {
   double weight_joint_velocity = 10.0;
   double weight_thrust_rate = 0.01;  ///< every jet (arms and chest alike)
   double hessian_regularization = 1e-4;
-  // ---- bounds (§4.7) -------------------------------------------------------------------------------
+  void validate() const;
+};
+
+/// The rate bounds (§4.7).
+struct BoundSettings {
   double thrust_rate_max_Nps = 100.0;                  ///< Ṫ_max [N/s]
   double joint_velocity_max_radps = 45.0 * kDegToRad;  ///< ṡ_max [rad/s]
   double epsilon_T = 2.0;                              ///< [1/N]
@@ -76,12 +81,20 @@ struct FlightControllerSettings {
   std::vector<JointLimitDeg> joint_limits_deg = specJointLimitsDeg();
   /// T_max [N] per jet; empty = the model's jets' max_thrust_N.
   Eigen::VectorXd thrust_max_N;
-  // ---- fault awareness (§4.8) ----------------------------------------------------------------------
+  void validate() const;
+};
+
+/// Fault awareness (§4.8).
+struct FaultScheduleSettings {
   /// W_mom → W_mom/α over ramp_s, held to hold_s, back over ramp_s (α 10, 0.5 s, 5 s). Its `nominal` is
   /// ignored: weight_momentum is the nominal weight.
   WeightSchedule schedule{};
   double thrust_bound_decay_rate = 10.0;  ///< [1/s] faulty jet: T_max,k^eff = T_max,k·exp(−rate·τ_f)
-  // ---- contact phase (§4.11) -----------------------------------------------------------------------
+  void validate() const;
+};
+
+/// The contact phase while both feet stand (§4.11, docs/ground.md).
+struct ContactPhaseSettings {
   double weight_feet_velocity = 150.0;  ///< ‖J_F ν(ṡ)‖² of both soles while standing
   /// While standing, the joints between the base and the soles are held (ṡ bounds 0): the spec's feet
   /// velocity task then only sees the base. Moving the legs against the measured base motion rocked the robot
@@ -106,13 +119,19 @@ struct FlightControllerSettings {
   double contact_load_N = 3.5;  ///< [N] a foot with more measured f_z is loaded (spec §5.3's contact threshold)
   /// Friction-cone, torsional and CoP rows imposed on f̂_c + Ts ḟ_c (the scenario hands the same rows to the
   /// plant's balancing servo, which picks the standing wrenches inside them).
-  ContactWrenchSettings contact{};
+  ContactWrenchSettings rows{};
   /// w·½‖A_ω (Ṫ + k T)‖² while standing: the jets' moment about the CoM decays at rate k. With f̂_c
   /// measured, the ground answers any jet moment at once, so without this term the split of the moment
   /// between jets and ground is unobservable to the momentum task and drifts until a sole tips
   /// (docs/decisions/006-contact-qp-departures.md).
   double weight_contact_jet_moment = 100.0;
   double contact_jet_moment_gain = 5.0;  ///< [1/s] k
+  std::string left_sole_frame = "l_sole", right_sole_frame = "r_sole";
+  void validate() const;
+};
+
+/// Settling after a landing: the weight moves from the jets onto the feet (docs/ground.md "The settle").
+struct SettleSettings {
   double settle_epsilon_step = 0.05;     ///< ε_land increment per step while the weight moves to the feet
   double settle_rate_max = 40.0;         ///< [N/s] the vertical ground-force rate a settling step asks for, per foot
   double settle_idle_thrust_N = 2.0;     ///< settling ends when every jet is at or below this thrust [N]
@@ -151,8 +170,16 @@ struct FlightControllerSettings {
   double settle_cop_ratio_lo = 0.3;         ///< [-] ratio_lo
   double settle_cop_ratio_hi = 0.6;         ///< [-] ratio_hi (> ratio_lo)
   bool settle_shared_holds_posture = true;  ///< every joint held (ṡ = 0): only the thrusts share the load
-  std::string left_sole_frame = "l_sole", right_sole_frame = "r_sole";
-  // ---- feet levelling before a touchdown (this project's landing task) ------------------------------
+  /// Settling after a landing, the command asks the plant's joint servo to let its velocity-error integral leak
+  /// (ActuatorCommand::joint_integral_leak, time constant in sim::JointServoSettings): with both feet down the
+  /// legs close a kinematic chain, and the integral of errors the stance cannot undo rocked landed robots heel
+  /// to toe until they fell (docs/decisions/011-servo-integral-leak.md). false: the integral is kept.
+  bool settle_joint_integral_leak = true;
+  void validate() const;
+};
+
+/// Feet levelling and centring before a touchdown, the legs' landing limits (docs/ground.md "Landing").
+struct LandingSettings {
   double weight_feet_level = 200.0;  ///< ‖P_xy(J_F,ω ν(ṡ)) − k φ‖² per sole, scaled by ContactCommand::feet_level
   double feet_level_gain = 4.0;  ///< [1/s] k: sole tilt φ = z_F × e_z decays at this rate
   /// Feet under the CoM before a touchdown (scaled by ContactCommand::feet_level like the levelling):
@@ -175,12 +202,16 @@ struct FlightControllerSettings {
   double landing_leg_limit_scale = 0.9;
   /// [deg] With ContactCommand::landing_posture, the joint limits contain the postural reference ± this.
   double landing_posture_limit_margin_deg = 5.0;
-  /// Settling after a landing, the command asks the plant's joint servo to let its velocity-error integral leak
-  /// (ActuatorCommand::joint_integral_leak, time constant in sim::JointServoSettings): with both feet down the
-  /// legs close a kinematic chain, and the integral of errors the stance cannot undo rocked landed robots heel
-  /// to toe until they fell (docs/decisions/011-servo-integral-leak.md). false: the integral is kept.
-  bool settle_joint_integral_leak = true;
-  // ---- timing / model ------------------------------------------------------------------------------
+  void validate() const;
+};
+
+struct FlightControllerSettings {
+  TaskSettings tasks;
+  BoundSettings bounds;
+  FaultScheduleSettings fault;
+  ContactPhaseSettings contact;
+  SettleSettings settle;
+  LandingSettings landing;
   double Ts = 0.01;       ///< [s] control period (τ_f increment)
   double gravity = 9.81;  ///< [m/s²]
   qp::Settings qp{};
@@ -355,7 +386,7 @@ class FlightController {
   void updateFeet(bool jacobians);
   void solveContact();
   /// Settling with a jet lost: the jets keep the share of the weight the soles cannot balance
-  /// (FlightControllerSettings::settle_share_after_fault); sets settle_sigma_.
+  /// (SettleSettings::settle_share_after_fault); sets settle_sigma_.
   void addSharedSettle(qp::Problem& P, const DecisionLayout& L);
   /// The CoM over the soles, ‖P_xy (J_G − J_c) ν(ṡ) + k (p_G − c)‖² with c the ContactCommand's weighted
   /// point of the soles' centres.
