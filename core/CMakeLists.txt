@@ -35,7 +35,7 @@ jetsim_module(control
   PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals jetsim_dynamics jetsim_qp)
 
 jetsim_module(scenario
-  PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals jetsim_sim jetsim_control jetsim_fault
+  PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals jetsim_sim jetsim_control jetsim_fault jetsim_telemetry
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 jetsim_module(telemetry

@@ -35,7 +35,8 @@ using Case = test::CampaignCase;
 session::Session* makeSession(const Case& c, const std::string& extra = "") {
   std::vector<std::string> overrides{"seed=" + std::to_string(c.seed)};
   if (!extra.empty()) overrides.push_back(extra);
-  return new session::Session(scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario), overrides));
+  return new session::Session(
+      scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario), test::withFirstWaveSurvival(overrides)));
 }
 
 /// A finished landing after a failure against the criteria: touchdown slower than 0.7 m/s with both

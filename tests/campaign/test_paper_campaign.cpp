@@ -32,7 +32,8 @@ class PaperCampaign : public testing::TestWithParam<Case> {};
 TEST_P(PaperCampaign, Run) {
   const Case& c = GetParam();
   const scenario::Scenario sc =
-      scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario), {"seed=" + std::to_string(c.seed)});
+      scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario),
+                             test::withFirstWaveSurvival({"seed=" + std::to_string(c.seed)}));
   session::Session s(sc);
   const auto& jets = s.robot().jets;
   const int K = static_cast<int>(jets.size());

@@ -51,7 +51,8 @@ struct RunResult {
 
 RunResult runScenario(const std::string& scenario, int seed) {
   const scenario::Scenario sc =
-      scenario::loadScenario(test::sourcePath("scenarios/" + scenario), {"seed=" + std::to_string(seed)});
+      scenario::loadScenario(test::sourcePath("scenarios/" + scenario),
+                             test::withFirstWaveSurvival({"seed=" + std::to_string(seed)}));
   session::Session s(sc);
   const auto& jets = s.robot().jets;
   const int K = static_cast<int>(jets.size());

@@ -22,7 +22,7 @@ namespace jetsim::test {
 inline service::ServiceOptions serviceOptions(const std::string& name, double speed) {
   service::ServiceOptions o;
   o.scenario_path = sourcePath("scenarios/hover.json");
-  o.overrides = {"duration_s=600"};
+  o.overrides = test::withFirstWaveSurvival({"duration_s=600"});
   o.host.speed = speed;
   // one directory per process: ctest runs the tests of this binary in parallel processes
   o.host.runs_dir = binaryPath("test-server-runs/" + name + "-" + std::to_string(::getpid()));

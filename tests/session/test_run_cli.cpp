@@ -63,6 +63,7 @@ TEST(RunCli, WritesTheLogAndTheSummary) {
                                           "realtime_factor",
                                           "survived",
                                           "failure_reason",
+                                          "survival",
                                           "faults",
                                           "detection",
                                           "false_alarms",
@@ -78,6 +79,12 @@ TEST(RunCli, WritesTheLogAndTheSummary) {
   EXPECT_DOUBLE_EQ(j["sim_duration_s"].get<double>(), 1.5);
   EXPECT_TRUE(j["survived"].get<bool>());
   EXPECT_TRUE(j["failure_reason"].is_null());
+  for (const char* criterion : {"attitude_error_deg", "angular_rate_radps", "com_error_m", "tilt_deg", "com_drop_m"}) {
+    ASSERT_TRUE(j["survival"].contains(criterion)) << criterion;
+    EXPECT_LT(j["survival"][criterion]["worst"].get<double>(), j["survival"][criterion]["limit"].get<double>());
+  }
+  EXPECT_EQ(j["survival"]["angular_rate_radps"]["limit"], 3.0);
+  EXPECT_TRUE(j["survival"]["failed_criterion"].is_null());
   ASSERT_EQ(j["faults"].size(), 1u);
   EXPECT_EQ(j["faults"][0]["jet"], 1);
   EXPECT_EQ(j["faults"][0]["kind"], "shutdown");

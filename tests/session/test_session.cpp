@@ -72,9 +72,9 @@ TEST(Session, RightArmShutdownIsDetectedAndSurvived) {
 
 TEST(Session, AClearedJetIsReArmedAndFliesAgain) {
   // shutdown at 2 s, clear at 8 s: off (and staying off) in between, healthy and carrying thrust again after
-  session::Session s(load("hover.json", {"duration_s=20",
-                                         R"(faults=[{"t_s": 2, "jet": 1, "kind": "shutdown"},
-                                                   {"t_s": 8, "jet": 1, "kind": "clear"}])"}));
+  session::Session s(load("hover.json", test::withFirstWaveSurvival({"duration_s=20",
+                                                                   R"(faults=[{"t_s": 2, "jet": 1, "kind": "shutdown"},
+                                                   {"t_s": 8, "jet": 1, "kind": "clear"}])"})));
   bool off_before_clear = false, flapped = false;
   int status_at_end = -1;
   double thrust_late = 0.0;
@@ -146,7 +146,7 @@ TEST(Session, PaperScenariosSurviveOnTheRealUrdf) {
       "robot.controlled_joints=" + test::sourcePath("scenarios/robots/iRonCub-Mk1_1/joints.json")};
   for (const char* name : {"paper-right-arm-fault.json", "paper-left-back-fault.json", "nominal-flight.json"}) {
     SCOPED_TRACE(name);
-    session::Session s(load(name, real));
+    session::Session s(load(name, test::withFirstWaveSurvival(real)));
     s.run();
     const telemetry::Summary sum = s.summary();
     EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
@@ -160,4 +160,29 @@ TEST(Session, PaperScenariosSurviveOnTheRealUrdf) {
     EXPECT_NEAR(*sum.detection[0].status1_t_s - sum.detection[0].onset_s, 0.30, 0.06);
     EXPECT_LT(sum.com_error_max_m, 1.0);
   }
+}
+
+TEST(Session, AYawTurnFasterThanTheRateLimitFailsByItsNamedCriterion) {
+  // nominal flight turns left from 29 s to 31 s at about 0.5 rad/s: a 0.3 rad/s limit ends the run in that turn
+  session::Session s(load("nominal-flight.json", {"survival.angular_rate_radps=0.3"}));
+  s.run();
+  const telemetry::Summary sum = s.summary();
+  ASSERT_FALSE(sum.survived);
+  ASSERT_TRUE(sum.failure_reason);
+  EXPECT_EQ(sum.failure_reason->rfind("angular_rate_radps: |omega| reached 0.3 rad/s", 0), 0u) << *sum.failure_reason;
+  ASSERT_TRUE(sum.survival.failed_criterion);
+  EXPECT_EQ(*sum.survival.failed_criterion, "angular_rate_radps");
+  ASSERT_TRUE(sum.survival.failed_at_s);
+  EXPECT_GT(*sum.survival.failed_at_s, 29.0);
+  EXPECT_LT(*sum.survival.failed_at_s, 31.5);
+  EXPECT_GE(sum.survival.angular_rate_radps, 0.3);
+  EXPECT_LT(sum.survival.attitude_error_deg, sum.survival.limits.attitude_error_deg);
+  // the same flight under the default limits survives, every criterion's worst value under its limit
+  session::Session d(load("nominal-flight.json", {}));
+  d.run();
+  const telemetry::Summary ok = d.summary();
+  EXPECT_TRUE(ok.survived) << ok.failure_reason.value_or("");
+  EXPECT_LT(ok.survival.angular_rate_radps, ok.survival.limits.angular_rate_radps);
+  EXPECT_GT(ok.survival.angular_rate_radps, 0.3);
+  EXPECT_LT(ok.survival.com_error_m, ok.survival.limits.com_error_m);
 }

@@ -65,4 +65,14 @@ Eigen::VectorXd initialPosture(const model::RobotModel& robot) {
   return model::readPosture(sourcePath("scenarios/robots/jet-humanoid/initial_posture.json"), robot);
 }
 
+std::vector<std::string> firstWaveSurvival() {
+  return {"survival.attitude_error_deg=1000", "survival.angular_rate_radps=1e9", "survival.com_error_m=1",
+          "survival.tilt_deg=45", "survival.com_drop_m=2"};
+}
+
+std::vector<std::string> withFirstWaveSurvival(std::vector<std::string> overrides) {
+  for (std::string& o : firstWaveSurvival()) overrides.push_back(std::move(o));
+  return overrides;
+}
+
 }  // namespace jetsim::test

@@ -24,6 +24,13 @@ std::vector<model::Jet> paperJets();
 /// Initial posture of controller-spec §1.4 (torso pitch 10°, arms (−10, 25, 40, 15)°).
 Eigen::VectorXd initialPosture(const model::RobotModel& robot);
 
+/// `--set`-style overrides that judge survival by the first wave's criteria (tilt 45°, CoM error 1 m, CoM drop
+/// 2 m; no attitude-error or angular-rate limit): the acceptance tests written for them keep them until the
+/// controller meets the stricter defaults (docs/decisions/018-survival-criteria.md).
+std::vector<std::string> firstWaveSurvival();
+/// `overrides` followed by firstWaveSurvival().
+std::vector<std::string> withFirstWaveSurvival(std::vector<std::string> overrides);
+
 /// Output and exit status (as pclose returns it) of one run of the built `jetsim` program.
 struct CliRun {
   int status = 0;

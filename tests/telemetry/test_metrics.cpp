@@ -100,35 +100,56 @@ TEST(GroundMetrics, FeetSlipIsMeasuredUntilLiftOff) {
 }
 
 TEST(SurvivalJudge, EachCriterionNamesItselfAndTheTime) {
-  SurvivalJudge judge(1.0);
   TelemetryFrame f;
   f.com = Vec3(0.0, 0.0, 1.0);
+  auto judged = [&](auto&& change, const char* criterion, const char* text) {
+    SurvivalJudge judge(1.0);
+    TelemetryFrame g = f;
+    change(g);
+    const auto r = judge.judge(g, 2.5);
+    ASSERT_TRUE(r) << criterion;
+    EXPECT_EQ(r->rfind(std::string(criterion) + ": ", 0), 0u) << *r;
+    EXPECT_NE(r->find(text), std::string::npos) << *r;
+    EXPECT_NE(r->find("at t = 2.5"), std::string::npos) << *r;
+    ASSERT_TRUE(judge.summary().failed_criterion);
+    EXPECT_EQ(*judge.summary().failed_criterion, criterion);
+    EXPECT_EQ(judge.summary().failed_at_s, 2.5);
+  };
+  judged([](TelemetryFrame& g) { g.rpy = Vec3(0.0, 46.0 * M_PI / 180.0, 0.0); }, "tilt_deg", "reached 45 deg");
+  judged([](TelemetryFrame& g) { g.attitude_error_rad = 61.0 * M_PI / 180.0; }, "attitude_error_deg", "60 deg");
+  judged([](TelemetryFrame& g) { g.angular_rate_radps = 3.2; }, "angular_rate_radps", "3 rad/s (3.2)");
+  judged([](TelemetryFrame& g) { g.com_error = 0.5; }, "com_error_m", "0.5 m");
+  judged([](TelemetryFrame& g) { g.com.z() = -1.01; }, "com_drop_m", "2 m below");
+  judged([](TelemetryFrame& g) { g.com_error = std::nan(""); }, "finite_state", "non-finite");
+  SurvivalJudge judge(1.0);
   EXPECT_FALSE(judge.judge(f, 1.0));
-  f.rpy = Vec3(0.0, 46.0 * M_PI / 180.0, 0.0);
-  auto r = judge.judge(f, 2.5);
-  ASSERT_TRUE(r);
-  EXPECT_NE(r->find("|roll| or |pitch| reached 45 deg at t = 2.5"), std::string::npos) << *r;
-  f.rpy.setZero();
-  f.com_error = 1.0;
-  r = judge.judge(f, 3.0);
-  ASSERT_TRUE(r);
-  EXPECT_NE(r->find("CoM error reached 1 m"), std::string::npos) << *r;
-  f.com_error = 0.0;
-  f.com.z() = -1.01;
-  r = judge.judge(f, 3.0);
-  ASSERT_TRUE(r);
-  EXPECT_NE(r->find("2 m below"), std::string::npos) << *r;
-  f.com.z() = 1.0;
-  f.com_error = std::nan("");
-  r = judge.judge(f, 3.0);
-  ASSERT_TRUE(r);
-  EXPECT_NE(r->find("non-finite"), std::string::npos) << *r;
-  EXPECT_EQ(SurvivalJudge::bodyTouched("chest", 4.0), "body 'chest' touched the ground at t = 4.000000 s");
+  EXPECT_EQ(judge.bodyTouched("chest", 4.0), "body_contact: body 'chest' touched the ground at t = 4.000000 s");
+  EXPECT_EQ(judge.summary().body_contact, "chest");
+}
+
+TEST(SurvivalJudge, KeepsEachCriterionsWorstValue) {
+  SurvivalJudge judge(1.0);
+  TelemetryFrame f;
+  f.com = Vec3(0.0, 0.0, 0.9);
+  f.angular_rate_radps = 1.5;
+  f.attitude_error_rad = 0.2;
+  f.rpy = Vec3(-0.1, 0.05, 1.0);  // a yaw error does not tilt
+  EXPECT_FALSE(judge.judge(f, 0.0));
+  f.angular_rate_radps = 0.5;
+  f.com_error = 0.3;
+  EXPECT_FALSE(judge.judge(f, 0.01));
+  const auto& s = judge.summary();
+  EXPECT_DOUBLE_EQ(s.angular_rate_radps, 1.5);
+  EXPECT_DOUBLE_EQ(s.com_error_m, 0.3);
+  EXPECT_NEAR(s.attitude_error_deg, 0.2 * 180.0 / M_PI, 1e-12);
+  EXPECT_NEAR(s.tilt_deg, 0.1 * 180.0 / M_PI, 1e-12);
+  EXPECT_NEAR(s.com_drop_m, 0.1, 1e-12);
+  EXPECT_FALSE(s.failed_criterion);
 }
 
 TEST(SurvivalJudge, LimitsComeFromTheSettings) {
   SurvivalLimits limits;
-  limits.max_tilt_deg = 10.0;
+  limits.tilt_deg = 10.0;
   SurvivalJudge strict(0.0, limits), loose(0.0);
   TelemetryFrame f;
   f.rpy = Vec3(11.0 * M_PI / 180.0, 0.0, 0.0);

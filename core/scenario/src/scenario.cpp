@@ -354,6 +354,7 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
     r.validated(sc.rates, "rates");
   }
   if (doc.contains("world")) readSection(r, doc["world"], "world", sc);
+  if (doc.contains("survival")) readSection(r, doc["survival"], "survival", sc);
 
   if (sc.initial.on_ground && !sc.plant.world.ground)
     r.fail("initial_state.on_ground", "a robot standing at t = 0 needs \"world\": {\"ground\": true}");

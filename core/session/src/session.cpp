@@ -329,6 +329,7 @@ void Session::recordTelemetry(double t) {
   frame_.joint_positions = readings_.s;
   frame_.joint_references = references_.s_d;
   frame_.attitude_error_rad = logSO3(references_.R_d.transpose() * readings_.R_WB).norm();
+  frame_.angular_rate_radps = readings_.omega_WB.norm();
   frame_.weight_momentum = diag_.weight_momentum;
   frame_.qp_status = static_cast<int>(diag_.qp_status);
   frame_.qp_iterations = diag_.qp_iterations;
@@ -343,7 +344,7 @@ void Session::judgeSurvival(double t) {
     fail(*reason);
   } else if (ground_on_) {
     const int b = plant_->nonFootGroundContact();
-    if (b >= 0) fail(telemetry::SurvivalJudge::bodyTouched(model_->bodies[static_cast<std::size_t>(b)].name, t));
+    if (b >= 0) fail(survival_.bodyTouched(model_->bodies[static_cast<std::size_t>(b)].name, t));
   }
 }
 
@@ -373,6 +374,7 @@ Summary Session::summary() const {
   s.qp_solves = steps_;
   s.qp_failures = qp_failures_;
   if (ground_on_) s.ground = ground_metrics_.summary();
+  s.survival = survival_.summary();
   return s;
 }
 

@@ -92,7 +92,7 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   detection_ = telemetry::DetectionTracker(K_, scenario_.faults.size() + 64);
   for (const signals::FaultEvent& e : scenario_.faults) recordFault(e);
   errors_ = telemetry::ErrorStatistics(scenario_.duration_s, total_steps_);
-  survival_ = telemetry::SurvivalJudge(z0);
+  survival_ = telemetry::SurvivalJudge(z0, scenario_.survival);
   drained_.reserve(64);
 }
 

@@ -143,19 +143,45 @@ void GroundMetrics::recordCommand(double row_violation) {
 
 // ---- SurvivalJudge -------------------------------------------------------------------------------------
 
-std::optional<std::string> SurvivalJudge::judge(const TelemetryFrame& f, double t) const {
-  const auto at = [t] { return " at t = " + std::to_string(t) + " s"; };  // built only on a breach
-  if (!std::isfinite(f.com_error) || !f.rpy.allFinite()) return "state became non-finite" + at();
-  if (std::abs(f.rpy[0]) * kRadToDeg >= limits_.max_tilt_deg || std::abs(f.rpy[1]) * kRadToDeg >= limits_.max_tilt_deg)
-    return "|roll| or |pitch| reached " + number(limits_.max_tilt_deg) + " deg" + at() + " (roll " + std::to_string(f.rpy[0] * kRadToDeg) +
-           ", pitch " + std::to_string(f.rpy[1] * kRadToDeg) + ")";
-  if (f.com_error >= limits_.max_com_error_m) return "CoM error reached " + number(limits_.max_com_error_m) + " m" + at();
-  if (f.com.z() < z0_ - limits_.max_com_drop_m) return "CoM fell more than " + number(limits_.max_com_drop_m) + " m below its initial height" + at();
+std::string SurvivalJudge::fail(const char* criterion, double t, const std::string& what) {
+  survival_.failed_criterion = criterion;
+  survival_.failed_at_s = t;
+  return std::string(criterion) + ": " + what + " at t = " + std::to_string(t) + " s";
+}
+
+std::optional<std::string> SurvivalJudge::judge(const TelemetryFrame& f, double t) {
+  const SurvivalLimits& L = survival_.limits;
+  Summary::Survival& w = survival_;
+  if (!std::isfinite(f.com_error) || !f.rpy.allFinite()) return fail("finite_state", t, "the state became non-finite");
+  const double attitude_deg = f.attitude_error_rad * kRadToDeg;
+  const double tilt_deg = std::max(std::abs(f.rpy[0]), std::abs(f.rpy[1])) * kRadToDeg;
+  const double drop_m = z0_ - f.com.z();
+  w.attitude_error_deg = std::max(w.attitude_error_deg, attitude_deg);
+  w.angular_rate_radps = std::max(w.angular_rate_radps, f.angular_rate_radps);
+  w.com_error_m = std::max(w.com_error_m, f.com_error);
+  w.tilt_deg = std::max(w.tilt_deg, tilt_deg);
+  w.com_drop_m = std::max(w.com_drop_m, drop_m);
+  if (tilt_deg >= L.tilt_deg)  // strings are built only on a breach
+    return fail("tilt_deg", t,
+                "|roll| or |pitch| reached " + number(L.tilt_deg) + " deg (roll " + number(f.rpy[0] * kRadToDeg) +
+                    ", pitch " + number(f.rpy[1] * kRadToDeg) + ")");
+  if (attitude_deg >= L.attitude_error_deg)
+    return fail("attitude_error_deg", t,
+                "the attitude error (yaw included) reached " + number(L.attitude_error_deg) + " deg (" +
+                    number(attitude_deg) + ")");
+  if (f.angular_rate_radps >= L.angular_rate_radps)
+    return fail("angular_rate_radps", t,
+                "|omega| reached " + number(L.angular_rate_radps) + " rad/s (" + number(f.angular_rate_radps) + ")");
+  if (f.com_error >= L.com_error_m)
+    return fail("com_error_m", t, "the CoM error reached " + number(L.com_error_m) + " m (" + number(f.com_error) + ")");
+  if (drop_m > L.com_drop_m)
+    return fail("com_drop_m", t, "the CoM fell more than " + number(L.com_drop_m) + " m below its initial height");
   return std::nullopt;
 }
 
 std::string SurvivalJudge::bodyTouched(const std::string& body, double t) {
-  return "body '" + body + "' touched the ground at t = " + std::to_string(t) + " s";
+  survival_.body_contact = body;
+  return fail("body_contact", t, "body '" + body + "' touched the ground");
 }
 
 }  // namespace jetsim::telemetry

@@ -98,6 +98,21 @@ std::string summaryJson(const Summary& s) {
   j["realtime_factor"] = s.realtime_factor;
   j["survived"] = s.survived;
   j["failure_reason"] = s.failure_reason ? nlohmann::ordered_json(*s.failure_reason) : nlohmann::ordered_json(nullptr);
+  {
+    const Summary::Survival& v = s.survival;
+    auto criterion = [](double limit, double worst) { return nlohmann::ordered_json{{"limit", limit}, {"worst", worst}}; };
+    j["survival"] = {
+        {"attitude_error_deg", criterion(v.limits.attitude_error_deg, v.attitude_error_deg)},
+        {"angular_rate_radps", criterion(v.limits.angular_rate_radps, v.angular_rate_radps)},
+        {"com_error_m", criterion(v.limits.com_error_m, v.com_error_m)},
+        {"tilt_deg", criterion(v.limits.tilt_deg, v.tilt_deg)},
+        {"com_drop_m", criterion(v.limits.com_drop_m, v.com_drop_m)},
+        {"body_contact", v.body_contact ? nlohmann::ordered_json(*v.body_contact) : nlohmann::ordered_json(nullptr)},
+        {"failed_criterion",
+         v.failed_criterion ? nlohmann::ordered_json(*v.failed_criterion) : nlohmann::ordered_json(nullptr)},
+        {"failed_at_s", v.failed_at_s ? nlohmann::ordered_json(*v.failed_at_s) : nlohmann::ordered_json(nullptr)},
+    };
+  }
   j["faults"] = nlohmann::ordered_json::array();
   for (const FaultRecord& f : s.faults) j["faults"].push_back({{"jet", f.jet}, {"kind", f.kind}, {"t_s", f.t_s}});
   j["detection"] = nlohmann::ordered_json::array();

@@ -20,6 +20,7 @@
 #include "jetsim/fault/rpm_fault_detector.hpp"
 #include "jetsim/signals/fault_event.hpp"
 #include "jetsim/sim/plant.hpp"
+#include "jetsim/telemetry/summary.hpp"
 
 namespace jetsim::scenario {
 
@@ -77,6 +78,7 @@ struct Scenario {
   Rates rates;
   sim::PlantSettings plant;                          ///< world, turbine, noise, seed (control-rate-consistent)
   fault::DetectorSettings detector;                  ///< Ts = 1 / control_hz
+  telemetry::SurvivalLimits survival;                ///< survival.*
   control::FlightControllerSettings controller;      ///< Ts = 1 / control_hz, gravity = world gravity
   std::vector<control::ManeuverInterval> maneuvers;  ///< the pilot's timeline, sorted by start
   control::ReferenceGeneratorSettings references;    ///< Ts = 1 / control_hz; post_fault filled by the session

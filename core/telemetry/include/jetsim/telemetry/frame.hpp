@@ -29,6 +29,7 @@ struct TelemetryFrame {
   Eigen::VectorXd thrust_true_N;                    ///< true thrust per jet (plant truth, for logs only)
   double com_error = 0.0;                           ///< [m]
   double attitude_error_rad = 0.0;                  ///< angle of R_dᵀ R_B [rad]
+  double angular_rate_radps = 0.0;                  ///< ‖ω_B‖ [rad/s] (measured)
   double weight_momentum = 0.0;
   int qp_status = 0;  ///< qp::Status as int (0 = solved)
   int qp_iterations = 0;

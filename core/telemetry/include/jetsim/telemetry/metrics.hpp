@@ -81,24 +81,20 @@ class GroundMetrics {
   bool was_flying_ = false;
 };
 
-/// The survival limits of a run (docs/campaign.md "Survival").
-struct SurvivalLimits {
-  double max_tilt_deg = 45.0;    ///< |roll|, |pitch|
-  double max_com_error_m = 1.0;  ///< ‖p_G − p_d‖
-  double max_com_drop_m = 2.0;   ///< below the initial CoM height (the "touched the ground" proxy without ground)
-};
-
-/// Why a frame breaks a survival limit (the first that fails, with the time), or nothing.
+/// Why a frame breaks a survival limit (the first criterion that fails, with the time), or nothing; it keeps each
+/// criterion's worst value for the summary (docs/campaign.md "Survival").
 class SurvivalJudge {
  public:
-  explicit SurvivalJudge(double z0, const SurvivalLimits& limits = {}) : z0_(z0), limits_(limits) {}
-  std::optional<std::string> judge(const TelemetryFrame& frame, double t) const;
-  /// The reason when a body other than the feet touched the ground.
-  static std::string bodyTouched(const std::string& body, double t);
+  explicit SurvivalJudge(double z0, const SurvivalLimits& limits = {}) : z0_(z0) { survival_.limits = limits; }
+  std::optional<std::string> judge(const TelemetryFrame& frame, double t);
+  /// The reason when a body other than the feet touched the ground (recorded as the failed criterion).
+  std::string bodyTouched(const std::string& body, double t);
+  const Summary::Survival& summary() const { return survival_; }
 
  private:
+  std::string fail(const char* criterion, double t, const std::string& what);
   double z0_;
-  SurvivalLimits limits_;
+  Summary::Survival survival_;
 };
 
 }  // namespace jetsim::telemetry

@@ -30,6 +30,15 @@ struct DetectionRecord : DetectionLatch {
   double onset_s = 0.0;
 };
 
+/// The survival limits of a run (scenario keys survival.*; docs/campaign.md "Survival" for the defaults).
+struct SurvivalLimits {
+  double attitude_error_deg = 60.0;  ///< angle of R_dᵀ R_B, yaw included
+  double angular_rate_radps = 3.0;   ///< ‖ω_B‖
+  double com_error_m = 0.5;          ///< ‖p_G − p_d‖
+  double tilt_deg = 45.0;            ///< |roll|, |pitch|
+  double com_drop_m = 2.0;           ///< below the initial CoM height
+};
+
 /// Result of a run (the runner writes it as summary.json).
 struct Summary {
   std::string scenario;
@@ -39,6 +48,15 @@ struct Summary {
   double realtime_factor = 0.0;
   bool survived = false;
   std::optional<std::string> failure_reason;
+  /// Each survival criterion's limit and worst value over the run, and which one failed when (summary.json
+  /// `survival`).
+  struct Survival {
+    SurvivalLimits limits;
+    double attitude_error_deg = 0.0, angular_rate_radps = 0.0, com_error_m = 0.0, tilt_deg = 0.0, com_drop_m = 0.0;
+    std::optional<std::string> failed_criterion;  ///< a limit's name, "finite_state" or "body_contact"
+    std::optional<double> failed_at_s;
+    std::optional<std::string> body_contact;  ///< the body other than the feet that touched the ground
+  } survival;
   std::vector<FaultRecord> faults;
   std::vector<DetectionRecord> detection;
   long false_alarms = 0;
