@@ -96,14 +96,14 @@ gtest_discover_tests(test_references_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LA
 # Ground phases over seeds 1-10: the paper's fault scenarios from the ground, and the healthy landing
 # (label "campaign").
 add_executable(test_ground_campaign campaign/test_ground_campaign.cpp)
-target_link_libraries(test_ground_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
+target_link_libraries(test_ground_campaign PRIVATE jetsim_session jetsim_scenario jetsim_campaign jetsim_test_support GTest::gtest_main)
 gtest_discover_tests(test_ground_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
 
 # Campaigns (issue 9, core/campaign): campaign files, runner, resume, shards and merge, report on tiny runs
 # (labels unit and integration); the reduced paper campaign through `jetsim campaign` with its gnuplot figures
 # (label campaign).
 jetsim_test(test_campaign_runner
-  SOURCES campaign_runner/test_campaign_spec.cpp campaign_runner/test_campaign_runner.cpp
+  SOURCES campaign_runner/test_campaign_spec.cpp campaign_runner/test_campaign_runner.cpp campaign_runner/test_rates.cpp
   LIBS jetsim_campaign GTest::gmock)
 add_dependencies(test_campaign_runner jetsim)  # the CLI test runs the built program
 add_executable(test_smoke_campaign campaign_runner/test_smoke_campaign.cpp)

@@ -7,9 +7,9 @@
 //     in every seed; every jet at idle (≤ 2 N) within 3 s of the touchdown, and at the end 3 s standing on
 //     both feet, still (the CoM moves < 1 cm), with every jet at idle and no body but the feet on the ground,
 //     in at least 18 of the 20 (see the test);
-//   - land-after-failure-*.json (each of the four jets), seeds 1-10: the issue's criteria (touchdown slower
-//     than 0.7 m/s, both soles within 5° of level, no fall for 5 s after the touchdown), guarded at their
-//     measured level (see the test), with the time after each touchdown by contact phase printed.
+//   - land-after-failure-*.json (each of the four jets), test seeds 1001-1010: the issue's criteria (touchdown
+//     slower than 0.7 m/s, both soles within 5° of level, no fall for 5 s after the touchdown) as a promised rate
+//     checked by its lower Wilson bound (see the test), with the time after each touchdown by contact phase printed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "campaign_support.hpp"
+#include "jetsim/campaign/rates.hpp"
 #include "jetsim/scenario/scenario.hpp"
 #include "jetsim/session/session.hpp"
 #include "test_support.hpp"
@@ -225,16 +226,18 @@ struct FailureLandings {
   int standing_at_end = 0;                     // runs still standing when the scenario ends (40 s)
   int met_arm = 0, standing_at_end_arm = 0;    // the same for the 20 arm-jet runs
   int met_back = 0, standing_at_end_back = 0;  // and for the 20 back-jet runs
+  int runs = 0;
 };
 
-/// land-after-failure-<jet>.json over the four jets and seeds 1-10 with `override` (may be empty): how many
-/// runs meet the issue's criteria for a landing after a failure; prints every run under `tag`.
-FailureLandings failureLandings(const std::string& override, const char* tag) {
+/// land-after-failure-<jet>.json over the four jets and `seeds` consecutive seeds from `first_seed` with
+/// `override` (may be empty): how many runs meet the issue's criteria for a landing after a failure; prints every
+/// run under `tag`.
+FailureLandings failureLandings(const std::string& override, const char* tag, int first_seed, int seeds) {
   FailureLandings result;
   int& met = result.met;
   for (const char* jet : {"left-arm", "right-arm", "left-back", "right-back"}) {
     int met_jet = 0;
-    for (int seed = 1; seed <= 10; ++seed) {
+    for (int seed = first_seed; seed < first_seed + seeds; ++seed) {
       std::unique_ptr<session::Session> session(
           makeSession({std::string("land-after-failure-") + jet + ".json", seed}, override));
       session::Session& s = *session;
@@ -252,38 +255,42 @@ FailureLandings failureLandings(const std::string& override, const char* tag) {
       std::printf("[%s] %s seed %d: %s\n", tag, jet, seed, landing.text.c_str());
       met_jet += landing.met;
     }
-    std::printf("[%s] %s: %d of 10 met\n", tag, jet, met_jet);
+    std::printf("[%s] %s: %d of %d met\n", tag, jet, met_jet, seeds);
     met += met_jet;
   }
-  std::printf("[%s] %d of 40 met, %d touchdowns within the limits, %d standing at the end\n", tag, met,
-              result.touchdowns_in_limits, result.standing_at_end);
+  result.runs = 4 * seeds;
+  std::printf("[%s] %d of %d met, %d touchdowns within the limits, %d standing at the end\n", tag, met,
+              result.runs, result.touchdowns_in_limits, result.standing_at_end);
   return result;
 }
 
 }  // namespace
 
-// land-after-failure-{left-arm,right-arm,left-back,right-back}.json over seeds 1-10 against the issue's
-// criteria for a landing after a failure (touchdown slower than 0.7 m/s, both soles within 5°, no fall for 5 s).
-// Every run lands through the optimizer's landing posture for the lost jet (references.landing_after_fault): after
-// an arm-jet loss the CoM over the soles' mid-point, after a back-jet loss a tenth of the way from the sole on the
-// lost jet's side to the other one, in a wide stance (three jets cannot hold it over the mid-point with the thrust
-// margin; docs/decisions/016-one-sole-landing-posture.md); the posture's blend waits while the healthy jets lack
-// thrust headroom. The test guards 39 touchdowns within the limits, 38 runs meeting the criteria, 19 of each group
-// and 19 arm runs and 19 back-jet runs up at the end, and prints every run (today's levels: docs/ground.md, "Where
-// it stands"). Counter-case: the same 40 runs with the healthy landing's uniform settle
-// (settle_share_after_fault=false); the shared settle must meet the criteria in at least 25 more runs
+// land-after-failure-{left-arm,right-arm,left-back,right-back}.json against the issue's criteria for a landing
+// after a failure (touchdown slower than 0.7 m/s, both soles within 5°, no fall for 5 s). Every run lands through
+// the optimizer's landing posture for the lost jet; the posture's blend waits while the healthy jets lack thrust
+// headroom (docs/ground.md "Landing after a failure").
+// Rates, not counts (docs/testing.md "Seeded acceptance tests"): on test seeds 1001-1010, which no tuning used
+// (the landing was developed on seeds 1-600, docs/decisions/013-017), the test promises that at least 80 % of the
+// landings meet the criteria and that 80 % stand at the end, each checked by the lower 95 % Wilson bound over the
+// 40 runs. Counter-case: with the healthy landing's uniform settle (settle_share_after_fault=false) on seeds
+// 1001-1003, the upper Wilson bound of its rate must lie below the shared settle's lower bound
 // (docs/decisions/013-shared-settle.md).
-TEST(LandingAfterFailure, FourJetsSeedsOneToTen) {
-  const FailureLandings shared = failureLandings("", "land-after-failure");
-  const FailureLandings uniform = failureLandings("controller.settle_share_after_fault=false", "uniform settle");
+TEST(LandingAfterFailure, FourJetsTestSeeds) {
+  constexpr int kFirstTestSeed = 1001;
+  const FailureLandings shared = failureLandings("", "land-after-failure", kFirstTestSeed, 10);
+  const FailureLandings uniform =
+      failureLandings("controller.settle_share_after_fault=false", "uniform settle", kFirstTestSeed, 3);
+  const campaign::Rate met = campaign::wilson(shared.met, shared.runs);
+  const campaign::Rate standing = campaign::wilson(shared.standing_at_end, shared.runs);
+  const campaign::Rate met_uniform = campaign::wilson(uniform.met, uniform.runs);
+  std::printf("met %ld/%ld [%.3f, %.3f], standing %ld/%ld [%.3f, %.3f], uniform settle met %ld/%ld [%.3f, %.3f]\n",
+              met.k, met.n, met.lo, met.hi, standing.k, standing.n, standing.lo, standing.hi, met_uniform.k,
+              met_uniform.n, met_uniform.lo, met_uniform.hi);
   RecordProperty("met", shared.met);
   RecordProperty("met_uniform_settle", uniform.met);
   RecordProperty("standing_at_end", shared.standing_at_end);
-  EXPECT_GE(shared.touchdowns_in_limits, 39);
-  EXPECT_GE(shared.met, 38);
-  EXPECT_GE(shared.met_arm, 19);
-  EXPECT_GE(shared.standing_at_end_arm, 19);
-  EXPECT_GE(shared.met_back, 19);
-  EXPECT_GE(shared.standing_at_end_back, 19);
-  EXPECT_GE(shared.met - uniform.met, 25);
+  EXPECT_GE(met.lo, 0.80);
+  EXPECT_GE(standing.lo, 0.80);
+  EXPECT_LT(met_uniform.hi, met.lo);
 }

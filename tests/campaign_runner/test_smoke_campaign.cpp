@@ -99,7 +99,8 @@ TEST(SmokeCampaign, RunsAndReports) {
   EXPECT_THAT(md, HasSubstr("right-arm-momentum.svg"));
   const std::string html = readText(rep / "index.html");
   EXPECT_THAT(html, HasSubstr("<img src=\"left-back-detection.svg\""));
-  EXPECT_THAT(html, HasSubstr("<td>survival rate</td><td>all flights completed</td><td>100 % (2/2)</td>"));
+  EXPECT_THAT(html, HasSubstr("<td>survival rate (95 % Wilson interval)</td><td>all flights completed</td>"
+                              "<td>2/2 = 100 % [34, 100] %</td>"));
   // The thrust figure's script plots the four jets by name.
   const std::string gp = readText(rep / "figures.gp");
   for (const char* jet : {"l_arm_jet_turbine", "r_arm_jet_turbine", "chest_l_jet_turbine", "chest_r_jet_turbine"})

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "jetsim/campaign/rates.hpp"
 #include "report_detail.hpp"
 
 namespace jetsim::campaign::detail {
@@ -60,7 +61,7 @@ void writeAggregate(const Campaign& campaign, const Report& report) {
               {"post_fault_window_s", rs.post_fault_window_s},
               {"groups", json::array()}};
   std::ostringstream csv;
-  csv << "group,variant,runs,complete,survived,errors,survival_rate,detection_mean_s,detection_min_s,detection_max_s,"
+  csv << "group,variant,runs,complete,survived,errors,survival_rate,survival_wilson95_lo,survival_wilson95_hi,detection_mean_s,detection_min_s,detection_max_s,"
          "detection_within,shutdown_mean_s,shutdown_min_s,shutdown_max_s,shutdown_within,momentum_error_mean,"
          "momentum_error_mean_min,momentum_error_mean_max,momentum_error_max,joint_error_mean_rad,joint_error_max_rad,"
          "false_alarms,qp_failures,qp_solves,realtime_factor_mean,realtime_factor_min,realtime_factor_max\n";
@@ -74,7 +75,9 @@ void writeAggregate(const Campaign& campaign, const Report& report) {
                {"figures", g.figures},
                {"variants", json::array()}};
     for (const VariantStats& v : g.variants) {
-      const double rate = v.complete > 0 ? static_cast<double>(v.survived) / v.complete : kNaN;
+      // every run counts in the denominator: one that threw or did not finish did not survive
+      const Rate survival = wilson(v.survived, v.runs);
+      const double rate = v.runs > 0 ? survival.p : kNaN;
       jg["variants"].push_back({{"variant", v.variant},
                                 {"title", v.title},
                                 {"runs", v.runs},
@@ -82,6 +85,7 @@ void writeAggregate(const Campaign& campaign, const Report& report) {
                                 {"survived", v.survived},
                                 {"errors", v.errors},
                                 {"survival_rate", std::isfinite(rate) ? json(rate) : json(nullptr)},
+                                {"survival_wilson95", v.runs > 0 ? json::array({survival.lo, survival.hi}) : json(nullptr)},
                                 {"failures", v.failures},
                                 {"detection_latency_s", statJson(v.detection_latency_s)},
                                 {"detection_within_tolerance", v.detection_within},
@@ -100,7 +104,8 @@ void writeAggregate(const Campaign& campaign, const Report& report) {
         return s.n ? fmt(s.mean, 6) + "," + fmt(s.min, 6) + "," + fmt(s.max, 6) : std::string(",,");
       };
       csv << g.group << ',' << v.variant << ',' << v.runs << ',' << v.complete << ',' << v.survived << ',' << v.errors
-          << ',' << fmt(rate, 4) << ',' << s3(v.detection_latency_s) << ',' << v.detection_within << ','
+          << ',' << fmt(rate, 4) << ',' << (v.runs ? fmt(survival.lo, 4) : "") << ','
+          << (v.runs ? fmt(survival.hi, 4) : "") << ',' << s3(v.detection_latency_s) << ',' << v.detection_within << ','
           << s3(v.shutdown_s) << ',' << v.shutdown_within << ',' << s3(v.momentum_error_mean) << ','
           << (v.momentum_error_max.n ? fmt(v.momentum_error_max.max, 6) : "") << ','
           << (v.joint_error_mean.n ? fmt(v.joint_error_mean.mean, 6) : "") << ','
@@ -171,10 +176,11 @@ void writeSummary(const Campaign& campaign, const Report& report) {
       return std::to_string(v.complete) + " / " + std::to_string(v.runs) +
              (v.errors ? " (" + std::to_string(v.errors) + " errors)" : "");
     });
-    row("survival rate", "all flights completed", [](const VariantStats& v) {
-      return v.complete ? fmt(100.0 * v.survived / v.complete, 0) + " % (" + std::to_string(v.survived) + "/" +
-                              std::to_string(v.complete) + ")"
-                        : std::string("–");
+    row("survival rate (95 % Wilson interval)", "all flights completed", [](const VariantStats& v) {
+      if (!v.runs) return std::string("–");
+      const Rate r = wilson(v.survived, v.runs);
+      return std::to_string(r.k) + "/" + std::to_string(r.n) + " = " + fmt(100.0 * r.p, 0) + " % [" +
+             fmt(100.0 * r.lo, 0) + ", " + fmt(100.0 * r.hi, 0) + "] %";
     });
     row("detection latency [s]", fmt(rs.paper_detection_s, 2),
         [](const VariantStats& v) { return statText(v.detection_latency_s); });
