@@ -29,8 +29,10 @@ void JointServoSettings::validate() const {
   contact.validate();
 }
 
+// The factorizations are sized in the initializer list, not assigned: Eigen's LLT(size) leaves its info member
+// unset, and move-assigning such an LLT reads it (undefined behaviour; an invalid enum load under UBSan).
 JointServo::JointServo(const model::RobotModel& model, const JointServoSettings& settings)
-    : settings_(settings), n_(model.dofs()), nv_(model.nv()), rows_(settings.contact) {
+    : settings_(settings), n_(model.dofs()), nv_(model.nv()), llt_H_(n_), rows_(settings.contact), llt_M_(nv_) {
   settings_.validate();
   E_v_ = Eigen::VectorXd::Zero(n_);
   e_v_prev_ = Eigen::VectorXd::Zero(n_);
@@ -41,8 +43,6 @@ JointServo::JointServo(const model::RobotModel& model, const JointServoSettings&
   Mbb_inv_Mbs_ = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, n_);
   Lambda_ = Eigen::MatrixXd::Zero(n_, n_);
   H_ = Eigen::MatrixXd::Zero(n_, n_);
-  llt_H_ = Eigen::LLT<Eigen::MatrixXd>(n_);
-  llt_M_ = Eigen::LLT<Eigen::MatrixXd>(nv_);
   M_inv_ = Eigen::MatrixXd::Zero(nv_, nv_);
   G_ = Eigen::MatrixXd::Zero(nv_, 12 + n_);
   F_ = Eigen::MatrixXd::Zero(12, 12 + n_);
