@@ -438,7 +438,11 @@ WsClient::WsClient(unsigned short port, const std::string& target, const Headers
 
 WsClient::~WsClient() {
   if (impl_->thread.joinable()) {
-    net::post(impl_->ioc, [self = impl_] {
+    // weak, like send's: when the connection is already closed the thread has run out of work and the handler
+    // is never run; a strong pointer kept in the Impl's own io_context would keep the Impl alive (a leak)
+    net::post(impl_->ioc, [weak = std::weak_ptr<Impl>(impl_)] {
+      const auto self = weak.lock();
+      if (!self) return;
       boost::system::error_code ec;
       beast::get_lowest_layer(self->ws).socket().shutdown(tcp::socket::shutdown_both, ec);
       beast::get_lowest_layer(self->ws).socket().close(ec);
@@ -462,7 +466,9 @@ bool WsClient::closed() const {
 }
 
 void WsClient::send(const std::string& text) {
-  net::post(impl_->ioc, [self = impl_, text] {
+  net::post(impl_->ioc, [weak = std::weak_ptr<Impl>(impl_), text] {
+    const auto self = weak.lock();
+    if (!self) return;
     boost::system::error_code ec;
     self->ws.text(true);
     self->ws.write(net::buffer(text), ec);
