@@ -9,7 +9,7 @@ set(jetsim_unit_suites Access Protocol)
 set(jetsim_integration_suites
   FlightControllerClosedLoop              # closed-loop flights with the plant
   QpVsIpopt                               # hundreds of random QPs against Ipopt
-  Plant BulletReport BulletLimitGating BulletLimitIslands  # seconds of Bullet physics
+  Plant PlantPerturbation BulletReport BulletLimitGating BulletLimitIslands  # seconds of Bullet physics
   ReferenceDerivatives ReferenceSolutions RefgenCli        # Ipopt on the full reference problem, the CLI
   Render LiveRenderer RenderCli           # OSMesa renders, the render CLI
   Cli                                     # the model CLI

@@ -64,6 +64,7 @@ TEST(RunCli, WritesTheLogAndTheSummary) {
                                           "survived",
                                           "failure_reason",
                                           "survival",
+                                          "perturbation",
                                           "faults",
                                           "detection",
                                           "false_alarms",

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "allocation_counter.hpp"
+#include "jetsim/common/error.hpp"
 #include "jetsim/scenario/scenario.hpp"
 #include "jetsim/session/session.hpp"
 #include "test_support.hpp"
@@ -185,4 +186,43 @@ TEST(Session, AYawTurnFasterThanTheRateLimitFailsByItsNamedCriterion) {
   EXPECT_LT(ok.survival.angular_rate_radps, ok.survival.limits.angular_rate_radps);
   EXPECT_GT(ok.survival.angular_rate_radps, 0.3);
   EXPECT_LT(ok.survival.com_error_m, ok.survival.limits.com_error_m);
+}
+
+TEST(Session, DelayedSensorsShowTheControllerTheReadingsOfKStepsAgo) {
+  // the plant starts identical in both runs (the same noise draws): with a 3-step delay the frames hold the start
+  // reading for 3 steps, then show the undelayed run's first reading; after that the commands differ
+  std::vector<Vec3> now, delayed;
+  for (const char* delay : {"sensors.delay_steps=0", "sensors.delay_steps=3"}) {
+    session::Session s(load("hover.json", {"duration_s=0.1", delay, "sensor_noise.base_position_m=0.001"}));
+    std::vector<Vec3>& out = std::string(delay).back() == '0' ? now : delayed;
+    s.run([&](const telemetry::TelemetryFrame& f) { out.push_back(f.base_position); });
+    EXPECT_EQ(s.summary().perturbation.sensor_delay_steps, std::string(delay).back() - '0');
+  }
+  ASSERT_GE(now.size(), 6u);
+  ASSERT_EQ(now.size(), delayed.size());
+  EXPECT_EQ(delayed[1], delayed[0]);
+  EXPECT_EQ(delayed[2], delayed[0]);
+  EXPECT_EQ(delayed[3], now[0]);
+  EXPECT_NE(delayed[0], now[0]);  // the start reading is a draw of its own
+  EXPECT_NE(now[1], now[0]);  // the noise moves the readings each step: the equalities above are not trivial
+}
+
+TEST(Session, PlantPerturbationsReachThePlantOnlyAndTheSummary) {
+  session::Session s(load("hover.json", {"duration_s=0.05", "plant.mass_scale=1.2", "plant.com_offset_m=[0.01,0,0]",
+                                         "plant.jet_thrust_gain=[1,0.9,1,1]", "plant.jet_axis_tilt_deg=[0,0,2,0]",
+                                         "sensors.gyro_bias_radps=[0,0,0.01]"}));
+  s.run();
+  double m_controller = 0.0, m_plant = 0.0;
+  for (const model::Body& b : s.robot().bodies) m_controller += b.inertia.mass;
+  for (const model::Body& b : s.plant().model().bodies) m_plant += b.inertia.mass;
+  EXPECT_NEAR(m_plant, 1.2 * m_controller, 1e-9);
+  EXPECT_NEAR(s.controller().dynamics().totalMass(), m_controller, 1e-9);
+  const telemetry::Summary::Perturbation& p = s.summary().perturbation;
+  EXPECT_DOUBLE_EQ(p.mass_scale, 1.2);
+  EXPECT_DOUBLE_EQ(p.com_offset_m[0], 0.01);
+  EXPECT_EQ(p.jet_thrust_gain, (std::vector<double>{1.0, 0.9, 1.0, 1.0}));
+  EXPECT_EQ(p.jet_axis_tilt_deg, (std::vector<double>{0.0, 0.0, 2.0, 0.0}));
+  EXPECT_DOUBLE_EQ(p.gyro_bias_radps[2], 0.01);
+  EXPECT_THROW(load("hover.json", {"plant.jet_thrust_gain=[1,2.5,1,1]"}), jetsim::InputError);
+  EXPECT_THROW(session::Session(load("hover.json", {"plant.jet_thrust_gain=[1,1]"})), jetsim::InputError);
 }

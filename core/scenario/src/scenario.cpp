@@ -355,6 +355,8 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   }
   if (doc.contains("world")) readSection(r, doc["world"], "world", sc);
   if (doc.contains("survival")) readSection(r, doc["survival"], "survival", sc);
+  if (doc.contains("plant")) readSection(r, doc["plant"], "plant", sc);
+  if (doc.contains("sensors")) readSection(r, doc["sensors"], "sensors", sc);
 
   if (sc.initial.on_ground && !sc.plant.world.ground)
     r.fail("initial_state.on_ground", "a robot standing at t = 0 needs \"world\": {\"ground\": true}");

@@ -172,7 +172,13 @@ bool Session::drainCommands() {
 }
 
 void Session::sense() {
-  plant_->sense(readings_);
+  if (delayed_.size() > 1) {  // sensors.delay_steps: the controller sees the readings of k steps ago
+    plant_->sense(delayed_[delay_next_]);
+    delay_next_ = (delay_next_ + 1) % delayed_.size();
+    readings_ = delayed_[delay_next_];
+  } else {
+    plant_->sense(readings_);
+  }
   frame_.thrust_true_N = plant_->truth().thrust_N;  // truth at the time of the readings
   // no physics step yet, so no contact force: the weight of a robot placed standing rests on both soles
   if (ground_on_ && steps_ == 0 && scenario_.initial.on_ground)
@@ -375,6 +381,16 @@ Summary Session::summary() const {
   s.qp_failures = qp_failures_;
   if (ground_on_) s.ground = ground_metrics_.summary();
   s.survival = survival_.summary();
+  const sim::PlantPerturbation& p = scenario_.plant.perturbation;
+  s.perturbation.mass_scale = p.mass_scale;
+  for (int i = 0; i < 3; ++i) s.perturbation.com_offset_m[i] = p.com_offset_m[i];
+  s.perturbation.inertia_scale = p.inertia_scale;
+  for (int k = 0; k < K_; ++k) {
+    s.perturbation.jet_thrust_gain.push_back(p.jet_thrust_gain.size() ? p.jet_thrust_gain[k] : 1.0);
+    s.perturbation.jet_axis_tilt_deg.push_back(p.jet_axis_tilt_deg.size() ? p.jet_axis_tilt_deg[k] : 0.0);
+  }
+  s.perturbation.sensor_delay_steps = scenario_.sensor_delay_steps;
+  for (int i = 0; i < 3; ++i) s.perturbation.gyro_bias_radps[i] = scenario_.plant.gyro_bias_radps[i];
   return s;
 }
 

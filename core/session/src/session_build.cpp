@@ -68,7 +68,16 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   references_.R_d = q0.R_WB;
   references_.s_d = q0.s;
 
-  plant_ = std::make_unique<sim::Plant>(*model_, scenario_.plant);
+  const sim::PlantPerturbation& perturbation = scenario_.plant.perturbation;
+  const std::string key = scenario_.source + ": plant";
+  for (const auto& [name, v] : {std::pair<const char*, const Eigen::VectorXd&>{"jet_thrust_gain", perturbation.jet_thrust_gain},
+                                {"jet_axis_tilt_deg", perturbation.jet_axis_tilt_deg}})
+    if (v.size() != 0 && v.size() != K_)
+      throwInputError(key + "." + name, "expected one value per jet (" + std::to_string(K_) + "), got " +
+                                            std::to_string(v.size()));
+  if (perturbation.changesModel())
+    plant_model_ = std::make_unique<model::RobotModel>(sim::perturbedModel(*model_, perturbation));
+  plant_ = std::make_unique<sim::Plant>(plant_model_ ? *plant_model_ : *model_, scenario_.plant);
   plant_->reset(q0, Velocity::Zero(model_->nv()), T0);
   for (const signals::FaultEvent& e : scenario_.faults) plant_->schedule(e);
   detector_ = std::make_unique<fault::RpmFaultDetector>(model_->jets, scenario_.detector);
@@ -82,6 +91,7 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   status_ = Eigen::VectorXi::Zero(K_);
   startFrame(q0, T0);
   plant_->sense(readings_);
+  delayed_.assign(static_cast<std::size_t>(scenario_.sensor_delay_steps) + 1, readings_);  // the start, held
   detector_->reset(readings_.thrust_N);
   ground_on_ = scenario_.plant.world.ground;
   if (ground_on_) startGround(q0);

@@ -60,6 +60,7 @@ Plant::Plant(const model::RobotModel& model, const PlantSettings& settings)
       rpm_(settings_.rpm, model.jets),
       injector_(turbines_, rpm_),
       noise_(settings_.seed) {
+  settings_.perturbation.validate(static_cast<int>(model.jets.size()));
   servo_ratio_ = static_cast<int>(std::lround(settings_.servo.period_s / settings_.world.dt));
   servo_contact_ratio_ = static_cast<int>(std::lround(settings_.servo.contact_period_s / settings_.world.dt));
   const std::string* names[2] = {&settings_.left_foot_frame, &settings_.right_foot_frame};
@@ -131,6 +132,8 @@ void Plant::applyJetForces() {
     const SE3& X_WB = robot_.bodyPose(f.body);
     const Mat3 R_WJ = X_WB.R * f.X_BF.R;
     jet_force_W_[k] = T_[static_cast<int>(k)] * (R_WJ * jet.axis_F);
+    if (settings_.perturbation.jet_thrust_gain.size() != 0)  // a jet that pushes less than it reports
+      jet_force_W_[k] *= settings_.perturbation.jet_thrust_gain[static_cast<Eigen::Index>(k)];
     jet_point_W_[k] = X_WB.act(f.X_BF.p);
     robot_.addForceAtFrame(jet.frame, jet_force_W_[k]);
   }
@@ -294,6 +297,7 @@ void Plant::sense(signals::SensorReadings& out) {
       n.base_orientation_rad > 0.0 ? Mat3(expSO3(noisy3(Vec3::Zero(), n.base_orientation_rad)) * q_.R_WB) : q_.R_WB;
   out.v_WB = noisy3(nu_.segment<3>(0), n.base_linear_velocity_mps);
   out.omega_WB = noisy3(nu_.segment<3>(3), n.base_angular_velocity_radps);
+  if (!settings_.gyro_bias_radps.isZero(0.0)) out.omega_WB += settings_.gyro_bias_radps;
   out.s = q_.s;
   out.s_dot = nu_.tail(model_.dofs());
   for (int i = 0; i < model_.dofs(); ++i) {

@@ -113,6 +113,17 @@ std::string summaryJson(const Summary& s) {
         {"failed_at_s", v.failed_at_s ? nlohmann::ordered_json(*v.failed_at_s) : nlohmann::ordered_json(nullptr)},
     };
   }
+  {
+    const Summary::Perturbation& p = s.perturbation;
+    auto triple = [](const double* v) { return nlohmann::ordered_json::array({v[0], v[1], v[2]}); };
+    j["perturbation"] = {{"mass_scale", p.mass_scale},
+                         {"com_offset_m", triple(p.com_offset_m)},
+                         {"inertia_scale", p.inertia_scale},
+                         {"jet_thrust_gain", p.jet_thrust_gain},
+                         {"jet_axis_tilt_deg", p.jet_axis_tilt_deg},
+                         {"sensor_delay_steps", p.sensor_delay_steps},
+                         {"gyro_bias_radps", triple(p.gyro_bias_radps)}};
+  }
   j["faults"] = nlohmann::ordered_json::array();
   for (const FaultRecord& f : s.faults) j["faults"].push_back({{"jet", f.jet}, {"kind", f.kind}, {"t_s", f.t_s}});
   j["detection"] = nlohmann::ordered_json::array();

@@ -79,6 +79,7 @@ struct Scenario {
   sim::PlantSettings plant;                          ///< world, turbine, noise, seed (control-rate-consistent)
   fault::DetectorSettings detector;                  ///< Ts = 1 / control_hz
   telemetry::SurvivalLimits survival;                ///< survival.*
+  int sensor_delay_steps = 0;                        ///< sensors.delay_steps: readings this many control steps old
   control::FlightControllerSettings controller;      ///< Ts = 1 / control_hz, gravity = world gravity
   std::vector<control::ManeuverInterval> maneuvers;  ///< the pilot's timeline, sorted by start
   control::ReferenceGeneratorSettings references;    ///< Ts = 1 / control_hz; post_fault filled by the session

@@ -159,7 +159,8 @@ class Session {
   void fail(const std::string& reason);
 
   scenario::Scenario scenario_;
-  std::unique_ptr<model::RobotModel> model_;
+  std::unique_ptr<model::RobotModel> model_;        // what the controller, detector and references know
+  std::unique_ptr<model::RobotModel> plant_model_;  // the plant's, when plant.* perturbs it (else model_)
   std::unique_ptr<sim::Plant> plant_;
   std::unique_ptr<fault::RpmFaultDetector> detector_;
   std::unique_ptr<control::FlightController> controller_;
@@ -180,6 +181,8 @@ class Session {
   std::optional<std::string> failure_;
 
   signals::SensorReadings readings_;
+  std::vector<signals::SensorReadings> delayed_;  // sensors.delay_steps + 1 readings, oldest at delay_next_
+  std::size_t delay_next_ = 0;
   signals::ActuatorCommand command_;
   control::FlightDiagnostics diag_;
   Eigen::VectorXi status_;

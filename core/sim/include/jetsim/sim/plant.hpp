@@ -74,12 +74,31 @@ struct SensorNoiseSettings {
   void validate() const;         // all finite and ≥ 0
 };
 
+/// The plant differs from the model the controller knows (docs/campaign.md "Robustness"): the defaults change
+/// nothing. perturbedModel() applies the mass, CoM and inertia terms and the nozzle tilts; the plant scales each
+/// jet's force by its thrust gain (the thrust sensor still reports the turbine's thrust).
+struct PlantPerturbation {
+  double mass_scale = 1.0;               ///< every body's mass (and rotational inertia)
+  Vec3 com_offset_m = Vec3::Zero();      ///< [m] the base body's CoM moved, base frame (a shifted payload)
+  double inertia_scale = 1.0;            ///< every body's rotational inertia about its CoM, on top of mass_scale
+  Eigen::VectorXd jet_thrust_gain;       ///< per jet (empty: 1): force = gain · T, the sensor reads T
+  Eigen::VectorXd jet_axis_tilt_deg;     ///< [deg] per jet (empty: 0): thrust axis turned about the jet frame's x
+  PlantPerturbation() : jet_thrust_gain(0), jet_axis_tilt_deg(0) {}  // sized 0 (GCC 12 warns on the implicit init)
+  bool changesModel() const;
+  void validate(int jets) const;  ///< sizes are per jet (or empty), values in range
+};
+
+/// The robot model the plant flies: `model` with the perturbation's mass, CoM, inertia and nozzle terms.
+model::RobotModel perturbedModel(const model::RobotModel& model, const PlantPerturbation& perturbation);
+
 struct PlantSettings {
   BulletWorldSettings world;  // dt, gravity, ground, joint limits, damping
   TurbineSettings turbine;    // ideal | engine
   JointServoSettings servo;
   RpmSensorSettings rpm;  // map, quantization, RPM noise (its seed is derived from `seed`)
   SensorNoiseSettings noise;
+  Vec3 gyro_bias_radps = Vec3::Zero();  ///< [rad/s] added to the base angular-velocity reading
+  PlantPerturbation perturbation;
   std::uint64_t seed = 1;  // one seed drives every noise source; same seed → bit-identical run
   bool leapfrog_start = true;
   bool momentum_projection = true;  // Newton-Euler momentum update in the air (see the header comment)

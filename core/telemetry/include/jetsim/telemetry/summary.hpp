@@ -57,6 +57,14 @@ struct Summary {
     std::optional<double> failed_at_s;
     std::optional<std::string> body_contact;  ///< the body other than the feet that touched the ground
   } survival;
+  /// How the plant and sensors differed from the controller's model (summary.json `perturbation`).
+  struct Perturbation {
+    double mass_scale = 1.0, inertia_scale = 1.0;
+    double com_offset_m[3] = {0.0, 0.0, 0.0};
+    std::vector<double> jet_thrust_gain, jet_axis_tilt_deg;
+    int sensor_delay_steps = 0;
+    double gyro_bias_radps[3] = {0.0, 0.0, 0.0};
+  } perturbation;
   std::vector<FaultRecord> faults;
   std::vector<DetectionRecord> detection;
   long false_alarms = 0;
