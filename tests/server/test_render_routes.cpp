@@ -230,7 +230,8 @@ TEST(RenderRoutesStop, StopsCleanlyWithAStreamOpen) {
   MultipartResult r;
   std::thread client([&] { r = getMultipart(port, "/api/stream.mjpg", 100000, 20.0); });
   ASSERT_TRUE(pollUntil([&] { return healthOf(port)["render_stats"].value("streams", 0) == 1; }, 10.0));
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // the first part is out before the stop (a wait on the count, not a sleep: a sanitizer build renders slowly)
+  ASSERT_TRUE(pollUntil([&] { return healthOf(port)["render_stats"].value("stream_frames", 0) >= 1; }, 20.0));
   const auto t0 = Clock::now();
   p->signal(SIGTERM);
   EXPECT_EQ(p->wait(30.0), 0) << p->output();
