@@ -248,9 +248,7 @@ void Session::readPilot(double t) {
 /// The ground estimate from the readings (contact phase, soles, CoM), its frame fields and ground metrics.
 void Session::estimateGround(double t) {
   const control::GroundEstimate& e = ground_estimator_->update(readings_);
-  const double headroom = ground_.thrust_headroom_N;
-  ground_ = e.input;
-  ground_.thrust_headroom_N = headroom;
+  ground_ = e.input;  // its thrust headroom is set by updateReferences, before the reference generator reads it
   for (int i = 0; i < 4; ++i) frame_.com_sole_offset_m[i] = e.com_sole_offset_m[i];
   frame_.sole_tilt_deg[0] = e.sole_tilt_deg[0];
   frame_.sole_tilt_deg[1] = e.sole_tilt_deg[1];

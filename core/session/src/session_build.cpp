@@ -69,12 +69,11 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   references_.s_d = q0.s;
 
   const sim::PlantPerturbation& perturbation = scenario_.plant.perturbation;
-  const std::string key = scenario_.source + ": plant";
-  for (const auto& [name, v] : {std::pair<const char*, const Eigen::VectorXd&>{"jet_thrust_gain", perturbation.jet_thrust_gain},
-                                {"jet_axis_tilt_deg", perturbation.jet_axis_tilt_deg}})
-    if (v.size() != 0 && v.size() != K_)
-      throwInputError(key + "." + name, "expected one value per jet (" + std::to_string(K_) + "), got " +
-                                            std::to_string(v.size()));
+  try {  // the plant's own check, named with the scenario file
+    perturbation.validate(K_);
+  } catch (const InputError& e) {
+    throwInputError(scenario_.source, e.what());
+  }
   if (perturbation.changesModel())
     plant_model_ = std::make_unique<model::RobotModel>(sim::perturbedModel(*model_, perturbation));
   plant_ = std::make_unique<sim::Plant>(plant_model_ ? *plant_model_ : *model_, scenario_.plant);

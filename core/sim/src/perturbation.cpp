@@ -21,10 +21,10 @@ bool PlantPerturbation::changesModel() const {
 
 void PlantPerturbation::validate(int jets) const {
   const char* where = "plant";
-  if (!(mass_scale > 0.0 && std::isfinite(mass_scale))) throwInputError(where, "mass_scale must be a finite number > 0");
+  if (!(mass_scale > 0.0 && std::isfinite(mass_scale))) throwInputError("plant.mass_scale", "must be a finite number > 0");
   if (!(inertia_scale > 0.0 && std::isfinite(inertia_scale)))
-    throwInputError(where, "inertia_scale must be a finite number > 0");
-  if (!com_offset_m.allFinite()) throwInputError(where, "com_offset_m must be finite");
+    throwInputError("plant.inertia_scale", "must be a finite number > 0");
+  if (!com_offset_m.allFinite()) throwInputError("plant.com_offset_m", "must be finite");
   for (const auto& [name, v] : {std::pair<const char*, const Eigen::VectorXd&>{"jet_thrust_gain", jet_thrust_gain},
                                 {"jet_axis_tilt_deg", jet_axis_tilt_deg}}) {
     if (v.size() != 0 && v.size() != jets)
