@@ -175,6 +175,13 @@ TEST(CampaignRunner, ResumeSkipsExactlyTheCompletedRuns) {
     EXPECT_EQ(fs::last_write_time(fs::path(out) / "runs" / name / "summary.json"), t) << name;
   EXPECT_EQ(readJson(fs::path(out) / "campaign.json")["counts"]["pending"], 0);
   EXPECT_GT(fs::file_size(fs::path(out) / "runs" / partial.name / "log.csv"), 100u);
+  // each invocation appended its throughput: 2 runs on 1 job, then 4 on 2
+  const json tp = readJson(fs::path(out) / "throughput.json");
+  ASSERT_EQ(tp["invocations"].size(), 2u);
+  EXPECT_EQ(tp["invocations"][0]["executed"], 2);
+  EXPECT_EQ(tp["invocations"][0]["jobs"], 1);
+  EXPECT_EQ(tp["invocations"][1]["executed"], 4);
+  EXPECT_EQ(tp["invocations"][1]["jobs"], 2);
 }
 
 TEST(CampaignRunner, RefusesADirectoryOfAnotherCampaignOrShard) {
@@ -281,6 +288,63 @@ TEST(CampaignReport, StatisticsComeFromTheRuns) {
   int rows = 0;
   for (std::string line; std::getline(dat, line);) rows += !line.empty() && line[0] != '#';
   EXPECT_EQ(rows, 121);
+}
+
+// The envelope from real (tiny) runs: on the axis "limit", the point at 2 makes every run fail (a CoM error
+// limit no flight meets), the others survive; with 2 seeds and a promise of 0.3 (2/2 has a lower bound of
+// 0.34) the inside range is [-1, 1], and the categorical axis keeps only its surviving point.
+TEST(CampaignReport, TheEnvelopeIsTheRangeAroundTheNominalThatKeepsThePromise) {
+  const char* text = R"({"format": "jetsim-campaign/1", "name": "env",
+    "cases": [{"name": "arm", "variants": [{"name": "v", "scenario": "scenarios/paper-right-arm-fault.json"}]}],
+    "seeds": [1, 2], "set": ["duration_s=1.2", "faults.0.t_s=0.3"],
+    "sweeps": [{"name": "p", "points": [
+      {"label": "none", "nominal": true, "set": {"plant.mass_scale": 1}},
+      {"label": "minus", "axis": "limit", "value": -1, "set": {"plant.mass_scale": 0.999}},
+      {"label": "plus", "axis": "limit", "value": 1, "set": {"plant.mass_scale": 1.001}},
+      {"label": "far", "axis": "limit", "value": 2, "set": {"survival.com_error_m": 1e-6}},
+      {"label": "early", "axis": "when", "set": {"faults.0.t_s": 0.2}},
+      {"label": "broken", "axis": "when", "set": {"survival.com_error_m": 1e-6}}]}],
+    "report": {"post_fault_window_s": 0.5, "group_figures": false,
+               "envelope": {"promise": 0.3, "axes": [{"name": "limit", "unit": "u", "nominal": 0},
+                                                     {"name": "when", "categorical": true}]}}})";
+  const std::string out = fresh("test-campaign-report-envelope");
+  campaign::runCampaign(campaign::parseCampaign(text, "env.json", test::sourcePath("")), out, quiet(2));
+  campaign::ReportOptions ro;
+  ro.figures = false;
+  const campaign::Report rep = campaign::writeReport(out, ro);
+  ASSERT_EQ(rep.envelope.size(), 2u);
+  const campaign::EnvelopeCurve& limit = rep.envelope[0];
+  EXPECT_EQ(limit.axis, "limit");
+  ASSERT_EQ(limit.points.size(), 4u);
+  std::vector<double> values;
+  for (const auto& p : limit.points) values.push_back(p.value);
+  EXPECT_EQ(values, (std::vector<double>{-1, 0, 1, 2}));
+  EXPECT_EQ(limit.points[3].survived, 0);
+  EXPECT_EQ(limit.points[3].runs, 2);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(limit.points[static_cast<std::size_t>(i)].survived, 2) << i;
+  ASSERT_TRUE(limit.inside_from && limit.inside_to);
+  EXPECT_DOUBLE_EQ(*limit.inside_from, -1.0);
+  EXPECT_DOUBLE_EQ(*limit.inside_to, 1.0);
+  const campaign::EnvelopeCurve& when = rep.envelope[1];
+  ASSERT_EQ(when.points.size(), 3u);
+  EXPECT_TRUE(when.points[0].nominal);
+  EXPECT_EQ(when.inside_labels, (std::vector<std::string>{"none", "early"}));
+  const json agg = readJson(fs::path(out) / "report/aggregate.json");
+  EXPECT_EQ(agg["envelope"]["axes"][0]["curves"][0]["inside"]["to"], 1.0);
+  EXPECT_EQ(agg["envelope"]["axes"][0]["curves"][0]["points"][3]["survival_wilson95"][0], 0.0);
+  const std::string md = readText(fs::path(out) / "report/summary.md");
+  EXPECT_THAT(md, HasSubstr("| limit [u] | -1 … 1 |"));
+  EXPECT_THAT(md, HasSubstr("| when | none, early |"));
+  // throughput: one invocation of 12 runs on 2 jobs
+  ASSERT_TRUE(rep.throughput);
+  EXPECT_EQ(rep.throughput->executed, 12);
+  EXPECT_EQ(rep.throughput->max_jobs, 2);
+  EXPECT_GT(rep.throughput->run_cpu_s, 0.0);
+  EXPECT_LE(rep.throughput->run_cpu_s, rep.throughput->run_wall_s * 1.05);
+  EXPECT_GT(rep.throughput->runsPerCoreMinute(), 0.0);
+  EXPECT_GT(rep.throughput->scalingEfficiency(), 0.0);
+  EXPECT_LE(rep.throughput->scalingEfficiency(), 1.05);
+  EXPECT_THAT(md, HasSubstr("## Throughput"));
 }
 
 TEST(CampaignCli, BadInputGetsAClearError) {

@@ -126,6 +126,42 @@ TEST(CampaignSpec, BadInputNamesTheKeyPath) {
               HasSubstr("report.post_fault_window_s: value -1 out of range"));
 }
 
+TEST(CampaignSpec, EnvelopeAxesAreDeclaredAndEveryPointOnOneIsChecked) {
+  const std::string axes = R"("axes": [{"name": "mass", "unit": "x", "nominal": 1}, {"name": "when", "categorical": true}])";
+  auto withPoints = [&](const std::string& points, const std::string& env_axes) {
+    return extended(R"(, "sweeps": [{"name": "p", "points": [)" + points + R"(]}], "report": {"envelope": {)" +
+                    env_axes + "}}");
+  };
+  const std::string good = withPoints(
+      R"({"label": "none", "nominal": true, "set": {"plant.mass_scale": 1}},
+         {"label": "heavy", "axis": "mass", "value": 1.05, "set": {"plant.mass_scale": 1.05}},
+         {"label": "late", "axis": "when", "set": {"faults.0.t_s": 30}})",
+      axes);
+  const campaign::Campaign c = parse(good);
+  ASSERT_EQ(c.report.envelope.axes.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.report.envelope.promise, 0.9);
+  EXPECT_TRUE(c.report.envelope.axes[1].categorical);
+  EXPECT_TRUE(c.sweeps[0].points[0].nominal);
+  EXPECT_EQ(c.sweeps[0].points[1].axis, "mass");
+  EXPECT_DOUBLE_EQ(c.sweeps[0].points[1].value, 1.05);
+
+  const std::string heavy = R"({"label": "heavy", "axis": "mass", "set": {"plant.mass_scale": 1.05}})";
+  EXPECT_THAT(parseError(withPoints(heavy, axes)),
+              HasSubstr("sweeps[0].points[0].value: a point on the numeric axis 'mass' needs a value"));
+  EXPECT_THAT(parseError(withPoints(R"({"label": "x", "axis": "size", "value": 1, "set": {"plant.mass_scale": 1}})", axes)),
+              HasSubstr("sweeps[0].points[0].axis: 'size' is not in report.envelope.axes"));
+  EXPECT_THAT(parseError(withPoints(R"({"label": "x", "axis": "when", "value": 1, "set": {"plant.mass_scale": 1}})", axes)),
+              HasSubstr("the axis 'when' is categorical: no value"));
+  EXPECT_THAT(parseError(withPoints(R"({"label": "x", "value": 1, "set": {"plant.mass_scale": 1}})", axes)),
+              HasSubstr("sweeps[0].points[0].value: a value needs an \"axis\""));
+  EXPECT_THAT(parseError(withPoints(R"({"label": "x", "nominal": true, "axis": "mass", "value": 1, "set": {"plant.mass_scale": 1}})", axes)),
+              HasSubstr("sweeps[0].points[0].nominal: a nominal point sits on every axis"));
+  EXPECT_THAT(parseError(withPoints(heavy, R"("axes": [{"name": "mass"}])")),
+              HasSubstr("report.envelope.axes[0]: expected \"nominal\""));
+  EXPECT_THAT(parseError(withPoints(heavy, R"("promise": 1.5, "axes": [{"name": "mass", "nominal": 1}])")),
+              HasSubstr("report.envelope.promise: value 1.5 out of range"));
+}
+
 TEST(CampaignSpec, ScenarioErrorsOfARunNameTheRunAndTheKey) {
   const std::string e = parseError(extended(R"(, "set": ["duration_x=20"])"));
   EXPECT_THAT(e, HasSubstr("c.json: run arm--a--seed03"));

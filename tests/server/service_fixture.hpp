@@ -49,4 +49,16 @@ inline bool waitForSimTime(unsigned short port, double t, double timeout_s) {
   return pollUntil([&] { return simTime(port) >= t; }, timeout_s);
 }
 
+/// Waits until the simulation time reaches t, however slowly it advances; false only if it stops advancing
+/// for `stall_s` of wall time.
+inline bool waitForSimTimeAdvancing(unsigned short port, double t, double stall_s = 30.0) {
+  double now = -1.0;
+  return pollWhileAdvancing(
+      [&] {
+        now = simTime(port);
+        return now >= t;
+      },
+      [&] { return now; }, stall_s);
+}
+
 }  // namespace jetsim::test

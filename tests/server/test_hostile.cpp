@@ -131,7 +131,7 @@ TEST(Hostile, EveryBadRequestGetsItsStatusAndNothingIsLost) {
   const unsigned short port = s.port();
   WsClient watcher(port, "/ws?rate_hz=20");
   ASSERT_TRUE(watcher.connected());
-  ASSERT_TRUE(waitForSimTime(port, 0.5, 10.0));
+  ASSERT_TRUE(waitForSimTimeAdvancing(port, 0.5));
   const HttpResult fault = post(port, "/api/faults", {{"jet", "chest_l_jet_turbine"}, {"kind", "clear"}});
   ASSERT_EQ(fault.status, 201);
   ASSERT_TRUE(pollUntil([&] { return get(port, "/api/faults").json()["faults"][0]["state"] == "applied"; }, 5.0));

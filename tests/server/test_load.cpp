@@ -33,7 +33,7 @@ TEST(Load, FiftyClientsAndAStalledOne) {
   o.server.ws_stall_timeout_s = 1.5;
   service::Service s(o);
   const unsigned short port = s.port();
-  ASSERT_TRUE(waitForSimTime(port, 0.2, 10.0));
+  ASSERT_TRUE(waitForSimTimeAdvancing(port, 0.2));
   const double alone = pacing(port, 3.0);
   EXPECT_NEAR(alone, 1.0, 0.05);
 

@@ -106,7 +106,7 @@ TEST_F(Rest, SimPauseStepResumeSpeedReset) {
   ASSERT_EQ(h.status, 200) << h.body;
   EXPECT_EQ(h.json()["running"], true);
   EXPECT_EQ(health(port_)["speed"], 2.0);
-  ASSERT_TRUE(waitForSimTime(port_, 0.3, 5.0));
+  ASSERT_TRUE(waitForSimTimeAdvancing(port_, 0.3));
 
   h = post(port_, "/api/sim", {{"action", "pause"}});
   ASSERT_EQ(h.status, 200);

@@ -38,7 +38,7 @@ TEST(Stream, FramesAtTheRequestedRate) {
   ASSERT_TRUE(changed.waitFor([](const auto& m) { return m.size() > 1; }, 5.0));
 
   const double t0 = simTime(s.port()) + 0.5;
-  ASSERT_TRUE(waitForSimTime(s.port(), t0 + 5.0 + 0.2, 15.0));
+  ASSERT_TRUE(waitForSimTimeAdvancing(s.port(), t0 + 5.0 + 0.2));
   const auto acks = changed.ofType("ack");
   ASSERT_FALSE(acks.empty());
   EXPECT_EQ(acks[0]["request_id"], "r1");
@@ -115,26 +115,27 @@ TEST(Stream, TurbineLossWhileHovering) {
   service::Service s(serviceOptions("turbine-loss", 1.0));
   WsClient ws(s.port(), "/ws?rate_hz=100");
   ASSERT_TRUE(ws.connected());
-  ASSERT_TRUE(waitForSimTime(s.port(), 1.0, 10.0));  // hovering for a second
+  ASSERT_TRUE(waitForSimTimeAdvancing(s.port(), 1.0));  // hovering for a second
 
+  // every wait below ends on an event or on sim time, never on a wall-clock deadline: a slow or sanitizer
+  // build only waits longer (docs/testing.md, "Waiting in tests")
   const HttpResult r = post(s.port(), "/api/faults", {{"jet", "r_arm_jet_turbine"}, {"kind", "shutdown"}});
   ASSERT_EQ(r.status, 201) << r.body;
   const auto id = r.json()["id"];
   double applied = -1.0;
-  ASSERT_TRUE(ws.waitFor(
-      [&](const auto&) {
-        for (const json& e : ws.ofType("event"))
-          if (e.value("kind", "") == "fault_injected" && e["command_id"] == id) applied = e["applied_t_s"];
-        return applied >= 0.0;
-      },
-      5.0));
+  ASSERT_TRUE(ws.waitWhileReceiving([&](const std::vector<WsMessage>& m) {
+    for (const WsMessage& e : m)
+      if (e.json.value("type", "") == "event" && e.json.value("kind", "") == "fault_injected" &&
+          e.json["command_id"] == id)
+        applied = e.json["applied_t_s"];
+    return applied >= 0.0;
+  }));
   // frames of the right-arm jet until 1 s after the fault
-  ASSERT_TRUE(ws.waitFor(
-      [&](const auto&) {
-        const auto frames = ws.ofType("telemetry");
-        return !frames.empty() && frames.back()["t_s"].get<double>() > applied + 1.0;
-      },
-      10.0));
+  ASSERT_TRUE(ws.waitWhileReceiving([&](const std::vector<WsMessage>& m) {
+    for (auto it = m.rbegin(); it != m.rend(); ++it)
+      if (it->json.value("type", "") == "telemetry") return it->json["t_s"].get<double>() > applied + 1.0;
+    return false;
+  }));
   double first1 = -1.0, first2 = -1.0;
   for (const json& f : ws.ofType("telemetry")) {
     const double t = f["t_s"];
@@ -157,7 +158,7 @@ TEST(Stream, TurbineLossWhileHovering) {
 
   // 10 s later (fast forward) the robot still flies
   ASSERT_EQ(post(s.port(), "/api/sim", {{"speed", "max"}}).status, 200);
-  ASSERT_TRUE(waitForSimTime(s.port(), applied + 10.5, 30.0));
+  ASSERT_TRUE(waitForSimTimeAdvancing(s.port(), applied + 10.5));
   const json h = health(s.port());
   EXPECT_EQ(h["finished"], false) << h.dump();
   const json state = get(s.port(), "/api/state").json();

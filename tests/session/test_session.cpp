@@ -2,6 +2,7 @@
 // shutdown with the real detector, and the runtime command queue.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <thread>
 
@@ -186,6 +187,23 @@ TEST(Session, AYawTurnFasterThanTheRateLimitFailsByItsNamedCriterion) {
   EXPECT_LT(ok.survival.angular_rate_radps, ok.survival.limits.angular_rate_radps);
   EXPECT_GT(ok.survival.angular_rate_radps, 0.3);
   EXPECT_LT(ok.survival.com_error_m, ok.survival.limits.com_error_m);
+}
+
+TEST(Session, AYawSpinFailsByTheAttitudeErrorWhileTheTiltStaysSmall) {
+  // both back nozzles tilted 5 deg about their x axes: a yaw moment the controller does not model; the robot
+  // turns away in yaw while staying level, which the first wave's roll/pitch criteria never caught
+  session::Session s(load("hover.json", {"plant.jet_axis_tilt_deg=[0,0,5,5]"}));
+  s.run();
+  const telemetry::Summary sum = s.summary();
+  ASSERT_FALSE(sum.survived);
+  ASSERT_TRUE(sum.failure_reason);
+  EXPECT_EQ(sum.failure_reason->rfind("attitude_error_deg:", 0), 0u) << *sum.failure_reason;
+  ASSERT_TRUE(sum.survival.failed_criterion);
+  EXPECT_EQ(*sum.survival.failed_criterion, "attitude_error_deg");
+  EXPECT_GE(sum.survival.attitude_error_deg, sum.survival.limits.attitude_error_deg);
+  EXPECT_LT(sum.survival.tilt_deg, 15.0);  // level: the error is yaw
+  EXPECT_LT(sum.survival.com_error_m, sum.survival.limits.com_error_m);
+  EXPECT_GT(std::abs(s.frame().rpy[2]), 45.0 * control::kDegToRad);
 }
 
 TEST(Session, DelayedSensorsShowTheControllerTheReadingsOfKStepsAgo) {

@@ -82,6 +82,47 @@ std::string safeLabel(const std::string& s) {
   return out;
 }
 
+/// report.envelope: the axes, each point's axis declared and numeric axes given values (docs/campaign.md).
+void readEnvelope(const Reader& r, const json& doc, Campaign& c) {
+  const json& env = doc["report"]["envelope"];
+  r.object(env, "report.envelope", {"promise", "axes"});
+  EnvelopeSettings& e = c.report.envelope;
+  if (env.contains("promise")) e.promise = r.number(env["promise"], "report.envelope.promise", 0.0, 1.0);
+  const json& axes = r.array(r.required(env, "report.envelope", "axes"), "report.envelope.axes", true);
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    const std::string path = Reader::element("report.envelope.axes", i);
+    r.object(axes[i], path, {"name", "title", "unit", "nominal", "categorical"});
+    EnvelopeAxis a;
+    a.name = r.identifier(r.required(axes[i], path, "name"), path + ".name");
+    if (!names.insert(a.name).second) r.fail(path + ".name", "duplicate axis '" + a.name + "'");
+    a.title = axes[i].contains("title") ? r.text(axes[i]["title"], path + ".title") : a.name;
+    if (axes[i].contains("unit")) a.unit = r.text(axes[i]["unit"], path + ".unit");
+    if (axes[i].contains("categorical")) {
+      if (!axes[i]["categorical"].is_boolean()) r.fail(path + ".categorical", "expected true or false");
+      a.categorical = axes[i]["categorical"].get<bool>();
+    }
+    if (a.categorical == axes[i].contains("nominal"))
+      r.fail(path, a.categorical ? "a categorical axis has no \"nominal\"" : "expected \"nominal\" (a number)");
+    if (!a.categorical) a.nominal = r.number(axes[i]["nominal"], path + ".nominal", -1e9, 1e9);
+    e.axes.push_back(std::move(a));
+  }
+  // every point on an axis names a declared one; numeric axes need values
+  const json sweeps = doc.contains("sweeps") ? doc["sweeps"] : json::array();
+  for (std::size_t si = 0; si < c.sweeps.size(); ++si)
+    for (std::size_t pi = 0; pi < c.sweeps[si].points.size(); ++pi) {
+      const SweepPoint& p = c.sweeps[si].points[pi];
+      if (p.axis.empty()) continue;
+      const std::string ppath = Reader::element(Reader::element("sweeps", si) + ".points", pi);
+      const auto it = std::find_if(e.axes.begin(), e.axes.end(), [&](const EnvelopeAxis& a) { return a.name == p.axis; });
+      if (it == e.axes.end()) r.fail(ppath + ".axis", "'" + p.axis + "' is not in report.envelope.axes");
+      const bool has_value = sweeps.size() > si && sweeps[si].contains("points") &&
+                             sweeps[si]["points"].size() > pi && sweeps[si]["points"][pi].contains("value");
+      if (!it->categorical && !has_value) r.fail(ppath + ".value", "a point on the numeric axis '" + p.axis + "' needs a value");
+      if (it->categorical && has_value) r.fail(ppath + ".value", "the axis '" + p.axis + "' is categorical: no value");
+    }
+}
+
 }  // namespace
 
 Campaign parseCampaign(const std::string& json_text, const std::string& source, const std::string& base_dir,
@@ -173,7 +214,9 @@ Campaign parseCampaign(const std::string& json_text, const std::string& source, 
         const json& values = r.array(r.required(sweeps[i], path, "values"), path + ".values", true);
         for (std::size_t v = 0; v < values.size(); ++v) {
           if (values[v].is_null()) r.fail(Reader::element(path + ".values", v), "expected a value, got null");
-          SweepPoint p{safeLabel(overrideValue(values[v])), {key + "=" + overrideValue(values[v])}};
+          SweepPoint p;
+          p.label = safeLabel(overrideValue(values[v]));
+          p.set = {key + "=" + overrideValue(values[v])};
           if (!labels.insert(p.label).second)
             r.fail(Reader::element(path + ".values", v), "duplicate value (label '" + p.label + "')");
           s.points.push_back(std::move(p));
@@ -182,9 +225,19 @@ Campaign parseCampaign(const std::string& json_text, const std::string& source, 
         const json& points = r.array(sweeps[i]["points"], path + ".points", true);
         for (std::size_t v = 0; v < points.size(); ++v) {
           const std::string ppath = Reader::element(path + ".points", v);
-          r.object(points[v], ppath, {"label", "set"});
+          r.object(points[v], ppath, {"label", "set", "axis", "value", "nominal"});
           SweepPoint p;
           p.label = r.identifier(r.required(points[v], ppath, "label"), ppath + ".label");
+          if (points[v].contains("axis")) p.axis = r.identifier(points[v]["axis"], ppath + ".axis");
+          if (points[v].contains("value")) {
+            if (p.axis.empty()) r.fail(ppath + ".value", "a value needs an \"axis\"");
+            p.value = r.number(points[v]["value"], ppath + ".value", -1e9, 1e9);
+          }
+          if (points[v].contains("nominal")) {
+            if (!points[v]["nominal"].is_boolean()) r.fail(ppath + ".nominal", "expected true or false");
+            p.nominal = points[v]["nominal"].get<bool>();
+            if (p.nominal && !p.axis.empty()) r.fail(ppath + ".nominal", "a nominal point sits on every axis: drop \"axis\"");
+          }
           if (!labels.insert(p.label).second) r.fail(ppath + ".label", "duplicate label '" + p.label + "'");
           const json& set = r.required(points[v], ppath, "set");
           if (!set.is_object() || set.empty())
@@ -207,7 +260,14 @@ Campaign parseCampaign(const std::string& json_text, const std::string& source, 
                               double hi) {
       if (obj.contains(key)) field = r.number(obj[key], Reader::child(path, key), lo, hi);
     };
-    r.object(rep, "report", {"post_fault_window_s", "paper", "detection_tolerance_s", "shutdown_tolerance_s"});
+    r.object(rep, "report",
+             {"post_fault_window_s", "paper", "detection_tolerance_s", "shutdown_tolerance_s", "envelope",
+              "group_figures"});
+    if (rep.contains("group_figures")) {
+      if (!rep["group_figures"].is_boolean()) r.fail("report.group_figures", "expected true or false");
+      c.report.group_figures = rep["group_figures"].get<bool>();
+    }
+    if (rep.contains("envelope")) readEnvelope(r, doc, c);
     optionalNumber(rep, "report", "post_fault_window_s", c.report.post_fault_window_s, 0.01, 1e6);
     optionalNumber(rep, "report", "detection_tolerance_s", c.report.detection_tolerance_s, 0, 1e3);
     optionalNumber(rep, "report", "shutdown_tolerance_s", c.report.shutdown_tolerance_s, 0, 1e3);

@@ -282,14 +282,19 @@ Report writeReport(const std::string& dir, const ReportOptions& options) {
 
     // Resampled bands, written as data/<group>.dat, and the figures drawn from them.
     const std::string data_name = detail::writeGroupData(report.dir, group, *kase, curves, n_jets, n_grid);
-    detail::writeGroupFigures(gp, g, *kase, data_name, jets, rep_seed, duration, t_fault);
+    if (campaign.report.group_figures)
+      detail::writeGroupFigures(gp, g, *kase, data_name, jets, rep_seed, duration, t_fault);
     report.groups.push_back(std::move(g));
   }
+
+  report.envelope = detail::envelopeCurves(campaign, report.groups);
+  detail::writeEnvelopeFigures(gp, campaign, report);
+  report.throughput = detail::readThroughput(dir, report.warnings);
 
   // gnuplot.
   const std::string script = (fs::path(report.dir) / "figures.gp").string();
   writeFileAtomically(script, gp.str());
-  if (options.figures && !report.groups.empty()) {
+  if (options.figures && !report.groups.empty() && (campaign.report.group_figures || !report.envelope_figures.empty())) {
     std::string program = options.gnuplot;
     if (program.empty()) program = std::getenv("JETSIM_GNUPLOT") ? std::getenv("JETSIM_GNUPLOT") : "gnuplot";
     const std::string log = (fs::path(report.dir) / "gnuplot.log").string();

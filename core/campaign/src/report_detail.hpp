@@ -3,6 +3,8 @@
 
 #include <cstdint>
 #include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -39,6 +41,19 @@ std::string writeGroupData(const std::string& report_dir, const std::string& gro
 void writeGroupFigures(std::ostream& gp, GroupStats& g, const Case& kase, const std::string& data_name,
                        const std::vector<std::string>& jets, const std::vector<std::uint64_t>& rep_seed,
                        double duration, double t_fault);
+
+// report_envelope.cpp
+/// The survival counts of every case × variant on each envelope axis, judged against the promise.
+std::vector<EnvelopeCurve> envelopeCurves(const Campaign& campaign, const std::vector<GroupStats>& groups);
+/// DIR/throughput.json summed over invocations (nullopt when absent; a warning when unreadable).
+std::optional<Throughput> readThroughput(const std::string& campaign_dir, std::vector<std::string>& warnings);
+/// One figure per axis (rate with its interval against the perturbation) appended to gp; data/envelope-*.dat.
+void writeEnvelopeFigures(std::ostream& gp, const Campaign& campaign, Report& report);
+nlohmann::json envelopeJson(const Campaign& campaign, const Report& report);
+nlohmann::json throughputJson(const Throughput& t);
+/// summary.md's sections (empty when there is nothing to say).
+std::string envelopeMarkdown(const Campaign& campaign, const Report& report);
+std::string throughputMarkdown(const Throughput& t);
 
 // report_tables.cpp
 /// report.dir/aggregate.json and aggregate.csv.

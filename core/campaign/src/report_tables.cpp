@@ -114,6 +114,8 @@ void writeAggregate(const Campaign& campaign, const Report& report) {
     }
     agg["groups"].push_back(jg);
   }
+  if (!report.envelope.empty()) agg["envelope"] = envelopeJson(campaign, report);
+  if (report.throughput) agg["throughput"] = throughputJson(*report.throughput);
   agg["figures_drawn"] = report.figures_drawn;
   agg["warnings"] = report.warnings;
   writeFileAtomically((fs::path(report.dir) / "aggregate.json").string(), agg.dump(2) + "\n");
@@ -155,6 +157,8 @@ void writeSummary(const Campaign& campaign, const Report& report) {
     md << "\n";
     html << "</ul>\n";
   }
+  md << envelopeMarkdown(campaign, report);
+  if (report.throughput) md << throughputMarkdown(*report.throughput);
   const std::map<std::string, std::string> captions = {
       {"thrust",
        "Thrust intensities per jet: mean over runs (thick line) and band up to the per-time maximum; "

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -59,11 +60,24 @@ json definitionJson(const Campaign& c) {
   json sweeps = json::array();
   for (const Sweep& s : c.sweeps) {
     json points = json::array();
-    for (const SweepPoint& p : s.points) points.push_back({{"label", p.label}, {"set", p.set}});
+    for (const SweepPoint& p : s.points) {
+      json point = {{"label", p.label}, {"set", p.set}};
+      if (!p.axis.empty()) point["axis"] = p.axis;
+      if (!p.axis.empty()) point["value"] = p.value;
+      if (p.nominal) point["nominal"] = true;
+      points.push_back(std::move(point));
+    }
     sweeps.push_back({{"name", s.name}, {"points", points}});
   }
   const ReportSettings& r = c.report;
-  return {{"name", c.name},
+  json axes = json::array();
+  for (const EnvelopeAxis& a : r.envelope.axes)
+    axes.push_back({{"name", a.name},
+                    {"title", a.title},
+                    {"unit", a.unit},
+                    {"categorical", a.categorical},
+                    {"nominal", a.nominal}});
+  json definition = {{"name", c.name},
           {"cases", cases},
           {"seeds", c.seeds},
           {"set", c.set},
@@ -75,6 +89,9 @@ json definitionJson(const Campaign& c) {
             {"paper_survival_rate", r.paper_survival_rate},
             {"detection_tolerance_s", r.detection_tolerance_s},
             {"shutdown_tolerance_s", r.shutdown_tolerance_s}}}};
+  if (!r.group_figures) definition["report"]["group_figures"] = false;
+  if (!axes.empty()) definition["report"]["envelope"] = {{"promise", r.envelope.promise}, {"axes", axes}};
+  return definition;
 }
 
 Campaign definitionFromJson(const json& j, const std::string& source) {
@@ -93,7 +110,8 @@ Campaign definitionFromJson(const json& j, const std::string& source) {
   for (const json& s : j.at("sweeps")) {
     Sweep sw{s.at("name").get<std::string>(), {}};
     for (const json& p : s.at("points"))
-      sw.points.push_back({p.at("label").get<std::string>(), p.at("set").get<std::vector<std::string>>()});
+      sw.points.push_back({p.at("label").get<std::string>(), p.at("set").get<std::vector<std::string>>(),
+                           p.value("axis", std::string()), p.value("value", 0.0), p.value("nominal", false)});
     c.sweeps.push_back(std::move(sw));
   }
   const json& r = j.at("report");
@@ -103,6 +121,14 @@ Campaign definitionFromJson(const json& j, const std::string& source) {
   c.report.paper_survival_rate = r.at("paper_survival_rate").get<double>();
   c.report.detection_tolerance_s = r.at("detection_tolerance_s").get<double>();
   c.report.shutdown_tolerance_s = r.at("shutdown_tolerance_s").get<double>();
+  c.report.group_figures = r.value("group_figures", true);
+  if (r.contains("envelope")) {
+    c.report.envelope.promise = r["envelope"].at("promise").get<double>();
+    for (const json& a : r["envelope"].at("axes"))
+      c.report.envelope.axes.push_back({a.at("name").get<std::string>(), a.at("title").get<std::string>(),
+                                        a.at("unit").get<std::string>(), a.at("categorical").get<bool>(),
+                                        a.at("nominal").get<double>()});
+  }
   return c;
 }
 
@@ -223,9 +249,16 @@ std::string formatDuration(double s) {
 }
 
 /// One run, as `jetsim run` does it: DIR/runs/<name>/log.csv, then summary.json (atomically).
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 RunOutcome executeRun(const Run& run, const std::string& run_dir, std::atomic<double>& fraction) {
   RunOutcome o;
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = threadCpuSeconds();
   const scenario::Scenario sc = scenario::loadScenario(run.scenario, run.overrides);
   session::Session s(sc);
   {
@@ -242,7 +275,36 @@ RunOutcome executeRun(const Run& run, const std::string& run_dir, std::atomic<do
   o.status = summary.survived ? RunStatus::Survived : RunStatus::Failed;
   o.message = summary.failure_reason.value_or("");
   o.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  o.cpu_time_s = threadCpuSeconds() - cpu_start;
   return o;
+}
+
+/// Appends this invocation to DIR/throughput.json (docs/campaign.md "Throughput"); a broken file is replaced.
+void appendThroughput(const std::string& out_dir, int jobs, const CampaignResult& result) {
+  const fs::path path = fs::path(out_dir) / "throughput.json";
+  json doc = {{"format", "jetsim-campaign-throughput/1"}, {"invocations", json::array()}};
+  if (fs::exists(path)) {
+    try {
+      std::ifstream in(path);
+      json old = json::parse(in);
+      if (old.value("format", std::string()) == "jetsim-campaign-throughput/1" && old["invocations"].is_array())
+        doc = std::move(old);
+    } catch (const std::exception&) {
+    }
+  }
+  double run_wall = 0.0, run_cpu = 0.0;
+  for (const RunOutcome& o : result.outcomes)
+    if (!o.skipped && o.status != RunStatus::Pending) {
+      run_wall += o.wall_time_s;
+      run_cpu += o.cpu_time_s;
+    }
+  doc["invocations"].push_back({{"jobs", jobs},
+                                {"hardware_threads", std::thread::hardware_concurrency()},
+                                {"executed", result.executed},
+                                {"wall_time_s", result.wall_time_s},
+                                {"run_wall_time_s", run_wall},
+                                {"run_cpu_time_s", run_cpu}});
+  writeFileAtomically(path.string(), doc.dump(2) + "\n");
 }
 
 }  // namespace
@@ -393,6 +455,13 @@ CampaignResult runCampaign(const Campaign& campaign, const std::string& out_dir,
     result.errors += o.status == RunStatus::Error;
   }
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (result.executed > 0) {
+    try {
+      appendThroughput(out_dir, jobs, result);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "jetsim campaign: warning: %s\n", e.what());
+    }
+  }
   return result;
 }
 

@@ -60,6 +60,25 @@ bool pollUntil(const std::function<bool()>& pred, double timeout_s) {
   }
 }
 
+bool pollWhileAdvancing(const std::function<bool()>& done, const std::function<double()>& progress,
+                        double stall_s) {
+  const auto stall = std::chrono::duration<double>(stall_s);
+  double last = progress();
+  auto advanced = std::chrono::steady_clock::now();
+  while (true) {
+    if (done()) return true;
+    const auto now = std::chrono::steady_clock::now();
+    const double p = progress();
+    if (p != last) {
+      last = p;
+      advanced = now;
+    } else if (now - advanced > stall) {
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
 // ---- HTTP ---------------------------------------------------------------------------------------------
 
 struct HttpConnection::Impl {
@@ -495,6 +514,19 @@ bool WsClient::waitFor(const std::function<bool(const std::vector<WsMessage>&)>&
         return pred(impl_->messages);
       },
       timeout_s);
+}
+
+bool WsClient::waitWhileReceiving(const std::function<bool(const std::vector<WsMessage>&)>& pred,
+                                  double stall_s) const {
+  std::size_t seen = static_cast<std::size_t>(-1);
+  return pollWhileAdvancing(
+      [&] {
+        if (count() == seen) return false;
+        seen = count();
+        std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+        return pred(impl_->messages);
+      },
+      [&] { return static_cast<double>(count()); }, stall_s);
 }
 
 std::vector<nlohmann::json> WsClient::ofType(const std::string& type) const {

@@ -104,6 +104,9 @@ class WsClient {
   std::size_t count() const;
   /// Polls `pred` over the messages every 5 ms until it holds or `timeout_s` passes.
   bool waitFor(const std::function<bool(const std::vector<WsMessage>&)>& pred, double timeout_s) const;
+  /// Like waitFor, but gives up only when no message has arrived for `stall_s` (see pollWhileAdvancing).
+  bool waitWhileReceiving(const std::function<bool(const std::vector<WsMessage>&)>& pred,
+                          double stall_s = 30.0) const;
   /// Messages of one type ("telemetry", "event", "ack", "error"), parsed.
   std::vector<nlohmann::json> ofType(const std::string& type) const;
 
@@ -126,5 +129,11 @@ class StalledWsClient {
 
 /// Polls `pred` every 5 ms until it holds or `timeout_s` passes.
 bool pollUntil(const std::function<bool()>& pred, double timeout_s);
+
+/// Polls `done` every 20 ms until it holds; gives up only when `progress` (a number that grows while the run
+/// advances: sim time, messages received) has not changed for `stall_s` of wall time, so a slow or
+/// sanitizer build waits longer instead of failing (docs/testing.md, "Waiting in tests").
+bool pollWhileAdvancing(const std::function<bool()>& done, const std::function<double()>& progress,
+                        double stall_s = 30.0);
 
 }  // namespace jetsim::test

@@ -21,7 +21,14 @@
 //       {"name": "fault_t", "key": "faults.0.t_s", "values": [14, 15]},      one key, JSON values
 //       {"name": "kind", "points": [{"label": "partial50",
 //                                    "set": {"faults.0.kind": "partial", "faults.0.fraction": 0.5}}]}],
+//                                             a point may sit on an envelope axis: "axis": "mass_scale",
+//                                             "value": 1.05 (numeric axes) or just "axis" (categorical ones);
+//                                             "nominal": true puts it on every axis at the axis's nominal
 //     "report": {"post_fault_window_s": 20,   window after the fault for the error statistics (default 20)
+//                "group_figures": true,       each group's curves (false: tables and envelope only)
+//                "envelope": {"promise": 0.9, the robustness envelope (docs/campaign.md "The envelope")
+//                             "axes": [{"name": "mass_scale", "title": "mass scale", "unit": "x",
+//                                       "nominal": 1.0} | {"name": "fault_time", "categorical": true}]},
 //                "paper": {"detection_s": 0.3, "shutdown_s": 0.8, "survival_rate": 1.0},
 //                "detection_tolerance_s": 0.06, "shutdown_tolerance_s": 0.10}
 //   }
@@ -52,6 +59,9 @@ struct Case {
 struct SweepPoint {
   std::string label;
   std::vector<std::string> set;  ///< "key=value" overrides
+  std::string axis;              ///< the envelope axis it samples ("" : none)
+  double value = 0.0;            ///< its position on a numeric axis
+  bool nominal = false;          ///< the unperturbed point, on every axis at the axis's nominal value
 };
 
 struct Sweep {
@@ -59,7 +69,21 @@ struct Sweep {
   std::vector<SweepPoint> points;
 };
 
+/// One perturbation the envelope sweeps: numeric (value, nominal) or categorical (labels).
+struct EnvelopeAxis {
+  std::string name, title, unit;
+  bool categorical = false;
+  double nominal = 0.0;
+};
+
+struct EnvelopeSettings {
+  double promise = 0.9;  ///< a point is inside the envelope when its survival rate's lower bound is ≥ this
+  std::vector<EnvelopeAxis> axes;  ///< empty: no envelope in the report
+};
+
 struct ReportSettings {
+  EnvelopeSettings envelope;
+  bool group_figures = true;  ///< thrust, momentum, joint and detection figures of every group
   double post_fault_window_s = 20.0;
   double paper_detection_s = 0.3, paper_shutdown_s = 0.8, paper_survival_rate = 1.0;
   double detection_tolerance_s = 0.06, shutdown_tolerance_s = 0.10;
@@ -113,7 +137,8 @@ struct RunOutcome {
   RunStatus status = RunStatus::Pending;
   std::string message;  ///< failure reason or exception text
   double wall_time_s = 0.0;
-  bool skipped = false;  ///< complete before this invocation (resume)
+  double cpu_time_s = 0.0;  ///< of the worker thread while it ran this run (throughput.json)
+  bool skipped = false;     ///< complete before this invocation (resume)
 };
 
 struct RunnerOptions {
@@ -137,7 +162,9 @@ struct CampaignResult {
 /// Runs (or resumes) the campaign's shard into `out_dir`: DIR/runs/<name>/{run.json, log.csv, summary.json}
 /// (summary.json written last, atomically: its presence marks the run complete; complete runs are skipped),
 /// DIR/runs/<name>/error.txt for a run that threw, DIR/campaign.json with every run's status (rewritten
-/// atomically after each run). Throws InputError when DIR holds a different campaign or shard.
+/// atomically after each run), DIR/throughput.json with one entry appended per invocation (jobs, runs executed,
+/// wall time, the runs' wall and CPU time: docs/campaign.md "Throughput"). Throws InputError when DIR holds a
+/// different campaign or shard.
 CampaignResult runCampaign(const Campaign& campaign, const std::string& out_dir, const RunnerOptions& options);
 
 /// Copies the runs of shard directories into `out_dir` (checking they are shards of the same campaign)

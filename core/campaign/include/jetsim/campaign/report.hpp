@@ -45,6 +45,36 @@ struct GroupStats {
   std::vector<std::string> figures;  ///< base names (without .png/.svg) under report/
 };
 
+/// One case × variant on one envelope axis: the survival counts at each point (docs/campaign.md "The envelope").
+struct EnvelopePoint {
+  std::string label;
+  double value = 0.0;  ///< numeric axes
+  bool nominal = false;
+  long survived = 0, runs = 0;  ///< every run of the point's groups counts in runs
+};
+
+struct EnvelopeCurve {
+  std::string axis, case_name, case_title, variant, variant_title;
+  std::vector<EnvelopePoint> points;  ///< numeric: by value; categorical: in sweep order, nominal first
+  /// Numeric: the widest interval around the nominal whose points all have a lower bound ≥ the promise
+  /// (none when the nominal point itself falls short or was not run).
+  std::optional<double> inside_from, inside_to;
+  std::vector<std::string> inside_labels;  ///< categorical: the points whose lower bound is ≥ the promise
+};
+
+/// How fast the runs went, from DIR/throughput.json (docs/campaign.md "Throughput").
+struct Throughput {
+  int invocations = 0, max_jobs = 0;
+  long executed = 0;
+  double wall_s = 0.0;       ///< Σ invocation wall time
+  double core_s = 0.0;       ///< Σ jobs × invocation wall time
+  double run_wall_s = 0.0;   ///< Σ run wall time
+  double run_cpu_s = 0.0;    ///< Σ run CPU time (the worker thread's)
+  double runsPerCoreMinute() const { return core_s > 0.0 ? 60.0 * static_cast<double>(executed) / core_s : 0.0; }
+  /// Σ run CPU ÷ (jobs × wall): the --jobs scaling efficiency against a serial run taking its CPU time.
+  double scalingEfficiency() const { return core_s > 0.0 ? run_cpu_s / core_s : 0.0; }
+};
+
 struct ReportOptions {
   bool figures = true;  ///< run gnuplot
   std::string gnuplot;  ///< program; empty: $JETSIM_GNUPLOT or "gnuplot"
@@ -53,6 +83,9 @@ struct ReportOptions {
 struct Report {
   std::string dir;  ///< DIR/report
   std::vector<GroupStats> groups;
+  std::vector<EnvelopeCurve> envelope;
+  std::vector<std::string> envelope_figures;  ///< base names under report/, one per axis
+  std::optional<Throughput> throughput;
   bool figures_drawn = false;
   std::vector<std::string> warnings;
 };
