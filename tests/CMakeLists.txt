@@ -87,10 +87,16 @@ jetsim_test(test_render SOURCES ${render_tests} render/render_test_support.cpp
 add_dependencies(test_render jetsim)  # the clip and replay tests run the built program
 add_subdirectory(web)  # the dashboard in headless Chromium (label web)
 
+# Issue 28's robustness acceptance: the paper's faults on the real URDF and with noisier sensors, test seeds
+# 1001-1040, promised rates checked by their lower Wilson bound (label "campaign").
+add_executable(test_robustness_acceptance campaign/test_robustness_acceptance.cpp)
+target_link_libraries(test_robustness_acceptance PRIVATE jetsim_session jetsim_scenario jetsim_campaign jetsim_test_support GTest::gtest_main)
+gtest_discover_tests(test_robustness_acceptance DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
+
 # Closed-loop campaign of the offline post-fault references: seeds 1-10 of the paper's fault scenarios with
 # references, and the left-back momentum-error comparison with/without them (label "campaign").
 add_executable(test_references_campaign campaign/test_references_campaign.cpp)
-target_link_libraries(test_references_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
+target_link_libraries(test_references_campaign PRIVATE jetsim_session jetsim_scenario jetsim_campaign jetsim_test_support GTest::gtest_main)
 gtest_discover_tests(test_references_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
 
 # Ground phases over seeds 1-10: the paper's fault scenarios from the ground, and the healthy landing

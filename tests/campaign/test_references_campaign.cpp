@@ -1,12 +1,15 @@
 // Acceptance campaign of the offline post-fault references (issue "Offline reference generator", closed-loop
-// part): the paper's two fault scenarios with the references of scenarios/references/jet-humanoid, seeds 1–10
-// with each scenario's default sensor noise. Per run:
-//   - survived (timeline completed, |roll|, |pitch| < 45°, CoM error < 1 m), zero false alarms;
+// part): the paper's two fault scenarios with the references of scenarios/references/jet-humanoid, test seeds
+// 1001–1010 (docs/testing.md "Seeded acceptance tests") with each scenario's default sensor noise. Per run:
+//   - zero false alarms, true thrusts within [0, T_max];
 //   - detection as in the paper campaign: status 1 within 0.30 ± 0.06 s of the fault, status 2 when the
 //     faulty jet's thrust reaches zero (T(t_fault)/150 N/s after the fault) within one control step;
-//   - the references are really in use after the detection (post-fault roll/pitch references of the file).
+//   - the references are really in use after the detection (post-fault roll/pitch references of the file), in
+//     the runs that fly to 28.5 s.
+// Survival (the first wave's criteria: timeline completed, |roll|, |pitch| < 45°, CoM error < 1 m) is a promised
+// rate over the 20 runs: at least 75 %, checked by the lower Wilson bound (59 of 60 survived on tuning seeds 1-30).
 // Comparison (the paper's claim for the left-back fault): the momentum error norm ‖(l̃, k̃)‖ averaged over the
-// 20 s after the fault (15 ≤ t < 35 s) and over seeds 1–10 is lower with references than without; the
+// 20 s after the fault (15 ≤ t < 35 s) and over seeds 1001–1010 is lower with references than without; the
 // without-references runs of the same seeds are part of this test (run by the comparison test itself, so
 // that it also holds when ctest runs it in its own process). The right-arm numbers are printed too.
 // Label campaign: ./test.sh runs it.
@@ -19,6 +22,7 @@
 #include <vector>
 
 #include "campaign_support.hpp"
+#include "jetsim/campaign/rates.hpp"
 #include "jetsim/scenario/scenario.hpp"
 #include "jetsim/session/session.hpp"
 #include "test_support.hpp"
@@ -32,10 +36,16 @@ constexpr double kCheckT = 28.5;  // references settled (13 s after the detectio
 
 using Case = test::CampaignCase;
 
-/// Mean momentum error over the window, per scenario and seed, collected by the Run tests and read by the
-/// comparison tests (which rerun any seed that is missing, e.g. under a gtest filter).
-std::map<std::pair<std::string, int>, double>& meanErrors() {
-  static std::map<std::pair<std::string, int>, double> m;
+constexpr int kFirstSeed = 1001, kSeeds = 10;
+
+/// Mean momentum error over the window and survival, per scenario and seed, collected by the Run tests and
+/// read by the comparison tests (which rerun any seed that is missing, e.g. under a gtest filter).
+struct Outcome {
+  double mean_error = 0.0;
+  bool survived = false;
+};
+std::map<std::pair<std::string, int>, Outcome>& outcomes() {
+  static std::map<std::pair<std::string, int>, Outcome> m;
   return m;
 }
 
@@ -87,12 +97,22 @@ RunResult runScenario(const std::string& scenario, int seed) {
   return r;
 }
 
-double meanError(const std::string& scenario, int seed) {
-  auto& m = meanErrors();
+Outcome outcome(const std::string& scenario, int seed) {
+  auto& m = outcomes();
   const auto key = std::make_pair(scenario, seed);
   auto it = m.find(key);
-  if (it == m.end()) it = m.emplace(key, runScenario(scenario, seed).mean_error).first;
+  if (it == m.end()) {
+    const RunResult r = runScenario(scenario, seed);
+    it = m.emplace(key, Outcome{r.mean_error, r.summary.survived}).first;
+  }
   return it->second;
+}
+
+/// The scenario with the test seeds.
+std::vector<Case> testSeeds(const std::string& scenario) {
+  std::vector<Case> out;
+  for (int seed = kFirstSeed; seed < kFirstSeed + kSeeds; ++seed) out.push_back({scenario, seed});
+  return out;
 }
 
 class ReferencesCampaign : public testing::TestWithParam<Case> {};
@@ -105,7 +125,7 @@ TEST_P(ReferencesCampaign, Run) {
   const double t_fault = sc.faults.empty() ? 1e9 : sc.faults[0].t;
   const double Ts = 1.0 / sc.rates.control_hz;
   const RunResult r = runScenario(c.scenario, c.seed);
-  meanErrors()[{c.scenario, c.seed}] = r.mean_error;
+  outcomes()[{c.scenario, c.seed}] = Outcome{r.mean_error, r.summary.survived};
   const telemetry::Summary& sum = r.summary;
   std::printf("[%s seed %d] survived %d, false alarms %ld, CoM err max %.3f m, attitude err max %.1f deg",
               c.scenario.c_str(), c.seed, sum.survived, sum.false_alarms, sum.com_error_max_m,
@@ -117,7 +137,8 @@ TEST_P(ReferencesCampaign, Run) {
   std::printf(", momentum error mean %.0f-%.0f s %.3f, roll/pitch ref at %.1f s %.1f/%.1f deg\n", kWindowStart,
               kWindowEnd, r.mean_error, kCheckT, r.rpy_ref[0] * 180.0 / M_PI, r.rpy_ref[1] * 180.0 / M_PI);
 
-  EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  if (!sum.survived) std::printf("[%s seed %d] not survived: %s\n", c.scenario.c_str(), c.seed,
+                                 sum.failure_reason.value_or("").c_str());
   EXPECT_EQ(sum.false_alarms, 0);
   EXPECT_EQ(r.out_of_limits, 0) << "true thrust left [0, T_max]";
   ASSERT_FALSE(sc.faults.empty());
@@ -132,6 +153,7 @@ TEST_P(ReferencesCampaign, Run) {
   EXPECT_GE(r.first_zero_t, 0.0);
   EXPECT_EQ(r.nonzero_after_off, 0) << "the faulty jet's thrust came back after it reached 0";
   // The file's roll/pitch and posture are the (smoothed, settled) references after the detection.
+  if (sum.sim_duration_s < kCheckT) return;  // fell before: counted in the survival rate
   const scenario::PostFaultReferenceFile& f = sc.post_fault_references[0];
   EXPECT_NEAR(r.rpy_ref[0], f.rpy_rad[0], 0.5 * M_PI / 180.0);
   EXPECT_NEAR(r.rpy_ref[1], f.rpy_rad[1], 0.5 * M_PI / 180.0);
@@ -144,20 +166,33 @@ TEST_P(ReferencesCampaign, Run) {
 }
 
 INSTANTIATE_TEST_SUITE_P(RightArm, ReferencesCampaign,
-                         testing::ValuesIn(test::seedsOneToTen("paper-right-arm-fault-with-references.json")),
+                         testing::ValuesIn(testSeeds("paper-right-arm-fault-with-references.json")),
                          test::campaignCaseName);
 INSTANTIATE_TEST_SUITE_P(LeftBack, ReferencesCampaign,
-                         testing::ValuesIn(test::seedsOneToTen("paper-left-back-fault-with-references.json")),
+                         testing::ValuesIn(testSeeds("paper-left-back-fault-with-references.json")),
                          test::campaignCaseName);
+
+// The promised survival rate over both scenarios' test seeds (reusing the runs above when they ran in this process).
+TEST(ReferencesComparison, SurvivalRateOnTestSeeds) {
+  long survived = 0, runs = 0;
+  for (const char* scenario : {"paper-right-arm-fault-with-references.json", "paper-left-back-fault-with-references.json"})
+    for (int seed = kFirstSeed; seed < kFirstSeed + kSeeds; ++seed) {
+      survived += outcome(scenario, seed).survived;
+      ++runs;
+    }
+  const campaign::Rate r = campaign::wilson(survived, runs);
+  std::printf("[with references] survived %ld/%ld [%.3f, %.3f], promised 0.75\n", r.k, r.n, r.lo, r.hi);
+  EXPECT_GE(r.lo, 0.75);
+}
 
 // Not parameterised: the seed averages of both variants (reusing the runs above when they ran in this process).
 TEST(ReferencesComparison, LeftBackMomentumErrorLowerWithReferences) {
   double with = 0.0, without = 0.0;
-  for (int seed = 1; seed <= 10; ++seed) {
-    with += meanError("paper-left-back-fault-with-references.json", seed) / 10.0;
-    without += meanError("paper-left-back-fault.json", seed) / 10.0;
+  for (int seed = kFirstSeed; seed < kFirstSeed + kSeeds; ++seed) {
+    with += outcome("paper-left-back-fault-with-references.json", seed).mean_error / kSeeds;
+    without += outcome("paper-left-back-fault.json", seed).mean_error / kSeeds;
   }
-  std::printf("[left back] momentum error mean %.0f-%.0f s over seeds 1-10: with references %.3f, without %.3f\n",
+  std::printf("[left back] momentum error mean %.0f-%.0f s over seeds 1001-1010: with references %.3f, without %.3f\n",
               kWindowStart, kWindowEnd, with, without);
   EXPECT_LT(with, without);
 }
@@ -165,10 +200,10 @@ TEST(ReferencesComparison, LeftBackMomentumErrorLowerWithReferences) {
 // The paper makes no claim for the right-arm case; printed for the record.
 TEST(ReferencesComparison, RightArmPrinted) {
   double with = 0.0, without = 0.0;
-  for (int seed = 1; seed <= 10; ++seed) {
-    with += meanError("paper-right-arm-fault-with-references.json", seed) / 10.0;
-    without += meanError("paper-right-arm-fault.json", seed) / 10.0;
+  for (int seed = kFirstSeed; seed < kFirstSeed + kSeeds; ++seed) {
+    with += outcome("paper-right-arm-fault-with-references.json", seed).mean_error / kSeeds;
+    without += outcome("paper-right-arm-fault.json", seed).mean_error / kSeeds;
   }
-  std::printf("[right arm] momentum error mean %.0f-%.0f s over seeds 1-10: with references %.3f, without %.3f\n",
+  std::printf("[right arm] momentum error mean %.0f-%.0f s over seeds 1001-1010: with references %.3f, without %.3f\n",
               kWindowStart, kWindowEnd, with, without);
 }

@@ -60,7 +60,8 @@ std::string fresh(const std::string& name) {
 /// A summary or aggregate without what depends on the machine's speed.
 json withoutTimings(json j) {
   if (j.is_object()) {
-    for (const char* k : {"wall_time_s", "realtime_factor", "median_us", "p99_us", "controller_step_median_us"})
+    for (const char* k :
+         {"wall_time_s", "realtime_factor", "median_us", "p99_us", "controller_step_median_us", "throughput"})
       j.erase(k);
     for (auto& item : j.items()) item.value() = withoutTimings(item.value());
   } else if (j.is_array()) {

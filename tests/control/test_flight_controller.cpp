@@ -221,6 +221,56 @@ TEST(FlightController, FaultDecaysTheBoundAndSchedulesTheMomentumWeight) {
   EXPECT_LE(f.cmd.thrust_rate_Nps[1], c.problem().ub[1] + 1e-9);
 }
 
+// docs/architecture.md "The thrust estimate": a plant that integrates the commanded rates exactly, read with
+// 0.5 N of Gaussian noise. κ = 1 is the reading itself; κ = 0.1 cuts the error to about √(κ/(2−κ)) ≈ 0.23 of
+// the noise; a jet that stops following its command (shut down: its thrust falls at 1000 N/s) leaves the gate
+// and is followed at once.
+TEST(FlightController, ThrustEstimateFiltersTheReadingAndFollowsAShutdown) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  for (const double kappa : {1.0, 0.1}) {
+    SCOPED_TRACE(kappa);
+    Fixture f(7, 0.0);
+    f.ref.p_d = f.q.p_WB;  // hover near the start
+    FlightControllerSettings s;
+    s.estimation.thrust_observer_gain = kappa;
+    FlightController c(f.m, s);
+    Eigen::VectorXd T_true = f.T;
+    double sq_error = 0.0;
+    int n = 0;
+    for (int k = 0; k < 400; ++k) {
+      for (int j = 0; j < 4; ++j) f.readings.thrust_N[j] = T_true[j] + noise(rng);
+      c.step(0.01 * k, f.readings, f.status, f.ref, f.cmd, f.diag);
+      ASSERT_EQ(f.diag.qp_status, qp::Status::Solved) << k;
+      if (k >= 100) {
+        sq_error += (c.thrustEstimate() - T_true).squaredNorm() / 4.0;
+        ++n;
+      }
+      if (k == 0 || kappa == 1.0) {
+        ASSERT_EQ(c.thrustEstimate(), f.readings.thrust_N) << k;  // the first step, or κ = 1: the reading
+      }
+      T_true = (T_true + 0.01 * f.cmd.thrust_rate_Nps).cwiseMax(0.0);  // the ideal turbine
+    }
+    const double rms = std::sqrt(sq_error / n);
+    if (kappa == 1.0) {
+      EXPECT_NEAR(rms, 0.5, 0.05);
+    } else {
+      EXPECT_NEAR(rms, 0.5 * std::sqrt(0.1 / 1.9), 0.05);
+      // jet 1 shuts down: its thrust falls at 1000 N/s whatever the controller commands
+      ASSERT_GT(T_true[1], 80.0);
+      for (int k = 400; k < 408; ++k) {  // falling, not yet at 0
+        T_true[1] -= 10.0;
+        for (int j = 0; j < 4; ++j) f.readings.thrust_N[j] = T_true[j] + noise(rng);
+        c.step(0.01 * k, f.readings, f.status, f.ref, f.cmd, f.diag);
+        EXPECT_EQ(c.thrustEstimate()[1], f.readings.thrust_N[1]) << k;  // out of the gate: the reading
+        const double shut = T_true[1];
+        T_true = (T_true + 0.01 * f.cmd.thrust_rate_Nps).cwiseMax(0.0);
+        T_true[1] = shut;  // the shut-down jet ignores its command
+      }
+    }
+  }
+}
+
 // §4.9: a failed solve (NaN in the readings) keeps the previous u and is counted.
 TEST(FlightController, FailedSolveKeepsThePreviousSolution) {
   Fixture f(8);

@@ -359,7 +359,7 @@ TEST(SessionGround, LandingRaisesNoFalseAlarmAtIdle) {
     EXPECT_EQ(s.summary().false_alarms, 0);
     EXPECT_LT(s.frame().thrust_N.maxCoeff(), 2.0);  // at idle
   }
-  session::Session lost(load("land-after-failure-right-arm.json", {"duration_s=29"}));
+  session::Session lost(load("land-after-failure-right-arm.json", {"duration_s=32"}));  // touchdown at about 30 s
   while (lost.tick()) {
   }
   ASSERT_TRUE(lost.summary().ground.touchdown_t_s);

@@ -252,8 +252,10 @@ TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
     EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
     return sum.ground.touchdown_t_s.value_or(-1.0);
   };
-  const double fixed = touchdown({"references.landing_posture_blend_headroom_N=0"});
-  const double waiting = touchdown({});
+  // the spec's measured thrust (κ = 1): the filtered estimate keeps the left arm jet nearer T_max through this
+  // seed's blend, which waits 3.8 s, next to the slowest blend this test tells apart
+  const double fixed = touchdown({"references.landing_posture_blend_headroom_N=0", "controller.thrust_observer_gain=1"});
+  const double waiting = touchdown({"controller.thrust_observer_gain=1"});
   ASSERT_GT(fixed, 0.0);
   // seed 1 waits about 0.9 s; a headroom of about 0 throughout (the faulty jet counted, or the healthy ones left
   // out) would give the slowest blend, 4 s more

@@ -515,6 +515,20 @@ MergeResult mergeShards(const std::vector<std::string>& shard_dirs, const std::s
   }
   writeFileAtomically((fs::path(out_dir) / "campaign.json").string(),
                       detail::stateText(campaign, Shard{0, 1}, static_cast<int>(all.size()), all, outcomes));
+  // every shard's invocations, so the report counts the machines' time (docs/campaign.md "Throughput")
+  json throughput = {{"format", "jetsim-campaign-throughput/1"}, {"invocations", json::array()}};
+  for (const std::string& d : shard_dirs) {
+    try {
+      std::ifstream in(fs::path(d) / "throughput.json");
+      if (!in) continue;
+      const json t = json::parse(in);
+      for (const json& i : t.at("invocations")) throughput["invocations"].push_back(i);
+    } catch (const std::exception&) {
+      // an unreadable record only loses throughput figures
+    }
+  }
+  if (!throughput["invocations"].empty())
+    writeFileAtomically((fs::path(out_dir) / "throughput.json").string(), throughput.dump(2) + "\n");
   return m;
 }
 

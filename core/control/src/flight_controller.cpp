@@ -100,6 +100,11 @@ void BoundSettings::validate() const {
   for (Eigen::Index k = 0; k < thrust_max_N.size(); ++k) requirePositive(thrust_max_N[k], "thrust_max_N");
 }
 
+void EstimationSettings::validate() const {
+  if (!(thrust_observer_gain > 0.0 && thrust_observer_gain <= 1.0))
+    throwInputError(kWhere, "thrust_observer_gain: expected a number in (0, 1]");
+}
+
 void FaultScheduleSettings::validate() const {
   requirePositive(schedule.alpha, "schedule.alpha");
   requirePositive(schedule.ramp_s, "schedule.ramp_s");
@@ -151,6 +156,7 @@ void LandingSettings::validate() const {
 void FlightControllerSettings::validate() const {
   tasks.validate();
   bounds.validate();
+  estimation.validate();
   fault.validate();
   contact.validate();
   settle.validate();
@@ -201,6 +207,8 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   task_B_ = Eigen::MatrixXd::Zero(6, n_);
   bJ_H_ = Eigen::MatrixXd::Zero(3, nj_);
   u_ = Eigen::VectorXd::Zero(n_);
+  T_dot_cmd_ = Eigen::VectorXd::Zero(K_);
+  T_hat_ = T_predicted_ = Eigen::VectorXd::Zero(K_);
 
   // contact phase: u = (Ṫ, ḟ_c (left 6, right 6), ṡ), friction/CoP rows on both feet
   if (auto l = model.frameIndex(settings_.contact.left_sole_frame)) sole_frame_[0] = *l;
@@ -273,6 +281,7 @@ void FlightController::initJointLimits() {
 }
 
 void FlightController::reset(const signals::SensorReadings& readings) {
+  have_T_hat_ = false;  // the thrust estimate starts from the reading
   readState(readings);
   if (!have_I0_) {
     const Mat3& R_B = q_.R_WB;
@@ -282,6 +291,7 @@ void FlightController::reset(const signals::SensorReadings& readings) {
   }
   tau_f_ = 0.0;
   u_.setZero();
+  T_dot_cmd_.setZero();
   T_max_eff_ = T_max_;
   warm_ = false;
   solver_.clearWarmStart();
@@ -319,6 +329,7 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   else
     solveFlight(references, W_mom, contact);  // §4.5–§4.9
   writeCommand(contact, out);
+  T_dot_cmd_ = out.thrust_rate_Nps;
   was_in_contact_ = contact_;
   writeDiagnostics(t, references, W_mom, diag);
 }
@@ -403,6 +414,24 @@ void FlightController::writeCommand(const ContactCommand& contact, signals::Actu
   out.joint_balancing = contact_ && !contact.takeoff && !(fault_at_contact_ && settings_.settle.settle_share_after_fault);
 }
 
+// docs/architecture.md "The thrust estimate": predicted through the last commanded rate, corrected by the reading.
+void FlightController::estimateThrust(const Eigen::VectorXd& measured) {
+  const double kappa = settings_.estimation.thrust_observer_gain;
+  if (!have_T_hat_ || kappa >= 1.0) {
+    T_hat_ = measured;
+    have_T_hat_ = true;
+  } else {
+    T_predicted_ = (T_hat_ + settings_.Ts * T_dot_cmd_).cwiseMax(0.0).cwiseMin(T_max_);
+    const double gate = settings_.estimation.thrust_observer_gate_N;
+    for (int k = 0; k < K_; ++k) {
+      const double innovation = measured[k] - T_predicted_[k];
+      // a jet that departs from its command (a fault, a saturated turbine) is followed at once
+      T_hat_[k] = T_predicted_[k] + (std::abs(innovation) > gate ? 1.0 : kappa) * innovation;
+    }
+  }
+  T_ = T_hat_;
+}
+
 void FlightController::readState(const signals::SensorReadings& readings) {
   q_.p_WB = readings.p_WB;
   q_.R_WB = readings.R_WB;
@@ -410,7 +439,7 @@ void FlightController::readState(const signals::SensorReadings& readings) {
   nu_.segment<3>(0) = readings.v_WB;
   nu_.segment<3>(3) = readings.omega_WB;
   nu_.tail(nj_) = readings.s_dot;
-  T_ = readings.thrust_N;
+  estimateThrust(readings.thrust_N);
   dyn_.update(q_, T_);
   omega_body_ = q_.R_WB.transpose() * readings.omega_WB;
 }

@@ -205,8 +205,21 @@ struct LandingSettings {
   void validate() const;
 };
 
+/// What the controller believes of its state beyond the readings (docs/architecture.md "The thrust estimate").
+struct EstimationSettings {
+  /// κ of the thrust estimate T̂ ← P(T̂ + Ts Ṫ*) + κ (T_meas − P(T̂ + Ts Ṫ*)), P the clamp to [0, T_max]:
+  /// 1 uses the measured thrust as the spec does; smaller filters the thrust sensor's noise through the
+  /// commanded rate the turbines integrate.
+  double thrust_observer_gain = 1.0;
+  /// [N] an innovation |T_meas − prediction| above this takes the reading as it is (a fault, a turbine
+  /// that does not follow its command).
+  double thrust_observer_gate_N = 2.0;
+  void validate() const;
+};
+
 struct FlightControllerSettings {
   TaskSettings tasks;
+  EstimationSettings estimation;
   BoundSettings bounds;
   FaultScheduleSettings fault;
   ContactPhaseSettings contact;
@@ -325,6 +338,7 @@ class FlightController {
   const Eigen::VectorXd& jointLowerLimits() const { return s_min_; }        ///< [rad]
   const Eigen::VectorXd& jointUpperLimits() const { return s_max_; }        ///< [rad]
   const Eigen::VectorXd& effectiveThrustMax() const { return T_max_eff_; }  ///< T_max,k^eff of the last step
+  const Eigen::VectorXd& thrustEstimate() const { return T_; }  ///< T̂ the last step used [N]
   const dynamics::FloatingBaseDynamics& dynamics() const { return dyn_; }
   double faultTimer() const { return tau_f_; }
   long failureCount() const { return failures_; }
@@ -352,6 +366,7 @@ class FlightController {
   void checkInputs(const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
                    const FlightReferences& references, const ContactCommand& contact) const;
   void readState(const signals::SensorReadings& readings);
+  void estimateThrust(const Eigen::VectorXd& measured);  // T_ ← T̂
   void updateJointRanges(const FlightReferences& references, const ContactCommand& contact);
   void updateContact(const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
                      const ContactCommand& contact);
@@ -408,6 +423,8 @@ class FlightController {
 
   // parameters
   Eigen::VectorXd K_s_, s_min_, s_max_, T_max_, T_max_eff_;
+  Eigen::VectorXd T_hat_, T_predicted_, T_dot_cmd_;  // thrust estimate, its prediction, the last Ṫ* sent
+  bool have_T_hat_ = false;
   // state of this step
   Configuration q_;
   Velocity nu_;

@@ -62,6 +62,13 @@ struct PostFaultReferenceFile {
   Eigen::Vector2d landing_com_sole_weights = Eigen::Vector2d(0.5, 0.5);
 };
 
+/// The controller settings a scenario starts from: the spec's, but for the thrust estimate's gain (0.1).
+inline control::FlightControllerSettings scenarioControllerDefaults() {
+  control::FlightControllerSettings s;
+  s.estimation.thrust_observer_gain = 0.1;
+  return s;
+}
+
 /// Reads the references the controller needs from a jetsim-references/1 file; throws InputError
 /// "FILE: key: what" when the file is missing, malformed or lacks failed_jet, joint_names,
 /// joint_positions_rad (same length) or rpy_rad.
@@ -80,7 +87,9 @@ struct Scenario {
   fault::DetectorSettings detector;                  ///< Ts = 1 / control_hz
   telemetry::SurvivalLimits survival;                ///< survival.*
   int sensor_delay_steps = 0;                        ///< sensors.delay_steps: readings this many control steps old
-  control::FlightControllerSettings controller;      ///< Ts = 1 / control_hz, gravity = world gravity
+  /// Ts = 1 / control_hz, gravity = world gravity; the thrust estimate filters the reading (κ 0.1) where the
+  /// controller's own default is the spec's measured thrust (docs/architecture.md "The thrust estimate")
+  control::FlightControllerSettings controller = scenarioControllerDefaults();
   std::vector<control::ManeuverInterval> maneuvers;  ///< the pilot's timeline, sorted by start
   control::ReferenceGeneratorSettings references;    ///< Ts = 1 / control_hz; post_fault filled by the session
   std::vector<PostFaultReferenceFile> post_fault_references;
