@@ -60,7 +60,7 @@ add_dependencies(test_session jetsim)  # the CLI test runs the built program
 
 # The paper's seeds 1-10 campaign (label "campaign"; ./test.sh runs every label).
 add_executable(test_paper_campaign campaign/test_paper_campaign.cpp)
-target_link_libraries(test_paper_campaign PRIVATE jetsim_session jetsim_scenario jetsim_test_support GTest::gtest_main)
+target_link_libraries(test_paper_campaign PRIVATE jetsim_session jetsim_scenario jetsim_campaign jetsim_test_support GTest::gtest_main)
 gtest_discover_tests(test_paper_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
 
 file(GLOB optim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/optim/*.cpp)

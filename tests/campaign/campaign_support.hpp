@@ -33,4 +33,11 @@ inline std::vector<CampaignCase> seedsOneToTen(const std::string& scenario) {
   return out;
 }
 
+/// The scenario with test seeds first … first + n − 1 (docs/testing.md "Seeded acceptance tests").
+inline std::vector<CampaignCase> testSeeds(const std::string& scenario, int first = 1001, int n = 10) {
+  std::vector<CampaignCase> out;
+  for (int seed = first; seed < first + n; ++seed) out.push_back({scenario, seed});
+  return out;
+}
+
 }  // namespace jetsim::test

@@ -1,20 +1,24 @@
-// Acceptance campaign of the paper's scenarios (issue "fault-tolerant flight"): seeds 1–10 with each
-// scenario's default sensor noise, default robot, ideal turbines, no post-fault references. Per run:
-//   - survived (timeline completed, |roll|, |pitch| < 45°, CoM error < 1 m);
+// Acceptance campaign of the paper's scenarios (issue "fault-tolerant flight"): test seeds 1001–1010 with each
+// scenario's default sensor noise, default robot, ideal turbines, no post-fault references, the default survival
+// criteria. Survival is a promised rate over the 30 runs (PaperCampaignRate: at least 80 %, checked by the lower
+// Wilson bound; 119 of 120 survived on tuning seeds 1–40). Per run:
 //   - zero false alarms; status 1 within 0.30 ± 0.06 s of the fault; status 2 when the faulty jet's
 //     thrust reaches zero, i.e. T(t_fault)/150 N/s after the fault, within one control step;
 //   - the faulty jet's true thrust is 0 from then on; every jet's true thrust stays in [0, T_max];
 //   - right arm: the momentum error norm ‖(l̃, k̃)‖, averaged over 1 s, returns below 3× its mean over
-//     10–15 s within 10 s of the fault (the paper's arm case converges without references).
+//     10–15 s within 10 s of the fault (the paper's arm case converges without references), in the runs that fly
+//     that long.
 // nominal-flight.json: zero false alarms and survival. Label campaign: ./test.sh runs it too.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <map>
 #include <string>
 
 #include "campaign_support.hpp"
+#include "jetsim/campaign/rates.hpp"
 #include "jetsim/scenario/scenario.hpp"
 #include "jetsim/session/session.hpp"
 #include "test_support.hpp"
@@ -27,13 +31,23 @@ using Case = test::CampaignCase;
 
 class PaperCampaign : public testing::TestWithParam<Case> {};
 
+const char* const kScenarios[] = {"paper-right-arm-fault.json", "paper-left-back-fault.json", "nominal-flight.json"};
+
+scenario::Scenario load(const Case& c) {
+  return scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario), {"seed=" + std::to_string(c.seed)});
+}
+
+/// Survival per scenario and seed, from the Run tests (the rate test reruns what is missing).
+std::map<std::pair<std::string, int>, bool>& survivedRuns() {
+  static std::map<std::pair<std::string, int>, bool> m;
+  return m;
+}
+
 }  // namespace
 
 TEST_P(PaperCampaign, Run) {
   const Case& c = GetParam();
-  const scenario::Scenario sc =
-      scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario),
-                             test::withFirstWaveSurvival({"seed=" + std::to_string(c.seed)}));
+  const scenario::Scenario sc = load(c);
   session::Session s(sc);
   const auto& jets = s.robot().jets;
   const int K = static_cast<int>(jets.size());
@@ -88,7 +102,8 @@ TEST_P(PaperCampaign, Run) {
         T_at_fault / 150.0, mean_pre, peak, returned_t);
   std::printf("\n");
 
-  EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
+  survivedRuns()[{c.scenario, c.seed}] = sum.survived;
+  if (!sum.survived) std::printf("  not survived: %s\n", sum.failure_reason.value_or("").c_str());
   EXPECT_EQ(sum.false_alarms, 0);
   EXPECT_EQ(out_of_limits, 0) << "true thrust left [0, T_max]";
   if (!has_fault) return;
@@ -101,17 +116,33 @@ TEST_P(PaperCampaign, Run) {
   EXPECT_NEAR(*d.status2_t_s - t_fault, T_at_fault / 150.0, Ts + 1e-9);
   EXPECT_GE(first_zero_t, 0.0);
   EXPECT_EQ(nonzero_after_off, 0) << "the faulty jet's thrust came back after it reached 0";
-  if (c.scenario == "paper-right-arm-fault.json") {
+  if (c.scenario == "paper-right-arm-fault.json" && sum.sim_duration_s >= t_fault + 10.0) {
     EXPECT_GT(peak, 3.0 * mean_pre) << "the fault should raise the momentum error";
     EXPECT_GT(returned_t, 0.0) << "momentum error did not return below 3x its 10-15 s mean within 10 s";
   }
 }
 
-// All ten seeds of each scenario, none quarantined (the servo rate that made this possible:
-// docs/decisions/001-joint-servo-rates.md).
-INSTANTIATE_TEST_SUITE_P(RightArm, PaperCampaign, testing::ValuesIn(test::seedsOneToTen("paper-right-arm-fault.json")),
+INSTANTIATE_TEST_SUITE_P(RightArm, PaperCampaign, testing::ValuesIn(test::testSeeds(kScenarios[0])),
                          test::campaignCaseName);
-INSTANTIATE_TEST_SUITE_P(LeftBack, PaperCampaign, testing::ValuesIn(test::seedsOneToTen("paper-left-back-fault.json")),
+INSTANTIATE_TEST_SUITE_P(LeftBack, PaperCampaign, testing::ValuesIn(test::testSeeds(kScenarios[1])),
                          test::campaignCaseName);
-INSTANTIATE_TEST_SUITE_P(Nominal, PaperCampaign, testing::ValuesIn(test::seedsOneToTen("nominal-flight.json")),
+INSTANTIATE_TEST_SUITE_P(Nominal, PaperCampaign, testing::ValuesIn(test::testSeeds(kScenarios[2])),
                          test::campaignCaseName);
+
+TEST(PaperCampaignRate, SurvivalOnTestSeeds) {
+  long survived = 0, runs = 0;
+  for (const char* scenario : kScenarios)
+    for (const Case& c : test::testSeeds(scenario)) {
+      auto it = survivedRuns().find({c.scenario, c.seed});
+      if (it == survivedRuns().end()) {
+        session::Session s(load(c));
+        s.run();
+        it = survivedRuns().emplace(std::make_pair(c.scenario, c.seed), s.summary().survived).first;
+      }
+      survived += it->second;
+      ++runs;
+    }
+  const campaign::Rate r = campaign::wilson(survived, runs);
+  std::printf("[paper campaign] survived %ld/%ld [%.3f, %.3f], promised 0.80\n", r.k, r.n, r.lo, r.hi);
+  EXPECT_GE(r.lo, 0.80);
+}

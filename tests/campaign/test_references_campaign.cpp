@@ -108,12 +108,6 @@ Outcome outcome(const std::string& scenario, int seed) {
   return it->second;
 }
 
-/// The scenario with the test seeds.
-std::vector<Case> testSeeds(const std::string& scenario) {
-  std::vector<Case> out;
-  for (int seed = kFirstSeed; seed < kFirstSeed + kSeeds; ++seed) out.push_back({scenario, seed});
-  return out;
-}
 
 class ReferencesCampaign : public testing::TestWithParam<Case> {};
 
@@ -166,10 +160,10 @@ TEST_P(ReferencesCampaign, Run) {
 }
 
 INSTANTIATE_TEST_SUITE_P(RightArm, ReferencesCampaign,
-                         testing::ValuesIn(testSeeds("paper-right-arm-fault-with-references.json")),
+                         testing::ValuesIn(test::testSeeds("paper-right-arm-fault-with-references.json")),
                          test::campaignCaseName);
 INSTANTIATE_TEST_SUITE_P(LeftBack, ReferencesCampaign,
-                         testing::ValuesIn(testSeeds("paper-left-back-fault-with-references.json")),
+                         testing::ValuesIn(test::testSeeds("paper-left-back-fault-with-references.json")),
                          test::campaignCaseName);
 
 // The promised survival rate over both scenarios' test seeds (reusing the runs above when they ran in this process).
