@@ -15,7 +15,7 @@ namespace {
 struct HoverLoop {
   const model::RobotModel& m = test::defaultRobot();
   sim::Plant plant{m, settings()};
-  control::FlightController controller{m};
+  control::FlightController controller;
   control::FlightReferences ref;
   signals::SensorReadings readings{m.dofs(), 4};
   signals::ActuatorCommand cmd{m.dofs(), 4};
@@ -27,7 +27,13 @@ struct HoverLoop {
     s.world.ground = false;
     return s;
   }
-  HoverLoop() {
+  static control::FlightControllerSettings controllerSettings(double thrust_observer_gain) {
+    control::FlightControllerSettings s;
+    s.estimation.thrust_observer_gain = thrust_observer_gain;
+    return s;
+  }
+  /// thrust_observer_gain: 1 is the spec's measured thrust, 0.1 the scenarios' default (docs/architecture.md)
+  explicit HoverLoop(double thrust_observer_gain = 1.0) : controller(m, controllerSettings(thrust_observer_gain)) {
     Configuration q = Configuration::zero(m.dofs());
     q.s = test::initialPosture(m);
     q.p_WB.z() = 5.0;
@@ -48,8 +54,9 @@ struct HoverLoop {
   }
 };
 
+// Arg: the thrust estimate's gain in percent (100: the spec's measured thrust; 10: the scenarios' default).
 void BM_ControllerStep(benchmark::State& state) {
-  HoverLoop loop;
+  HoverLoop loop(static_cast<double>(state.range(0)) / 100.0);
   loop.plant.sense(loop.readings);
   for (auto _ : state) {
     loop.controller.step(loop.plant.time(), loop.readings, loop.status, loop.ref, loop.cmd, loop.diag);
@@ -57,7 +64,7 @@ void BM_ControllerStep(benchmark::State& state) {
   }
   state.counters["qp_iterations"] = loop.diag.qp_iterations;
 }
-BENCHMARK(BM_ControllerStep)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ControllerStep)->Arg(100)->Arg(10)->Unit(benchmark::kMicrosecond);
 
 // One second of closed-loop hover: 100 controller steps and 1000 physics steps.
 void BM_ClosedLoopSecond(benchmark::State& state) {
