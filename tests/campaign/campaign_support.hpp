@@ -26,13 +26,6 @@ inline std::string campaignCaseName(const testing::TestParamInfo<CampaignCase>& 
   return name + "_seed" + std::to_string(info.param.seed);
 }
 
-/// The scenario with seeds 1 to 10.
-inline std::vector<CampaignCase> seedsOneToTen(const std::string& scenario) {
-  std::vector<CampaignCase> out;
-  for (int seed = 1; seed <= 10; ++seed) out.push_back({scenario, seed});
-  return out;
-}
-
 /// The scenario with test seeds first … first + n − 1 (docs/testing.md "Seeded acceptance tests").
 inline std::vector<CampaignCase> testSeeds(const std::string& scenario, int first = 1001, int n = 10) {
   std::vector<CampaignCase> out;

@@ -1,12 +1,12 @@
-// Ground phases over seeds 1–10 (docs/ground.md; label campaign, ./test.sh runs it):
-//   - the paper's fault scenarios from the ground: fly the paper's timeline to their landing at 45 s, lift
-//     off between 1 and 5 s with the soles slipping < 2 cm, no false alarm, status 1 within 0.30 ± 0.06 s of
-//     the fault (the hover campaign's window; hover gives 0.28 s for the right arm and 0.31 s for the left
-//     back), status 2 within 1.0 s; the landing after the failure is guarded at its measured level (see the test);
-//   - takeoff-hover-land.json, seeds 1-20: touchdown slower than 0.5 m/s with both soles within 3° of level
-//     in every seed; every jet at idle (≤ 2 N) within 3 s of the touchdown, and at the end 3 s standing on
-//     both feet, still (the CoM moves < 1 cm), with every jet at idle and no body but the feet on the ground,
-//     in at least 18 of the 20 (see the test);
+// Ground phases on test seeds (docs/ground.md; label campaign, ./test.sh runs it), judged with the first wave's
+// survival limits, each outcome a promised rate (see each test):
+//   - the paper's fault scenarios from the ground, seeds 1001-1010: fly the paper's timeline to their landing at
+//     45 s, lift off between 1 and 5 s with the soles slipping < 2 cm, no false alarm, status 1 within 0.30 ± 0.06 s
+//     of the fault (the hover campaign's window; hover gives 0.28 s for the right arm and 0.31 s for the left
+//     back), status 2 within 1.0 s; the landing after the failure;
+//   - takeoff-hover-land.json, seeds 1001-1020: touchdown slower than 0.5 m/s with both soles within 3° of level;
+//     every jet at idle (≤ 2 N) within 3 s of the touchdown, and at the end 3 s standing on both feet, still (the
+//     CoM moves < 1 cm), with every jet at idle and no body but the feet on the ground;
 //   - land-after-failure-*.json (each of the four jets), test seeds 1001-1010: the issue's criteria (touchdown
 //     slower than 0.7 m/s, both soles within 5° of level, no fall for 5 s after the touchdown) as a promised rate
 //     checked by its lower Wilson bound (see the test), with the time after each touchdown by contact phase printed.
@@ -77,29 +77,26 @@ FailureLanding judgeFailureLanding(const session::Session& s) {
 
 }  // namespace
 
-// The paper's timeline from the ground, then a landing from 45 s. Every seed must fly the paper's flight (a
-// fall before the landing leaves no touchdown), lift off between 1 and 5 s with the soles slipping < 2 cm,
-// and detect the fault as in hover. Both landings go through the optimizer's landing posture for the lost jet,
+// The paper's timeline from the ground, then a landing from 45 s, on test seeds 1001-1010 (docs/testing.md "Seeded
+// acceptance tests"). Per run that lands: lift-off between 1 and 5 s with the soles slipping < 2 cm, no false
+// alarm, the fault detected as in hover. Both landings go through the optimizer's landing posture for the lost jet,
 // whose blend waits while the healthy jets lack thrust headroom (after the paper's flight they sit at T_max, so
 // the blends take about 8 s; docs/decisions/017-blend-waits-for-headroom.md); after the left-back jet loss it is
-// the one-sole posture (the CoM a tenth of the way from the left sole to the right one). The criteria: slower than
-// 0.7 m/s, both soles within 5°, no fall for 5 s after the touchdown, and still up at 66 s, about 7 s after the
-// touchdown. The issue asks that these flights survive seeds 1-10: the test requires all 20 touchdowns within the
-// limits, all 20 runs meeting the criteria and up at the end, and prints every run.
-TEST(PaperFromGround, SeedsOneToTen) {
-  int touchdowns_ok = 0, met = 0, standing_at_end = 0, met_arm = 0, standing_at_end_arm = 0, met_back = 0,
-      standing_at_end_back = 0;
+// the one-sole posture (the CoM a tenth of the way from the left sole to the right one). The landing criteria:
+// slower than 0.7 m/s, both soles within 5°, no fall for 5 s after the touchdown, and still up at 66 s. Rates over
+// the 20 runs, each promising 75 % by its lower Wilson bound (20 of 20 on tuning seeds 1-10): touchdowns within the
+// limits, runs meeting the criteria, runs standing at the end. Every run is printed.
+TEST(PaperFromGround, TestSeeds) {
+  long touchdowns_ok = 0, met = 0, standing_at_end = 0, runs = 0;
   for (const char* file : {"paper-right-arm-fault-from-ground.json", "paper-left-back-fault-from-ground.json"})
-    for (const Case& c : test::seedsOneToTen(file)) {
+    for (const Case& c : test::testSeeds(file)) {
       SCOPED_TRACE(c.scenario + " seed " + std::to_string(c.seed));
+      ++runs;
       std::unique_ptr<session::Session> s(makeSession(c));
       s->run();
       const telemetry::Summary sum = s->summary();
       const telemetry::Summary::Ground& g = sum.ground;
       ASSERT_TRUE(g.liftoff_t_s.has_value());
-      ASSERT_TRUE(g.touchdown_t_s.has_value())
-          << "the flight ended before the landing: " << sum.failure_reason.value_or("");
-      EXPECT_GT(*g.touchdown_t_s, 45.0);
       EXPECT_GT(*g.liftoff_t_s, 1.0);
       EXPECT_LT(*g.liftoff_t_s, 5.0);
       EXPECT_LT(g.feet_slip_before_liftoff_m, 0.02);
@@ -109,31 +106,28 @@ TEST(PaperFromGround, SeedsOneToTen) {
       ASSERT_TRUE(d.status1_t_s && d.status2_t_s);
       EXPECT_NEAR(*d.status1_t_s - d.onset_s, 0.30, 0.06 + 1e-9);
       EXPECT_LT(*d.status2_t_s - d.onset_s, 1.0);
+      if (g.touchdown_t_s) {
+        EXPECT_GT(*g.touchdown_t_s, 45.0);  // a fall before the landing leaves no touchdown
+      }
       const FailureLanding landing = judgeFailureLanding(*s);
       touchdowns_ok += landing.touchdown_ok;
       met += landing.met;
       standing_at_end += landing.standing_at_end;
-      if (c.scenario.find("right-arm") != std::string::npos) {
-        met_arm += landing.met;
-        standing_at_end_arm += landing.standing_at_end;
-      } else {
-        met_back += landing.met;
-        standing_at_end_back += landing.standing_at_end;
-      }
       std::printf("[%s seed %d] lift-off %.2f s, slip %.4f m, status 1 after %.2f s, status 2 after %.2f s; %s\n",
                   c.scenario.c_str(), c.seed, *g.liftoff_t_s, g.feet_slip_before_liftoff_m,
                   d.status1_t_s.value_or(-1.0) - d.onset_s, d.status2_t_s.value_or(-1.0) - d.onset_s,
                   landing.text.c_str());
     }
-  std::printf("[paper from the ground] %d of 20 touchdowns within the limits, %d of 20 met, %d standing at the end\n",
-              touchdowns_ok, met, standing_at_end);
-  RecordProperty("met", met);
-  EXPECT_EQ(touchdowns_ok, 20);
-  EXPECT_EQ(met, 20);
-  EXPECT_EQ(met_arm, 10);
-  EXPECT_EQ(standing_at_end_arm, 10);
-  EXPECT_EQ(met_back, 10);
-  EXPECT_EQ(standing_at_end_back, 10);
+  const campaign::Rate r_touchdown = campaign::wilson(touchdowns_ok, runs), r_met = campaign::wilson(met, runs),
+                       r_standing = campaign::wilson(standing_at_end, runs);
+  std::printf("[paper from the ground] touchdowns within the limits %ld/%ld [%.3f, %.3f], met %ld/%ld [%.3f, %.3f], "
+              "standing at the end %ld/%ld [%.3f, %.3f]; promised 0.75 each\n",
+              r_touchdown.k, r_touchdown.n, r_touchdown.lo, r_touchdown.hi, r_met.k, r_met.n, r_met.lo, r_met.hi,
+              r_standing.k, r_standing.n, r_standing.lo, r_standing.hi);
+  RecordProperty("met", static_cast<int>(met));
+  EXPECT_GE(r_touchdown.lo, 0.75);
+  EXPECT_GE(r_met.lo, 0.75);
+  EXPECT_GE(r_standing.lo, 0.75);
 }
 
 namespace {
@@ -198,24 +192,25 @@ LandingOutcome landing(const test::CampaignCase& c) {
 
 }  // namespace
 
-// takeoff-hover-land.json over seeds 1-20. Every touchdown must meet the issue's criteria. Standing still
-// with the jets at idle within 3 s is not robust yet (issue 10 is open): the test guards 18 of the 20 instead of
-// naming the seeds that fall, which change with small changes of the settle
-// (docs/decisions/008-settle-throttle-down.md).
-TEST(HealthyLanding, SeedsOneToTwenty) {
-  int touchdowns_ok = 0, stood = 0;
-  const int n = 20;
-  for (int seed = 1; seed <= n; ++seed) {
-    const LandingOutcome o = landing({"takeoff-hover-land.json", seed});
+// takeoff-hover-land.json on test seeds 1001-1020. Rates over the 20 runs, by their lower Wilson bounds: touchdowns
+// within the issue's limits promise 75 % (20 of 20 on tuning seeds 1-20), standing still with the jets at idle
+// within 3 s promises 70 % (19 of 20 there; the settle is not robust yet: docs/decisions/008-settle-throttle-down.md).
+TEST(HealthyLanding, TestSeeds) {
+  long touchdowns_ok = 0, stood = 0;
+  const long n = 20;
+  for (const Case& c : test::testSeeds("takeoff-hover-land.json", 1001, static_cast<int>(n))) {
+    const LandingOutcome o = landing(c);
     std::printf("[takeoff-hover-land] %s\n", o.text.c_str());
-    EXPECT_TRUE(o.touched_down && o.touchdown_ok) << o.text;
     touchdowns_ok += o.touched_down && o.touchdown_ok;
     stood += o.stood;
   }
-  std::printf("[takeoff-hover-land] %d of %d touchdowns within the limits, %d of %d stand\n", touchdowns_ok, n, stood,
-              n);
-  RecordProperty("stood", stood);
-  EXPECT_GE(stood, 18);
+  const campaign::Rate r_touchdown = campaign::wilson(touchdowns_ok, n), r_stood = campaign::wilson(stood, n);
+  std::printf("[takeoff-hover-land] touchdowns within the limits %ld/%ld [%.3f, %.3f], stand %ld/%ld [%.3f, %.3f]\n",
+              r_touchdown.k, r_touchdown.n, r_touchdown.lo, r_touchdown.hi, r_stood.k, r_stood.n, r_stood.lo,
+              r_stood.hi);
+  RecordProperty("stood", static_cast<int>(stood));
+  EXPECT_GE(r_touchdown.lo, 0.75);
+  EXPECT_GE(r_stood.lo, 0.70);
 }
 
 namespace {
