@@ -13,6 +13,7 @@
 
 using namespace jetsim;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace {
 
@@ -104,6 +105,8 @@ TEST(CampaignSpec, SweepsAreACartesianProductInOrder) {
 
 TEST(CampaignSpec, BadInputNamesTheKeyPath) {
   EXPECT_THAT(parseError("{"), HasSubstr("c.json: invalid JSON"));
+  EXPECT_THAT(parseError(R"({"format": "jetsim-campaign/1" secret})"), Not(HasSubstr("secret")));  // no echo
+  EXPECT_THAT(parseError(R"({"format": "jetsim-campaign/1", "seeds": [1e400]})"), HasSubstr("c.json: invalid JSON"));
   EXPECT_THAT(parseError(R"({"cases": [], "seeds": [1]})"), HasSubstr("c.json: format: missing"));
   EXPECT_THAT(parseError(R"({"format": "jetsim-campaign/2", "cases": [], "seeds": [1]})"),
               HasSubstr("format: expected \"jetsim-campaign/1\""));

@@ -12,6 +12,7 @@
 
 using namespace jetsim;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace {
 
@@ -167,6 +168,17 @@ TEST(ScenarioBadInput, EachClassNamesFileAndKeyPath) {
     SCOPED_TRACE(c.text);
     EXPECT_THAT(errorOf(c.text), HasSubstr(c.expected));
   }
+}
+
+// A parser error gives the line and column, never the text it read; a number too large for a double is an
+// input error too.
+TEST(ScenarioBadInput, JsonErrorsDoNotEchoTheFile) {
+  const std::string e = errorOf("{\"duration_s\": 2, \"secret_word\" oops}");
+  EXPECT_THAT(e, HasSubstr("scenarios/x.json: invalid JSON"));
+  EXPECT_THAT(e, HasSubstr("line 1"));
+  EXPECT_THAT(e, Not(HasSubstr("oops")));
+  EXPECT_THAT(e, Not(HasSubstr("secret_word")));
+  EXPECT_THAT(errorOf("{\"duration_s\": 1e400}"), HasSubstr("scenarios/x.json: invalid JSON"));
 }
 
 TEST(ScenarioBadInput, MissingFileIsNamed) {

@@ -131,8 +131,8 @@ Campaign parseCampaign(const std::string& json_text, const std::string& source, 
   json doc;
   try {
     doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
-    throwInputError(source, std::string("invalid JSON: ") + e.what());
+  } catch (const json::exception& e) {
+    throwInputError(source, std::string("invalid JSON: ") + withoutQuotedInput(e.what()));
   }
   r.object(doc, "", {"format", "name", "description", "cases", "seeds", "set", "sweeps", "report"});
   Campaign c;

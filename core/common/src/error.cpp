@@ -35,6 +35,11 @@ std::string lineColumnOf(const std::string& parser_message) {
   return " (line " + line + (column.empty() ? "" : ", column " + column) + ")";
 }
 
+std::string withoutQuotedInput(const std::string& parser_message) {
+  const std::size_t cut = parser_message.find("; last read:");
+  return cut == std::string::npos ? parser_message : parser_message.substr(0, cut);
+}
+
 namespace {
 
 std::string publicFileMessage(const std::string& where, const std::string& key, const std::string& what,

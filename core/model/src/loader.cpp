@@ -36,7 +36,7 @@ json parseJsonFile(const std::string& path, const std::string& what) {
   try {
     return json::parse(text);
   } catch (const json::exception& e) {
-    throwInputError(path, "invalid JSON in " + what + ": " + e.what());
+    throwInputError(path, "invalid JSON in " + what + ": " + withoutQuotedInput(e.what()));
   }
 }
 

@@ -23,8 +23,8 @@ json readJsonFile(const std::string& path) {
   ss << in.rdbuf();
   try {
     return json::parse(ss.str());
-  } catch (const json::parse_error& e) {
-    throwInputError(path, std::string("invalid JSON: ") + e.what());
+  } catch (const json::exception& e) {
+    throwInputError(path, std::string("invalid JSON: ") + withoutQuotedInput(e.what()));
   }
 }
 

@@ -418,7 +418,7 @@ PostFaultReferenceFile readPostFaultReferenceFile(const std::string& path) {
   try {
     j = json::parse(in);
   } catch (const json::exception& e) {
-    throwInputError(path, std::string("invalid JSON: ") + e.what());
+    throwInputError(path, std::string("invalid JSON: ") + withoutQuotedInput(e.what()));
   }
   const Reader r(path, {});
   if (!j.is_object()) r.fail("", "expected a JSON object at the top level");
@@ -515,7 +515,7 @@ Scenario parseScenario(const std::string& json_text, const std::string& source, 
     doc = json::parse(json_text);
   } catch (const json::exception& e) {
     if (access.redact_values) throwInputError(source, "invalid JSON" + lineColumnOf(e.what()));
-    throwInputError(source, std::string("invalid JSON: ") + e.what());
+    throwInputError(source, std::string("invalid JSON: ") + withoutQuotedInput(e.what()));
   }
   if (!doc.is_object()) throwInputError(source, "expected a JSON object at the top level");
   for (const Override& o : parsed) applyOverride(doc, o, source);

@@ -44,6 +44,8 @@ class PathNotAllowedError : public InputError {
 /// " (line L, column C)" taken from a parser's message ("... at line 3, column 7: ..."), digits only; "" when it
 /// has none.
 std::string lineColumnOf(const std::string& parser_message);
+/// A JSON parser's message without the input it quotes ("last read: '…'"): errors never echo file contents.
+std::string withoutQuotedInput(const std::string& parser_message);
 
 /// Throws FileInputError: what() = `where: key: detail`, publicMessage() = `where: key: the WHAT is not valid
 /// (line L, column C)`.
