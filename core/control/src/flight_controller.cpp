@@ -208,7 +208,6 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   bJ_H_ = Eigen::MatrixXd::Zero(3, nj_);
   u_ = Eigen::VectorXd::Zero(n_);
   T_dot_cmd_ = Eigen::VectorXd::Zero(K_);
-  T_hat_ = T_predicted_ = Eigen::VectorXd::Zero(K_);
 
   // contact phase: u = (Ṫ, ḟ_c (left 6, right 6), ṡ), friction/CoP rows on both feet
   if (auto l = model.frameIndex(settings_.contact.left_sole_frame)) sole_frame_[0] = *l;
@@ -281,7 +280,7 @@ void FlightController::initJointLimits() {
 }
 
 void FlightController::reset(const signals::SensorReadings& readings) {
-  have_T_hat_ = false;  // the thrust estimate starts from the reading
+  have_T_estimate_ = false;  // the thrust estimate starts from the reading
   readState(readings);
   if (!have_I0_) {
     const Mat3& R_B = q_.R_WB;
@@ -417,19 +416,18 @@ void FlightController::writeCommand(const ContactCommand& contact, signals::Actu
 // docs/architecture.md "The thrust estimate": predicted through the last commanded rate, corrected by the reading.
 void FlightController::estimateThrust(const Eigen::VectorXd& measured) {
   const double kappa = settings_.estimation.thrust_observer_gain;
-  if (!have_T_hat_ || kappa >= 1.0) {
-    T_hat_ = measured;
-    have_T_hat_ = true;
-  } else {
-    T_predicted_ = (T_hat_ + settings_.Ts * T_dot_cmd_).cwiseMax(0.0).cwiseMin(T_max_);
-    const double gate = settings_.estimation.thrust_observer_gate_N;
-    for (int k = 0; k < K_; ++k) {
-      const double innovation = measured[k] - T_predicted_[k];
-      // a jet that departs from its command (a fault, a saturated turbine) is followed at once
-      T_hat_[k] = T_predicted_[k] + (std::abs(innovation) > gate ? 1.0 : kappa) * innovation;
-    }
+  if (!have_T_estimate_ || kappa >= 1.0) {
+    T_ = measured;
+    have_T_estimate_ = true;
+    return;
   }
-  T_ = T_hat_;
+  const double gate = settings_.estimation.thrust_observer_gate_N;
+  for (int k = 0; k < K_; ++k) {
+    const double predicted = std::min(std::max(T_[k] + settings_.Ts * T_dot_cmd_[k], 0.0), T_max_[k]);
+    const double innovation = measured[k] - predicted;
+    // a jet that departs from its command (a fault, a saturated turbine) is followed at once
+    T_[k] = predicted + (std::abs(innovation) > gate ? 1.0 : kappa) * innovation;
+  }
 }
 
 void FlightController::readState(const signals::SensorReadings& readings) {

@@ -366,7 +366,7 @@ class FlightController {
   void checkInputs(const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
                    const FlightReferences& references, const ContactCommand& contact) const;
   void readState(const signals::SensorReadings& readings);
-  void estimateThrust(const Eigen::VectorXd& measured);  // T_ ← T̂
+  void estimateThrust(const Eigen::VectorXd& measured);  // T_ ← T̂ (docs/architecture.md "The thrust estimate")
   void updateJointRanges(const FlightReferences& references, const ContactCommand& contact);
   void updateContact(const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
                      const ContactCommand& contact);
@@ -423,12 +423,12 @@ class FlightController {
 
   // parameters
   Eigen::VectorXd K_s_, s_min_, s_max_, T_max_, T_max_eff_;
-  Eigen::VectorXd T_hat_, T_predicted_, T_dot_cmd_;  // thrust estimate, its prediction, the last Ṫ* sent
-  bool have_T_hat_ = false;
+  Eigen::VectorXd T_dot_cmd_;    // the last Ṫ* sent: the thrust estimate's prediction (T_ is the estimate)
+  bool have_T_estimate_ = false;
   // state of this step
   Configuration q_;
   Velocity nu_;
-  Eigen::VectorXd T_;
+  Eigen::VectorXd T_;  // the thrust estimate T̂ (estimateThrust), kept from step to step
   Vec3 omega_body_ = Vec3::Zero();
   // task and workspace
   Eigen::MatrixXd task_B_;  // 6×n
