@@ -146,7 +146,7 @@ TEST(CampaignSpec, EnvelopeAxesAreDeclaredAndEveryPointOnOneIsChecked) {
   EXPECT_TRUE(c.report.envelope.axes[1].categorical);
   EXPECT_TRUE(c.sweeps[0].points[0].nominal);
   EXPECT_EQ(c.sweeps[0].points[1].axis, "mass");
-  EXPECT_DOUBLE_EQ(c.sweeps[0].points[1].value, 1.05);
+  EXPECT_DOUBLE_EQ(c.sweeps[0].points[1].value.value_or(0.0), 1.05);
 
   const std::string heavy = R"({"label": "heavy", "axis": "mass", "set": {"plant.mass_scale": 1.05}})";
   EXPECT_THAT(parseError(withPoints(heavy, axes)),

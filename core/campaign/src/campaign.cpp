@@ -83,8 +83,7 @@ std::string safeLabel(const std::string& s) {
 }
 
 /// report.envelope: the axes, each point's axis declared and numeric axes given values (docs/campaign.md).
-void readEnvelope(const Reader& r, const json& doc, Campaign& c) {
-  const json& env = doc["report"]["envelope"];
+void readEnvelope(const Reader& r, const json& env, Campaign& c) {
   r.object(env, "report.envelope", {"promise", "axes"});
   EnvelopeSettings& e = c.report.envelope;
   if (env.contains("promise")) e.promise = r.number(env["promise"], "report.envelope.promise", 0.0, 1.0);
@@ -108,7 +107,6 @@ void readEnvelope(const Reader& r, const json& doc, Campaign& c) {
     e.axes.push_back(std::move(a));
   }
   // every point on an axis names a declared one; numeric axes need values
-  const json sweeps = doc.contains("sweeps") ? doc["sweeps"] : json::array();
   for (std::size_t si = 0; si < c.sweeps.size(); ++si)
     for (std::size_t pi = 0; pi < c.sweeps[si].points.size(); ++pi) {
       const SweepPoint& p = c.sweeps[si].points[pi];
@@ -116,8 +114,7 @@ void readEnvelope(const Reader& r, const json& doc, Campaign& c) {
       const std::string ppath = Reader::element(Reader::element("sweeps", si) + ".points", pi);
       const auto it = std::find_if(e.axes.begin(), e.axes.end(), [&](const EnvelopeAxis& a) { return a.name == p.axis; });
       if (it == e.axes.end()) r.fail(ppath + ".axis", "'" + p.axis + "' is not in report.envelope.axes");
-      const bool has_value = sweeps.size() > si && sweeps[si].contains("points") &&
-                             sweeps[si]["points"].size() > pi && sweeps[si]["points"][pi].contains("value");
+      const bool has_value = p.value.has_value();
       if (!it->categorical && !has_value) r.fail(ppath + ".value", "a point on the numeric axis '" + p.axis + "' needs a value");
       if (it->categorical && has_value) r.fail(ppath + ".value", "the axis '" + p.axis + "' is categorical: no value");
     }
@@ -267,7 +264,7 @@ Campaign parseCampaign(const std::string& json_text, const std::string& source, 
       if (!rep["group_figures"].is_boolean()) r.fail("report.group_figures", "expected true or false");
       c.report.group_figures = rep["group_figures"].get<bool>();
     }
-    if (rep.contains("envelope")) readEnvelope(r, doc, c);
+    if (rep.contains("envelope")) readEnvelope(r, rep["envelope"], c);
     optionalNumber(rep, "report", "post_fault_window_s", c.report.post_fault_window_s, 0.01, 1e6);
     optionalNumber(rep, "report", "detection_tolerance_s", c.report.detection_tolerance_s, 0, 1e3);
     optionalNumber(rep, "report", "shutdown_tolerance_s", c.report.shutdown_tolerance_s, 0, 1e3);

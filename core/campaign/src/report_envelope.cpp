@@ -49,10 +49,21 @@ void judge(EnvelopeCurve& c, const EnvelopeAxis& axis, double promise) {
   c.inside_to = c.points[hi].value;
 }
 
-std::string valueText(double v, const EnvelopeAxis& a) {
+/// The labels of the axis's points over every curve, in first-seen order.
+std::vector<std::string> pointLabels(const std::vector<EnvelopeCurve>& curves, const std::string& axis) {
+  std::vector<std::string> labels;
+  for (const EnvelopeCurve& c : curves)
+    if (c.axis == axis)
+      for (const EnvelopePoint& p : c.points)
+        if (std::find(labels.begin(), labels.end(), p.label) == labels.end()) labels.push_back(p.label);
+  return labels;
+}
+
+/// v as the table prints it (the unit is in the axis column).
+std::string valueText(double v) {
   std::ostringstream s;
   s << v;
-  return s.str() + (a.unit.empty() ? "" : " " + a.unit);
+  return s.str();
 }
 
 std::string quoted(const std::string& s) {
@@ -80,7 +91,7 @@ std::vector<EnvelopeCurve> envelopeCurves(const Campaign& campaign, const std::v
           if (!on) continue;
           for (const VariantStats& v : g.variants) {
             if (v.variant != variant.name) continue;
-            const double value = on->nominal ? axis.nominal : on->value;
+            const double value = on->nominal ? axis.nominal : on->value.value_or(0.0);  // categorical: unused
             auto it = std::find_if(c.points.begin(), c.points.end(),
                                    [&](const EnvelopePoint& p) { return p.label == on->label; });
             if (it == c.points.end()) {
@@ -141,10 +152,7 @@ void writeEnvelopeFigures(std::ostream& gp, const Campaign& campaign, Report& re
     std::ostringstream dat;
     dat << "# survival rate against " << axis.title << ": one block per case and variant\n"
         << "# x rate wilson95_lo wilson95_hi survived runs label\n";
-    std::vector<std::string> labels;  // categorical: the x positions
-    for (const EnvelopeCurve* c : curves)
-      for (const EnvelopePoint& p : c->points)
-        if (std::find(labels.begin(), labels.end(), p.label) == labels.end()) labels.push_back(p.label);
+    const std::vector<std::string> labels = pointLabels(report.envelope, axis.name);  // categorical: x positions
     const double dx = curves.size() > 1 ? 0.25 / static_cast<double>(curves.size() - 1) : 0.0;
     for (std::size_t k = 0; k < curves.size(); ++k) {
       dat << "# " << curves[k]->case_name << " " << curves[k]->variant << "\n";
@@ -262,7 +270,7 @@ std::string envelopeMarkdown(const Campaign& campaign, const Report& report) {
           if (cell.empty()) cell = "no point";
         } else if (it->inside_from) {
           cell = *it->inside_from == *it->inside_to ? "nominal only"
-                                                    : valueText(*it->inside_from, {}) + " … " + valueText(*it->inside_to, {});
+                                                    : valueText(*it->inside_from) + " … " + valueText(*it->inside_to);
         } else {
           cell = "nominal falls short";
         }
@@ -277,12 +285,7 @@ std::string envelopeMarkdown(const Campaign& campaign, const Report& report) {
   for (std::size_t i = 0; i < columns.size(); ++i) md << "---|";
   md << "\n";
   for (const EnvelopeAxis& axis : env.axes) {
-    std::vector<std::string> labels;
-    for (const EnvelopeCurve& c : report.envelope)
-      if (c.axis == axis.name)
-        for (const EnvelopePoint& p : c.points)
-          if (std::find(labels.begin(), labels.end(), p.label) == labels.end()) labels.push_back(p.label);
-    for (const std::string& label : labels) {
+    for (const std::string& label : pointLabels(report.envelope, axis.name)) {
       md << "| " << axis.title << " | " << label << " |";
       for (const auto& col : columns) {
         std::string cell = "–";

@@ -63,7 +63,7 @@ json definitionJson(const Campaign& c) {
     for (const SweepPoint& p : s.points) {
       json point = {{"label", p.label}, {"set", p.set}};
       if (!p.axis.empty()) point["axis"] = p.axis;
-      if (!p.axis.empty()) point["value"] = p.value;
+      if (p.value) point["value"] = *p.value;
       if (p.nominal) point["nominal"] = true;
       points.push_back(std::move(point));
     }
@@ -111,7 +111,9 @@ Campaign definitionFromJson(const json& j, const std::string& source) {
     Sweep sw{s.at("name").get<std::string>(), {}};
     for (const json& p : s.at("points"))
       sw.points.push_back({p.at("label").get<std::string>(), p.at("set").get<std::vector<std::string>>(),
-                           p.value("axis", std::string()), p.value("value", 0.0), p.value("nominal", false)});
+                           p.value("axis", std::string()),
+                           p.contains("value") ? std::optional<double>(p.at("value").get<double>()) : std::nullopt,
+                           p.value("nominal", false)});
     c.sweeps.push_back(std::move(sw));
   }
   const json& r = j.at("report");

@@ -40,6 +40,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,7 +61,7 @@ struct SweepPoint {
   std::string label;
   std::vector<std::string> set;  ///< "key=value" overrides
   std::string axis;              ///< the envelope axis it samples ("" : none)
-  double value = 0.0;            ///< its position on a numeric axis
+  std::optional<double> value;   ///< its position on a numeric axis
   bool nominal = false;          ///< the unperturbed point, on every axis at the axis's nominal value
 };
 
