@@ -504,29 +504,24 @@ std::size_t WsClient::count() const {
   return impl_->messages.size();
 }
 
+/// pred over the messages, evaluated only when new ones have arrived since the last call.
+std::function<bool()> WsClient::onNewMessages(const std::function<bool(const std::vector<WsMessage>&)>& pred) const {
+  auto seen = std::make_shared<std::size_t>(static_cast<std::size_t>(-1));
+  return [this, pred, seen] {
+    if (count() == *seen) return false;  // nothing new
+    *seen = count();
+    std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
+    return pred(impl_->messages);
+  };
+}
+
 bool WsClient::waitFor(const std::function<bool(const std::vector<WsMessage>&)>& pred, double timeout_s) const {
-  std::size_t seen = static_cast<std::size_t>(-1);
-  return pollUntil(
-      [&] {
-        if (count() == seen) return false;  // nothing new
-        seen = count();
-        std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
-        return pred(impl_->messages);
-      },
-      timeout_s);
+  return pollUntil(onNewMessages(pred), timeout_s);
 }
 
 bool WsClient::waitWhileReceiving(const std::function<bool(const std::vector<WsMessage>&)>& pred,
                                   double stall_s) const {
-  std::size_t seen = static_cast<std::size_t>(-1);
-  return pollWhileAdvancing(
-      [&] {
-        if (count() == seen) return false;
-        seen = count();
-        std::lock_guard<std::recursive_mutex> lock(impl_->mutex);
-        return pred(impl_->messages);
-      },
-      [&] { return static_cast<double>(count()); }, stall_s);
+  return pollWhileAdvancing(onNewMessages(pred), [&] { return static_cast<double>(count()); }, stall_s);
 }
 
 std::vector<nlohmann::json> WsClient::ofType(const std::string& type) const {

@@ -111,6 +111,7 @@ class WsClient {
   std::vector<nlohmann::json> ofType(const std::string& type) const;
 
  private:
+  std::function<bool()> onNewMessages(const std::function<bool(const std::vector<WsMessage>&)>& pred) const;
   struct Impl;
   std::shared_ptr<Impl> impl_;
 };
