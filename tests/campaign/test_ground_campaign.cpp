@@ -84,7 +84,8 @@ FailureLanding judgeFailureLanding(const session::Session& s) {
 // the blends take about 8 s; docs/decisions/017-blend-waits-for-headroom.md); after the left-back jet loss it is
 // the one-sole posture (the CoM a tenth of the way from the left sole to the right one). The landing criteria:
 // slower than 0.7 m/s, both soles within 5°, no fall for 5 s after the touchdown, and still up at 66 s. Rates over
-// the 20 runs, each promising 75 % by its lower Wilson bound (20 of 20 on tuning seeds 1-10): touchdowns within the
+// the 20 runs, each promising 75 % by its lower Wilson bound (docs/testing.md "Where the promises come from"):
+// touchdowns within the
 // limits, runs meeting the criteria, runs standing at the end. Every run is printed.
 TEST(PaperFromGround, TestSeeds) {
   long touchdowns_ok = 0, met = 0, standing_at_end = 0, runs = 0;
@@ -193,8 +194,8 @@ LandingOutcome landing(const test::CampaignCase& c) {
 }  // namespace
 
 // takeoff-hover-land.json on test seeds 1001-1020. Rates over the 20 runs, by their lower Wilson bounds: touchdowns
-// within the limits promise 75 % (20 of 20 on tuning seeds 1-20), standing still with the jets at idle
-// within 3 s promises 70 % (19 of 20 there; the settle is not robust yet: docs/decisions/008-settle-throttle-down.md).
+// within the limits promise 75 %, standing still with the jets at idle within 3 s 70 % (docs/testing.md
+// "Where the promises come from"; the settle is not robust yet: docs/decisions/008-settle-throttle-down.md).
 TEST(HealthyLanding, TestSeeds) {
   long touchdowns_ok = 0, stood = 0;
   const long n = 20;

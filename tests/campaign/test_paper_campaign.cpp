@@ -1,7 +1,7 @@
 // Acceptance campaign of the paper's scenarios (issue "fault-tolerant flight"): test seeds 1001–1010 with each
 // scenario's default sensor noise, default robot, ideal turbines, no post-fault references, the default survival
 // criteria. Survival is a promised rate over the 30 runs (PaperCampaignRate: at least 80 %, checked by the lower
-// Wilson bound; 119 of 120 survived on tuning seeds 1–40). Per run:
+// Wilson bound; docs/testing.md "Where the promises come from"). Per run:
 //   - zero false alarms; status 1 within 0.30 ± 0.06 s of the fault; status 2 when the faulty jet's
 //     thrust reaches zero, i.e. T(t_fault)/150 N/s after the fault, within one control step;
 //   - the faulty jet's true thrust is 0 from then on; every jet's true thrust stays in [0, T_max];

@@ -7,7 +7,8 @@
 //   - the references are really in use after the detection (post-fault roll/pitch references of the file), in
 //     the runs that fly to 28.5 s.
 // Survival (the first wave's criteria: timeline completed, |roll|, |pitch| < 45°, CoM error < 1 m) is a promised
-// rate over the 20 runs: at least 75 %, checked by the lower Wilson bound (59 of 60 survived on tuning seeds 1-30).
+// rate over the 20 runs: at least 75 %, checked by the lower Wilson bound (docs/testing.md "Where the promises come
+// from").
 // Comparison (the paper's claim for the left-back fault): the momentum error norm ‖(l̃, k̃)‖ averaged over the
 // 20 s after the fault (15 ≤ t < 35 s) and over seeds 1001–1010 is lower with references than without; the
 // without-references runs of the same seeds are part of this test (run by the comparison test itself, so

@@ -3,8 +3,8 @@
 // back with the post-fault references, as the paper's §VI says a back-jet loss needs), each on the real
 // iRonCub-Mk1_1 URDF and with the noisier sensors (gyro and joint velocities 0.01 rad/s, thrust 0.5 N, 500 RPM),
 // under the default survival criteria. Each case states the rate it promises and checks the lower 95 % Wilson
-// bound over its 40 runs; the promises were fixed from tuning seeds 101-150 before these seeds were run
-// (docs/decisions/020-robustness-envelope.md).
+// bound over its 40 runs; the promises were fixed from tuning seeds before these seeds were run (docs/testing.md
+// "Where the promises come from").
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -71,8 +71,8 @@ std::string caseName(const testing::TestParamInfo<AcceptanceCase>& info) {
   return info.param.name;
 }
 
-// The issue asks 0.90 of every case. The left back with references falls short of it on the tuning seeds
-// (33/35 on the real URDF, 44/50 with the noisier sensors): its promises are the lower bounds measured there.
+// The issue asks 0.90 of every case; the left back with references falls short of it on the tuning seeds, so its
+// promises are the lower bounds measured there (docs/testing.md "Where the promises come from").
 INSTANTIATE_TEST_SUITE_P(
     PaperFaults, RobustnessAcceptance,
     testing::Values(AcceptanceCase{"right_arm_real_urdf", "paper-right-arm-fault.json", true, 0.90},
@@ -82,10 +82,8 @@ INSTANTIATE_TEST_SUITE_P(
                                    "paper-left-back-fault-with-references.json", false, 0.75}),
     caseName);
 
-// Known short of its promise (docs/decisions/020-robustness-envelope.md): the right arm with the noisier sensors
-// survived 57/60 tuning seeds but 34/40 test seeds (the robot loses yaw about 1.3 s after the loss, or in the
-// yaw turn); disabled until the yaw authority after a right-arm loss is fixed, run with
-// --gtest_also_run_disabled_tests.
+// Known short of its promise (docs/decisions/020-robustness-envelope.md: the robot loses yaw after the right-arm
+// loss); disabled until that is fixed, run with --gtest_also_run_disabled_tests.
 INSTANTIATE_TEST_SUITE_P(DISABLED_PaperFaultsKnownShort, RobustnessAcceptance,
                          testing::Values(AcceptanceCase{"right_arm_noisy_sensors", "paper-right-arm-fault.json", false,
                                                         0.90}),

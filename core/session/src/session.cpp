@@ -179,7 +179,7 @@ void Session::sense() {
   } else {
     plant_->sense(readings_);
   }
-  frame_.thrust_true_N = plant_->truth().thrust_N;  // truth at the time of the readings
+  frame_.thrust_true_N = plant_->truth().thrust_N;  // truth now (with sensors.delay_steps the readings are older)
   // no physics step yet, so no contact force: the weight of a robot placed standing rests on both soles
   if (ground_on_ && steps_ == 0 && scenario_.initial.on_ground)
     for (Vec6& w : readings_.wrench_feet_W) {
