@@ -71,22 +71,15 @@ std::string caseName(const testing::TestParamInfo<AcceptanceCase>& info) {
   return info.param.name;
 }
 
-// The issue asks 0.90 of every case; the left back with references falls short of it on the tuning seeds, so its
-// promises are the lower bounds measured there (docs/testing.md "Where the promises come from").
+// Every case promises the issue's 0.90 (docs/testing.md "Where the promises come from").
 INSTANTIATE_TEST_SUITE_P(
     PaperFaults, RobustnessAcceptance,
     testing::Values(AcceptanceCase{"right_arm_real_urdf", "paper-right-arm-fault.json", true, 0.90},
+                    AcceptanceCase{"right_arm_noisy_sensors", "paper-right-arm-fault.json", false, 0.90},
                     AcceptanceCase{"left_back_with_references_real_urdf", "paper-left-back-fault-with-references.json",
-                                   true, 0.80},
+                                   true, 0.90},
                     AcceptanceCase{"left_back_with_references_noisy_sensors",
-                                   "paper-left-back-fault-with-references.json", false, 0.75}),
+                                   "paper-left-back-fault-with-references.json", false, 0.90}),
     caseName);
-
-// Known short of its promise (docs/decisions/020-robustness-envelope.md: the robot loses yaw after the right-arm
-// loss); disabled until that is fixed, run with --gtest_also_run_disabled_tests.
-INSTANTIATE_TEST_SUITE_P(DISABLED_PaperFaultsKnownShort, RobustnessAcceptance,
-                         testing::Values(AcceptanceCase{"right_arm_noisy_sensors", "paper-right-arm-fault.json", false,
-                                                        0.90}),
-                         caseName);
 
 }  // namespace

@@ -75,6 +75,25 @@ FlightControllerSettings wideBoundsSettings() {
   return s;
 }
 
+/// |§4.2 linear law| for the controller's last solution u at the fixture's state, with the CoM gain K_P (and the
+/// spec's K_D, K_O): zero when the solution realises the law with that gain.
+double linearLawResidual(const Fixture& f, const Eigen::VectorXd& u, double K_P) {
+  const int K = 4, nj = f.m.dofs();
+  Velocity nu_cmd = f.nu;
+  nu_cmd.tail(nj) = u.tail(nj);
+  dynamics::FloatingBaseDynamics dyn(f.m);
+  dyn.update(f.q, f.T);
+  const double m = dyn.totalMass(), g = 9.81;
+  const Vec3 L_ddot = (dyn.jetMap() * u.head(K) + dyn.jetMapDerivative() * nu_cmd).head<3>();
+  const Vec3 l_cmd = (dyn.centroidalMomentumMatrix() * nu_cmd).head<3>();
+  Vec3 l_dot_est = (dyn.jetMap() * f.T).head<3>();
+  l_dot_est.z() -= m * g;
+  const double K_D = 2.0 * std::sqrt(15.0), K_tilde = K_P + K_D + 0.1;
+  return (L_ddot - m * f.ref.p_d_dddot + (K_D + 1.0) * (l_dot_est - m * f.ref.p_d_ddot) +
+          K_tilde * (l_cmd - m * f.ref.p_d_dot) + K_P * m * (dyn.com() - f.ref.p_d))
+      .norm();
+}
+
 }  // namespace
 
 TEST(FlightController, DefaultSettingsAreTheSpecNumbersAndValidate) {
@@ -91,6 +110,16 @@ TEST(FlightController, DefaultSettingsAreTheSpecNumbersAndValidate) {
   EXPECT_THROW(bad.validate(), InputError);
   bad = {};
   bad.bounds.joint_limits_deg[0].lower_deg = 100.0;
+  EXPECT_THROW(bad.validate(), InputError);
+  EXPECT_EQ(s.fault.K_P_after_fault_scale, 1.0);  // the spec keeps K_P after a fault
+  EXPECT_EQ(s.tasks.weight_joint_velocity_change, 0.0);
+  for (const double scale : {0.0, -0.5, 1.5}) {
+    bad = {};
+    bad.fault.K_P_after_fault_scale = scale;
+    EXPECT_THROW(bad.validate(), InputError) << scale;
+  }
+  bad = {};
+  bad.tasks.weight_joint_velocity_change = -1.0;
   EXPECT_THROW(bad.validate(), InputError);
 
   FlightController c(test::defaultRobot());
@@ -268,6 +297,73 @@ TEST(FlightController, ThrustEstimateFiltersTheReadingAndFollowsAShutdown) {
         T_true[1] = shut;  // the shut-down jet ignores its command
       }
     }
+  }
+}
+
+// docs/architecture.md "After a fault: the softer CoM loop": the step a fault is first declared still uses K_P;
+// from the next step the solution realises the §4.2 law with K_P·scale, and not with K_P.
+TEST(FlightController, AfterAFaultTheCoMGainIsScaled) {
+  Fixture f(8);
+  FlightControllerSettings s = wideBoundsSettings();
+  s.fault.K_P_after_fault_scale = 0.25;
+  FlightController c(f.m, s);
+  const double scale_lin = 44.0 * 9.81;
+  c.step(0.0, f.readings, f.status, f.ref, f.cmd, f.diag);
+  EXPECT_LT(linearLawResidual(f, c.solution(), 15.0), 1e-5 * scale_lin);  // healthy: the spec's K_P
+  f.status[1] = 1;
+  c.step(0.01, f.readings, f.status, f.ref, f.cmd, f.diag);  // declared this step: τ_f was 0 when the task was built
+  EXPECT_LT(linearLawResidual(f, c.solution(), 15.0), 1e-5 * scale_lin);
+  for (int k = 2; k < 5; ++k) {
+    c.step(0.01 * k, f.readings, f.status, f.ref, f.cmd, f.diag);
+    ASSERT_EQ(f.diag.qp_status, qp::Status::Solved);
+    const double with_scaled = linearLawResidual(f, c.solution(), 15.0 * 0.25);
+    const double with_spec = linearLawResidual(f, c.solution(), 15.0);
+    EXPECT_LT(with_scaled, 1e-5 * scale_lin) << k;
+    EXPECT_GT(with_spec, 1e3 * with_scaled + 1e-3) << k;  // the gain did change (the CoM is off its reference)
+  }
+}
+
+// The joint-velocity change task adds w to the ṡ diagonal and −w ṡ*_prev to the gradient, nothing else; with a
+// weight far above the other tasks' the joint command stays at the previous one (within this step's bounds).
+TEST(FlightController, JointVelocityChangeTaskPullsTowardsThePreviousCommand) {
+  Fixture f(9);
+  const int nj = f.m.dofs(), K = 4;
+  FlightControllerSettings with;
+  with.tasks.weight_joint_velocity_change = 40.0;
+  FlightController spec(f.m), smooth(f.m, with);
+  signals::ActuatorCommand cmd_spec = f.cmd, cmd_smooth = f.cmd;
+  spec.step(0.0, f.readings, f.status, f.ref, cmd_spec, f.diag);
+  smooth.step(0.0, f.readings, f.status, f.ref, cmd_smooth, f.diag);  // first step: ṡ*_prev = 0
+  f.ref.s_d.array() += 0.2;                                            // the postural task now asks for more
+  spec.step(0.01, f.readings, f.status, f.ref, cmd_spec, f.diag);
+  const Eigen::VectorXd previous = cmd_smooth.joint_velocity;
+  smooth.step(0.01, f.readings, f.status, f.ref, cmd_smooth, f.diag);
+  const qp::Problem &P0 = spec.problem(), &P1 = smooth.problem();
+  const Eigen::VectorXd dg = P1.g - P0.g;
+  EXPECT_LT(dg.head(K).norm(), 1e-9);
+  EXPECT_LT((dg.tail(nj) + 40.0 * previous).norm(), 1e-9 * (1.0 + 40.0 * previous.norm()));
+  const Eigen::MatrixXd dH = P1.H - P0.H;
+  EXPECT_LT((dH - 40.0 * (Eigen::VectorXd(K + nj) << Eigen::VectorXd::Zero(K), Eigen::VectorXd::Ones(nj))
+                            .finished()
+                            .asDiagonal()
+                            .toDenseMatrix())
+                .norm(),
+            1e-9);
+
+  FlightControllerSettings heavy;
+  heavy.tasks.weight_joint_velocity_change = 1e11;  // the momentum task alone puts ~1e6 on the ṡ diagonal
+  FlightController held(f.m, heavy);
+  signals::ActuatorCommand cmd_held = f.cmd;
+  // each step the joint command is the previous one clamped to this step's rate bounds (ṡ*_prev = 0 at the first)
+  Eigen::VectorXd prev = Eigen::VectorXd::Zero(nj);
+  for (int k = 0; k < 3; ++k) {
+    f.nu.tail(nj) *= -1.0;  // the measured joint velocities flip: the momentum task asks for another ṡ
+    f.fillReadings();
+    held.step(0.01 * k, f.readings, f.status, f.ref, cmd_held, f.diag);
+    const qp::Problem& P = held.problem();
+    const Eigen::VectorXd clamped = prev.cwiseMax(P.lb.tail(nj)).cwiseMin(P.ub.tail(nj));
+    EXPECT_LT((cmd_held.joint_velocity - clamped).norm(), 1e-3) << k;
+    prev = cmd_held.joint_velocity;
   }
 }
 

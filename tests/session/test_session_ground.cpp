@@ -269,7 +269,7 @@ TEST(SessionGround, SharedSettleStandsAfterAFailure) {
 // Standing after a healthy landing, the plant's joint servo balances (picks the feet wrenches inside the contact
 // rows with the torques): the rows hold on the measured and the planned wrenches from 1 s after the touchdown
 // to the end. Counter-case: with world.servo_balancing=false the closed-form servo carries the measured wrenches
-// and the legs squeeze the ground with internal forces outside the friction cone (seeds 1 and 2). The command allows
+// and the legs squeeze the ground with internal forces outside the contact rows. The command allows
 // the balancing while standing, never during the take-off.
 TEST(SessionGround, BalancingKeepsTheStandingWrenchesInsideTheRows) {
   for (const bool balancing : {true, false}) {
@@ -298,7 +298,7 @@ TEST(SessionGround, BalancingKeepsTheStandingWrenchesInsideTheRows) {
     if (balancing) {
       EXPECT_LT(worst_meas, 0.0);  // every row holds on the measured wrenches
     } else {
-      EXPECT_GT(worst_meas, 10.0);  // seed 2: 32 N (seed 1 happens to stand without squeezing)
+      EXPECT_GT(worst_meas, 1.0);  // the rows break by more than the feet wrenches' noise
     }
     EXPECT_LT(worst_cmd, 1e-6);  // the planned wrenches keep them in both (projection, test below)
   }

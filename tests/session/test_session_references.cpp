@@ -240,7 +240,7 @@ TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
 
 // The session hands the generator the healthy jets' smallest thrust headroom, and the landing posture's blend waits
 // while it is small: in land-after-failure-right-arm the two jets at the posture's thrust-margin bounds reach T_max
-// during the blend (seed 1: the blend takes about 4.9 s instead of 4), so the blend and the touchdown come later than
+// during the blend, so the blend and the touchdown come later than
 // with the wait off, and the robot still lands in the posture, the CoM over the soles.
 TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
   auto touchdown = [](const std::vector<std::string>& overrides) {
@@ -252,13 +252,18 @@ TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
     EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
     return sum.ground.touchdown_t_s.value_or(-1.0);
   };
-  // the spec's measured thrust (κ = 1): the filtered estimate keeps the left arm jet nearer T_max through this
-  // seed's blend, which waits 3.8 s, next to the slowest blend this test tells apart
-  const double fixed = touchdown({"references.landing_posture_blend_headroom_N=0", "controller.thrust_observer_gain=1"});
-  const double waiting = touchdown({"controller.thrust_observer_gain=1"});
+  // the spec's controller (κ = 1, K_P kept after the fault, no joint-velocity change task): its left arm jet comes
+  // near T_max for part of the blend only; with the scenarios' defaults it stays there through the whole blend, which
+  // then always takes the slowest time and cannot tell the headroom apart from none
+  const std::vector<std::string> spec{"controller.thrust_observer_gain=1", "controller.K_P_after_fault_scale=1",
+                                      "controller.weight_joint_velocity_change=0"};
+  std::vector<std::string> without_wait = spec;
+  without_wait.push_back("references.landing_posture_blend_headroom_N=0");
+  const double fixed = touchdown(without_wait);
+  const double waiting = touchdown(spec);
   ASSERT_GT(fixed, 0.0);
-  // seed 1 waits about 0.9 s; a headroom of about 0 throughout (the faulty jet counted, or the healthy ones left
-  // out) would give the slowest blend, 4 s more
+  // the wait is a fraction of the blend; a headroom of about 0 throughout (the faulty jet counted, or the healthy
+  // ones left out) would give the slowest blend, 4 s more
   EXPECT_GT(waiting, fixed + 0.5);
   EXPECT_LT(waiting, fixed + 2.0);
 }

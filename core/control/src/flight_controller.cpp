@@ -85,6 +85,7 @@ void TaskSettings::validate() const {
   requireNonNegative(weight_postural, "weight_postural");
   requireNonNegative(weight_joint_velocity, "weight_joint_velocity");
   requireNonNegative(weight_thrust_rate, "weight_thrust_rate");
+  requireNonNegative(weight_joint_velocity_change, "weight_joint_velocity_change");
   requirePositive(hessian_regularization, "hessian_regularization");
 }
 
@@ -110,6 +111,8 @@ void FaultScheduleSettings::validate() const {
   requirePositive(schedule.ramp_s, "schedule.ramp_s");
   requireNonNegative(schedule.hold_s, "schedule.hold_s");
   requireNonNegative(thrust_bound_decay_rate, "thrust_bound_decay_rate");
+  if (!(K_P_after_fault_scale > 0.0 && K_P_after_fault_scale <= 1.0))
+    throwInputError(kWhere, "K_P_after_fault_scale: expected a number in (0, 1]");
 }
 
 void ContactPhaseSettings::validate() const {
@@ -208,6 +211,7 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   bJ_H_ = Eigen::MatrixXd::Zero(3, nj_);
   u_ = Eigen::VectorXd::Zero(n_);
   T_dot_cmd_ = Eigen::VectorXd::Zero(K_);
+  s_dot_cmd_ = Eigen::VectorXd::Zero(nj_);
 
   // contact phase: u = (Ṫ, ḟ_c (left 6, right 6), ṡ), friction/CoP rows on both feet
   if (auto l = model.frameIndex(settings_.contact.left_sole_frame)) sole_frame_[0] = *l;
@@ -291,6 +295,7 @@ void FlightController::reset(const signals::SensorReadings& readings) {
   tau_f_ = 0.0;
   u_.setZero();
   T_dot_cmd_.setZero();
+  s_dot_cmd_.setZero();
   T_max_eff_ = T_max_;
   warm_ = false;
   solver_.clearWarmStart();
@@ -329,6 +334,7 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
     solveFlight(references, W_mom, contact);  // §4.5–§4.9
   writeCommand(contact, out);
   T_dot_cmd_ = out.thrust_rate_Nps;
+  s_dot_cmd_ = out.joint_velocity;
   was_in_contact_ = contact_;
   writeDiagnostics(t, references, W_mom, diag);
 }
@@ -447,7 +453,8 @@ void FlightController::buildLinearMomentumTask(const FlightReferences& ref) {
   const auto& A = dyn_.jetMap();
   const auto& Lambda = dyn_.jetMapDerivative();
   const auto& J_CMM = dyn_.centroidalMomentumMatrix();
-  const Vec3& K_P = settings_.tasks.K_P;
+  // From the step after a fault is declared (τ_f > 0) the gain is K_P·scale.
+  const Vec3 K_P = tau_f_ > 0.0 ? Vec3(settings_.tasks.K_P * settings_.fault.K_P_after_fault_scale) : settings_.tasks.K_P;
   const Vec3& K_D = settings_.tasks.K_D;
   const Vec3 K_tilde = K_P + K_D + Vec3::Constant(1.0 / settings_.tasks.K_O);
 

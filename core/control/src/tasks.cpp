@@ -24,6 +24,7 @@ const FlightController::NamedTask FlightController::kFlightTasks[] = {
     {"consistency", &FlightController::consistencyTask},
     {"postural", &FlightController::posturalTask},
     {"thrust_rate", &FlightController::thrustRateTask},
+    {"joint_velocity_change", &FlightController::jointVelocityChangeTask},
     {"symmetrise", &FlightController::symmetriseTask},
     {"feet_levelling", &FlightController::feetLevellingTask},  // a landing's levelling and centring
     {nullptr, nullptr},
@@ -73,6 +74,13 @@ void FlightController::posturalTask(qp::Problem& P, const DecisionLayout& L, con
 
 void FlightController::thrustRateTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs&) {
   P.H.diagonal().segment(L.T_dot, K_).array() += settings_.tasks.weight_thrust_rate;
+}
+
+void FlightController::jointVelocityChangeTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs&) {
+  const double w = settings_.tasks.weight_joint_velocity_change;
+  if (w == 0.0) return;
+  P.H.diagonal().segment(L.s_dot, nj_).array() += w;
+  P.g.segment(L.s_dot, nj_).noalias() -= w * s_dot_cmd_;
 }
 
 // §4.6: H ← ½(H + Hᵀ) + ε𝟙.

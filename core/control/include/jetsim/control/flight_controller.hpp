@@ -66,6 +66,9 @@ struct TaskSettings {
   double weight_postural = 5.0;
   double weight_joint_velocity = 10.0;
   double weight_thrust_rate = 0.01;  ///< every jet (arms and chest alike)
+  /// ½‖ṡ − ṡ*_prev‖² in flight (0 = the spec): damps a step-to-step alternation of the joint-velocity command
+  /// (docs/architecture.md, "After a fault: the softer CoM loop").
+  double weight_joint_velocity_change = 0.0;
   double hessian_regularization = 1e-4;
   void validate() const;
 };
@@ -90,6 +93,10 @@ struct FaultScheduleSettings {
   /// ignored: weight_momentum is the nominal weight.
   WeightSchedule schedule{};
   double thrust_bound_decay_rate = 10.0;  ///< [1/s] faulty jet: T_max,k^eff = T_max,k·exp(−rate·τ_f)
+  /// Once a fault is declared, K_P → K_P·scale, and it stays (1 = the spec): a softer
+  /// CoM loop leaves the three remaining jets the moment to hold the attitude (docs/architecture.md, "After a
+  /// fault: the softer CoM loop").
+  double K_P_after_fault_scale = 1.0;
   void validate() const;
 };
 
@@ -386,6 +393,7 @@ class FlightController {
   void consistencyTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);    // §4.5: ᵇJ_H ṡ
   void posturalTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);       // §4.5: ṡ → −K_s s̃
   void thrustRateTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);     // ‖Ṫ‖²
+  void jointVelocityChangeTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);  // ‖ṡ − ṡ*_prev‖²
   void symmetriseTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);     // §4.6: ½(H+Hᵀ) + ε𝟙
   /// §4.7: tanh-modulated rate bounds of Ṫ and ṡ (while standing, `hold` joints get ṡ = 0).
   void addRateBounds(qp::Problem& P, const DecisionLayout& L, bool hold_legs, bool hold_all) const;
@@ -423,6 +431,7 @@ class FlightController {
 
   // parameters
   Eigen::VectorXd K_s_, s_min_, s_max_, T_max_, T_max_eff_;
+  Eigen::VectorXd s_dot_cmd_;    // the last ṡ* sent (the joint-velocity change task)
   Eigen::VectorXd T_dot_cmd_;    // the last Ṫ* sent: the thrust estimate's prediction (T_ is the estimate)
   bool have_T_estimate_ = false;
   // state of this step
