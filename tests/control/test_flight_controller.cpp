@@ -367,6 +367,49 @@ TEST(FlightController, JointVelocityChangeTaskPullsTowardsThePreviousCommand) {
   }
 }
 
+// docs/architecture.md "The wrench estimate": readings whose linear momentum grows by the model's rate plus a constant
+// force d (the base translating, so J_CMM ν = (m v, 0)) give d̂_n = d (1 − (1 − K_o Ts)^n) exactly, and the angular
+// part tends to minus the jets' moment, which the readings do not show; with K_o = 0
+// nothing is estimated and the solution is the spec controller's, bit for bit.
+TEST(FlightController, WrenchEstimateFollowsAConstantModelError) {
+  Fixture f(10, 0.0);
+  FlightControllerSettings s;
+  s.estimation.wrench_observer_gain = 2.0;
+  FlightController c(f.m, s), spec(f.m);
+  signals::ActuatorCommand cmd_spec = f.cmd;
+  dynamics::FloatingBaseDynamics dyn(f.m);
+  dyn.update(f.q, f.T);
+  const double m = dyn.totalMass(), Ts = 0.01;
+  const Vec3 d(3.0, -2.0, 8.0);  // [N] e.g. a 0.8 kg lighter plant
+  Vec3 v = Vec3::Zero();
+  for (int n = 0; n < 200; ++n) {
+    f.readings.v_WB = v;
+    c.step(Ts * n, f.readings, f.status, f.ref, f.cmd, f.diag);
+    const Vec3 expected = d * (1.0 - std::pow(1.0 - 2.0 * Ts, n));
+    ASSERT_LT((c.wrenchEstimate().head<3>() - expected).norm(), 1e-9 * (1.0 + d.norm())) << n;
+    // the readings' angular momentum stays 0: the missing moment is minus the jets' moment about the CoM
+    const Vec3 moment = -(dyn.jetMap() * f.T).tail<3>() * (1.0 - std::pow(1.0 - 2.0 * Ts, n));
+    ASSERT_LT((c.wrenchEstimate().tail<3>() - moment).norm(), 1e-9 * (1.0 + moment.norm())) << n;
+    Vec3 l_dot = (dyn.jetMap() * f.T).head<3>() + d;
+    l_dot.z() -= m * 9.81;
+    v += Ts * l_dot / m;
+  }
+  EXPECT_GT(c.wrenchEstimate().head<3>().norm(), 0.98 * d.norm());  // after 2 s at 2/s: 1 − e^−4
+  f.readings.v_WB.setZero();
+  FlightController off(f.m);  // K_o = 0 (the spec) against a controller without the estimate in its settings
+  FlightControllerSettings zero;
+  zero.estimation.wrench_observer_gain = 0.0;
+  FlightController off_explicit(f.m, zero);
+  signals::ActuatorCommand a = f.cmd, b = f.cmd;
+  off.step(0.0, f.readings, f.status, f.ref, a, f.diag);
+  off_explicit.step(0.0, f.readings, f.status, f.ref, b, f.diag);
+  EXPECT_EQ(off_explicit.wrenchEstimate(), Vec6::Zero());
+  EXPECT_EQ(a.thrust_rate_Nps, b.thrust_rate_Nps);
+  EXPECT_EQ(a.joint_velocity, b.joint_velocity);
+  spec.step(0.0, f.readings, f.status, f.ref, cmd_spec, f.diag);
+  EXPECT_EQ(cmd_spec.joint_velocity, a.joint_velocity);
+}
+
 // §4.9: a failed solve (NaN in the readings) keeps the previous u and is counted.
 TEST(FlightController, FailedSolveKeepsThePreviousSolution) {
   Fixture f(8);

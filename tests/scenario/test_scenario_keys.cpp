@@ -48,17 +48,23 @@ TEST(ScenarioKeys, EveryListedValueKeyIsAcceptedWithItsDefault) {
 }
 
 TEST(ScenarioKeys, BoundedNumbersRefuseValuesOutOfRangeByKey) {
-  int checked = 0;
+  int checked = 0, open_checked = 0;
   for (const scenario::KeyInfo& k : scenario::scenarioKeys()) {
     if (k.type != "number" || k.path.find('[') != std::string::npos) continue;
     std::string bad;
     if (k.range == "≥ 0" || k.range == "> 0") bad = "-1";
-    if (k.range.rfind("[", 0) == 0) bad = "1e9";
+    if (k.range.rfind("[", 0) == 0 || k.range.rfind("(", 0) == 0) bad = "1e9";
     if (bad.empty()) continue;
+    if (k.range.rfind("(", 0) == 0) {  // an open lower end refuses the end itself
+      const std::string lo = k.range.substr(1, k.range.find(',') - 1);
+      EXPECT_THAT(errorOf({k.path + "=" + lo}), HasSubstr(k.path)) << k.path << " = " << lo;
+      ++open_checked;
+    }
     EXPECT_THAT(errorOf({k.path + "=" + bad}), HasSubstr(k.path)) << k.path << " = " << bad;
     ++checked;
   }
   EXPECT_GT(checked, 80);  // not vacuous
+  EXPECT_GE(open_checked, 2);  // controller.thrust_observer_gain, controller.K_P_after_fault_scale
 }
 
 TEST(ScenarioKeys, ControllerSettingsOnceFixedInCodeAreSettable) {

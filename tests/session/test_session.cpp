@@ -190,9 +190,10 @@ TEST(Session, AYawTurnFasterThanTheRateLimitFailsByItsNamedCriterion) {
 }
 
 TEST(Session, AYawSpinFailsByTheAttitudeErrorWhileTheTiltStaysSmall) {
-  // both back nozzles tilted 5 deg about their x axes: a yaw moment the controller does not model; the robot
-  // turns away in yaw while staying level, which the first wave's roll/pitch criteria never caught
-  session::Session s(load("hover.json", {"plant.jet_axis_tilt_deg=[0,0,5,5]"}));
+  // both back nozzles tilted 5 deg about their x axes: a yaw moment the controller does not model; with the spec's
+  // controller (no wrench estimate) the robot turns away in yaw while staying level, which the first wave's
+  // roll/pitch criteria never caught
+  session::Session s(load("hover.json", {"plant.jet_axis_tilt_deg=[0,0,5,5]", "controller.wrench_observer_gain=0"}));
   s.run();
   const telemetry::Summary sum = s.summary();
   ASSERT_FALSE(sum.survived);
@@ -204,6 +205,12 @@ TEST(Session, AYawSpinFailsByTheAttitudeErrorWhileTheTiltStaysSmall) {
   EXPECT_LT(sum.survival.tilt_deg, 15.0);  // level: the error is yaw
   EXPECT_LT(sum.survival.com_error_m, sum.survival.limits.com_error_m);
   EXPECT_GT(std::abs(s.frame().rpy[2]), 45.0 * control::kDegToRad);
+  // the scenarios' wrench estimate learns the moment and holds the yaw (docs/architecture.md "The wrench estimate")
+  session::Session held(load("hover.json", {"plant.jet_axis_tilt_deg=[0,0,5,5]"}));
+  held.run();
+  const telemetry::Summary ok = held.summary();
+  EXPECT_TRUE(ok.survived) << ok.failure_reason.value_or("");
+  EXPECT_LT(std::abs(held.frame().rpy[2]), 10.0 * control::kDegToRad);  // at the end of the hover
 }
 
 TEST(Session, DelayedSensorsShowTheControllerTheReadingsOfKStepsAgo) {

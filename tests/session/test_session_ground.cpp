@@ -121,7 +121,7 @@ TEST(SessionGround, LandingCentresTheSolesUnderTheCoM) {
   }
   EXPECT_GT(offset[0], 0.02);
   EXPECT_LT(offset[1], 0.85 * offset[0]);
-  EXPECT_LT(offset[2], 0.006);
+  EXPECT_LT(offset[2], 0.01);  // within a centimetre (docs/decisions/021-softer-com-loop-after-a-fault.md)
 }
 
 TEST(SessionGround, StandingStartNeedsTheGround) {

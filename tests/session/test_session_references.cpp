@@ -252,11 +252,11 @@ TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
     EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
     return sum.ground.touchdown_t_s.value_or(-1.0);
   };
-  // the spec's controller (κ = 1, K_P kept after the fault, no joint-velocity change task): its left arm jet comes
-  // near T_max for part of the blend only; with the scenarios' defaults it stays there through the whole blend, which
-  // then always takes the slowest time and cannot tell the headroom apart from none
-  const std::vector<std::string> spec{"controller.thrust_observer_gain=1", "controller.K_P_after_fault_scale=1",
-                                      "controller.weight_joint_velocity_change=0"};
+  // the spec's controller (κ = 1, no wrench estimate, K_P kept after the fault, no joint-velocity change task): its
+  // left arm jet comes near T_max for part of the blend only; with the scenarios' defaults it stays there through
+  // the whole blend, which then always takes the slowest time and cannot tell the headroom apart from none
+  const std::vector<std::string> spec{"controller.thrust_observer_gain=1", "controller.wrench_observer_gain=0",
+                                      "controller.K_P_after_fault_scale=1", "controller.weight_joint_velocity_change=0"};
   std::vector<std::string> without_wait = spec;
   without_wait.push_back("references.landing_posture_blend_headroom_N=0");
   const double fixed = touchdown(without_wait);

@@ -104,6 +104,8 @@ void BoundSettings::validate() const {
 void EstimationSettings::validate() const {
   if (!(thrust_observer_gain > 0.0 && thrust_observer_gain <= 1.0))
     throwInputError(kWhere, "thrust_observer_gain: expected a number in (0, 1]");
+  if (!(wrench_observer_gain >= 0.0 && wrench_observer_gain * 0.01 < 1.0))
+    throwInputError(kWhere, "wrench_observer_gain: expected a number in [0, 100)");
 }
 
 void FaultScheduleSettings::validate() const {
@@ -285,6 +287,8 @@ void FlightController::initJointLimits() {
 
 void FlightController::reset(const signals::SensorReadings& readings) {
   have_T_estimate_ = false;  // the thrust estimate starts from the reading
+  have_wrench_state_ = false;
+  wrench_hat_.setZero();
   readState(readings);
   if (!have_I0_) {
     const Mat3& R_B = q_.R_WB;
@@ -325,6 +329,7 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   updateJointRanges(references, contact);
   updateContact(readings, jet_status, contact);
   if (hasFeet()) updateFeet(contact_ || contact.feet_level > 0.0);  // sole poses, Jacobians, A_c, Λ_c
+  estimateWrench(contact);
   buildLinearMomentumTask(references);                              // §4.2, rows 0–2
   buildAttitudeTask(references);                                    // §4.4, rows 3–5
   const double W_mom = updateFaultSchedule(jet_status);             // §4.8: τ_f, W_mom, T_max^eff
@@ -436,6 +441,25 @@ void FlightController::estimateThrust(const Eigen::VectorXd& measured) {
   }
 }
 
+// docs/architecture.md "The wrench estimate": d̂_k = K_o (L_k − z_k), z_{k+1} = z_k + Ts (A T − m g e_z + d̂_k), so
+// d̂ follows the wrench the model misses at the rate K_o. Held through a take-off, a landing and while a foot carries
+// load (the ground's wrench is not a model error), and nothing is estimated while K_o = 0.
+void FlightController::estimateWrench(const ContactCommand& contact) {
+  const double K_o = settings_.estimation.wrench_observer_gain;
+  if (K_o == 0.0) return;
+  const Vec6 L = dyn_.centroidalMomentumMatrix() * nu_;
+  const bool ground = contact_ || contact.takeoff || contact.landing || foot_loaded_[0] || foot_loaded_[1];
+  if (ground || !have_wrench_state_) {
+    wrench_z_ = L - wrench_hat_ / K_o;  // d̂ held
+    have_wrench_state_ = true;
+  } else {
+    wrench_hat_ = K_o * (L - wrench_z_);
+  }
+  Vec6 L_dot_model = dyn_.jetMap() * T_;
+  L_dot_model[2] -= m_ * settings_.gravity;
+  wrench_z_ += settings_.Ts * (L_dot_model + wrench_hat_);
+}
+
 void FlightController::readState(const signals::SensorReadings& readings) {
   q_.p_WB = readings.p_WB;
   q_.R_WB = readings.R_WB;
@@ -463,6 +487,7 @@ void FlightController::buildLinearMomentumTask(const FlightReferences& ref) {
   const Vec3 l_d_ddot = m_ * ref.p_d_dddot;
   Vec3 l_dot_est = A.topRows<3>() * T_;
   if (contact_) l_dot_est += wrench_c_.head<3>();  // + A_c f̂_c (§4.11; Λ_c has no linear rows)
+  else l_dot_est += wrench_hat_.head<3>();          // the wrench estimate, in flight only
   l_dot_est.z() -= m_ * settings_.gravity;
 
   task_B_.block(0, 0, 3, K_) = A.topRows<3>();
@@ -487,6 +512,7 @@ void FlightController::buildAttitudeTask(const FlightReferences& ref) {
   const Vec3 bL = I0_ * w;
   Vec3 torque = A.bottomRows<3>() * T_;
   if (contact_) torque += wrench_c_.tail<3>();  // + A_c f̂_c (§4.11)
+  else torque += wrench_hat_.tail<3>();
   const Vec3 bL_dot = bR_w * torque - w.cross(bL);
   const Vec3 bL_d = I0_ * ref.omega_d;  // ᵇL̇_d = ᵇL̈_d = 0 (spec §4.4)
   const Mat3 E = ref.R_d.transpose() * R_B;

@@ -221,6 +221,10 @@ struct EstimationSettings {
   /// [N] an innovation |T_meas − prediction| above this takes the reading as it is (a fault, a turbine
   /// that does not follow its command).
   double thrust_observer_gate_N = 2.0;
+  /// [1/s] bandwidth K_o of the wrench estimate d̂, the constant wrench the model misses (a mass or CoM error, a
+  /// weak jet): ḋ̂ = K_o (L̇_meas − L̇_model − d̂), added to the momentum rates of §4.2 and §4.4 in flight. 0 = off
+  /// (the spec; docs/architecture.md, "The wrench estimate").
+  double wrench_observer_gain = 0.0;
   void validate() const;
 };
 
@@ -348,6 +352,8 @@ class FlightController {
   const Eigen::VectorXd& thrustEstimate() const { return T_; }  ///< T̂ the last step used [N]
   const dynamics::FloatingBaseDynamics& dynamics() const { return dyn_; }
   double faultTimer() const { return tau_f_; }
+  /// d̂, the wrench the model misses (world-aligned, about the CoM; zero while the estimate is off).
+  const Vec6& wrenchEstimate() const { return wrench_hat_; }
   long failureCount() const { return failures_; }
 
  private:
@@ -374,6 +380,7 @@ class FlightController {
                    const FlightReferences& references, const ContactCommand& contact) const;
   void readState(const signals::SensorReadings& readings);
   void estimateThrust(const Eigen::VectorXd& measured);  // T_ ← T̂ (docs/architecture.md "The thrust estimate")
+  void estimateWrench(const ContactCommand& contact);  // d̂ (docs/architecture.md "The wrench estimate")
   void updateJointRanges(const FlightReferences& references, const ContactCommand& contact);
   void updateContact(const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
                      const ContactCommand& contact);
@@ -431,6 +438,9 @@ class FlightController {
 
   // parameters
   Eigen::VectorXd K_s_, s_min_, s_max_, T_max_, T_max_eff_;
+  Vec6 wrench_hat_ = Vec6::Zero();  // d̂, the wrench the model misses (world-aligned, about the CoM)
+  Vec6 wrench_z_ = Vec6::Zero();    // the wrench estimate's momentum state: d̂ = K_o (J_CMM ν − z)
+  bool have_wrench_state_ = false;
   Eigen::VectorXd s_dot_cmd_;    // the last ṡ* sent (the joint-velocity change task)
   Eigen::VectorXd T_dot_cmd_;    // the last Ṫ* sent: the thrust estimate's prediction (T_ is the estimate)
   bool have_T_estimate_ = false;

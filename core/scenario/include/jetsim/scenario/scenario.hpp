@@ -63,11 +63,12 @@ struct PostFaultReferenceFile {
 };
 
 /// The controller settings a scenario starts from: the spec's, but for the thrust estimate's gain (0.1), the
-/// softer CoM gain after a fault (K_P × 0.25) and the joint-velocity change weight (150) (docs/architecture.md,
-/// "The thrust estimate" and "After a fault: the softer CoM loop").
+/// wrench estimate (1/s), the softer CoM gain after a fault (K_P × 0.25) and the joint-velocity change weight (150)
+/// (docs/architecture.md, "The thrust estimate", "The wrench estimate", "After a fault: the softer CoM loop").
 inline control::FlightControllerSettings scenarioControllerDefaults() {
   control::FlightControllerSettings s;
   s.estimation.thrust_observer_gain = 0.1;
+  s.estimation.wrench_observer_gain = 1.0;
   s.fault.K_P_after_fault_scale = 0.25;
   s.tasks.weight_joint_velocity_change = 150.0;
   return s;

@@ -131,8 +131,6 @@ class Session {
   /// The actuator command the last tick handed to the plant.
   const signals::ActuatorCommand& command() const { return command_; }
 
- /// The flight mode of the last tick.
-  control::FlightMode flightMode() const { return modes_.mode(); }
 
  private:
   // construction (session_build.cpp)
