@@ -5,6 +5,7 @@
 #include "jetsim/control/flight_controller.hpp"
 #include "jetsim/dynamics/static_balance.hpp"
 #include "jetsim/fault/rpm_fault_detector.hpp"
+#include "jetsim/scenario/scenario.hpp"
 #include "jetsim/sim/plant.hpp"
 #include "test_support.hpp"
 
@@ -27,13 +28,10 @@ struct HoverLoop {
     s.world.ground = false;
     return s;
   }
-  static control::FlightControllerSettings controllerSettings(double thrust_observer_gain) {
-    control::FlightControllerSettings s;
-    s.estimation.thrust_observer_gain = thrust_observer_gain;
-    return s;
-  }
-  /// thrust_observer_gain: 1 is the spec's measured thrust, 0.1 the scenarios' default (docs/architecture.md)
-  explicit HoverLoop(double thrust_observer_gain = 1.0) : controller(m, controllerSettings(thrust_observer_gain)) {
+  /// false: the spec's controller; true: the scenarios' defaults (the thrust and wrench estimates, the joint-velocity
+  /// change task; docs/architecture.md)
+  explicit HoverLoop(bool scenario_defaults = false)
+      : controller(m, scenario_defaults ? scenario::scenarioControllerDefaults() : control::FlightControllerSettings{}) {
     Configuration q = Configuration::zero(m.dofs());
     q.s = test::initialPosture(m);
     q.p_WB.z() = 5.0;
@@ -54,9 +52,9 @@ struct HoverLoop {
   }
 };
 
-// Arg: the thrust estimate's gain in percent (100: the spec's measured thrust; 10: the scenarios' default).
+// Arg 0: the spec's controller; 1: the scenarios' defaults.
 void BM_ControllerStep(benchmark::State& state) {
-  HoverLoop loop(static_cast<double>(state.range(0)) / 100.0);
+  HoverLoop loop(state.range(0) != 0);
   loop.plant.sense(loop.readings);
   for (auto _ : state) {
     loop.controller.step(loop.plant.time(), loop.readings, loop.status, loop.ref, loop.cmd, loop.diag);
@@ -64,7 +62,7 @@ void BM_ControllerStep(benchmark::State& state) {
   }
   state.counters["qp_iterations"] = loop.diag.qp_iterations;
 }
-BENCHMARK(BM_ControllerStep)->Arg(100)->Arg(10)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ControllerStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // One second of closed-loop hover: 100 controller steps and 1000 physics steps.
 void BM_ClosedLoopSecond(benchmark::State& state) {
