@@ -6,9 +6,8 @@
 //     faulty jet's thrust reaches zero (T(t_fault)/150 N/s after the fault) within one control step;
 //   - the references are really in use after the detection (post-fault roll/pitch references of the file), in
 //     the runs that fly to 28.5 s.
-// Survival (the first wave's criteria: timeline completed, |roll|, |pitch| < 45°, CoM error < 1 m) is a promised
-// rate over the 20 runs: at least 75 %, checked by the lower Wilson bound (docs/testing.md "Where the promises come
-// from").
+// Survival (the default criteria) is a promised rate over the 20 runs: at least 75 %, checked by the lower Wilson
+// bound (docs/testing.md "Where the promises come from").
 // Comparison (the paper's claim for the left-back fault): the momentum error norm ‖(l̃, k̃)‖ averaged over the
 // 20 s after the fault (15 ≤ t < 35 s) and over seeds 1001–1010 is lower with references than without; the
 // without-references runs of the same seeds are part of this test (run by the comparison test itself, so
@@ -63,7 +62,7 @@ struct RunResult {
 RunResult runScenario(const std::string& scenario, int seed) {
   const scenario::Scenario sc =
       scenario::loadScenario(test::sourcePath("scenarios/" + scenario),
-                             test::withFirstWaveSurvival({"seed=" + std::to_string(seed)}));
+                             {"seed=" + std::to_string(seed)});
   session::Session s(sc);
   const auto& jets = s.robot().jets;
   const int K = static_cast<int>(jets.size());

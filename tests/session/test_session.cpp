@@ -74,9 +74,8 @@ TEST(Session, RightArmShutdownIsDetectedAndSurvived) {
 
 TEST(Session, AClearedJetIsReArmedAndFliesAgain) {
   // shutdown at 2 s, clear at 8 s: off (and staying off) in between, healthy and carrying thrust again after
-  session::Session s(load("hover.json", test::withFirstWaveSurvival({"duration_s=20",
-                                                                   R"(faults=[{"t_s": 2, "jet": 1, "kind": "shutdown"},
-                                                   {"t_s": 8, "jet": 1, "kind": "clear"}])"})));
+  session::Session s(load("hover.json", {"duration_s=20", R"(faults=[{"t_s": 2, "jet": 1, "kind": "shutdown"},
+                                                   {"t_s": 8, "jet": 1, "kind": "clear"}])"}));
   bool off_before_clear = false, flapped = false;
   int status_at_end = -1;
   double thrust_late = 0.0;
@@ -148,7 +147,7 @@ TEST(Session, PaperScenariosSurviveOnTheRealUrdf) {
       "robot.controlled_joints=" + test::sourcePath("scenarios/robots/iRonCub-Mk1_1/joints.json")};
   for (const char* name : {"paper-right-arm-fault.json", "paper-left-back-fault.json", "nominal-flight.json"}) {
     SCOPED_TRACE(name);
-    session::Session s(load(name, test::withFirstWaveSurvival(real)));
+    session::Session s(load(name, real));
     s.run();
     const telemetry::Summary sum = s.summary();
     EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
