@@ -113,6 +113,12 @@ TEST(FlightController, DefaultSettingsAreTheSpecNumbersAndValidate) {
   EXPECT_THROW(bad.validate(), InputError);
   EXPECT_EQ(s.fault.K_P_after_fault_scale, 1.0);  // the spec keeps K_P after a fault
   EXPECT_EQ(s.tasks.weight_joint_velocity_change, 0.0);
+  EXPECT_EQ(s.estimation.wrench_observer_gain, 0.0);  // no wrench estimate
+  for (const double K_o : {-1.0, 100.0}) {
+    bad = {};
+    bad.estimation.wrench_observer_gain = K_o;
+    EXPECT_THROW(bad.validate(), InputError) << K_o;
+  }
   for (const double scale : {0.0, -0.5, 1.5}) {
     bad = {};
     bad.fault.K_P_after_fault_scale = scale;

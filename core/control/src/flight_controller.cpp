@@ -104,7 +104,7 @@ void BoundSettings::validate() const {
 void EstimationSettings::validate() const {
   if (!(thrust_observer_gain > 0.0 && thrust_observer_gain <= 1.0))
     throwInputError(kWhere, "thrust_observer_gain: expected a number in (0, 1]");
-  if (!(wrench_observer_gain >= 0.0 && wrench_observer_gain * 0.01 < 1.0))
+  if (!(wrench_observer_gain >= 0.0 && wrench_observer_gain < 100.0))  // K_o Ts < 1 at the spec's 100 Hz
     throwInputError(kWhere, "wrench_observer_gain: expected a number in [0, 100)");
 }
 
@@ -512,7 +512,7 @@ void FlightController::buildAttitudeTask(const FlightReferences& ref) {
   const Vec3 bL = I0_ * w;
   Vec3 torque = A.bottomRows<3>() * T_;
   if (contact_) torque += wrench_c_.tail<3>();  // + A_c f̂_c (§4.11)
-  else torque += wrench_hat_.tail<3>();
+  else torque += wrench_hat_.tail<3>();         // the wrench estimate, in flight only
   const Vec3 bL_dot = bR_w * torque - w.cross(bL);
   const Vec3 bL_d = I0_ * ref.omega_d;  // ᵇL̇_d = ᵇL̈_d = 0 (spec §4.4)
   const Mat3 E = ref.R_d.transpose() * R_B;
