@@ -42,7 +42,8 @@ TEST(RunCli, WritesTheLogAndTheSummary) {
             0u);
   for (const char* column :
        {"linear_momentum_error", "angular_momentum_error", "joint_error_rad", "com_ref_z_m", "roll_ref_deg", "yaw_deg",
-        "weight_momentum", "qp_status", "qp_iterations", "qp_solve_us", "landing_posture_jet"})
+        "weight_momentum", "qp_status", "qp_iterations", "qp_solve_us", "landing_posture_jet", "wrench_est_fz_N",
+        "wrench_est_tz_Nm"})
     EXPECT_THAT(header, HasSubstr(column));
   const auto columns = std::count(header.begin(), header.end(), ',');
   long rows = 0;

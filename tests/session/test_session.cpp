@@ -212,6 +212,22 @@ TEST(Session, AYawSpinFailsByTheAttitudeErrorWhileTheTiltStaysSmall) {
   EXPECT_LT(std::abs(held.frame().rpy[2]), 10.0 * control::kDegToRad);  // at the end of the hover
 }
 
+// docs/architecture.md "The wrench estimate": on a plant 5 % lighter than the controller's model the estimate
+// recovers the missing weight, 0.05 m g upwards, and no moment; the CoM stays on its reference.
+TEST(Session, WrenchEstimateRecoversTheWeightOfALighterPlant) {
+  session::Session s(load("hover.json", {"duration_s=10", "plant.mass_scale=0.95"}));
+  s.run();
+  double m = 0.0;
+  for (const model::Body& b : s.robot().bodies) m += b.inertia.mass;
+  const Vec6& d = s.frame().wrench_estimate;
+  const double expected = 0.05 * m * s.scenario().plant.world.gravity;
+  EXPECT_NEAR(d[2], expected, 0.02 * expected);
+  EXPECT_LT(d.head<2>().norm(), 0.5);   // [N]
+  EXPECT_LT(d.tail<3>().norm(), 0.1);   // [N m]
+  EXPECT_LT((s.frame().com - s.frame().com_ref).norm(), 0.02);  // [m]: no standing error
+  EXPECT_TRUE(s.summary().survived) << s.summary().failure_reason.value_or("");
+}
+
 TEST(Session, DelayedSensorsShowTheControllerTheReadingsOfKStepsAgo) {
   // the plant starts identical in both runs (the same noise draws): with a 3-step delay the frames hold the start
   // reading for 3 steps, then show the undelayed run's first reading; after that the commands differ

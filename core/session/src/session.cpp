@@ -335,6 +335,7 @@ void Session::recordTelemetry(double t) {
   frame_.attitude_error_rad = logSO3(references_.R_d.transpose() * readings_.R_WB).norm();
   frame_.angular_rate_radps = readings_.omega_WB.norm();
   frame_.weight_momentum = diag_.weight_momentum;
+  frame_.wrench_estimate = controller_->wrenchEstimate();
   frame_.qp_status = static_cast<int>(diag_.qp_status);
   frame_.qp_iterations = diag_.qp_iterations;
   frame_.qp_solve_time_us = diag_.qp_solve_time_us;

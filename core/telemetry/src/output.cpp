@@ -48,6 +48,7 @@ CsvLog::CsvLog(const std::string& path, int n_jets, const std::vector<std::strin
                    ",foot_%s_%sfx_N,foot_%s_%sfy_N,foot_%s_%sfz_N,foot_%s_%stx_Nm,foot_%s_%sty_Nm,foot_%s_%stz_Nm",
                    foot, source, foot, source, foot, source, foot, source, foot, source, foot, source);
   std::fputs(",shared_settle,settle_sigma,contact_row_violation,contact_row_violation_cmd,landing_posture_jet", file_);
+  std::fputs(",wrench_est_fx_N,wrench_est_fy_N,wrench_est_fz_N,wrench_est_tx_Nm,wrench_est_ty_Nm,wrench_est_tz_Nm", file_);
   std::fputc('\n', file_);
 }
 
@@ -86,6 +87,7 @@ void CsvLog::write(const TelemetryFrame& f) {
   for (int c = 0; c < 12; ++c) std::fprintf(file_, ",%.6g", f.foot_wrench_cmd[c]);
   std::fprintf(file_, ",%d,%.3f,%.4g,%.4g,%d", f.shared_settle ? 1 : 0, f.settle_sigma, f.row_violation_meas,
                f.row_violation_cmd, f.landing_posture_jet);
+  for (int c = 0; c < 6; ++c) std::fprintf(file_, ",%.6g", f.wrench_estimate[c]);
   std::fputc('\n', file_);
 }
 

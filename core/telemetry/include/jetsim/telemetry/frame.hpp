@@ -51,6 +51,8 @@ struct TelemetryFrame {
   double row_violation_meas = 0.0, row_violation_cmd = 0.0;
   bool landing = false, takeoff = false;
   int landing_posture_jet = -1;  ///< jet whose landing posture is the postural reference (0-based), −1 none
+  /// the controller's wrench estimate d̂ (force [N], moment [N m], world-aligned, about the CoM; 0 when off)
+  Vec6 wrench_estimate = Vec6::Zero();
 };
 
 }  // namespace jetsim::telemetry
