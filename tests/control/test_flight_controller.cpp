@@ -159,7 +159,6 @@ TEST(FlightController, SolutionRealisesTheMomentumTask) {
     dyn.update(f.q, f.T);
     const double m = dyn.totalMass(), g = 9.81;
     const Vec6 L_ddot = dyn.jetMap() * T_dot + dyn.jetMapDerivative() * nu_cmd;
-    const Vec6 L_cmd = dyn.centroidalMomentumMatrix() * nu_cmd;
     {  // L̈ = d/dt (A(q) T) by central differences along (ν_cmd, Ṫ): Λ is right in our dynamics
       const double eps = 1e-6;
       dynamics::FloatingBaseDynamics fd(f.m);
@@ -174,11 +173,9 @@ TEST(FlightController, SolutionRealisesTheMomentumTask) {
     L_dot_est[2] -= m * g;
 
     // linear rows, closed-loop form of §4.2
-    const double K_P = 15.0, K_D = 2.0 * std::sqrt(15.0), K_tilde = K_P + K_D + 0.1;
-    const Vec3 lin = L_ddot.head<3>() - m * f.ref.p_d_dddot + (K_D + 1.0) * (L_dot_est.head<3>() - m * f.ref.p_d_ddot) +
-                     K_tilde * (L_cmd.head<3>() - m * f.ref.p_d_dot) + K_P * m * (dyn.com() - f.ref.p_d);
+    const double lin = linearLawResidual(f, u, 15.0);
     const double lin_scale = (L_ddot.head<3>()).norm() + m * g;
-    EXPECT_LT(lin.norm(), 1e-5 * lin_scale) << "seed " << seed << " residual " << lin.transpose();
+    EXPECT_LT(lin, 1e-5 * lin_scale) << "seed " << seed;
 
     // angular rows: ᵇL̈(u) = ᵇR_w (L̈_ang − σ) equals ᵇL̈* of §4.4
     const Mat3 R = f.q.R_WB, bRw = R.transpose();
@@ -200,7 +197,7 @@ TEST(FlightController, SolutionRealisesTheMomentumTask) {
         << "seed " << seed << " got " << bL_ddot.transpose() << " want " << star.transpose();
     EXPECT_LT(f.diag.task_residual, 1e-5 * lin_scale);
     std::printf("seed %u: linear-law residual %.3e (scale %.1f), angular-law residual %.3e (|L~ddot*| %.2f)\n", seed,
-                lin.norm(), lin_scale, (bL_ddot - star).norm(), star.norm());
+                lin, lin_scale, (bL_ddot - star).norm(), star.norm());
   }
 }
 

@@ -217,10 +217,8 @@ TEST(Session, AYawSpinFailsByTheAttitudeErrorWhileTheTiltStaysSmall) {
 TEST(Session, WrenchEstimateRecoversTheWeightOfALighterPlant) {
   session::Session s(load("hover.json", {"duration_s=10", "plant.mass_scale=0.95"}));
   s.run();
-  double m = 0.0;
-  for (const model::Body& b : s.robot().bodies) m += b.inertia.mass;
   const Vec6& d = s.frame().wrench_estimate;
-  const double expected = 0.05 * m * s.scenario().plant.world.gravity;
+  const double expected = 0.05 * s.robot().totalMass() * s.scenario().plant.world.gravity;
   EXPECT_NEAR(d[2], expected, 0.02 * expected);
   EXPECT_LT(d.head<2>().norm(), 0.5);   // [N]
   EXPECT_LT(d.tail<3>().norm(), 0.1);   // [N m]
@@ -252,9 +250,7 @@ TEST(Session, PlantPerturbationsReachThePlantOnlyAndTheSummary) {
                                          "plant.jet_thrust_gain=[1,0.9,1,1]", "plant.jet_axis_tilt_deg=[0,0,2,0]",
                                          "sensors.gyro_bias_radps=[0,0,0.01]"}));
   s.run();
-  double m_controller = 0.0, m_plant = 0.0;
-  for (const model::Body& b : s.robot().bodies) m_controller += b.inertia.mass;
-  for (const model::Body& b : s.plant().model().bodies) m_plant += b.inertia.mass;
+  const double m_controller = s.robot().totalMass(), m_plant = s.plant().model().totalMass();
   EXPECT_NEAR(m_plant, 1.2 * m_controller, 1e-9);
   EXPECT_NEAR(s.controller().dynamics().totalMass(), m_controller, 1e-9);
   const telemetry::Summary::Perturbation& p = s.summary().perturbation;

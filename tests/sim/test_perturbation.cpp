@@ -16,12 +16,6 @@ using namespace jetsim;
 
 namespace {
 
-double totalMass(const model::RobotModel& m) {
-  double mass = 0.0;
-  for (const model::Body& b : m.bodies) mass += b.inertia.mass;
-  return mass;
-}
-
 /// The CoM height after `steps` physics steps of a robot released in hover at the nominal static-balance thrusts
 /// with `perturbation`, commands zero (ideal turbines hold their thrust); the thrust reading at the end.
 std::pair<double, Eigen::VectorXd> dropAfter(const sim::PlantPerturbation& perturbation, int steps, double& z0) {
@@ -60,7 +54,7 @@ TEST(PlantPerturbation, ThePerturbedModelScalesMassMovesTheCoMAndTiltsTheNozzle)
   p.jet_axis_tilt_deg = Eigen::Vector4d(0.0, 0.0, 3.0, 0.0);
   ASSERT_TRUE(p.changesModel());
   const model::RobotModel q = sim::perturbedModel(m, p);
-  EXPECT_NEAR(totalMass(q), 1.2 * totalMass(m), 1e-9);
+  EXPECT_NEAR(q.totalMass(), 1.2 * m.totalMass(), 1e-9);
   EXPECT_LT((q.bodies[0].inertia.com - m.bodies[0].inertia.com - p.com_offset_m).norm(), 1e-15);
   EXPECT_LT((q.bodies[3].inertia.I_com - 1.8 * m.bodies[3].inertia.I_com).norm(), 1e-12);
   const double angle = std::acos(std::clamp(q.jets[2].axis_F.dot(m.jets[2].axis_F), -1.0, 1.0)) * 180.0 / M_PI;
