@@ -455,7 +455,7 @@ void FlightController::estimateWrench(const ContactCommand& contact) {
   } else {
     wrench_hat_ = K_o * (L - wrench_z_);
   }
-  Vec6 L_dot_model = dyn_.jetMap() * T_;
+  Vec6 L_dot_model = jet_wrench_;
   L_dot_model[2] -= m_ * settings_.gravity;
   wrench_z_ += settings_.Ts * (L_dot_model + wrench_hat_);
 }
@@ -469,6 +469,7 @@ void FlightController::readState(const signals::SensorReadings& readings) {
   nu_.tail(nj_) = readings.s_dot;
   estimateThrust(readings.thrust_N);
   dyn_.update(q_, T_);
+  jet_wrench_.noalias() = dyn_.jetMap() * T_;
   omega_body_ = q_.R_WB.transpose() * readings.omega_WB;
 }
 
@@ -485,7 +486,7 @@ void FlightController::buildLinearMomentumTask(const FlightReferences& ref) {
   const Vec3 l_d = m_ * ref.p_d_dot;
   const Vec3 l_d_dot = m_ * ref.p_d_ddot;
   const Vec3 l_d_ddot = m_ * ref.p_d_dddot;
-  Vec3 l_dot_est = A.topRows<3>() * T_;
+  Vec3 l_dot_est = jet_wrench_.head<3>();
   if (contact_) l_dot_est += wrench_c_.head<3>();  // + A_c f̂_c (§4.11; Λ_c has no linear rows)
   else l_dot_est += wrench_hat_.head<3>();          // the wrench estimate, in flight only
   l_dot_est.z() -= m_ * settings_.gravity;
@@ -510,7 +511,7 @@ void FlightController::buildAttitudeTask(const FlightReferences& ref) {
   const Vec3& w = omega_body_;
 
   const Vec3 bL = I0_ * w;
-  Vec3 torque = A.bottomRows<3>() * T_;
+  Vec3 torque = jet_wrench_.tail<3>();
   if (contact_) torque += wrench_c_.tail<3>();  // + A_c f̂_c (§4.11)
   else torque += wrench_hat_.tail<3>();         // the wrench estimate, in flight only
   const Vec3 bL_dot = bR_w * torque - w.cross(bL);

@@ -438,6 +438,7 @@ class FlightController {
 
   // parameters
   Eigen::VectorXd K_s_, s_min_, s_max_, T_max_, T_max_eff_;
+  Vec6 jet_wrench_ = Vec6::Zero();  // A T̂: the jets' wrench about the CoM this step (world-aligned)
   Vec6 wrench_hat_ = Vec6::Zero();  // d̂, the wrench the model misses (world-aligned, about the CoM)
   Vec6 wrench_z_ = Vec6::Zero();    // the wrench estimate's momentum state: d̂ = K_o (J_CMM ν − z)
   bool have_wrench_state_ = false;
