@@ -211,8 +211,8 @@ TEST(TurbineSettings, InvalidValuesNameTheField) {
 // ---- engine (§2.3) --------------------------------------------------------------------------------------------
 
 TEST(TurbineEngine, CoefficientsAreTheKeroseneRows) {
-  const EngineCoefficients arm = EngineCoefficients::forEngine(EngineClass::Arm);
-  const EngineCoefficients back = EngineCoefficients::forEngine(EngineClass::Back);
+  const EngineCoefficients arm = engineCoefficients(EngineClass::Arm);
+  const EngineCoefficients back = engineCoefficients(EngineClass::Back);
   // T̈ at a few states equals the table's model
   for (double T : {0.0, 40.0, 120.0})
     for (double Td : {-10.0, 0.0, 15.0})

@@ -33,43 +33,8 @@ TurbineModel turbineModelFromString(std::string_view name) {
 
 // ---- engine coefficients (spec §2.3, kerosene set) ------------------------------------------------------
 
-double EngineCoefficients::throttleFromV(double v_value) const {
-  if (std::abs(B_UU) < 1e-12) return v_value;
-  return (-1.0 + std::sqrt(std::max(1.0 + 4.0 * B_UU * v_value, 0.0))) / (2.0 * B_UU);
-}
-
-EngineCoefficients EngineCoefficients::keroseneArm() {
-  EngineCoefficients k;
-  k.K_T = 0.306530;
-  k.K_TT = -0.024867;
-  k.K_D = -0.973422;
-  k.K_DD = 0.055786;
-  k.K_TD = 0.022618;
-  k.B_U = 0.688710;
-  k.B_T = 0.038025;
-  k.B_D = -0.089879;
-  k.B_UU = -0.001393;
-  k.c = -0.958953;
-  return k;
-}
-
-EngineCoefficients EngineCoefficients::keroseneBack() {
-  EngineCoefficients k;
-  k.K_T = 0.237755;
-  k.K_TT = -0.012799;
-  k.K_D = -0.860374;
-  k.K_DD = 0.023606;
-  k.K_TD = 0.008599;
-  k.B_U = 1.139026;
-  k.B_T = 0.019914;
-  k.B_D = -0.050257;
-  k.B_UU = 0.000302;
-  k.c = -0.692913;
-  return k;
-}
-
-EngineCoefficients EngineCoefficients::forEngine(model::EngineClass engine) {
-  return engine == model::EngineClass::Back ? keroseneBack() : keroseneArm();
+EngineCoefficients engineCoefficients(model::EngineClass engine) {
+  return engine == model::EngineClass::Back ? EngineCoefficients::keroseneBack() : EngineCoefficients::keroseneArm();
 }
 
 // ---- settings -----------------------------------------------------------------------------------------------
@@ -93,7 +58,7 @@ void TurbineSettings::validate() const {
 // ---- one turbine ------------------------------------------------------------------------------------------
 
 Turbine::Turbine(const TurbineSettings& settings, model::EngineClass engine, double T_max_N)
-    : settings_(settings), k_(EngineCoefficients::forEngine(engine)), engine_(engine), T_max_(T_max_N) {
+    : settings_(settings), k_(engineCoefficients(engine)), engine_(engine), T_max_(T_max_N) {
   settings_.validate();
   if (!std::isfinite(T_max_N) || T_max_N <= 0.0)
     throwInputError("turbine", "T_max = " + numberText(T_max_N) + " N: expected a finite value > 0");
@@ -101,9 +66,9 @@ Turbine::Turbine(const TurbineSettings& settings, model::EngineClass engine, dou
 }
 
 void Turbine::reset(double T0_N) {
-  T_h_ = std::isfinite(T0_N) ? std::clamp(T0_N, 0.0, T_max_) : 0.0;
-  T_dot_h_ = 0.0;
-  e_int_ = 0.0;
+  h_.T = std::isfinite(T0_N) ? std::clamp(T0_N, 0.0, T_max_) : 0.0;
+  h_.T_dot = 0.0;
+  h_.e_int = 0.0;
   T_dot_cmd_ = 0.0;
   u_open_ = 0.0;
   open_loop_ = false;
@@ -148,21 +113,21 @@ void Turbine::step(double dt) {
 void Turbine::stepIdeal(double dt) {
   const double T_before = T_;
   const double rate = fault_ == FaultKind::Shutdown ? settings_.shutdown_rate_Nps : T_dot_cmd_;
-  T_h_ = std::clamp(T_h_ + rate * dt, 0.0, T_max_);
+  h_.T = std::clamp(h_.T + rate * dt, 0.0, T_max_);
   T_dot_applied_ = rate;
   u_ = 0.0;
-  T_ = fault_ == FaultKind::Partial ? fraction_ * T_h_ : T_h_;
+  T_ = fault_ == FaultKind::Partial ? fraction_ * h_.T : h_.T;
   T_dot_ = (T_ - T_before) / dt;
 }
 
 // spec §2.3: second-order Taylor step of the identified model, then the simulator's clamping rules.
 void Turbine::stepEngine(double dt) {
-  if (fault_ == FaultKind::Shutdown && (flameout_ || T_h_ < settings_.engine_flameout_thrust_N)) {
+  if (fault_ == FaultKind::Shutdown && (flameout_ || h_.T < settings_.engine_flameout_thrust_N)) {
     flameout_ = true;  // fuel cut below idle: the identified model no longer applies, ramp to 0
-    T_h_ = std::max(0.0, T_h_ + settings_.shutdown_rate_Nps * dt);
-    T_dot_h_ = T_h_ > 0.0 ? settings_.shutdown_rate_Nps : 0.0;
+    h_.T = std::max(0.0, h_.T + settings_.shutdown_rate_Nps * dt);
+    h_.T_dot = h_.T > 0.0 ? settings_.shutdown_rate_Nps : 0.0;
     u_ = 0.0;
-    e_int_ = 0.0;
+    h_.e_int = 0.0;
     T_dot_applied_ = settings_.shutdown_rate_Nps;
     updateDelivered();
     return;
@@ -170,40 +135,22 @@ void Turbine::stepEngine(double dt) {
   double u = 0.0;
   if (fault_ == FaultKind::Shutdown) {
     u = 0.0;  // fuel cut: the engine spools down by itself
-    e_int_ = 0.0;
+    h_.e_int = 0.0;
     T_dot_applied_ = settings_.shutdown_rate_Nps;
   } else if (open_loop_) {
     u = u_open_;
   } else {
-    u = trackingThrottle(dt);
+    u = signals::trackingThrottle(k_, tracker(), h_, T_dot_cmd_, dt);
     T_dot_applied_ = T_dot_cmd_;
   }
-  const double T_ddot = k_.T_ddot(T_h_, T_dot_h_, u);
-  T_h_ += T_dot_h_ * dt + 0.5 * T_ddot * dt * dt;
-  T_dot_h_ += T_ddot * dt;
-  if (T_h_ <= 0.0) T_dot_h_ = std::max(0.0, T_dot_h_);
-  if (T_h_ >= T_max_) T_dot_h_ = std::min(0.0, T_dot_h_);
-  T_h_ = std::clamp(T_h_, 0.0, T_max_);
+  signals::advanceEngine(k_, h_, u, dt, T_max_);
   u_ = u;
   updateDelivered();
   if (open_loop_ && fault_ != FaultKind::Shutdown) T_dot_applied_ = T_dot_;
 }
 
-// spec §2.3: e = Ṫ − Ṫ*, v = −(K_P e + f + K_I ∫e)/g, v clamped to [v(u_min), v(u_max)], u = v⁻¹(v);
-// ∫e by forward Euler (the value of this step uses the integral up to the previous step).
-double Turbine::trackingThrottle(double dt) {
-  const double e = T_dot_h_ - T_dot_cmd_;
-  double g = k_.g(T_h_, T_dot_h_);
-  constexpr double kMinAbsG = 1e-6;  // avoid dividing by ~0 far outside the identified envelope
-  if (std::abs(g) < kMinAbsG) g = g < 0.0 ? -kMinAbsG : kMinAbsG;
-  double v = -(settings_.K_P * e + k_.f(T_h_, T_dot_h_) + settings_.K_I * e_int_) / g;
-  e_int_ += e * dt;
-  // v(u) is increasing on [u_min, u_max] for both coefficient sets; at a bound return the bound itself
-  // rather than v⁻¹(v(bound)), which differs from it by rounding.
-  if (v <= k_.v(settings_.u_min)) return settings_.u_min;
-  if (v >= k_.v(settings_.u_max)) return settings_.u_max;
-  const double u = std::clamp(k_.throttleFromV(v), settings_.u_min, settings_.u_max);
-  return u == 0.0 ? 0.0 : u;  // no −0 in telemetry
+signals::ThrustRateTracker Turbine::tracker() const {
+  return {settings_.K_P, settings_.K_I, settings_.u_min, settings_.u_max};
 }
 
 void Turbine::updateDelivered() {
@@ -212,20 +159,20 @@ void Turbine::updateDelivered() {
       T_dot_ = 0.0;  // T_ keeps its frozen value
       return;
     case FaultKind::Partial:
-      T_ = fraction_ * T_h_;
-      T_dot_ = fraction_ * T_dot_h_;
+      T_ = fraction_ * h_.T;
+      T_dot_ = fraction_ * h_.T_dot;
       return;
     default:
-      T_ = T_h_;
-      T_dot_ = T_dot_h_;
+      T_ = h_.T;
+      T_dot_ = h_.T_dot;
       return;
   }
 }
 
 void Turbine::rebaseHealthy() {
-  T_h_ = T_;
-  T_dot_h_ = settings_.model == TurbineModel::Engine ? T_dot_ : 0.0;
-  e_int_ = 0.0;
+  h_.T = T_;
+  h_.T_dot = settings_.model == TurbineModel::Engine ? T_dot_ : 0.0;
+  h_.e_int = 0.0;
   flameout_ = false;
 }
 

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "jetsim/model/robot_model.hpp"
+#include "jetsim/signals/engine_model.hpp"
 #include "jetsim/signals/fault_event.hpp"
 #include "jetsim/signals/plant_truth.hpp"
 
@@ -27,30 +28,9 @@ std::string_view toString(TurbineModel model);
 /// Inverse of toString; throws jetsim::InputError listing the accepted names.
 TurbineModel turbineModelFromString(std::string_view name);
 
-/// Coefficients of the identified engine model (spec §2.3):
-///   T̈ = f(T,Ṫ) + g(T,Ṫ)·v(u),  v(u) = u + B_UU u²,
-///   f = K_T T + K_TT T² + K_D Ṫ + K_DD Ṫ² + K_TD T Ṫ + c,   g = B_U + B_T T + B_D Ṫ.
-struct EngineCoefficients {
-  double K_T = 0.0, K_TT = 0.0, K_D = 0.0, K_DD = 0.0, K_TD = 0.0;
-  double B_U = 0.0, B_T = 0.0, B_D = 0.0, B_UU = 0.0;
-  double c = 0.0;
-
-  double f(double T, double T_dot) const {
-    return K_T * T + K_TT * T * T + K_D * T_dot + K_DD * T_dot * T_dot + K_TD * T * T_dot + c;
-  }
-  double g(double T, double T_dot) const { return B_U + B_T * T + B_D * T_dot; }
-  double v(double u) const { return u + B_UU * u * u; }
-  double T_ddot(double T, double T_dot, double u) const { return f(T, T_dot) + g(T, T_dot) * v(u); }
-  /// Inverse of v on the throttle branch through the origin: u = (−1 + √max(1 + 4 B_UU v, 0)) / (2 B_UU)
-  /// (u = v when B_UU = 0).
-  double throttleFromV(double v_value) const;
-
-  /// Kerosene set of the arm engines (jets 1, 2; labelled "P100" in the active config, "P160" elsewhere).
-  static EngineCoefficients keroseneArm();
-  /// Kerosene set of the back engines (jets 3, 4; "P220").
-  static EngineCoefficients keroseneBack();
-  static EngineCoefficients forEngine(model::EngineClass engine);
-};
+using signals::EngineCoefficients;  // the identified model lives in signals (engine_model.hpp)
+/// The kerosene coefficient set of an engine class (arm: jets 1, 2; back: jets 3, 4).
+EngineCoefficients engineCoefficients(model::EngineClass engine);
 
 struct TurbineSettings {
   TurbineModel model = TurbineModel::Ideal;  ///< the paper's runs use `ideal` (§2.1, §8 item 10)
@@ -116,7 +96,7 @@ class Turbine {
   double thrustRateApplied() const { return T_dot_applied_; }
   signals::FaultKind fault() const { return fault_; }  ///< Clear when healthy
   double faultFraction() const { return fraction_; }   ///< 1 unless Partial
-  double healthyThrust() const { return T_h_; }        ///< [N] thrust of the internal healthy model
+  double healthyThrust() const { return h_.T; }        ///< [N] thrust of the internal healthy model
   bool openLoop() const { return open_loop_; }
   long nonFiniteCommands() const { return non_finite_commands_; }
 
@@ -127,7 +107,6 @@ class Turbine {
  private:
   void stepIdeal(double dt);
   void stepEngine(double dt);
-  double trackingThrottle(double dt);  // feedback-linearising Ṫ tracker, spec §2.3
   void rebaseHealthy();                // healthy model ← current true state
   void updateDelivered();              // T, Ṫ from the healthy model and the fault
 
@@ -136,8 +115,9 @@ class Turbine {
   model::EngineClass engine_;
   double T_max_;
 
+  signals::ThrustRateTracker tracker() const;
   // healthy model state
-  double T_h_ = 0.0, T_dot_h_ = 0.0, e_int_ = 0.0;
+  signals::EngineState h_;
   // held inputs
   double T_dot_cmd_ = 0.0, u_open_ = 0.0;
   bool open_loop_ = false;
