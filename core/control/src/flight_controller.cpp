@@ -199,6 +199,11 @@ FlightController::FlightController(const model::RobotModel& model, const FlightC
   if (T_max_.size() != K_ || !(T_max_.array() > 0.0).all())
     throwInputError(kWhere, "thrust_max_N: expected one positive T_max per jet");
   T_max_eff_ = T_max_;
+  capacity_ = Eigen::VectorXd::Ones(K_);
+  status_ = Eigen::VectorXi::Zero(K_);
+  for (const model::Jet& jet : model.jets)
+    engine_.push_back(jet.engine == model::EngineClass::Back ? signals::EngineCoefficients::keroseneBack()
+                                                             : signals::EngineCoefficients::keroseneArm());
   initJointLimits();
 
   problem_.resize(n_, 0);
@@ -325,6 +330,7 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
                             signals::ActuatorCommand& out, FlightDiagnostics& diag) {
   checkInputs(readings, jet_status, references, contact);
   if (!initialized_) reset(readings);
+  status_ = jet_status;
   readState(readings);  // q, ν, T → dynamics (A, Λ, J_CMM, I_c)
   updateJointRanges(references, contact);
   updateContact(readings, jet_status, contact);
@@ -342,6 +348,13 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   s_dot_cmd_ = out.joint_velocity;
   was_in_contact_ = contact_;
   writeDiagnostics(t, references, W_mom, diag);
+}
+
+void FlightController::setJetCapacity(const Eigen::VectorXd& fraction) {
+  if (fraction.size() != K_)
+    throwInputError("FlightController::setJetCapacity", "expected " + std::to_string(K_) + " fractions, got " +
+                                                             std::to_string(fraction.size()));
+  for (int k = 0; k < K_; ++k) capacity_[k] = std::isfinite(fraction[k]) ? std::clamp(fraction[k], 0.05, 1.0) : 1.0;
 }
 
 void FlightController::checkInputs(const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
@@ -385,7 +398,8 @@ void FlightController::updateContact(const signals::SensorReadings& readings, co
     eps_to_ = eps_land_ = 0.0;
     // the shared settle is for a jet lost before this contact, not for an alarm raised later on the ground
     // (at idle thrust the detector's RPM test can flag a healthy jet)
-    fault_at_contact_ = (jet_status.array() != 0).any();
+    fault_at_contact_ = false;
+    for (int k = 0; k < K_; ++k) fault_at_contact_ = fault_at_contact_ || signals::jetImpaired(jet_status[k]);
   }
   if (!contact_) {
     eps_to_ = eps_land_ = settle_ratio_ = 0.0;
@@ -413,6 +427,8 @@ void FlightController::writeCommand(const ContactCommand& contact, signals::Actu
   const Eigen::VectorXd& u = contact_ ? u_c_ : u_;
   const DecisionLayout& L = contact_ ? layout_c_ : layout_;
   out.thrust_rate_Nps = u.segment(L.T_dot, K_);
+  for (int k = 0; k < K_; ++k)  // a degraded jet is planned in delivered thrust, commanded in its own
+    if (status_[k] == static_cast<int>(signals::JetStatus::Degraded)) out.thrust_rate_Nps[k] /= capacity_[k];
   out.joint_velocity = u.segment(L.s_dot, nj_);
   // standing after a landing, the joint servo's integral leaks (sim/joint_servo.hpp)
   out.joint_integral_leak = contact_ && contact.settle && settings_.settle.settle_joint_integral_leak;
@@ -434,10 +450,13 @@ void FlightController::estimateThrust(const Eigen::VectorXd& measured) {
   }
   const double gate = settings_.estimation.thrust_observer_gate_N;
   for (int k = 0; k < K_; ++k) {
-    const double predicted = std::min(std::max(T_[k] + settings_.Ts * T_dot_cmd_[k], 0.0), T_max_[k]);
+    const bool degraded = status_[k] == static_cast<int>(signals::JetStatus::Degraded);
+    const double c = degraded ? capacity_[k] : 1.0;  // the command of a degraded jet moves c times its thrust
+    const double predicted = std::min(std::max(T_[k] + settings_.Ts * c * T_dot_cmd_[k], 0.0), c * T_max_[k]);
     const double innovation = measured[k] - predicted;
-    // a jet that departs from its command (a fault, a saturated turbine) is followed at once
-    T_[k] = predicted + (std::abs(innovation) > gate ? 1.0 : kappa) * innovation;
+    // a jet that departs from its command (a fault, a saturated turbine) is followed at once, a stuck one always
+    const bool follow = std::abs(innovation) > gate || status_[k] == static_cast<int>(signals::JetStatus::Stuck);
+    T_[k] = predicted + (follow ? 1.0 : kappa) * innovation;
   }
 }
 
@@ -542,15 +561,20 @@ void FlightController::buildAttitudeTask(const FlightReferences& ref) {
 
 // §4.8: the fault timer is used, then incremented; the faulty jets' bounds use the incremented timer.
 double FlightController::updateFaultSchedule(const Eigen::VectorXi& jet_status) {
-  const bool any_fault = (jet_status.array() != 0).any();
+  bool any_fault = false;  // a jet lost, degraded or stuck (a failed RPM sensor is not a fault of the jet)
+  for (int k = 0; k < K_; ++k) any_fault = any_fault || signals::jetImpaired(jet_status[k]);
   double W_mom = settings_.tasks.weight_momentum;
   if (any_fault) {
     W_mom = settings_.fault.schedule.weight(true, tau_f_);
     tau_f_ += settings_.Ts;
   }
   for (int k = 0; k < K_; ++k) {
-    T_max_eff_[k] =
-        jet_status[k] != 0 ? decayedThrustBound(T_max_[k], tau_f_, settings_.fault.thrust_bound_decay_rate) : T_max_[k];
+    if (signals::jetLost(jet_status[k]))
+      T_max_eff_[k] = decayedThrustBound(T_max_[k], tau_f_, settings_.fault.thrust_bound_decay_rate);
+    else if (jet_status[k] == static_cast<int>(signals::JetStatus::Degraded))
+      T_max_eff_[k] = capacity_[k] * T_max_[k];
+    else
+      T_max_eff_[k] = T_max_[k];
   }
   return W_mom;
 }

@@ -5,6 +5,7 @@
 
 #include "jetsim/common/error.hpp"
 #include "jetsim/common/validate.hpp"
+#include "jetsim/signals/jet_status.hpp"
 
 namespace jetsim::control {
 
@@ -162,12 +163,12 @@ void MinimumJerkFilter::step(const Eigen::VectorXd& x) {
 
 namespace {
 
-/// The entry of `list` for the first faulty jet (lowest index, status > 0) that has one (the first such entry);
+/// The entry of `list` for the first lost jet (lowest index, status 1 or 2) that has one (the first such entry);
 /// nullptr when none.
 const PostFaultReference* firstFaultyJetEntry(const std::vector<PostFaultReference>& list,
                                               const Eigen::VectorXi& jet_status) {
   for (int k = 0; k < jet_status.size(); ++k) {
-    if (jet_status[k] <= 0) continue;
+    if (!signals::jetLost(jet_status[k])) continue;
     for (const PostFaultReference& r : list)
       if (r.jet == k) return &r;
   }
@@ -268,7 +269,7 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
   const ReferenceGeneratorSettings& S = settings_;
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   bool any_fault = false;
-  for (int k = 0; k < jet_status.size(); ++k) any_fault = any_fault || jet_status[k] > 0;
+  for (int k = 0; k < jet_status.size(); ++k) any_fault = any_fault || signals::jetLost(jet_status[k]);
 
   // ---- raw references (§5.1) ----
   Vec3& rpy = raw_.rpy_ref;
@@ -331,7 +332,7 @@ void ReferenceGenerator::step(double t, const PilotInput& pilot, const Eigen::Ve
   rpy[1] = std::clamp(rpy[1], S.pitch_min_deg * kDeg, S.pitch_max_deg * kDeg);
   raw_.s_d = s0_;
   raw_.post_fault_jet = -1;
-  // the first faulty jet (lowest index) that has references; spec §5.1 switches on status > 0
+  // the first lost jet (lowest index) that has references; spec §5.1 switches on status > 0 (1, 2: the paper's)
   if (const PostFaultReference* r = any_fault ? firstFaultyJetEntry(S.post_fault, jet_status) : nullptr) {
     raw_.s_d = r->s;
     rpy[0] = r->roll_rad;

@@ -101,7 +101,17 @@ void FlightController::symmetriseTask(qp::Problem& P, const DecisionLayout&, con
 void FlightController::addRateBounds(qp::Problem& P, const DecisionLayout& L, bool hold_legs, bool hold_all) const {
   const FlightControllerSettings& s = settings_;
   for (int k = 0; k < K_; ++k) {
-    const RateBounds b = tanhRateBounds(T_[k], 0.0, T_max_eff_[k], s.bounds.thrust_rate_max_Nps, s.bounds.epsilon_T);
+    // a degraded jet's rates are its delivered thrust's: c times the healthy turbine's
+    const double c = status_[k] == static_cast<int>(signals::JetStatus::Degraded) ? capacity_[k] : 1.0;
+    RateBounds b = tanhRateBounds(T_[k], 0.0, T_max_eff_[k], c * s.bounds.thrust_rate_max_Nps, s.bounds.epsilon_T);
+    // what the engine can hold at this thrust (docs/architecture.md); a lost jet spools down by itself
+    if (s.bounds.engine_rate_envelope && !signals::jetLost(status_[k])) {
+      const signals::RateEnvelope e = signals::rateEnvelope(engine_[static_cast<std::size_t>(k)], s.bounds.engine_tracker, T_[k] / c);
+      b.lower = std::max(b.lower, c * e.lower);
+      b.upper = std::min(b.upper, c * e.upper);
+      b.lower = std::min(b.lower, b.upper);  // above T_max^eff the tanh bound asks a faster fall than the envelope's
+    }
+    if (status_[k] == static_cast<int>(signals::JetStatus::Stuck)) b.lower = b.upper = 0.0;  // no longer commanded
     P.lb[L.T_dot + k] = b.lower;
     P.ub[L.T_dot + k] = b.upper;
   }

@@ -12,25 +12,56 @@ void DetectorSettings::validate() const {
   auto fail = [](const char* field, const std::string& what) {
     throwInputError("detector", std::string(field) + " " + what);
   };
-  if (!(rpm_threshold > 0.0) || !std::isfinite(rpm_threshold)) fail("rpm_threshold", "must be a finite number > 0");
-  if (!(confirmation_time_s >= 0.0) || !std::isfinite(confirmation_time_s))
-    fail("confirmation_time_s", "must be a finite number >= 0");
+  auto positive = [&](const char* field, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) fail(field, "must be a finite number > 0");
+  };
+  auto nonNegative = [&](const char* field, double v) {
+    if (!(v >= 0.0) || !std::isfinite(v)) fail(field, "must be a finite number >= 0");
+  };
+  positive("rpm_threshold", rpm_threshold);
+  positive("engine_rpm_threshold", engine_rpm_threshold);
+  nonNegative("confirmation_time_s", confirmation_time_s);
   if (window < 1) fail("window", "must be at least 1 sample");
-  if (!(Ts > 0.0) || !std::isfinite(Ts)) fail("Ts", "must be a finite number > 0");
-  if (!(alpha_air > 0.0) || !std::isfinite(alpha_air)) fail("alpha_air", "must be a finite number > 0");
+  positive("Ts", Ts);
+  positive("alpha_air", alpha_air);
+  if (model != ThrustPrediction::Ideal && model != ThrustPrediction::Engine) fail("model", "must be ideal or engine");
+  if (engine_substeps < 1) fail("engine_substeps", "must be at least 1");
+  nonNegative("tracker.K_P", tracker.K_P);
+  nonNegative("tracker.K_I", tracker.K_I);
+  nonNegative("tracker.u_min", tracker.u_min);
+  if (!std::isfinite(tracker.u_max) || !(tracker.u_max > tracker.u_min)) fail("tracker.u_max", "must be finite and > u_min");
+  positive("sensor_threshold_rpm", sensor_threshold_rpm);
+  positive("freeze_threshold_rpm", freeze_threshold_rpm);
+  if (!(capacity_min > 0.0 && capacity_min < 1.0)) fail("capacity_min", "must be in (0, 1)");
+  nonNegative("capacity_fall_rate_per_s", capacity_fall_rate_per_s);
+  positive("stuck_thrust_tolerance_N", stuck_thrust_tolerance_N);
+  positive("stuck_command_change_N", stuck_command_change_N);
+  positive("capacity_filter_time_s", capacity_filter_time_s);
 }
 
 RpmFaultDetector::RpmFaultDetector(const std::vector<model::Jet>& jets, const DetectorSettings& settings)
     : settings_(settings) {
   settings_.validate();
   for (const model::Jet& jet : jets) {
+    const bool arm = jet.engine == model::EngineClass::Arm;
     T_max_.push_back(jet.max_thrust_N);
-    map_.push_back(jet.engine == model::EngineClass::Arm ? signals::RpmMapCoefficients::arm()
-                                                         : signals::RpmMapCoefficients::back());
+    map_.push_back(arm ? signals::RpmMapCoefficients::arm() : signals::RpmMapCoefficients::back());
+    engine_.push_back(arm ? signals::EngineCoefficients::keroseneArm() : signals::EngineCoefficients::keroseneBack());
   }
+  const int K = static_cast<int>(jets.size());
   jets_.resize(jets.size());
-  window_ = Eigen::MatrixXd::Zero(settings_.window, static_cast<int>(jets.size()));
-  reset(Eigen::VectorXd::Zero(static_cast<int>(jets.size())));
+  engine_state_.resize(jets.size());
+  last_cmd_.assign(jets.size(), 0.0);
+  sensor_failed_.assign(jets.size(), 0);
+  frozen_rpm_.assign(jets.size(), 0.0);
+  frozen_ref_.assign(jets.size(), 0.0);
+  frozen_count_.assign(jets.size(), 0);
+  filled_.assign(jets.size(), 0);
+  window_ = Eigen::MatrixXd::Zero(settings_.window, K);
+  sensor_window_ = Eigen::MatrixXd::Zero(settings_.window, K);
+  T_meas_hist_ = Eigen::MatrixXd::Zero(kHistory, K);
+  T_hat_hist_ = Eigen::MatrixXd::Zero(kHistory, K);
+  reset(Eigen::VectorXd::Zero(K));
 }
 
 void RpmFaultDetector::reset(const Eigen::VectorXd& T_meas0_N) {
@@ -40,50 +71,203 @@ void RpmFaultDetector::reset(const Eigen::VectorXd& T_meas0_N) {
   for (std::size_t k = 0; k < jets_.size(); ++k) {
     jets_[k] = JetDiagnostics{};
     jets_[k].T_hat_N = T_meas0_N[static_cast<int>(k)];
+    engine_state_[k] = signals::EngineState{jets_[k].T_hat_N, 0.0, 0.0};
+    last_cmd_[k] = 0.0;
+    sensor_failed_[k] = 0;
+    frozen_count_[k] = 0;
+    filled_[k] = 0;
   }
   window_.setZero();
+  sensor_window_.setZero();
   head_ = 0;
+  hist_head_ = 0;
   first_ = true;
+}
+
+// T̂ one control step on: the paper's clamped integrator, or the engine model under its tracker at the plant's step.
+void RpmFaultDetector::predict(std::size_t k, double T_dot_cmd) {
+  JetDiagnostics& d = jets_[k];
+  if (settings_.model == ThrustPrediction::Ideal) {
+    d.T_hat_N = std::clamp(d.T_hat_N + settings_.Ts * T_dot_cmd, 0.0, T_max_[k]);
+    return;
+  }
+  signals::EngineState& x = engine_state_[k];
+  const double dt = settings_.Ts / settings_.engine_substeps;
+  for (int i = 0; i < settings_.engine_substeps; ++i) {
+    const double u = signals::trackingThrottle(engine_[k], settings_.tracker, x, T_dot_cmd, dt);
+    signals::advanceEngine(engine_[k], x, u, dt, T_max_[k]);
+  }
+  d.T_hat_N = x.T;
 }
 
 const std::vector<JetDiagnostics>& RpmFaultDetector::update(double t, const Eigen::VectorXd& rpm_meas,
                                                             const Eigen::VectorXd& T_dot_cmd_prev_Nps) {
+  return step(t, rpm_meas, nullptr, T_dot_cmd_prev_Nps);
+}
+
+const std::vector<JetDiagnostics>& RpmFaultDetector::update(double t, const Eigen::VectorXd& rpm_meas,
+                                                            const Eigen::VectorXd& thrust_meas,
+                                                            const Eigen::VectorXd& T_dot_cmd_prev_Nps) {
+  return step(t, rpm_meas, &thrust_meas, T_dot_cmd_prev_Nps);
+}
+
+const std::vector<JetDiagnostics>& RpmFaultDetector::step(double t, const Eigen::VectorXd& rpm_meas,
+                                                          const Eigen::VectorXd* thrust_meas,
+                                                          const Eigen::VectorXd& T_dot_cmd_prev_Nps) {
   const int n = settings_.window;
+  const double threshold =
+      settings_.model == ThrustPrediction::Engine ? settings_.engine_rpm_threshold : settings_.rpm_threshold;
   for (std::size_t kk = 0; kk < jets_.size(); ++kk) {
     const int k = static_cast<int>(kk);
     JetDiagnostics& d = jets_[kk];
-    if (!first_) d.T_hat_N = std::clamp(d.T_hat_N + settings_.Ts * T_dot_cmd_prev_Nps[k], 0.0, T_max_[kk]);
+    if (!first_) predict(kk, T_dot_cmd_prev_Nps[k]);
+    last_cmd_[kk] = T_dot_cmd_prev_Nps[k];
+    const bool isolate_jet = settings_.isolation && thrust_meas != nullptr && std::isfinite((*thrust_meas)[k]);
+    if (isolate_jet) d.thrust_meas = (*thrust_meas)[k];
+    // a jet whose RPM sensor failed is watched on its measured thrust, through the same map
+    const double rpm_used = isolate_jet && sensor_failed_[kk]
+                                ? signals::quantizeRpm(signals::rpmFromThrust(d.thrust_meas, map_[kk], settings_.alpha_air))
+                                : rpm_meas[k];
+    const double expected = d.status == JetStatus::Stuck ? d.thrust_meas : d.capacity * d.T_hat_N;
     d.rpm_meas = rpm_meas[k];
-    d.rpm_ref = signals::rpmFromThrust(d.T_hat_N, map_[kk], settings_.alpha_air);
-    d.error = std::abs(d.rpm_meas - d.rpm_ref);
+    d.rpm_ref = signals::rpmFromThrust(expected, map_[kk], settings_.alpha_air);
+    d.error = std::abs(rpm_used - d.rpm_ref);
     d.window_mean = window_.col(k).sum() / n;  // summed afresh: no drift from a running sum
-    const bool was_off = d.status == JetStatus::Off;
-    d.status = JetStatus::Healthy;
-    if (d.window_mean > settings_.rpm_threshold) {
+    const JetStatus was = d.status;
+    bool confirmed = false;
+    if (d.window_mean > threshold) {
       if (!d.possible) {
         d.t_start_s = t;
         d.possible = true;
       }
-      if (t > d.t_start_s + settings_.confirmation_time_s)
-        d.status = d.rpm_meas <= 0.0 ? JetStatus::Off : JetStatus::Fault;
+      confirmed = t > d.t_start_s + settings_.confirmation_time_s;
     } else {
       d.possible = false;
     }
-    if (was_off && d.rpm_meas <= 0.0) d.status = JetStatus::Off;  // off while it reads 0 RPM (see the header)
-    window_(head_, k) = d.error;                                  // push e, dropping the oldest
+    // the paper's status, recomputed from scratch, but a jet off stays off while it reads 0 RPM (see the header)
+    JetStatus paper = confirmed ? (rpm_used <= 0.0 ? JetStatus::Off : JetStatus::Fault) : JetStatus::Healthy;
+    if (was == JetStatus::Off && rpm_used <= 0.0) paper = JetStatus::Off;
+    window_(head_, k) = d.error;  // push e, dropping the oldest
+    if (!isolate_jet) {
+      d.status = paper;
+      continue;
+    }
+    T_meas_hist_(hist_head_, k) = d.thrust_meas;
+    T_hat_hist_(hist_head_, k) = d.T_hat_N;
+    filled_[kk] = std::min(filled_[kk] + 1, kHistory);
+    isolate(kk, t, paper, confirmed);
   }
   head_ = (head_ + 1) % n;
+  hist_head_ = (hist_head_ + 1) % kHistory;
   first_ = false;
   return jets_;
+}
+
+// docs/architecture.md "Fault isolation": the sensor test first (a failed sensor also trips the residual test),
+// then, when the residual test confirms, what kind of turbine fault it is.
+void RpmFaultDetector::isolate(std::size_t kk, double t, JetStatus paper, bool confirmed) {
+  const int k = static_cast<int>(kk);
+  JetDiagnostics& d = jets_[kk];
+  const JetStatus was = d.status;
+  const double rpm_thrust = signals::rpmFromThrust(d.thrust_meas, map_[kk], settings_.alpha_air);
+  d.consistency_error = std::abs(d.rpm_meas - rpm_thrust);
+  const double sensor_mean = sensor_window_.col(k).sum() / settings_.window;
+  sensor_window_(head_, k) = d.consistency_error;
+  if (was == JetStatus::Stuck) return;  // latched until re-armed
+  if (was == JetStatus::Fault || was == JetStatus::Off) {  // the paper's path, to the end
+    d.status = paper;
+    return;
+  }
+  if (!sensor_failed_[kk]) {
+    bool sensor = false;
+    if (sensor_mean > settings_.sensor_threshold_rpm) {
+      if (!d.sensor_possible) {
+        d.sensor_t_start_s = t;
+        d.sensor_possible = true;
+      }
+      sensor = t > d.sensor_t_start_s + settings_.confirmation_time_s;
+    } else {
+      d.sensor_possible = false;
+    }
+    // freeze: the reading has not changed for a window while the thrust moved it by more than the threshold
+    const double rpm_thrust_mean =
+        signals::rpmFromThrust(historyMean(T_meas_hist_, k, 0, 5), map_[kk], settings_.alpha_air);
+    if (d.rpm_meas != frozen_rpm_[kk] || filled_[kk] < 5) {
+      frozen_rpm_[kk] = d.rpm_meas;
+      frozen_ref_[kk] = rpm_thrust_mean;
+      frozen_count_[kk] = 0;
+    } else {
+      ++frozen_count_[kk];
+      sensor = sensor || (frozen_count_[kk] >= settings_.window &&
+                          std::abs(rpm_thrust_mean - frozen_ref_[kk]) > settings_.freeze_threshold_rpm);
+    }
+    if (sensor) {
+      sensor_failed_[kk] = 1;
+      window_.col(k).setZero();  // the residuals of the failed reading say nothing about the turbine
+      d.possible = false;
+      d.status = JetStatus::SensorFault;
+      return;
+    }
+  }
+  if (confirmed) {
+    const JetStatus kind = classifyTurbineFault(kk);
+    if (kind == JetStatus::Degraded) {
+      const double T_hat = historyMean(T_hat_hist_, k, 0, 5);
+      d.capacity = T_hat > 1.0 ? std::clamp(historyMean(T_meas_hist_, k, 0, 5) / T_hat, 0.0, 1.0) : 0.0;
+      window_.col(k).setZero();  // from here the residual is against capacity · T̂
+      d.possible = false;
+    }
+    d.status = kind == JetStatus::Fault ? paper : kind;
+    return;
+  }
+  if (was == JetStatus::Degraded && d.T_hat_N > 1.0) {  // the capacity follows the readings
+    const double c_now = std::clamp(d.thrust_meas / d.T_hat_N, 0.0, 1.0);
+    d.capacity += settings_.Ts / settings_.capacity_filter_time_s * (c_now - d.capacity);
+  }
+  d.status = was == JetStatus::Healthy && sensor_failed_[kk] ? JetStatus::SensorFault : was;
+}
+
+// Stuck when the measured thrust held still over the history while T̂ moved; a loss when the capacity is small or
+// still falling; else a degraded jet.
+JetStatus RpmFaultDetector::classifyTurbineFault(std::size_t kk) const {
+  const int k = static_cast<int>(kk);
+  const int n = filled_[kk];
+  if (n < 15) return JetStatus::Fault;
+  const double Tm_now = historyMean(T_meas_hist_, k, 0, 5), Th_now = historyMean(T_hat_hist_, k, 0, 5);
+  const double Tm_old = historyMean(T_meas_hist_, k, n - 5, 5), Th_old = historyMean(T_hat_hist_, k, n - 5, 5);
+  if (std::abs(Tm_now - Tm_old) < settings_.stuck_thrust_tolerance_N &&
+      std::abs(Th_now - Th_old) > settings_.stuck_command_change_N)
+    return JetStatus::Stuck;
+  const double Tm_then = historyMean(T_meas_hist_, k, 10, 5), Th_then = historyMean(T_hat_hist_, k, 10, 5);
+  const double c_now = Th_now > 1.0 ? Tm_now / Th_now : 0.0;
+  const double c_then = Th_then > 1.0 ? Tm_then / Th_then : 0.0;
+  const double rate = (c_now - c_then) / (10.0 * settings_.Ts);
+  if (c_now >= settings_.capacity_min && rate > -settings_.capacity_fall_rate_per_s) return JetStatus::Degraded;
+  return JetStatus::Fault;
+}
+
+// Mean of `count` history samples of jet k, starting `newest_back` samples before the newest one.
+double RpmFaultDetector::historyMean(const Eigen::MatrixXd& h, int k, int newest_back, int count) const {
+  const int newest = (hist_head_ - 1 + kHistory) % kHistory;
+  double sum = 0.0;
+  for (int i = 0; i < count; ++i) sum += h((newest - newest_back - i + 2 * kHistory) % kHistory, k);
+  return sum / count;
 }
 
 void RpmFaultDetector::rearm(int k, double T_meas_N) {
   if (k < 0 || k >= static_cast<int>(jets_.size()))
     throwInputError("detector rearm", "jet index " + std::to_string(k) + " out of range");
-  JetDiagnostics& d = jets_[static_cast<std::size_t>(k)];
+  const auto kk = static_cast<std::size_t>(k);
+  JetDiagnostics& d = jets_[kk];
   d = JetDiagnostics{};
-  d.T_hat_N = std::clamp(T_meas_N, 0.0, T_max_[static_cast<std::size_t>(k)]);
+  d.T_hat_N = std::clamp(T_meas_N, 0.0, T_max_[kk]);
+  const signals::RateEnvelope e = signals::rateEnvelope(engine_[kk], settings_.tracker, d.T_hat_N);
+  engine_state_[kk] = signals::EngineState{d.T_hat_N, std::clamp(last_cmd_[kk], e.lower, e.upper), 0.0};
+  sensor_failed_[kk] = 0;
+  frozen_count_[kk] = 0;
+  filled_[kk] = 0;
   window_.col(k).setZero();
+  sensor_window_.col(k).setZero();
 }
 
 bool RpmFaultDetector::anyFault() const {

@@ -49,6 +49,12 @@ std::string turbineModelName(const Scenario& s) {
   return s.plant.turbine.model == sim::TurbineModel::Engine ? "engine" : "ideal";
 }
 
+bool chooseAutoOnOff(std::string& out, const std::string& name, const char* on, const char* off) {
+  if (name != "auto" && name != on && name != off) return false;
+  out = name;
+  return true;
+}
+
 std::string parentOf(const std::string& path) {
   const std::size_t dot = path.rfind('.');
   return dot == std::string::npos ? "" : path.substr(0, dot);
@@ -224,6 +230,17 @@ const std::vector<Field>& fields() {
      .number = [](Scenario& s) -> double& { return s.detector.confirmation_time_s; }},
     {.path = "detector.window", .type = Type::Integer, .bound = Bound::Interval, .lo = 1, .hi = 100000, .unit = "samples", .doc = "samples in the moving mean",
      .integer = [](Scenario& s) -> int& { return s.detector.window; }},
+    {.path = "detector.model", .type = Type::Choice, .doc = "what the expected thrust T̂ follows: ideal, the paper's integrator of the command; engine, the identified engine under its tracker; auto, the turbine.model",
+     .choose = [](Scenario& s, const std::string& n) { return chooseAutoOnOff(s.detector_model, n, "ideal", "engine"); },
+     .chosen = [](const Scenario& s) { return s.detector_model; }, .choices = "auto, ideal, engine", .noun = "detector model"},
+    {.path = "detector.engine_rpm_threshold", .type = Type::Number, .bound = Bound::Positive, .unit = "RPM", .doc = "the threshold on the window mean with the engine model (its expected RPM has no lag to forgive)",
+     .number = [](Scenario& s) -> double& { return s.detector.engine_rpm_threshold; }},
+    {.path = "detector.isolation", .type = Type::Boolean, .doc = "tell a failed RPM sensor (status 3), a partial loss with its capacity (4) and a stuck turbine (5) from a loss, from the measured thrust (off: the paper's statuses 0–2)",
+     .boolean = [](Scenario& s) -> bool& { return s.detector.isolation; }},
+    {.path = "detector.sensor_threshold_rpm", .type = Type::Number, .bound = Bound::Positive, .unit = "RPM", .doc = "isolation: window mean of |RPM_meas − RPM(T_meas)| above which the RPM sensor has failed",
+     .number = [](Scenario& s) -> double& { return s.detector.sensor_threshold_rpm; }},
+    {.path = "detector.capacity_min", .type = Type::Number, .bound = Bound::Interval, .lo = 0.0, .hi = 1.0, .lo_open = true, .unit = "-", .doc = "isolation: a jet delivering less than this share of its expected thrust is lost (status 1), not degraded (4)",
+     .number = [](Scenario& s) -> double& { return s.detector.capacity_min; }},
     {.path = "controller", .type = Type::Object, .doc = "the momentum-based flight controller (spec §4) and its contact phase (docs/ground.md)"},
     {.path = "controller.weight_momentum", .type = Type::Number, .bound = Bound::NonNegative, .unit = "-", .doc = "W_mom, the momentum task's weight (scheduled after a fault)",
      .number = [](Scenario& s) -> double& { return s.controller.tasks.weight_momentum; }},
@@ -241,6 +258,9 @@ const std::vector<Field>& fields() {
      .number = [](Scenario& s) -> double& { return s.controller.tasks.hessian_regularization; }},
     {.path = "controller.thrust_rate_max_Nps", .type = Type::Number, .bound = Bound::Positive, .unit = "N/s", .doc = "Ṫ_max, the thrust-rate bound (§4.7)",
      .number = [](Scenario& s) -> double& { return s.controller.bounds.thrust_rate_max_Nps; }},
+    {.path = "controller.engine_rate_envelope", .type = Type::Choice, .doc = "on: Ṫ* also inside the identified engine's steady rate envelope at the estimated thrust; off: the spec's bounds alone; auto: on with turbine.model engine (docs/architecture.md, Engine-aware detection and control)",
+     .choose = [](Scenario& s, const std::string& n) { return chooseAutoOnOff(s.engine_rate_envelope, n, "on", "off"); },
+     .chosen = [](const Scenario& s) { return s.engine_rate_envelope; }, .choices = "auto, on, off", .noun = "rate envelope"},
     {.path = "controller.joint_velocity_max_radps", .type = Type::Number, .bound = Bound::Positive, .unit = "rad/s", .doc = "ṡ_max, the joint-velocity bound (§4.7)",
      .number = [](Scenario& s) -> double& { return s.controller.bounds.joint_velocity_max_radps; }},
     {.path = "controller.epsilon_T", .type = Type::Number, .bound = Bound::Positive, .unit = "1/N", .doc = "steepness of the tanh thrust bounds (§4.7)",

@@ -211,15 +211,17 @@ void Session::monitorJets(double t) {
       if (readings_.thrust_N[k] > kMonitorThrust_N) watched = 1;
     }
   }
-  const auto& health = detector_->update(t, readings_.rpm, command_.thrust_rate_Nps);  // previous command
+  const auto& health = detector_->update(t, readings_.rpm, readings_.thrust_N, command_.thrust_rate_Nps);  // previous command
   for (int k = 0; k < K_; ++k) {
     const fault::JetDiagnostics& d = health[static_cast<std::size_t>(k)];
     status_[k] = static_cast<int>(d.status);
     frame_.rpm_meas[k] = d.rpm_meas;
     frame_.rpm_ref[k] = d.rpm_ref;
     frame_.window_mean_rpm[k] = d.window_mean;
+    frame_.capacity[k] = d.capacity;
   }
-  detection_.observe(t, status_);
+  controller_->setJetCapacity(frame_.capacity);
+  detection_.observe(t, status_, frame_.capacity);
 }
 
 /// The pilot's buttons: the scenario's timeline, or the runtime maneuver (Appendix C step 5).
@@ -273,7 +275,7 @@ void Session::updateReferences(double t) {
   const Eigen::VectorXd& T_max = controller_->effectiveThrustMax();
   double h = std::numeric_limits<double>::infinity();
   for (int k = 0; k < static_cast<int>(status_.size()); ++k)
-    if (status_[k] == 0) {
+    if (!signals::jetLost(status_[k]) && status_[k] != static_cast<int>(signals::JetStatus::Stuck)) {
       const double h_k = T_max[k] - readings_.thrust_N[k];
       if (std::isnan(h_k) || h_k < h) h = h_k;  // a missing reading stays NaN (the blend's slowest)
     }

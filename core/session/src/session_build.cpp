@@ -235,6 +235,7 @@ void Session::startFrame(const Configuration& q0, const Eigen::VectorXd& T0) {
   frame_.rpm_meas = Eigen::VectorXd::Zero(K_);
   frame_.rpm_ref = Eigen::VectorXd::Zero(K_);
   frame_.window_mean_rpm = Eigen::VectorXd::Zero(K_);
+  frame_.capacity = Eigen::VectorXd::Ones(K_);
   frame_.status = Eigen::VectorXi::Zero(K_);
   frame_.rpy_ref = rpyFromRotation(references_.R_d);
   frame_.com_ref = references_.p_d;

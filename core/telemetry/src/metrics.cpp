@@ -45,11 +45,11 @@ void DetectionTracker::recordFault(int jet, std::string_view kind, double t, boo
   if (first_fault_t_ < 0.0 || t < first_fault_t_) first_fault_t_ = t;
 }
 
-void DetectionTracker::observe(double t, const Eigen::VectorXi& status) {
+void DetectionTracker::observe(double t, const Eigen::VectorXi& status, const Eigen::VectorXd& capacity) {
   for (int k = 0; k < status.size(); ++k)
     if (status[k] != 0 && t < first_onset_[k] - 1e-12) ++false_alarms_;
   for (DetectionRecord& r : detection_)
-    if (t >= r.onset_s - 1e-12) r.observe(t, status[r.jet]);
+    if (t >= r.onset_s - 1e-12) r.observe(t, status[r.jet], r.jet < capacity.size() ? capacity[r.jet] : 1.0);
 }
 
 void DetectionTracker::fill(Summary& s) const {

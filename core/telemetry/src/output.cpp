@@ -10,7 +10,7 @@ namespace jetsim::telemetry {
 namespace {
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
-nlohmann::ordered_json optionalTime(const std::optional<double>& t) {
+nlohmann::ordered_json optionalNumber(const std::optional<double>& t) {
   return t ? nlohmann::ordered_json(*t) : nlohmann::ordered_json(nullptr);
 }
 }  // namespace
@@ -49,6 +49,7 @@ CsvLog::CsvLog(const std::string& path, int n_jets, const std::vector<std::strin
                    foot, source, foot, source, foot, source, foot, source, foot, source, foot, source);
   std::fputs(",shared_settle,settle_sigma,contact_row_violation,contact_row_violation_cmd,landing_posture_jet", file_);
   std::fputs(",wrench_est_fx_N,wrench_est_fy_N,wrench_est_fz_N,wrench_est_tx_Nm,wrench_est_ty_Nm,wrench_est_tz_Nm", file_);
+  for (int k = 1; k <= n_jets_; ++k) std::fprintf(file_, ",capacity_%d", k);
   std::fputc('\n', file_);
 }
 
@@ -88,6 +89,7 @@ void CsvLog::write(const TelemetryFrame& f) {
   std::fprintf(file_, ",%d,%.3f,%.4g,%.4g,%d", f.shared_settle ? 1 : 0, f.settle_sigma, f.row_violation_meas,
                f.row_violation_cmd, f.landing_posture_jet);
   for (int c = 0; c < 6; ++c) std::fprintf(file_, ",%.6g", f.wrench_estimate[c]);
+  for (int k = 0; k < n_jets_; ++k) std::fprintf(file_, ",%.4g", k < f.capacity.size() ? f.capacity[k] : 1.0);
   std::fputc('\n', file_);
 }
 
@@ -132,10 +134,13 @@ std::string summaryJson(const Summary& s) {
   for (const DetectionRecord& d : s.detection) {
     nlohmann::ordered_json e;
     e["jet"] = d.jet;
-    e["status1_t_s"] = optionalTime(d.status1_t_s);
-    e["status2_t_s"] = optionalTime(d.status2_t_s);
-    e["latency_s"] = optionalTime(d.status1_t_s ? std::optional<double>(*d.status1_t_s - d.onset_s) : std::nullopt);
-    e["off_latency_s"] = optionalTime(d.status2_t_s ? std::optional<double>(*d.status2_t_s - d.onset_s) : std::nullopt);
+    e["status1_t_s"] = optionalNumber(d.status1_t_s);
+    e["status2_t_s"] = optionalNumber(d.status2_t_s);
+    e["latency_s"] = optionalNumber(d.status1_t_s ? std::optional<double>(*d.status1_t_s - d.onset_s) : std::nullopt);
+    e["off_latency_s"] = optionalNumber(d.status2_t_s ? std::optional<double>(*d.status2_t_s - d.onset_s) : std::nullopt);
+    e["status"] = d.first_status;
+    e["final_status"] = d.final_status;
+    e["estimated_capacity_fraction"] = optionalNumber(d.estimated_capacity_fraction);
     j["detection"].push_back(e);
   }
   j["false_alarms"] = s.false_alarms;
@@ -152,9 +157,9 @@ std::string summaryJson(const Summary& s) {
     const Summary::Ground& g = s.ground;
     j["ground"] = {
         {"started_on_ground", g.started_on_ground},
-        {"liftoff_t_s", optionalTime(g.liftoff_t_s)},
+        {"liftoff_t_s", optionalNumber(g.liftoff_t_s)},
         {"feet_slip_before_liftoff_m", g.feet_slip_before_liftoff_m},
-        {"touchdown_t_s", optionalTime(g.touchdown_t_s)},
+        {"touchdown_t_s", optionalNumber(g.touchdown_t_s)},
         {"touchdown_speed_mps", g.touchdown_t_s ? nlohmann::ordered_json(g.touchdown_speed_mps) : nullptr},
         {"touchdown_sole_tilt_deg",
          g.touchdown_t_s ? nlohmann::ordered_json({g.touchdown_sole_tilt_deg[0], g.touchdown_sole_tilt_deg[1]})

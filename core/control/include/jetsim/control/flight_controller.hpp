@@ -30,7 +30,11 @@
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "jetsim/model/robot_model.hpp"
 #include "jetsim/qp/qp.hpp"
+#include "jetsim/signals/engine_model.hpp"
+#include "jetsim/signals/jet_status.hpp"
 #include "jetsim/signals/actuator_command.hpp"
+#include "jetsim/signals/engine_model.hpp"
+#include "jetsim/signals/jet_status.hpp"
 #include "jetsim/signals/sensor_readings.hpp"
 
 namespace jetsim::control {
@@ -84,6 +88,11 @@ struct BoundSettings {
   std::vector<JointLimitDeg> joint_limits_deg = specJointLimitsDeg();
   /// T_max [N] per jet; empty = the model's jets' max_thrust_N.
   Eigen::VectorXd thrust_max_N;
+  /// Ṫ* also inside the engine's steady rate envelope at the estimated thrust (signals::rateEnvelope of the
+  /// identified model under `engine_tracker`); false = the spec's tanh bounds alone (docs/architecture.md
+  /// "Engine-aware detection and control").
+  bool engine_rate_envelope = false;
+  signals::ThrustRateTracker engine_tracker{};
   void validate() const;
 };
 
@@ -316,7 +325,9 @@ class FlightController {
   /// it has never been called.
   void reset(const signals::SensorReadings& readings);
 
-  /// One control step. jet_status: per jet 0 healthy, 1 fault, 2 off. Writes u = (Ṫ*, ṡ*) into `out`
+  /// One control step. jet_status: per jet signals::JetStatus (0 healthy, 1 fault, 2 off: the paper's; 3 sensor
+  /// fault: flown as healthy; 4 degraded: flown at setJetCapacity's fraction; 5 stuck: not commanded). Writes
+  /// u = (Ṫ*, ṡ*) into `out`
   /// (resized if needed: size it beforehand for allocation-free use).
   void step(double t, const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
             const FlightReferences& references, signals::ActuatorCommand& out, FlightDiagnostics& diag);
@@ -325,6 +336,10 @@ class FlightController {
   void step(double t, const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
             const FlightReferences& references, const ContactCommand& contact, signals::ActuatorCommand& out,
             FlightDiagnostics& diag);
+  /// The share of its healthy thrust each jet delivers (the detector's estimate; 1 = healthy), used for the jets
+  /// of status 4: effective T_max = fraction · T_max, and the command is the planned thrust rate / fraction.
+  /// Values are clamped to [0.05, 1]. Throws InputError on a size mismatch.
+  void setJetCapacity(const Eigen::VectorXd& fraction);
   /// False when the model has no sole frames (the contact QP is then unavailable).
   bool hasFeet() const { return sole_frame_[0] >= 0 && sole_frame_[1] >= 0; }
   const qp::Problem& contactProblem() const { return problem_c_; }
@@ -449,6 +464,9 @@ class FlightController {
   Configuration q_;
   Velocity nu_;
   Eigen::VectorXd T_;  // the thrust estimate T̂ (estimateThrust), kept from step to step
+  Eigen::VectorXd capacity_;  // per jet: the delivered share of its healthy thrust (setJetCapacity)
+  Eigen::VectorXi status_;    // per jet: the status of the current step
+  std::vector<signals::EngineCoefficients> engine_;  // per jet: the identified model (engine_rate_envelope)
   Vec3 omega_body_ = Vec3::Zero();
   // task and workspace
   Eigen::MatrixXd task_B_;  // 6×n

@@ -74,6 +74,14 @@ inline control::FlightControllerSettings scenarioControllerDefaults() {
   return s;
 }
 
+/// The detector settings a scenario starts from: the spec's, with fault isolation on (docs/architecture.md
+/// "Fault isolation"); its thrust prediction follows turbine.model unless detector.model says otherwise.
+inline fault::DetectorSettings scenarioDetectorDefaults() {
+  fault::DetectorSettings s;
+  s.isolation = true;
+  return s;
+}
+
 /// Reads the references the controller needs from a jetsim-references/1 file; throws InputError
 /// "FILE: key: what" when the file is missing, malformed or lacks failed_jet, joint_names,
 /// joint_positions_rad (same length) or rpy_rad.
@@ -89,7 +97,9 @@ struct Scenario {
   std::vector<signals::FaultEvent> faults;  ///< sorted by time (stable)
   Rates rates;
   sim::PlantSettings plant;                          ///< world, turbine, noise, seed (control-rate-consistent)
-  fault::DetectorSettings detector;                  ///< Ts = 1 / control_hz
+  fault::DetectorSettings detector = scenarioDetectorDefaults();  ///< Ts = 1 / control_hz
+  std::string detector_model = "auto";        ///< detector.model: auto (the turbine model), ideal, engine
+  std::string engine_rate_envelope = "auto";  ///< controller.engine_rate_envelope: auto (with engine turbines), on, off
   telemetry::SurvivalLimits survival;                ///< survival.*
   int sensor_delay_steps = 0;                        ///< sensors.delay_steps: readings this many control steps old
   /// Ts = 1 / control_hz, gravity = world gravity; the thrust estimate filters the reading (κ 0.1) where the

@@ -17,7 +17,8 @@ struct TelemetryFrame {
   Eigen::VectorXd thrust_rate_cmd_Nps;              ///< Ṫ* commanded at this step
   Eigen::VectorXd rpm_meas, rpm_ref;                ///< detector inputs
   Eigen::VectorXd window_mean_rpm;                  ///< detector ē
-  Eigen::VectorXi status;                           ///< 0 healthy, 1 fault, 2 off
+  Eigen::VectorXi status;                           ///< signals::JetStatus: 0 healthy, 1 fault, 2 off, 3–5 isolation
+  Eigen::VectorXd capacity;                         ///< detector's delivered share of the healthy thrust (1 healthy)
   double linear_momentum_error = 0.0;               ///< [kg m/s]
   double angular_momentum_error = 0.0;              ///< [kg m²/s]
   double joint_error = 0.0;                         ///< ‖s − s_d‖ [rad]

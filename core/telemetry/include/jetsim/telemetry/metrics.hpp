@@ -24,8 +24,8 @@ class DetectionTracker {
   DetectionTracker(int jets, std::size_t capacity);
   /// `detectable`: the event is a fault the detector should flag (not a `clear`).
   void recordFault(int jet, std::string_view kind, double t, bool detectable);
-  /// The detector's status per jet at time t.
-  void observe(double t, const Eigen::VectorXi& status);
+  /// The detector's status per jet at time t, and its capacity estimates (empty: none).
+  void observe(double t, const Eigen::VectorXi& status, const Eigen::VectorXd& capacity = {});
   /// Onset of the earliest detectable fault; < 0 before any.
   double firstFaultTime() const { return first_fault_t_; }
   void fill(Summary& summary) const;

@@ -14,13 +14,21 @@ struct FaultRecord {
   double t_s = 0.0;
 };
 
-/// When a jet's detector first reported status 1 (fault) and 2 (off); the session and the service latch
-/// their detection latencies with it.
+/// When a jet's detector first flagged it (any status other than 0: the paper's 1, or 3–5 of fault isolation;
+/// signals/jet_status.hpp) and first reported 2 (off), the first and the latest status, and a degraded jet's
+/// capacity estimate; the session and the service latch their detection latencies with it.
 struct DetectionLatch {
   std::optional<double> status1_t_s, status2_t_s;
-  void observe(double t, int status) {
-    if (status >= 1 && !status1_t_s) status1_t_s = t;
-    if (status >= 2 && !status2_t_s) status2_t_s = t;
+  int first_status = 0, final_status = 0;
+  std::optional<double> estimated_capacity_fraction;  ///< the latest estimate while the jet was degraded (status 4)
+  void observe(double t, int status, double capacity = 1.0) {
+    if (status != 0 && !status1_t_s) {
+      status1_t_s = t;
+      first_status = status;
+    }
+    if (status == 2 && !status2_t_s) status2_t_s = t;
+    final_status = status;
+    if (status == 4) estimated_capacity_fraction = capacity;
   }
 };
 
