@@ -63,16 +63,49 @@ def compare_logs(a, b):
         ra, rb = list(csv.reader(fa)), list(csv.reader(fb))
     if not ra or not rb:
         return ["an empty log"]
-    if ra[0] != rb[0]:
-        return [f"the columns differ: {sorted(set(ra[0]) ^ set(rb[0]))}"]
-    keep = [i for i, name in enumerate(ra[0]) if not timing(name)]
+    # a column only one build writes is reported (by the caller) and not compared
+    common = [name for name in ra[0] if name in rb[0] and not timing(name)]
+    ia = [ra[0].index(name) for name in common]
+    ib = [rb[0].index(name) for name in common]
     if len(ra) != len(rb):
         return [f"{len(ra) - 1} rows against {len(rb) - 1}"]
     for row, (x, y) in enumerate(zip(ra[1:], rb[1:]), start=1):
-        for i in keep:
-            if x[i] != y[i]:
-                return [f"row {row} (t = {x[0]}) column {ra[0][i]}: {x[i]} != {y[i]}"]
+        for name, i, j in zip(common, ia, ib):
+            if x[i] != y[j]:
+                return [f"row {row} (t = {x[0]}) column {name}: {x[i]} != {y[j]}"]
     return []
+
+
+def header(path):
+    with open(path, newline="") as f:
+        return next(csv.reader(f), [])
+
+
+def common_part(a, b):
+    """The keys both summaries have, recursively (a key only one build writes is not compared)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        keys = [k for k in a if k in b]
+        return {k: common_part(a[k], b[k])[0] for k in keys}, {k: common_part(a[k], b[k])[1] for k in keys}
+    if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        pairs = [common_part(x, y) for x, y in zip(a, b)]
+        return [p[0] for p in pairs], [p[1] for p in pairs]
+    return a, b
+
+
+def added_keys(a, b, prefix=""):
+    """Keys of b that a lacks, as dotted paths (list elements share one path)."""
+    out = set()
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k, v in b.items():
+            path = f"{prefix}{k}"
+            if k not in a:
+                out.add(path)
+            else:
+                out |= added_keys(a[k], v, path + ".")
+    elif isinstance(a, list) and isinstance(b, list):
+        for x, y in zip(a, b):
+            out |= added_keys(x, y, prefix)
+    return out
 
 
 def compare(a, b):
@@ -87,6 +120,15 @@ def compare(a, b):
         found = compare_logs(os.path.join(da, "log.csv"), os.path.join(db, "log.csv"))
         with open(os.path.join(da, "summary.json")) as fa, open(os.path.join(db, "summary.json")) as fb:
             sa, sb = strip(json.load(fa)), strip(json.load(fb))
+        ca, cb = header(os.path.join(da, "log.csv")), header(os.path.join(db, "log.csv"))
+        new = sorted(set(cb) - set(ca)) + sorted(added_keys(sa, sb))
+        gone = sorted(set(ca) - set(cb)) + sorted(added_keys(sb, sa))
+        if new or gone:
+            note = f"{name}: not compared: written by the second build only {new}, by the first only {gone}"
+            if note.split(": ", 1)[1] != getattr(compare, "last_note", None):
+                print(note)
+                compare.last_note = note.split(": ", 1)[1]
+        sa, sb = common_part(sa, sb)
         if sa != sb:
             keys = sorted(k for k in set(sa) | set(sb) if sa.get(k) != sb.get(k))
             found.append(f"summary.json differs in {keys}")

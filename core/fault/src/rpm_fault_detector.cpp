@@ -33,6 +33,8 @@ void DetectorSettings::validate() const {
   positive("sensor_threshold_rpm", sensor_threshold_rpm);
   positive("freeze_threshold_rpm", freeze_threshold_rpm);
   if (!(capacity_min > 0.0 && capacity_min < 1.0)) fail("capacity_min", "must be in (0, 1)");
+  if (!(capacity_healthy > capacity_min && capacity_healthy <= 1.0))
+    fail("capacity_healthy", "must be in (capacity_min, 1]");
   nonNegative("capacity_fall_rate_per_s", capacity_fall_rate_per_s);
   positive("stuck_thrust_tolerance_N", stuck_thrust_tolerance_N);
   positive("stuck_command_change_N", stuck_command_change_N);
@@ -57,6 +59,9 @@ RpmFaultDetector::RpmFaultDetector(const std::vector<model::Jet>& jets, const De
   frozen_ref_.assign(jets.size(), 0.0);
   frozen_count_.assign(jets.size(), 0);
   filled_.assign(jets.size(), 0);
+  since_onset_.assign(jets.size(), 0);
+  stuck_T_meas_.assign(jets.size(), 0.0);
+  stuck_T_hat_.assign(jets.size(), 0.0);
   window_ = Eigen::MatrixXd::Zero(settings_.window, K);
   sensor_window_ = Eigen::MatrixXd::Zero(settings_.window, K);
   T_meas_hist_ = Eigen::MatrixXd::Zero(kHistory, K);
@@ -76,6 +81,7 @@ void RpmFaultDetector::reset(const Eigen::VectorXd& T_meas0_N) {
     sensor_failed_[k] = 0;
     frozen_count_[k] = 0;
     filled_[k] = 0;
+    since_onset_[k] = 0;
   }
   window_.setZero();
   sensor_window_.setZero();
@@ -115,8 +121,8 @@ const std::vector<JetDiagnostics>& RpmFaultDetector::step(double t, const Eigen:
                                                           const Eigen::VectorXd* thrust_meas,
                                                           const Eigen::VectorXd& T_dot_cmd_prev_Nps) {
   const int n = settings_.window;
-  const double threshold =
-      settings_.model == ThrustPrediction::Engine ? settings_.engine_rpm_threshold : settings_.rpm_threshold;
+  const bool engine = settings_.model == ThrustPrediction::Engine;
+  const double threshold = engine ? settings_.engine_rpm_threshold : settings_.rpm_threshold;
   for (std::size_t kk = 0; kk < jets_.size(); ++kk) {
     const int k = static_cast<int>(kk);
     JetDiagnostics& d = jets_[kk];
@@ -132,7 +138,9 @@ const std::vector<JetDiagnostics>& RpmFaultDetector::step(double t, const Eigen:
     d.rpm_meas = rpm_meas[k];
     d.rpm_ref = signals::rpmFromThrust(expected, map_[kk], settings_.alpha_air);
     d.error = std::abs(rpm_used - d.rpm_ref);
-    d.window_mean = window_.col(k).sum() / n;  // summed afresh: no drift from a running sum
+    // summed afresh: no drift from a running sum; with the engine model the signed residual is averaged, so that
+    // sensor noise averages out instead of adding its mean absolute value (docs/architecture.md)
+    d.window_mean = std::abs(window_.col(k).sum()) / n;
     const JetStatus was = d.status;
     bool confirmed = false;
     if (d.window_mean > threshold) {
@@ -147,7 +155,8 @@ const std::vector<JetDiagnostics>& RpmFaultDetector::step(double t, const Eigen:
     // the paper's status, recomputed from scratch, but a jet off stays off while it reads 0 RPM (see the header)
     JetStatus paper = confirmed ? (rpm_used <= 0.0 ? JetStatus::Off : JetStatus::Fault) : JetStatus::Healthy;
     if (was == JetStatus::Off && rpm_used <= 0.0) paper = JetStatus::Off;
-    window_(head_, k) = d.error;  // push e, dropping the oldest
+    window_(head_, k) = engine ? rpm_used - d.rpm_ref : d.error;  // push e, dropping the oldest
+    since_onset_[kk] = d.possible ? since_onset_[kk] + 1 : 0;
     if (!isolate_jet) {
       d.status = paper;
       continue;
@@ -209,11 +218,29 @@ void RpmFaultDetector::isolate(std::size_t kk, double t, JetStatus paper, bool c
       return;
     }
   }
+  // stuck: the expected thrust (capacity · T̂) moved away from where it was when the measured thrust last moved,
+  // and the thrust did not (both filtered alike, so that a working jet's thrust and its expectation move together;
+  // the anchor is kept in T̂ so that a new capacity estimate does not move it)
+  const int n_mean = std::min(5, std::max(filled_[kk], 1));
+  const double T_meas_mean = historyMean(T_meas_hist_, k, 0, n_mean);
+  const double T_hat_mean = historyMean(T_hat_hist_, k, 0, n_mean);
+  if (filled_[kk] < 5 || std::abs(T_meas_mean - stuck_T_meas_[kk]) > settings_.stuck_thrust_tolerance_N) {
+    stuck_T_meas_[kk] = T_meas_mean;
+    stuck_T_hat_[kk] = T_hat_mean;
+  } else if (d.capacity * std::abs(T_hat_mean - stuck_T_hat_[kk]) > settings_.stuck_command_change_N) {
+    d.status = JetStatus::Stuck;
+    d.capacity = 1.0;
+    return;
+  }
   if (confirmed) {
     const JetStatus kind = classifyTurbineFault(kk);
+    if (kind == JetStatus::Healthy) {  // the thrust agrees: nothing to declare
+      d.status = was;
+      return;
+    }
     if (kind == JetStatus::Degraded) {
       const double T_hat = historyMean(T_hat_hist_, k, 0, 5);
-      d.capacity = T_hat > 1.0 ? std::clamp(historyMean(T_meas_hist_, k, 0, 5) / T_hat, 0.0, 1.0) : 0.0;
+      d.capacity = T_hat > 1.0 ? std::clamp(T_meas_mean / T_hat, 0.0, 1.0) : 0.0;
       window_.col(k).setZero();  // from here the residual is against capacity · T̂
       d.possible = false;
     }
@@ -227,23 +254,32 @@ void RpmFaultDetector::isolate(std::size_t kk, double t, JetStatus paper, bool c
   d.status = was == JetStatus::Healthy && sensor_failed_[kk] ? JetStatus::SensorFault : was;
 }
 
-// Stuck when the measured thrust held still over the history while T̂ moved; a loss when the capacity is small or
-// still falling; else a degraded jet.
+// On the samples since the residual test's onset: a loss when the delivered share T_meas/T̂ is still falling
+// (least-squares slope) or small, no turbine fault when it is about 1 (the RPM reading disagrees with a thrust
+// that agrees with the model: noise, or the sensor, which the sensor test judges), else a degraded jet.
 JetStatus RpmFaultDetector::classifyTurbineFault(std::size_t kk) const {
   const int k = static_cast<int>(kk);
-  const int n = filled_[kk];
-  if (n < 15) return JetStatus::Fault;
-  const double Tm_now = historyMean(T_meas_hist_, k, 0, 5), Th_now = historyMean(T_hat_hist_, k, 0, 5);
-  const double Tm_old = historyMean(T_meas_hist_, k, n - 5, 5), Th_old = historyMean(T_hat_hist_, k, n - 5, 5);
-  if (std::abs(Tm_now - Tm_old) < settings_.stuck_thrust_tolerance_N &&
-      std::abs(Th_now - Th_old) > settings_.stuck_command_change_N)
-    return JetStatus::Stuck;
-  const double Tm_then = historyMean(T_meas_hist_, k, 10, 5), Th_then = historyMean(T_hat_hist_, k, 10, 5);
-  const double c_now = Th_now > 1.0 ? Tm_now / Th_now : 0.0;
-  const double c_then = Th_then > 1.0 ? Tm_then / Th_then : 0.0;
-  const double rate = (c_now - c_then) / (10.0 * settings_.Ts);
-  if (c_now >= settings_.capacity_min && rate > -settings_.capacity_fall_rate_per_s) return JetStatus::Degraded;
-  return JetStatus::Fault;
+  const int m = std::min({since_onset_[kk], filled_[kk], kHistory});
+  if (m < 5) return JetStatus::Fault;
+  const int newest = (hist_head_ - 1 + kHistory) % kHistory;
+  double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+  int n = 0;
+  for (int i = 0; i < m; ++i) {
+    const int at = (newest - i + kHistory) % kHistory;
+    const double T_hat = T_hat_hist_(at, k);
+    if (!(T_hat > 1.0)) continue;
+    const double x = -i * settings_.Ts, y = T_meas_hist_(at, k) / T_hat;
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
+    ++n;
+  }
+  if (n < 5) return JetStatus::Fault;
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  const double c_now = sy / n - slope * sx / n;  // the fit at the newest sample
+  if (slope <= -settings_.capacity_fall_rate_per_s || c_now < settings_.capacity_min) return JetStatus::Fault;
+  return c_now >= settings_.capacity_healthy ? JetStatus::Healthy : JetStatus::Degraded;
 }
 
 // Mean of `count` history samples of jet k, starting `newest_back` samples before the newest one.
@@ -266,6 +302,7 @@ void RpmFaultDetector::rearm(int k, double T_meas_N) {
   sensor_failed_[kk] = 0;
   frozen_count_[kk] = 0;
   filled_[kk] = 0;
+  since_onset_[kk] = 0;
   window_.col(k).setZero();
   sensor_window_.col(k).setZero();
 }

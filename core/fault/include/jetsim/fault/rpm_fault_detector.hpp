@@ -48,7 +48,7 @@ struct DetectorSettings {
   double alpha_air = signals::kAlphaAir;
 
   ThrustPrediction model = ThrustPrediction::Ideal;  // the spec's detector
-  double engine_rpm_threshold = 1000.0;              // [RPM] replaces rpm_threshold with the engine model
+  double engine_rpm_threshold = 500.0;               // [RPM] replaces rpm_threshold with the engine model
   int engine_substeps = 10;                          // engine: integration steps per control step (the plant's)
   signals::ThrustRateTracker tracker;                // engine: the turbines' thrust-rate tracker
 
@@ -56,9 +56,10 @@ struct DetectorSettings {
   double sensor_threshold_rpm = 3750.0;    // [RPM] window mean of |RPM_meas − RPM(T_meas)| for a sensor fault
   double freeze_threshold_rpm = 1000.0;    // [RPM] RPM(T_meas) moved this far while the reading stayed constant
   double capacity_min = 0.2;               // a capacity below this is a loss (status 1), not a degraded jet
-  double capacity_fall_rate_per_s = 0.5;   // [1/s] a capacity falling faster is a loss in progress
-  double stuck_thrust_tolerance_N = 1.0;   // [N] the measured thrust stayed within this ...
-  double stuck_command_change_N = 3.0;     // [N] ... while T̂ moved more than this (over the window): stuck
+  double capacity_healthy = 0.95;          // a capacity above this is no turbine fault
+  double capacity_fall_rate_per_s = 0.2;   // [1/s] a capacity falling faster is a loss in progress
+  double stuck_thrust_tolerance_N = 1.0;   // [N] the measured thrust (mean of 5) stayed within this ...
+  double stuck_command_change_N = 3.0;     // [N] ... while T̂ moved more than this: stuck
   double capacity_filter_time_s = 0.5;     // [s] a degraded jet's capacity follows T_meas/T̂ at this time constant
   void validate() const;  // throws InputError naming the field
 };
@@ -131,6 +132,8 @@ class RpmFaultDetector {
   std::vector<double> frozen_rpm_, frozen_ref_;  // the reading held and RPM(T_meas) when it began (freeze test)
   std::vector<int> frozen_count_;
   std::vector<int> filled_;  // history samples per jet since its reset or re-arm
+  std::vector<int> since_onset_;  // samples since the residual test's mean first exceeded the threshold
+  std::vector<double> stuck_T_meas_, stuck_T_hat_;  // the filtered thrust and T̂ when the thrust last moved
   int head_ = 0;
   int hist_head_ = 0;
   bool first_ = true;
