@@ -120,6 +120,32 @@ void readEnvelope(const Reader& r, const json& env, Campaign& c) {
     }
 }
 
+/// report.roc: one of the campaign's sweeps, the healthy cases (≥ 1, each a case of the campaign, no repeats) and
+/// the detection window (docs/campaign.md "Detection").
+void readRoc(const Reader& r, const json& roc, Campaign& c) {
+  r.object(roc, "report.roc", {"sweep", "healthy_cases", "detect_within_s"});
+  RocSettings& s = c.report.roc;
+  s.sweep = r.text(r.required(roc, "report.roc", "sweep"), "report.roc.sweep");
+  if (std::none_of(c.sweeps.begin(), c.sweeps.end(), [&](const Sweep& w) { return w.name == s.sweep; })) {
+    std::string names;
+    for (const Sweep& w : c.sweeps) names += (names.empty() ? "" : ", ") + w.name;
+    r.fail("report.roc.sweep", "'" + s.sweep + "' is not a sweep of the campaign (sweeps: " +
+                                   (names.empty() ? std::string("none") : names) + ")");
+  }
+  const json& cases = r.array(r.required(roc, "report.roc", "healthy_cases"), "report.roc.healthy_cases", true);
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const std::string path = Reader::element("report.roc.healthy_cases", i);
+    const std::string name = r.text(cases[i], path);
+    if (std::none_of(c.cases.begin(), c.cases.end(), [&](const Case& k) { return k.name == name; }))
+      r.fail(path, "'" + name + "' is not a case of the campaign");
+    if (std::find(s.healthy_cases.begin(), s.healthy_cases.end(), name) != s.healthy_cases.end())
+      r.fail(path, "duplicate case '" + name + "'");
+    s.healthy_cases.push_back(name);
+  }
+  if (roc.contains("detect_within_s"))
+    s.detect_within_s = r.number(roc["detect_within_s"], "report.roc.detect_within_s", 0.0, 1e3, true);
+}
+
 }  // namespace
 
 Campaign parseCampaign(const std::string& json_text, const std::string& source, const std::string& base_dir,
@@ -259,12 +285,13 @@ Campaign parseCampaign(const std::string& json_text, const std::string& source, 
     };
     r.object(rep, "report",
              {"post_fault_window_s", "paper", "detection_tolerance_s", "shutdown_tolerance_s", "envelope",
-              "group_figures"});
+              "group_figures", "roc"});
     if (rep.contains("group_figures")) {
       if (!rep["group_figures"].is_boolean()) r.fail("report.group_figures", "expected true or false");
       c.report.group_figures = rep["group_figures"].get<bool>();
     }
     if (rep.contains("envelope")) readEnvelope(r, rep["envelope"], c);
+    if (rep.contains("roc")) readRoc(r, rep["roc"], c);
     optionalNumber(rep, "report", "post_fault_window_s", c.report.post_fault_window_s, 0.01, 1e6);
     optionalNumber(rep, "report", "detection_tolerance_s", c.report.detection_tolerance_s, 0, 1e3);
     optionalNumber(rep, "report", "shutdown_tolerance_s", c.report.shutdown_tolerance_s, 0, 1e3);

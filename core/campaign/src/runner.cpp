@@ -91,6 +91,10 @@ json definitionJson(const Campaign& c) {
             {"shutdown_tolerance_s", r.shutdown_tolerance_s}}}};
   if (!r.group_figures) definition["report"]["group_figures"] = false;
   if (!axes.empty()) definition["report"]["envelope"] = {{"promise", r.envelope.promise}, {"axes", axes}};
+  if (!r.roc.sweep.empty())
+    definition["report"]["roc"] = {{"sweep", r.roc.sweep},
+                                   {"healthy_cases", r.roc.healthy_cases},
+                                   {"detect_within_s", r.roc.detect_within_s}};
   return definition;
 }
 
@@ -130,6 +134,11 @@ Campaign definitionFromJson(const json& j, const std::string& source) {
       c.report.envelope.axes.push_back({a.at("name").get<std::string>(), a.at("title").get<std::string>(),
                                         a.at("unit").get<std::string>(), a.at("categorical").get<bool>(),
                                         a.at("nominal").get<double>()});
+  }
+  if (r.contains("roc")) {
+    c.report.roc.sweep = r["roc"].at("sweep").get<std::string>();
+    c.report.roc.healthy_cases = r["roc"].at("healthy_cases").get<std::vector<std::string>>();
+    c.report.roc.detect_within_s = r["roc"].at("detect_within_s").get<double>();
   }
   return c;
 }

@@ -179,6 +179,8 @@ void RpmFaultDetector::isolate(std::size_t kk, double t, JetStatus paper, bool c
   JetDiagnostics& d = jets_[kk];
   const JetStatus was = d.status;
   const double rpm_thrust = signals::rpmFromThrust(d.thrust_meas, map_[kk], settings_.alpha_air);
+  const int n_mean = std::min(5, std::max(filled_[kk], 1));  // samples in the short means below
+  const double T_meas_mean = historyMean(T_meas_hist_, k, 0, n_mean);
   d.consistency_error = std::abs(d.rpm_meas - rpm_thrust);
   const double sensor_mean = sensor_window_.col(k).sum() / settings_.window;
   sensor_window_(head_, k) = d.consistency_error;
@@ -199,8 +201,7 @@ void RpmFaultDetector::isolate(std::size_t kk, double t, JetStatus paper, bool c
       d.sensor_possible = false;
     }
     // freeze: the reading has not changed for a window while the thrust moved it by more than the threshold
-    const double rpm_thrust_mean =
-        signals::rpmFromThrust(historyMean(T_meas_hist_, k, 0, 5), map_[kk], settings_.alpha_air);
+    const double rpm_thrust_mean = signals::rpmFromThrust(T_meas_mean, map_[kk], settings_.alpha_air);
     if (d.rpm_meas != frozen_rpm_[kk] || filled_[kk] < 5) {
       frozen_rpm_[kk] = d.rpm_meas;
       frozen_ref_[kk] = rpm_thrust_mean;
@@ -221,8 +222,6 @@ void RpmFaultDetector::isolate(std::size_t kk, double t, JetStatus paper, bool c
   // stuck: the expected thrust (capacity · T̂) moved away from where it was when the measured thrust last moved,
   // and the thrust did not (both filtered alike, so that a working jet's thrust and its expectation move together;
   // the anchor is kept in T̂ so that a new capacity estimate does not move it)
-  const int n_mean = std::min(5, std::max(filled_[kk], 1));
-  const double T_meas_mean = historyMean(T_meas_hist_, k, 0, n_mean);
   const double T_hat_mean = historyMean(T_hat_hist_, k, 0, n_mean);
   if (filled_[kk] < 5 || std::abs(T_meas_mean - stuck_T_meas_[kk]) > settings_.stuck_thrust_tolerance_N) {
     stuck_T_meas_[kk] = T_meas_mean;
@@ -261,7 +260,7 @@ JetStatus RpmFaultDetector::classifyTurbineFault(std::size_t kk) const {
   const int k = static_cast<int>(kk);
   const int m = std::min({since_onset_[kk], filled_[kk], kHistory});
   if (m < 5) return JetStatus::Fault;
-  const int newest = (hist_head_ - 1 + kHistory) % kHistory;
+  const int newest = hist_head_;  // this step's sample (the head advances after every jet is done)
   double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
   int n = 0;
   for (int i = 0; i < m; ++i) {
@@ -284,7 +283,7 @@ JetStatus RpmFaultDetector::classifyTurbineFault(std::size_t kk) const {
 
 // Mean of `count` history samples of jet k, starting `newest_back` samples before the newest one.
 double RpmFaultDetector::historyMean(const Eigen::MatrixXd& h, int k, int newest_back, int count) const {
-  const int newest = (hist_head_ - 1 + kHistory) % kHistory;
+  const int newest = hist_head_;  // this step's sample (the head advances after every jet is done)
   double sum = 0.0;
   for (int i = 0; i < count; ++i) sum += h((newest - newest_back - i + 2 * kHistory) % kHistory, k);
   return sum / count;

@@ -29,6 +29,9 @@
 //                "envelope": {"promise": 0.9, the robustness envelope (docs/campaign.md "The envelope")
 //                             "axes": [{"name": "mass_scale", "title": "mass scale", "unit": "x",
 //                                       "nominal": 1.0} | {"name": "fault_time", "categorical": true}]},
+//                "roc": {"sweep": "threshold",   the detector's ROC over one sweep (docs/campaign.md "Detection")
+//                        "healthy_cases": ["hover"], cases without a fault: their runs give the false alarms
+//                        "detect_within_s": 1.0},    a fault run is a detection when latency_s ≤ this (default 1)
 //                "paper": {"detection_s": 0.3, "shutdown_s": 0.8, "survival_rate": 1.0},
 //                "detection_tolerance_s": 0.06, "shutdown_tolerance_s": 0.10}
 //   }
@@ -82,8 +85,16 @@ struct EnvelopeSettings {
   std::vector<EnvelopeAxis> axes;  ///< empty: no envelope in the report
 };
 
+/// report.roc: false-alarm and detection rates at each point of one sweep (docs/campaign.md "Detection").
+struct RocSettings {
+  std::string sweep;                       ///< a sweep of the campaign ("": no ROC in the report)
+  std::vector<std::string> healthy_cases;  ///< runs of these cases count false alarms, the others detections
+  double detect_within_s = 1.0;            ///< a fault run is detected when its first latency_s ≤ this
+};
+
 struct ReportSettings {
   EnvelopeSettings envelope;
+  RocSettings roc;
   bool group_figures = true;  ///< thrust, momentum, joint and detection figures of every group
   double post_fault_window_s = 20.0;
   double paper_detection_s = 0.3, paper_shutdown_s = 0.8, paper_survival_rate = 1.0;
