@@ -55,6 +55,19 @@ nlohmann::json throughputJson(const Throughput& t);
 std::string envelopeMarkdown(const Campaign& campaign, const Report& report);
 std::string throughputMarkdown(const Throughput& t);
 
+// report_detection.cpp
+/// report.roc (report.roc) and the detection latency rows (report.detection_latency) from the runs' summaries;
+/// report.groups must be filled.
+void detectionStats(const std::string& campaign_dir, const Campaign& campaign, const std::vector<Run>& runs,
+                    Report& report);
+/// report/roc.csv, data/roc.dat and the ROC figure appended to gp (its name in report.roc_figures).
+void writeRocFiles(std::ostream& gp, const Campaign& campaign, Report& report);
+nlohmann::json rocJson(const Report& report);
+nlohmann::json detectionLatencyJson(const Report& report);
+/// summary.md's and index.html's detection sections: the ROC (with report.roc) and the latency table.
+std::string detectionMarkdown(const Campaign& campaign, const Report& report);
+std::string detectionHtml(const Campaign& campaign, const Report& report);
+
 // report_tables.cpp
 /// report.dir/aggregate.json and aggregate.csv.
 void writeAggregate(const Campaign& campaign, const Report& report);

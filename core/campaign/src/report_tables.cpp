@@ -115,6 +115,13 @@ void writeAggregate(const Campaign& campaign, const Report& report) {
     agg["groups"].push_back(jg);
   }
   if (!report.envelope.empty()) agg["envelope"] = envelopeJson(campaign, report);
+  if (!campaign.report.roc.sweep.empty()) {
+    agg["roc_settings"] = {{"sweep", rs.roc.sweep},
+                           {"healthy_cases", rs.roc.healthy_cases},
+                           {"detect_within_s", rs.roc.detect_within_s}};
+    agg["roc"] = rocJson(report);
+  }
+  agg["detection_latency"] = detectionLatencyJson(report);
   if (report.throughput) agg["throughput"] = throughputJson(*report.throughput);
   agg["figures_drawn"] = report.figures_drawn;
   agg["warnings"] = report.warnings;
@@ -158,6 +165,8 @@ void writeSummary(const Campaign& campaign, const Report& report) {
     html << "</ul>\n";
   }
   md << envelopeMarkdown(campaign, report);
+  md << detectionMarkdown(campaign, report);
+  html << detectionHtml(campaign, report);
   if (report.throughput) md << throughputMarkdown(*report.throughput);
   const std::map<std::string, std::string> captions = {
       {"thrust",

@@ -62,6 +62,27 @@ struct EnvelopeCurve {
   std::vector<std::string> inside_labels;  ///< categorical: the points whose lower bound is ≥ the promise
 };
 
+/// One point of the detector's ROC (report.roc, docs/campaign.md "Detection"): the healthy runs at the point and how
+/// many raised a false alarm, the fault runs and how many had their first fault flagged within detect_within_s. A run
+/// without summary.json counts as a false alarm (healthy) or as not detected (fault): a missing result never helps.
+struct RocPoint {
+  std::string label;
+  std::optional<double> value;  ///< the point's number (its value, or its one key's value when that is a number)
+  long healthy_runs = 0, false_alarm_runs = 0;
+  long fault_runs = 0, detected = 0;
+};
+
+/// One report section and variant with a fault: how the detector met its first fault (docs/campaign.md "Detection").
+struct DetectionLatencyRow {
+  std::string group, case_name, variant;
+  std::string fault;                 ///< kind(s) of the first fault, a partial loss with its fraction
+  int runs = 0;                      ///< every run, with or without summary.json
+  int detected = 0;                  ///< runs whose first detection entry has a latency_s
+  std::optional<double> latency_median_s, latency_p90_s, latency_max_s;  ///< over the detected runs
+  int first_status[5] = {0, 0, 0, 0, 0};  ///< runs whose first status is 1 … 5
+  Stat capacity_fraction;            ///< estimated_capacity_fraction over the runs that have one
+};
+
 /// How fast the runs went, from DIR/throughput.json (docs/campaign.md "Throughput").
 struct Throughput {
   int invocations = 0, max_jobs = 0;
@@ -85,6 +106,9 @@ struct Report {
   std::vector<GroupStats> groups;
   std::vector<EnvelopeCurve> envelope;
   std::vector<std::string> envelope_figures;  ///< base names under report/, one per axis
+  std::vector<RocPoint> roc;                  ///< report.roc's sweep points, in sweep order (empty without report.roc)
+  std::vector<std::string> roc_figures;       ///< "roc" when the ROC has a point to draw
+  std::vector<DetectionLatencyRow> detection_latency;
   std::optional<Throughput> throughput;
   bool figures_drawn = false;
   std::vector<std::string> warnings;
