@@ -93,6 +93,12 @@ add_executable(test_robustness_acceptance campaign/test_robustness_acceptance.cp
 target_link_libraries(test_robustness_acceptance PRIVATE jetsim_session jetsim_scenario jetsim_campaign jetsim_test_support GTest::gtest_main)
 gtest_discover_tests(test_robustness_acceptance DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
 
+# Issue 29's acceptance on the engine model: healthy flights, shutdowns, partial, stuck and RPM-sensor faults, test
+# seeds from 1001, promised rates checked by their lower Wilson bound (label "campaign").
+add_executable(test_engine_acceptance campaign/test_engine_acceptance.cpp)
+target_link_libraries(test_engine_acceptance PRIVATE jetsim_session jetsim_scenario jetsim_campaign jetsim_test_support GTest::gtest_main)
+gtest_discover_tests(test_engine_acceptance DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
+
 # Closed-loop campaign of the offline post-fault references: seeds 1-10 of the paper's fault scenarios with
 # references, and the left-back momentum-error comparison with/without them (label "campaign").
 add_executable(test_references_campaign campaign/test_references_campaign.cpp)

@@ -79,9 +79,13 @@ TEST(JetCapabilities, ADegradedJetIsPlannedInDeliveredThrustAndCommandedInItsOwn
   EXPECT_GT(std::abs(planned), 1e-3);
   EXPECT_NEAR(f.cmd.thrust_rate_Nps[1], planned / c, 1e-9);
   EXPECT_NEAR(f.cmd.thrust_rate_Nps[0], ctl.solution()[0], 1e-12);  // healthy jets unscaled
-  // a degraded jet is not lost: no post-fault schedule, no decay of its bound
-  EXPECT_DOUBLE_EQ(ctl.faultTimer(), 0.0);
-  EXPECT_DOUBLE_EQ(f.diag.weight_momentum, 10.0);
+  // a degraded jet starts the post-fault schedule (§4.8's timer, the softer CoM loop) but is not lost: its bound
+  // does not decay
+  EXPECT_DOUBLE_EQ(ctl.faultTimer(), 0.01);
+  f.status[1] = static_cast<int>(signals::JetStatus::Degraded);
+  for (int k = 1; k < 50; ++k) ctl.step(0.01 * k, f.readings, f.status, f.ref, f.cmd, f.diag);
+  EXPECT_DOUBLE_EQ(ctl.effectiveThrustMax()[1], c * 160.0);
+  EXPECT_LT(f.diag.weight_momentum, 10.0);
 }
 
 TEST(JetCapabilities, AStuckJetIsNotCommanded) {

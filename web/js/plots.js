@@ -83,7 +83,7 @@ export class Plots {
         ],
       },
       {
-        id: 'status', title: 'Detector status', note: '0 healthy · 1 fault · 2 off (jets offset slightly)', unit: '',
+        id: 'status', title: 'Detector status', note: '0 healthy · 1 fault · 2 off · 3 sensor fault · 4 degraded · 5 stuck (jets offset slightly)', unit: '',
         range: [-0.2, 2.4],
         // small vertical offsets so that equal statuses of several jets stay visible
         series: perJet(c.status, (j, k) => ({ paths: stepped, offset: 0.06 * k, width: 2 })),

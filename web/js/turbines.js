@@ -1,4 +1,5 @@
-// The turbine panel: per jet a detector status light (0 healthy, 1 fault, 2 off), the injected-fault
+// The turbine panel: per jet a detector status light (0 healthy, 1 fault, 2 off, 3 sensor fault, 4 degraded,
+// 5 stuck), the injected-fault
 // marker, the thrust bar against the jet's T_max, measured vs reference RPM, the detection latency and the
 // fault buttons.
 
@@ -10,7 +11,8 @@ export const FAULT_KINDS = [
   { kind: 'clear', label: 'clear', title: 'Remove every fault of this jet' },
 ];
 
-const STATUS_NAMES = ['healthy', 'fault', 'off'];
+// docs/architecture.md "Jet statuses"
+const STATUS_NAMES = ['healthy', 'fault', 'off', 'sensor fault', 'degraded', 'stuck'];
 
 function el(tag, className, text) {
   const e = document.createElement(tag);

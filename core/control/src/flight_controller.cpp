@@ -561,8 +561,9 @@ void FlightController::buildAttitudeTask(const FlightReferences& ref) {
 
 // §4.8: the fault timer is used, then incremented; the faulty jets' bounds use the incremented timer.
 double FlightController::updateFaultSchedule(const Eigen::VectorXi& jet_status) {
-  bool any_fault = false;  // a jet lost, degraded or stuck (a failed RPM sensor is not a fault of the jet)
-  for (int k = 0; k < K_; ++k) any_fault = any_fault || signals::jetLost(jet_status[k]);
+  bool any_fault = false;  // a jet lost, degraded or stuck: the schedule softens the answer to all three (not to a
+                           // failed RPM sensor, which is no fault of the jet)
+  for (int k = 0; k < K_; ++k) any_fault = any_fault || signals::jetImpaired(jet_status[k]);
   double W_mom = settings_.tasks.weight_momentum;
   if (any_fault) {
     W_mom = settings_.fault.schedule.weight(true, tau_f_);

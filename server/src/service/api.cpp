@@ -79,6 +79,12 @@ const char* statusName(int status) {
       return "fault";
     case 2:
       return "off";
+    case 3:
+      return "sensor_fault";
+    case 4:
+      return "degraded";
+    case 5:
+      return "stuck";
   }
   return "unknown";
 }

@@ -41,7 +41,7 @@ constexpr const char* kOpenApi = R"json({
         "jets": {"type": "array", "items": {"type": "object", "properties": {"name": {"type": "string"},
           "thrust_N": {"type": "number"}, "thrust_true_N": {"type": "number", "nullable": true},
           "thrust_rate_cmd_Nps": {"type": "number"}, "rpm_meas": {"type": "number"}, "rpm_ref": {"type": "number"},
-          "window_mean_rpm": {"type": "number"}, "status": {"type": "integer", "enum": [0, 1, 2]}}}},
+          "window_mean_rpm": {"type": "number"}, "status": {"type": "integer", "enum": [0, 1, 2, 3, 4, 5]}}}},
         "errors": {"type": "object", "properties": {"linear_momentum": {"type": "number"}, "angular_momentum": {"type": "number"},
           "joint_rad": {"type": "number"}, "com_m": {"type": "number"}, "attitude_deg": {"type": "number"}}},
         "com_m": {"type": "array", "items": {"type": "number"}}, "com_ref_m": {"type": "array", "items": {"type": "number"}},
@@ -124,7 +124,7 @@ constexpr const char* kOpenApi = R"json({
       "jets": {"type": "array", "items": {"type": "object", "properties": {"index": {"type": "integer"}, "name": {"type": "string"},
       "engine": {"type": "string"}, "max_thrust_N": {"type": "number"}, "max_thrust_rate_Nps": {"type": "number"},
       "thrust_N": {"type": "number"}, "thrust_rate_cmd_Nps": {"type": "number"}, "rpm_meas": {"type": "number"}, "rpm_ref": {"type": "number"},
-      "window_mean_rpm": {"type": "number"}, "status": {"type": "integer"}, "status_name": {"type": "string", "enum": ["healthy", "fault", "off"]}}}}}}}}}}}},
+      "window_mean_rpm": {"type": "number"}, "status": {"type": "integer"}, "status_name": {"type": "string", "enum": ["healthy", "fault", "off", "sensor_fault", "degraded", "stuck"]}}}}}}}}}}}},
     "/api/faults": {
       "get": {"summary": "Injected faults of the current run and what the detector said (with latencies)", "responses": {"200": {"description": "timeline",
         "content": {"application/json": {"schema": {"type": "object", "properties": {"run_id": {"type": "integer"},

@@ -71,7 +71,8 @@ json telemetryJson(const telemetry::TelemetryFrame& f, const RunInfo& run, const
                     {"rpm_meas", num(at(f.rpm_meas, k))},
                     {"rpm_ref", num(at(f.rpm_ref, k))},
                     {"window_mean_rpm", num(at(f.window_mean_rpm, k))},
-                    {"status", i < f.status.size() ? f.status[i] : 0}});
+                    {"status", i < f.status.size() ? f.status[i] : 0},
+                    {"capacity", num(at(f.capacity, k))}});
   }
   return {{"type", "telemetry"},
           {"version", kProtocolVersion},
