@@ -329,7 +329,7 @@ void writeRocFiles(std::ostream& gp, const Campaign& campaign, Report& report) {
     gp << "\nreset\nset terminal "
        << (std::string(term) == "png" ? "pngcairo size 720,640 enhanced font 'Liberation Sans,10'"
                                       : "svg size 720,640 enhanced font 'Liberation Sans,10' background '#ffffff'")
-       << "\nset output 'roc." << term << "'\nset grid lc rgb '#dddddd'\nset key below\nset size square\n"
+       << "\nset output 'roc." << term << "'\nset grid lc rgb '#dddddd'\nset key bottom right opaque\nset size square\n"
        << "set xrange [-0.05:1.05]\nset yrange [-0.05:1.05]\n"
        << "set title " << gnuplotText("detector ROC over the sweep " + roc.sweep) << " noenhanced\n"
        << "set xlabel 'false-alarm rate (healthy runs with a false alarm)'\n"
