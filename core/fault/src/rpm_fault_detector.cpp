@@ -90,6 +90,19 @@ void RpmFaultDetector::reset(const Eigen::VectorXd& T_meas0_N) {
   first_ = true;
 }
 
+// The spec's confirmation: true once `above` has held for more than the confirmation time since it began.
+bool RpmFaultDetector::held(bool above, double t, bool& running, double& t_start) const {
+  if (!above) {
+    running = false;
+    return false;
+  }
+  if (!running) {
+    t_start = t;
+    running = true;
+  }
+  return t > t_start + settings_.confirmation_time_s;
+}
+
 // T̂ one control step on: the paper's clamped integrator, or the engine model under its tracker at the plant's step.
 void RpmFaultDetector::predict(std::size_t k, double T_dot_cmd) {
   JetDiagnostics& d = jets_[k];
@@ -142,16 +155,7 @@ const std::vector<JetDiagnostics>& RpmFaultDetector::step(double t, const Eigen:
     // sensor noise averages out instead of adding its mean absolute value (docs/architecture.md)
     d.window_mean = std::abs(window_.col(k).sum()) / n;
     const JetStatus was = d.status;
-    bool confirmed = false;
-    if (d.window_mean > threshold) {
-      if (!d.possible) {
-        d.t_start_s = t;
-        d.possible = true;
-      }
-      confirmed = t > d.t_start_s + settings_.confirmation_time_s;
-    } else {
-      d.possible = false;
-    }
+    const bool confirmed = held(d.window_mean > threshold, t, d.possible, d.t_start_s);
     // the paper's status, recomputed from scratch, but a jet off stays off while it reads 0 RPM (see the header)
     JetStatus paper = confirmed ? (rpm_used <= 0.0 ? JetStatus::Off : JetStatus::Fault) : JetStatus::Healthy;
     if (was == JetStatus::Off && rpm_used <= 0.0) paper = JetStatus::Off;
@@ -190,16 +194,7 @@ void RpmFaultDetector::isolate(std::size_t kk, double t, JetStatus paper, bool c
     return;
   }
   if (!sensor_failed_[kk]) {
-    bool sensor = false;
-    if (sensor_mean > settings_.sensor_threshold_rpm) {
-      if (!d.sensor_possible) {
-        d.sensor_t_start_s = t;
-        d.sensor_possible = true;
-      }
-      sensor = t > d.sensor_t_start_s + settings_.confirmation_time_s;
-    } else {
-      d.sensor_possible = false;
-    }
+    bool sensor = held(sensor_mean > settings_.sensor_threshold_rpm, t, d.sensor_possible, d.sensor_t_start_s);
     // freeze: the reading has not changed for a window while the thrust moved it by more than the threshold
     const double rpm_thrust_mean = signals::rpmFromThrust(T_meas_mean, map_[kk], settings_.alpha_air);
     if (d.rpm_meas != frozen_rpm_[kk] || filled_[kk] < 5) {

@@ -113,6 +113,7 @@ class RpmFaultDetector {
 
   const std::vector<JetDiagnostics>& step(double t, const Eigen::VectorXd& rpm_meas, const Eigen::VectorXd* thrust_meas,
                                           const Eigen::VectorXd& T_dot_cmd_prev_Nps);
+  bool held(bool above, double t, bool& running, double& t_start) const;
   void predict(std::size_t k, double T_dot_cmd);
   void isolate(std::size_t k, double t, JetStatus paper, bool confirmed);
   JetStatus classifyTurbineFault(std::size_t k) const;
