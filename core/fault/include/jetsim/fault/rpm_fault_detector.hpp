@@ -18,7 +18,8 @@
 // that jet: the operator's action, not the detector looking at the injected fault).
 // Two extensions, both settings (docs/architecture.md "Engine-aware detection and control"):
 //  * model = engine: T̂ is the identified engine model of spec §2.3 driven through its thrust-rate tracker by the
-//    same commands, integrated at the physics step, so that a healthy engine's lag is not a residual;
+//    same commands, integrated at the physics step, so that a healthy engine's lag is not a residual; ē is then
+//    |mean of the signed residuals| and the threshold engine_rpm_threshold (noise averages out);
 //  * isolation: from the measured thrust, a failed RPM sensor (status 3), a partial loss with its capacity
 //    (status 4) and a stuck turbine (status 5) are told apart from a loss (statuses 1, 2). The paper's residual
 //    test stays the trigger, so a shutdown is declared at the same step as without isolation.
