@@ -186,6 +186,15 @@ class JetsimServer {
     if (!r.ok) throw new Error(`GET ${p}: ${r.status}`);
     return r.json();
   }
+
+  async post(p, body) {
+    const r = await fetch(this.base + p, {
+      method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body),
+      signal: AbortSignal.timeout(5000),
+    });
+    if (!r.ok) throw new Error(`POST ${p}: ${r.status} ${await r.text()}`);
+    return r.json();
+  }
 }
 
 // ---- main ----------------------------------------------------------------------------------------------
@@ -423,6 +432,20 @@ async function main() {
     expect(Math.abs(s.rpy_deg[0]) < 30 && Math.abs(s.rpy_deg[1]) < 30, `roll/pitch ${s.rpy_deg[0]}, ${s.rpy_deg[1]}`);
     expect(!(await page.$('#events-list li[data-kind=crash]')), 'the events list shows a crash');
     expect(Number(await page.textContent('#sim-time')) >= faultT + 9.5, 'the header sim time did not follow');
+  });
+
+  await check('an RPM sensor reading 0 on a healthy turbine shows as status 3 with its own event', async () => {
+    const jet = 'l_arm_jet_turbine';
+    await server.post('/api/faults', { jet, kind: 'rpm_sensor', rpm_mode: 'zero' });
+    const row = `#turbines [data-jet=${jet}]`;
+    await page.waitForSelector(`${row}[data-status="3"]`, { timeout: 10000 });
+    expect(/sensor fault/.test(await page.textContent(`${row} .status-name`)), 'the status name is not the sensor fault');
+    const ev = `#events-list li[data-kind=detected][data-jet=${jet}]`;
+    await page.waitForSelector(ev, { timeout: 5000 });
+    const text = await page.textContent(ev);
+    log(`  events: '${text.trim()}'`);
+    expect(/RPM sensor fault, turbine healthy after 0\.\d\d s/.test(text), `sensor-fault event '${text}'`);
+    expect(!(await page.$(`${row}[data-status="1"], ${row}[data-status="2"]`)), 'the healthy turbine was declared lost');
   });
 
   await check('the page stays responsive while telemetry and video stream (animation frames keep coming)', async () => {

@@ -8,6 +8,9 @@ const MAX_ENTRIES = 300;
 const fixed = (v, d = 2) => (typeof v === 'number' && Number.isFinite(v) ? v.toFixed(d) : '–');
 const keyT = (t) => (typeof t === 'number' ? t.toFixed(4) : 'null');
 
+// statuses 3–5: what fault isolation found
+const ISOLATED = { 3: 'RPM sensor fault, turbine healthy', 4: 'degraded', 5: 'stuck' };
+
 export class EventLog {
   constructor(listElement) {
     this.list = listElement;
@@ -92,6 +95,18 @@ export class EventLog {
         text = `${jet_name}: off after ${fixed(latency)} s`;
       } else {
         text = fault ? `${jet_name}: off again` : `${jet_name}: detector reports off (none injected)`;
+      }
+    } else if (ISOLATED[status]) {
+      // fault isolation (docs/architecture.md "Jet statuses"): a detection too, with what was found
+      kind = 'detected';
+      const what = ISOLATED[status];
+      if (fault && !fault.detected) {
+        fault.detected = true;
+        latency = t_s - fault.t;
+        lat.detected_s = latency;
+        text = `${jet_name}: ${what} after ${fixed(latency)} s`;
+      } else {
+        text = fault ? `${jet_name}: ${what}` : `${jet_name}: detector reports ${what} (none injected)`;
       }
     } else {
       kind = 'healthy';
