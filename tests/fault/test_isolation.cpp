@@ -36,11 +36,12 @@ fault::DetectorSettings engineSettings(bool isolation) {
   return s;
 }
 
-/// What one control step of the loop shows the detector, and what the test does to the sensor.
-struct Step {
-  double t = 0.0;
-  double thrust = 0.0;  // true thrust after the step's physics
-};
+/// Isolation on, the detector's prediction matching the turbine model.
+fault::DetectorSettings isolationSettings(sim::TurbineModel model) {
+  fault::DetectorSettings s = engineSettings(true);
+  if (model == sim::TurbineModel::Ideal) s.model = fault::ThrustPrediction::Ideal;
+  return s;
+}
 
 /// A turbine of the plant and a detector in the loop of the session: the detector sees the quantized RPM of the
 /// true thrust (or what `sensor` makes of it), the measured thrust and the previous command; `command(t)` is the
@@ -237,9 +238,7 @@ TEST(Isolation, AFrozenRpmSensorIsASensorFaultOnceTheThrustMoves) {
 TEST(Isolation, APartialLossIsDegradedWithItsCapacity) {
   for (double fraction : {0.3, 0.5, 0.8}) {
     for (auto model : {sim::TurbineModel::Ideal, sim::TurbineModel::Engine}) {
-      fault::DetectorSettings s = engineSettings(true);
-      if (model == sim::TurbineModel::Ideal) s.model = fault::ThrustPrediction::Ideal;
-      Loop loop(model::EngineClass::Arm, model, s, 100.0);
+      Loop loop(model::EngineClass::Arm, model, isolationSettings(model), 100.0);
       loop.thrust_noise_N = 0.5;
       loop.rpm_noise = 500.0;
       // the QP asks for more after the loss, then holds
@@ -267,9 +266,7 @@ TEST(Isolation, APartialLossIsDegradedWithItsCapacity) {
 
 TEST(Isolation, AStuckTurbineIsFoundOnceTheCommandMovesAway) {
   for (auto model : {sim::TurbineModel::Ideal, sim::TurbineModel::Engine}) {
-    fault::DetectorSettings s = engineSettings(true);
-    if (model == sim::TurbineModel::Ideal) s.model = fault::ThrustPrediction::Ideal;
-    Loop loop(model::EngineClass::Back, model, s, 120.0);
+    Loop loop(model::EngineClass::Back, model, isolationSettings(model), 120.0);
     loop.thrust_noise_N = 0.5;
     loop.rpm_noise = 500.0;
     loop.command = [](double t) { return t >= 16.0 ? 10.0 : 0.0; };  // stuck at 15 s, the command moves at 16 s
