@@ -74,15 +74,21 @@ void BM_ClosedLoopSecond(benchmark::State& state) {
 }
 BENCHMARK(BM_ClosedLoopSecond)->Unit(benchmark::kMillisecond);
 
+// 0: the paper's detector; 1: the engine model and fault isolation (scenarios with turbine.model engine)
 void BM_DetectorUpdate(benchmark::State& state) {
   const model::RobotModel& m = test::defaultRobot();
-  fault::RpmFaultDetector detector(m.jets);
+  fault::DetectorSettings s;
+  if (state.range(0) == 1) {
+    s.model = fault::ThrustPrediction::Engine;
+    s.isolation = true;
+  }
+  fault::RpmFaultDetector detector(m.jets, s);
   Eigen::VectorXd T = Eigen::VectorXd::Constant(4, 110.0), rpm = Eigen::VectorXd::Constant(4, 110000.0),
                   cmd = Eigen::VectorXd::Zero(4);
   detector.reset(T);
   double t = 0.0;
-  for (auto _ : state) benchmark::DoNotOptimize(detector.update(t += 0.01, rpm, cmd).data());
+  for (auto _ : state) benchmark::DoNotOptimize(detector.update(t += 0.01, rpm, T, cmd).data());
 }
-BENCHMARK(BM_DetectorUpdate);
+BENCHMARK(BM_DetectorUpdate)->Arg(0)->Arg(1);
 
 }  // namespace
