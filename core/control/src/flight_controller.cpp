@@ -427,8 +427,7 @@ void FlightController::writeCommand(const ContactCommand& contact, signals::Actu
   const Eigen::VectorXd& u = contact_ ? u_c_ : u_;
   const DecisionLayout& L = contact_ ? layout_c_ : layout_;
   out.thrust_rate_Nps = u.segment(L.T_dot, K_);
-  for (int k = 0; k < K_; ++k)  // a degraded jet is planned in delivered thrust, commanded in its own
-    if (status_[k] == static_cast<int>(signals::JetStatus::Degraded)) out.thrust_rate_Nps[k] /= capacity_[k];
+  for (int k = 0; k < K_; ++k) out.thrust_rate_Nps[k] /= deliveredShare(k);  // planned delivered, commanded its own
   out.joint_velocity = u.segment(L.s_dot, nj_);
   // standing after a landing, the joint servo's integral leaks (sim/joint_servo.hpp)
   out.joint_integral_leak = contact_ && contact.settle && settings_.settle.settle_joint_integral_leak;
@@ -450,12 +449,11 @@ void FlightController::estimateThrust(const Eigen::VectorXd& measured) {
   }
   const double gate = settings_.estimation.thrust_observer_gate_N;
   for (int k = 0; k < K_; ++k) {
-    const bool degraded = status_[k] == static_cast<int>(signals::JetStatus::Degraded);
-    const double c = degraded ? capacity_[k] : 1.0;  // the command of a degraded jet moves c times its thrust
+    const double c = deliveredShare(k);  // the command of a degraded jet moves c times its thrust
     const double predicted = std::min(std::max(T_[k] + settings_.Ts * c * T_dot_cmd_[k], 0.0), c * T_max_[k]);
     const double innovation = measured[k] - predicted;
     // a jet that departs from its command (a fault, a saturated turbine) is followed at once, a stuck one always
-    const bool follow = std::abs(innovation) > gate || status_[k] == static_cast<int>(signals::JetStatus::Stuck);
+    const bool follow = std::abs(innovation) > gate || stuck(k);
     T_[k] = predicted + (follow ? 1.0 : kappa) * innovation;
   }
 }

@@ -102,7 +102,7 @@ void FlightController::addRateBounds(qp::Problem& P, const DecisionLayout& L, bo
   const FlightControllerSettings& s = settings_;
   for (int k = 0; k < K_; ++k) {
     // a degraded jet's rates are its delivered thrust's: c times the healthy turbine's
-    const double c = status_[k] == static_cast<int>(signals::JetStatus::Degraded) ? capacity_[k] : 1.0;
+    const double c = deliveredShare(k);
     RateBounds b = tanhRateBounds(T_[k], 0.0, T_max_eff_[k], c * s.bounds.thrust_rate_max_Nps, s.bounds.epsilon_T);
     // what the engine can hold at this thrust (docs/architecture.md); a lost jet spools down by itself
     if (s.bounds.engine_rate_envelope && !signals::jetLost(status_[k])) {
@@ -111,7 +111,7 @@ void FlightController::addRateBounds(qp::Problem& P, const DecisionLayout& L, bo
       b.upper = std::min(b.upper, c * e.upper);
       b.lower = std::min(b.lower, b.upper);  // above T_max^eff the tanh bound asks a faster fall than the envelope's
     }
-    if (status_[k] == static_cast<int>(signals::JetStatus::Stuck)) b.lower = b.upper = 0.0;  // no longer commanded
+    if (stuck(k)) b.lower = b.upper = 0.0;  // no longer commanded
     P.lb[L.T_dot + k] = b.lower;
     P.ub[L.T_dot + k] = b.upper;
   }

@@ -30,8 +30,6 @@
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "jetsim/model/robot_model.hpp"
 #include "jetsim/qp/qp.hpp"
-#include "jetsim/signals/engine_model.hpp"
-#include "jetsim/signals/jet_status.hpp"
 #include "jetsim/signals/actuator_command.hpp"
 #include "jetsim/signals/engine_model.hpp"
 #include "jetsim/signals/jet_status.hpp"
@@ -395,6 +393,11 @@ class FlightController {
                    const FlightReferences& references, const ContactCommand& contact) const;
   void readState(const signals::SensorReadings& readings);
   void estimateThrust(const Eigen::VectorXd& measured);  // T_ ← T̂ (docs/architecture.md "The thrust estimate")
+  /// c: the share of its command's thrust jet k delivers this step (its capacity when degraded, else 1).
+  double deliveredShare(int k) const {
+    return status_[k] == static_cast<int>(signals::JetStatus::Degraded) ? capacity_[k] : 1.0;
+  }
+  bool stuck(int k) const { return status_[k] == static_cast<int>(signals::JetStatus::Stuck); }
   void estimateWrench(const ContactCommand& contact);  // d̂ (docs/architecture.md "The wrench estimate")
   void updateJointRanges(const FlightReferences& references, const ContactCommand& contact);
   void updateContact(const signals::SensorReadings& readings, const Eigen::VectorXi& jet_status,
