@@ -143,10 +143,9 @@ const std::vector<JetDiagnostics>& RpmFaultDetector::step(double t, const Eigen:
     last_cmd_[kk] = T_dot_cmd_prev_Nps[k];
     const bool isolate_jet = settings_.isolation && thrust_meas != nullptr && std::isfinite((*thrust_meas)[k]);
     if (isolate_jet) d.thrust_meas = (*thrust_meas)[k];
+    const double rpm_thrust = isolate_jet ? signals::rpmFromThrust(d.thrust_meas, map_[kk], settings_.alpha_air) : 0.0;
     // a jet whose RPM sensor failed is watched on its measured thrust, through the same map
-    const double rpm_used = isolate_jet && sensor_failed_[kk]
-                                ? signals::quantizeRpm(signals::rpmFromThrust(d.thrust_meas, map_[kk], settings_.alpha_air))
-                                : rpm_meas[k];
+    const double rpm_used = isolate_jet && sensor_failed_[kk] ? signals::quantizeRpm(rpm_thrust) : rpm_meas[k];
     const double expected = d.status == JetStatus::Stuck ? d.thrust_meas : d.capacity * d.T_hat_N;
     d.rpm_meas = rpm_meas[k];
     d.rpm_ref = signals::rpmFromThrust(expected, map_[kk], settings_.alpha_air);
@@ -168,7 +167,7 @@ const std::vector<JetDiagnostics>& RpmFaultDetector::step(double t, const Eigen:
     T_meas_hist_(hist_head_, k) = d.thrust_meas;
     T_hat_hist_(hist_head_, k) = d.T_hat_N;
     filled_[kk] = std::min(filled_[kk] + 1, kHistory);
-    isolate(kk, t, paper, confirmed);
+    isolate(kk, t, paper, confirmed, rpm_thrust);
   }
   head_ = (head_ + 1) % n;
   hist_head_ = (hist_head_ + 1) % kHistory;
@@ -178,13 +177,12 @@ const std::vector<JetDiagnostics>& RpmFaultDetector::step(double t, const Eigen:
 
 // docs/architecture.md "Fault isolation": the sensor test first (a failed sensor also trips the residual test),
 // then, when the residual test confirms, what kind of turbine fault it is.
-void RpmFaultDetector::isolate(std::size_t kk, double t, JetStatus paper, bool confirmed) {
+void RpmFaultDetector::isolate(std::size_t kk, double t, JetStatus paper, bool confirmed, double rpm_thrust) {
   const int k = static_cast<int>(kk);
   JetDiagnostics& d = jets_[kk];
   const JetStatus was = d.status;
-  const double rpm_thrust = signals::rpmFromThrust(d.thrust_meas, map_[kk], settings_.alpha_air);
   const int n_mean = std::min(5, std::max(filled_[kk], 1));  // samples in the short means below
-  const double T_meas_mean = historyMean(T_meas_hist_, k, 0, n_mean);
+  const double T_meas_mean = historyMean(T_meas_hist_, k, n_mean);
   d.consistency_error = std::abs(d.rpm_meas - rpm_thrust);
   const double sensor_mean = sensor_window_.col(k).sum() / settings_.window;
   sensor_window_(head_, k) = d.consistency_error;
@@ -217,7 +215,7 @@ void RpmFaultDetector::isolate(std::size_t kk, double t, JetStatus paper, bool c
   // stuck: the expected thrust (capacity · T̂) moved away from where it was when the measured thrust last moved,
   // and the thrust did not (both filtered alike, so that a working jet's thrust and its expectation move together;
   // the anchor is kept in T̂ so that a new capacity estimate does not move it)
-  const double T_hat_mean = historyMean(T_hat_hist_, k, 0, n_mean);
+  const double T_hat_mean = historyMean(T_hat_hist_, k, n_mean);
   if (filled_[kk] < 5 || std::abs(T_meas_mean - stuck_T_meas_[kk]) > settings_.stuck_thrust_tolerance_N) {
     stuck_T_meas_[kk] = T_meas_mean;
     stuck_T_hat_[kk] = T_hat_mean;
@@ -232,9 +230,8 @@ void RpmFaultDetector::isolate(std::size_t kk, double t, JetStatus paper, bool c
       d.status = was;
       return;
     }
-    if (kind == JetStatus::Degraded) {
-      const double T_hat = historyMean(T_hat_hist_, k, 0, 5);
-      d.capacity = T_hat > 1.0 ? std::clamp(T_meas_mean / T_hat, 0.0, 1.0) : 0.0;
+    if (kind == JetStatus::Degraded) {  // (a classification has at least 5 samples: these are means of 5)
+      d.capacity = T_hat_mean > 1.0 ? std::clamp(T_meas_mean / T_hat_mean, 0.0, 1.0) : 0.0;
       window_.col(k).setZero();  // from here the residual is against capacity · T̂
       d.possible = false;
     }
@@ -276,11 +273,10 @@ JetStatus RpmFaultDetector::classifyTurbineFault(std::size_t kk) const {
   return c_now >= settings_.capacity_healthy ? JetStatus::Healthy : JetStatus::Degraded;
 }
 
-// Mean of `count` history samples of jet k, starting `newest_back` samples before the newest one.
-double RpmFaultDetector::historyMean(const Eigen::MatrixXd& h, int k, int newest_back, int count) const {
-  const int newest = hist_head_;  // this step's sample (the head advances after every jet is done)
+// Mean of the newest `count` history samples of jet k, this step's included.
+double RpmFaultDetector::historyMean(const Eigen::MatrixXd& h, int k, int count) const {
   double sum = 0.0;
-  for (int i = 0; i < count; ++i) sum += h((newest - newest_back - i + 2 * kHistory) % kHistory, k);
+  for (int i = 0; i < count; ++i) sum += h((hist_head_ - i + kHistory) % kHistory, k);
   return sum / count;
 }
 

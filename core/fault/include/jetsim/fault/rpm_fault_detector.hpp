@@ -116,9 +116,9 @@ class RpmFaultDetector {
                                           const Eigen::VectorXd& T_dot_cmd_prev_Nps);
   bool held(bool above, double t, bool& running, double& t_start) const;
   void predict(std::size_t k, double T_dot_cmd);
-  void isolate(std::size_t k, double t, JetStatus paper, bool confirmed);
+  void isolate(std::size_t k, double t, JetStatus paper, bool confirmed, double rpm_thrust);
   JetStatus classifyTurbineFault(std::size_t k) const;
-  double historyMean(const Eigen::MatrixXd& h, int k, int newest_back, int count) const;
+  double historyMean(const Eigen::MatrixXd& h, int k, int count) const;
 
   DetectorSettings settings_;
   std::vector<signals::RpmMapCoefficients> map_;
