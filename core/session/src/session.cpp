@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/signals/jet_status.hpp"
 
 namespace jetsim::session {
 
@@ -275,7 +276,7 @@ void Session::updateReferences(double t) {
   const Eigen::VectorXd& T_max = controller_->effectiveThrustMax();
   double h = std::numeric_limits<double>::infinity();
   for (int k = 0; k < static_cast<int>(status_.size()); ++k)
-    if (!signals::jetLost(status_[k]) && status_[k] != static_cast<int>(signals::JetStatus::Stuck)) {
+    if (signals::jetCommanded(status_[k])) {
       const double h_k = T_max[k] - readings_.thrust_N[k];
       if (std::isnan(h_k) || h_k < h) h = h_k;  // a missing reading stays NaN (the blend's slowest)
     }

@@ -24,34 +24,15 @@ double EngineCoefficients::steadyRate(double T, double u) const {
   return (-b - std::sqrt(d)) / (2.0 * a);  // 2a·root + b = −√d < 0
 }
 
+// the identified kerosene rows of spec §2.3 (arm: "P100/P160"; back: "P220")
 EngineCoefficients EngineCoefficients::keroseneArm() {
-  EngineCoefficients k;
-  k.K_T = 0.306530;
-  k.K_TT = -0.024867;
-  k.K_D = -0.973422;
-  k.K_DD = 0.055786;
-  k.K_TD = 0.022618;
-  k.B_U = 0.688710;
-  k.B_T = 0.038025;
-  k.B_D = -0.089879;
-  k.B_UU = -0.001393;
-  k.c = -0.958953;
-  return k;
+  return {.K_T = 0.306530, .K_TT = -0.024867, .K_D = -0.973422, .K_DD = 0.055786, .K_TD = 0.022618,
+          .B_U = 0.688710, .B_T = 0.038025, .B_D = -0.089879, .B_UU = -0.001393, .c = -0.958953};
 }
 
 EngineCoefficients EngineCoefficients::keroseneBack() {
-  EngineCoefficients k;
-  k.K_T = 0.237755;
-  k.K_TT = -0.012799;
-  k.K_D = -0.860374;
-  k.K_DD = 0.023606;
-  k.K_TD = 0.008599;
-  k.B_U = 1.139026;
-  k.B_T = 0.019914;
-  k.B_D = -0.050257;
-  k.B_UU = 0.000302;
-  k.c = -0.692913;
-  return k;
+  return {.K_T = 0.237755, .K_TT = -0.012799, .K_D = -0.860374, .K_DD = 0.023606, .K_TD = 0.008599,
+          .B_U = 1.139026, .B_T = 0.019914, .B_D = -0.050257, .B_UU = 0.000302, .c = -0.692913};
 }
 
 double trackingThrottle(const EngineCoefficients& k, const ThrustRateTracker& tracker, EngineState& x,

@@ -17,6 +17,8 @@ enum class JetStatus : int {
 /// A jet the controller has lost and ramps down (the paper's statuses 1 and 2): the post-fault schedule,
 /// references and landing postures are for these.
 constexpr bool jetLost(int status) { return status == 1 || status == 2; }
+/// A jet whose thrust the controller still commands (healthy, sensor fault, degraded): not lost, not stuck.
+constexpr bool jetCommanded(int status) { return !jetLost(status) && status != 5; }
 /// A jet the controller flies differently from a healthy one (lost, degraded or stuck; not a sensor fault).
 constexpr bool jetImpaired(int status) { return jetLost(status) || status == 4 || status == 5; }
 
