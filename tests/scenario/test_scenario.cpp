@@ -93,7 +93,7 @@ TEST(Scenario, ReadsEverySection) {
   EXPECT_EQ(s.seed, 7u);
   EXPECT_EQ(s.plant.seed, 7u);
   EXPECT_EQ(s.plant.turbine.model, sim::TurbineModel::Engine);
-  EXPECT_DOUBLE_EQ(s.plant.turbine.K_P, 40.0);
+  EXPECT_DOUBLE_EQ(s.plant.turbine.tracker.K_P, 40.0);
   EXPECT_DOUBLE_EQ(s.initial.base_rpy_deg.z(), 90.0);
   ASSERT_EQ(s.faults.size(), 2u);  // sorted by time
   EXPECT_EQ(s.faults[0].kind, signals::FaultKind::RpmSensor);

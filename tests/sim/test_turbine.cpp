@@ -168,10 +168,10 @@ TEST(TurbineIdeal, BankFollowsJetOrderAndLimits) {
 TEST(TurbineSettings, DefaultsAreTheSpecsAndValidate) {
   const TurbineSettings s;
   EXPECT_EQ(s.model, TurbineModel::Ideal);
-  EXPECT_EQ(s.K_P, 50.0);
-  EXPECT_EQ(s.K_I, 0.0);
-  EXPECT_EQ(s.u_min, 0.0);
-  EXPECT_EQ(s.u_max, 120.0);
+  EXPECT_EQ(s.tracker.K_P, 50.0);
+  EXPECT_EQ(s.tracker.K_I, 0.0);
+  EXPECT_EQ(s.tracker.u_min, 0.0);
+  EXPECT_EQ(s.tracker.u_max, 120.0);
   EXPECT_EQ(s.shutdown_rate_Nps, -150.0);
   EXPECT_NO_THROW(s.validate());
   EXPECT_EQ(turbineModelFromString("engine"), TurbineModel::Engine);
@@ -188,16 +188,16 @@ TEST(TurbineSettings, InvalidValuesNameTheField) {
     return "";
   };
   TurbineSettings s;
-  s.K_P = -1.0;
+  s.tracker.K_P = -1.0;
   EXPECT_NE(message(s).find("K_P"), std::string::npos);
   s = {};
-  s.u_max = -1.0;
+  s.tracker.u_max = -1.0;
   EXPECT_NE(message(s).find("u_max"), std::string::npos);
   s = {};
   s.shutdown_rate_Nps = 150.0;
   EXPECT_NE(message(s).find("shutdown_rate_Nps"), std::string::npos);
   s = {};
-  s.K_I = std::nan("");
+  s.tracker.K_I = std::nan("");
   EXPECT_NE(message(s).find("K_I"), std::string::npos);
   try {
     turbineModelFromString("jet");
@@ -374,7 +374,7 @@ TEST(TurbineEngine, SaturatedThrottleLimitsTheRate) {
 TEST(TurbineEngine, IntegralGainIsUsedWhenSet) {
   // K_I > 0 is accepted and changes the response (the spec's default is 0).
   TurbineSettings s = engineSettings();
-  s.K_I = 100.0;
+  s.tracker.K_I = 100.0;
   Turbine with_I(s, EngineClass::Arm, 160.0), without_I(engineSettings(), EngineClass::Arm, 160.0);
   with_I.reset(80.0);
   without_I.reset(80.0);

@@ -381,8 +381,7 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   sc.detector.model = sc.detector_model == "engine" || (sc.detector_model == "auto" && engine) ? fault::ThrustPrediction::Engine
                                                                                                : fault::ThrustPrediction::Ideal;
   sc.detector.engine_substeps = std::max(1, static_cast<int>(std::lround(sc.rates.physics_hz / sc.rates.control_hz)));
-  const signals::ThrustRateTracker tracker{sc.plant.turbine.K_P, sc.plant.turbine.K_I, sc.plant.turbine.u_min,
-                                           sc.plant.turbine.u_max};
+  const signals::ThrustRateTracker& tracker = sc.plant.turbine.tracker;
   sc.detector.tracker = tracker;
   sc.controller.bounds.engine_rate_envelope = sc.engine_rate_envelope == "on" || (sc.engine_rate_envelope == "auto" && engine);
   sc.controller.bounds.engine_tracker = tracker;

@@ -43,12 +43,12 @@ void TurbineSettings::validate() const {
   if (model != TurbineModel::Ideal && model != TurbineModel::Engine)
     throwInputError("turbine settings",
                     "field 'model' = " + std::to_string(static_cast<int>(model)) + ": expected ideal or engine");
-  requireNonNegative("turbine settings", "K_P", K_P);
-  requireNonNegative("turbine settings", "K_I", K_I);
-  requireNonNegative("turbine settings", "u_min", u_min);
-  if (!std::isfinite(u_max) || u_max <= u_min)
-    throwInputError("turbine settings", "field 'u_max' = " + numberText(u_max) +
-                                            ": expected a finite value > u_min = " + numberText(u_min));
+  requireNonNegative("turbine settings", "K_P", tracker.K_P);
+  requireNonNegative("turbine settings", "K_I", tracker.K_I);
+  requireNonNegative("turbine settings", "u_min", tracker.u_min);
+  if (!std::isfinite(tracker.u_max) || tracker.u_max <= tracker.u_min)
+    throwInputError("turbine settings", "field 'u_max' = " + numberText(tracker.u_max) +
+                                            ": expected a finite value > u_min = " + numberText(tracker.u_min));
   if (!std::isfinite(shutdown_rate_Nps) || shutdown_rate_Nps >= 0.0)
     throwInputError("turbine settings", "field 'shutdown_rate_Nps' = " + numberText(shutdown_rate_Nps) +
                                             ": expected a finite thrust rate < 0 N/s");
@@ -91,7 +91,7 @@ void Turbine::setThrustRateCommand(double T_dot_cmd_Nps) {
 
 bool Turbine::setThrottle(double u) {
   if (settings_.model != TurbineModel::Engine || !std::isfinite(u)) return false;
-  u_open_ = std::clamp(u, settings_.u_min, settings_.u_max);
+  u_open_ = std::clamp(u, settings_.tracker.u_min, settings_.tracker.u_max);
   open_loop_ = true;
   return true;
 }
@@ -140,17 +140,13 @@ void Turbine::stepEngine(double dt) {
   } else if (open_loop_) {
     u = u_open_;
   } else {
-    u = signals::trackingThrottle(k_, tracker(), h_, T_dot_cmd_, dt);
+    u = signals::trackingThrottle(k_, settings_.tracker, h_, T_dot_cmd_, dt);
     T_dot_applied_ = T_dot_cmd_;
   }
   signals::advanceEngine(k_, h_, u, dt, T_max_);
   u_ = u;
   updateDelivered();
   if (open_loop_ && fault_ != FaultKind::Shutdown) T_dot_applied_ = T_dot_;
-}
-
-signals::ThrustRateTracker Turbine::tracker() const {
-  return {settings_.K_P, settings_.K_I, settings_.u_min, settings_.u_max};
 }
 
 void Turbine::updateDelivered() {

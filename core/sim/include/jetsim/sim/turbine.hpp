@@ -34,10 +34,8 @@ EngineCoefficients engineCoefficients(model::EngineClass engine);
 
 struct TurbineSettings {
   TurbineModel model = TurbineModel::Ideal;  ///< the paper's runs use `ideal` (§2.1, §8 item 10)
-  double K_P = 50.0;                         ///< [1/s]  engine: proportional gain of the thrust-rate tracker (§2.3)
-  double K_I = 0.0;                          ///< [1/s²] engine: integral gain of the thrust-rate tracker (§2.3)
-  double u_min = 0.0;                        ///< engine: throttle lower limit (units of the identified model)
-  double u_max = 120.0;                      ///< engine: throttle upper limit
+  /// engine: the thrust-rate tracker of §2.3 (K_P 50 1/s, K_I 0, throttle in [0, 120] units of the model)
+  signals::ThrustRateTracker tracker{};
   double shutdown_rate_Nps = -150.0;         ///< [N/s] thrust-rate override of a shutdown fault (§2.2), < 0
   /// [N] engine, Shutdown only [ASSUMED]: with the throttle cut the engine follows its own dynamics until its
   /// thrust falls below this value; then it flames out and the thrust ramps to 0 at shutdown_rate_Nps. Needed
@@ -115,7 +113,6 @@ class Turbine {
   model::EngineClass engine_;
   double T_max_;
 
-  signals::ThrustRateTracker tracker() const;
   // healthy model state
   signals::EngineState h_;
   // held inputs
