@@ -16,7 +16,8 @@ namespace jetsim::telemetry {
 /// their _ref, weight_momentum, qp_status, qp_iterations, qp_solve_us, controller_step_us; then what a
 /// replay needs to redraw the robot: base_{x,y,z}_m, thrust_true_N_k per jet, and per controlled joint
 /// (when names are given) q_<name>_rad and q_ref_<name>_rad; then the ground's columns (docs/ground.md, "Logs")
-/// and the controller's wrench estimate, wrench_est_{fx,fy,fz}_N and wrench_est_{tx,ty,tz}_Nm.
+/// the controller's wrench estimate, wrench_est_{fx,fy,fz}_N and wrench_est_{tx,ty,tz}_Nm, and last each jet's
+/// capacity estimate capacity_k (docs/architecture.md "Jet statuses").
 /// write() formats with fprintf into the stream's buffer (no allocation).
 class CsvLog {
  public:
