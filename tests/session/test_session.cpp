@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <thread>
 
 #include "allocation_counter.hpp"
@@ -261,4 +262,31 @@ TEST(Session, PlantPerturbationsReachThePlantOnlyAndTheSummary) {
   EXPECT_DOUBLE_EQ(p.gyro_bias_radps[2], 0.01);
   EXPECT_THROW(load("hover.json", {"plant.jet_thrust_gain=[1,2.5,1,1]"}), jetsim::InputError);
   EXPECT_THROW(session::Session(load("hover.json", {"plant.jet_thrust_gain=[1,1]"})), jetsim::InputError);
+}
+
+// A partial loss on the engine model reaches every output: the frame's capacity (log.csv capacity_k), the
+// detection record and summary.json's detection[] (status 4, final_status, estimated_capacity_fraction).
+TEST(Session, APartialLossIsReportedWithItsCapacityEstimate) {
+  session::Session s(load("paper-right-arm-fault.json", {"turbine.model=engine", "faults.0.kind=partial",
+                                                         "faults.0.fraction=0.6", "faults.0.t_s=2", "duration_s=5"}));
+  double capacity_before = 0.0;
+  s.run([&](const telemetry::TelemetryFrame& f) {
+    if (f.t < 2.0 - 1e-9) capacity_before = f.capacity[1];
+  });
+  EXPECT_DOUBLE_EQ(capacity_before, 1.0);
+  EXPECT_NEAR(s.frame().capacity[1], 0.6, 0.01);
+  EXPECT_EQ(s.frame().status[1], 4);
+  const telemetry::Summary sum = s.summary();
+  ASSERT_EQ(sum.detection.size(), 1u);
+  EXPECT_EQ(sum.detection[0].first_status, 4);
+  EXPECT_EQ(sum.detection[0].final_status, 4);
+  ASSERT_TRUE(sum.detection[0].estimated_capacity_fraction.has_value());
+  EXPECT_NEAR(*sum.detection[0].estimated_capacity_fraction, 0.6, 0.01);
+  const std::string json = telemetry::summaryJson(sum);
+  EXPECT_NE(json.find("\"status\": 4"), std::string::npos) << json;
+  const std::string key = "\"estimated_capacity_fraction\": ";
+  const std::size_t at = json.find(key);
+  ASSERT_NE(at, std::string::npos) << json;
+  EXPECT_NEAR(std::strtod(json.c_str() + at + key.size(), nullptr), 0.6, 0.01) << json;
+  EXPECT_EQ(sum.false_alarms, 0);
 }
