@@ -45,11 +45,15 @@ TEST(RunCli, WritesTheLogAndTheSummary) {
         "weight_momentum", "qp_status", "qp_iterations", "qp_solve_us", "landing_posture_jet", "wrench_est_fz_N",
         "wrench_est_tz_Nm"})
     EXPECT_THAT(header, HasSubstr(column));
+  const std::string capacities = ",capacity_1,capacity_2,capacity_3,capacity_4";  // last, one per jet
+  ASSERT_GE(header.size(), capacities.size());
+  EXPECT_EQ(header.substr(header.size() - capacities.size()), capacities);
   const auto columns = std::count(header.begin(), header.end(), ',');
   long rows = 0;
   while (std::getline(log, line)) {
     ++rows;
     EXPECT_EQ(std::count(line.begin(), line.end(), ','), columns);
+    EXPECT_EQ(line.substr(line.rfind(',') + 1), "1");  // a healthy jet delivers all of its thrust
   }
   EXPECT_EQ(rows, 150);
 
