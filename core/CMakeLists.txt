@@ -39,7 +39,7 @@ jetsim_module(scenario
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 jetsim_module(telemetry
-  PUBLIC_DEPS jetsim_common jetsim_model
+  PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 jetsim_module(session

@@ -65,7 +65,7 @@ int cmdRun(const std::vector<std::string>& args) {
   if (ec) throwInputError(out_dir, "cannot create the output directory: " + ec.message());
 
   session::Session run(sc);
-  telemetry::CsvLog log(out_dir + "/log.csv", run.robot());
+  telemetry::CsvLog log(out_dir + "/log.csv", run.robot(), sc.plant.world.gravity);
   const bool tty = isatty(STDERR_FILENO) != 0;
   const long total = run.totalSteps();
   const long every = std::max<long>(1, total / 200);

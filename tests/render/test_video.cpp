@@ -108,7 +108,7 @@ std::string recordRun(const std::string& name, double seconds) {
       scenario::loadScenario(sourcePath("scenarios/hover.json"), {"duration_s=" + std::to_string(seconds)});
   session::Session run(sc);
   {
-    telemetry::CsvLog log(dir + "/log.csv", run.robot());
+    telemetry::CsvLog log(dir + "/log.csv", run.robot(), sc.plant.world.gravity);
     run.run([&](const telemetry::TelemetryFrame& f) { log.write(f); });
   }
   std::ofstream(dir + "/summary.json") << telemetry::summaryJson(run.summary());

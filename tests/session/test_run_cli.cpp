@@ -3,12 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
+#include <vector>
 
 #include "test_support.hpp"
 
@@ -45,15 +49,17 @@ TEST(RunCli, WritesTheLogAndTheSummary) {
         "weight_momentum", "qp_status", "qp_iterations", "qp_solve_us", "landing_posture_jet", "wrench_est_fz_N",
         "wrench_est_tz_Nm"})
     EXPECT_THAT(header, HasSubstr(column));
-  const std::string capacities = ",capacity_1,capacity_2,capacity_3,capacity_4";  // last, one per jet
-  ASSERT_GE(header.size(), capacities.size());
-  EXPECT_EQ(header.substr(header.size() - capacities.size()), capacities);
+  // last: one capacity per jet, then the soles' load share
+  const std::string last =
+      ",capacity_1,capacity_2,capacity_3,capacity_4,sole_load_fraction_left,sole_load_fraction_right";
+  ASSERT_GE(header.size(), last.size());
+  EXPECT_EQ(header.substr(header.size() - last.size()), last);
   const auto columns = std::count(header.begin(), header.end(), ',');
   long rows = 0;
   while (std::getline(log, line)) {
     ++rows;
     EXPECT_EQ(std::count(line.begin(), line.end(), ','), columns);
-    EXPECT_EQ(line.substr(line.rfind(',') + 1), "1");  // a healthy jet delivers all of its thrust
+    EXPECT_THAT(line, ::testing::EndsWith(",1,0,0"));  // a healthy jet delivers all of its thrust; no ground
   }
   EXPECT_EQ(rows, 150);
 
@@ -104,6 +110,66 @@ TEST(RunCli, WritesTheLogAndTheSummary) {
   for (const char* k : {"solves", "failures", "median_us", "p99_us"}) EXPECT_TRUE(j["qp"].contains(k)) << k;
   EXPECT_EQ(j["qp"]["solves"], 150);
   EXPECT_GT(j["realtime_factor"].get<double>(), 0.0);
+  std::filesystem::remove_all(out);
+}
+
+// Issue 30's landing measurements of a real run: the ground block's keys and log.csv's sole load share, which sums
+// to about 1 while the robot stands before its take-off (the maneuver starts at 1 s) and averages, over the last
+// second, to the summary's final_sole_load_fraction.
+TEST(RunCli, TakeoffHoverLandWritesTheLandingMeasurements) {
+  const std::string out = test::binaryPath("test-run-cli-landing");
+  std::filesystem::remove_all(out);
+  const CliRun r = run("run " + test::sourcePath("scenarios/takeoff-hover-land.json") + " --out " + out);
+  ASSERT_EQ(r.status, 0) << r.out;
+
+  std::ifstream log(out + "/log.csv");
+  ASSERT_TRUE(log.good());
+  std::string header, line;
+  std::getline(log, header);
+  std::map<std::string, std::size_t> column;
+  {
+    std::stringstream h(header);
+    std::string name;
+    for (std::size_t i = 0; std::getline(h, name, ','); ++i) column[name] = i;
+  }
+  ASSERT_TRUE(column.count("sole_load_fraction_left") && column.count("sole_load_fraction_right")) << header;
+  std::vector<double> t, share;
+  while (std::getline(log, line)) {
+    std::vector<std::string> cells;
+    std::stringstream l(line);
+    for (std::string c; std::getline(l, c, ',');) cells.push_back(c);
+    ASSERT_EQ(cells.size(), column.size());
+    t.push_back(std::stod(cells[column["t_s"]]));
+    share.push_back(std::stod(cells[column["sole_load_fraction_left"]]) +
+                    std::stod(cells[column["sole_load_fraction_right"]]));
+  }
+  ASSERT_EQ(t.size(), 3200u);
+  long standing = 0;
+  for (std::size_t i = 0; i < t.size() && t[i] < 1.0 - 1e-9; ++i, ++standing)
+    EXPECT_NEAR(share[i], 1.0, 0.1) << "t = " << t[i];
+  EXPECT_EQ(standing, 100);
+  EXPECT_LT(*std::min_element(share.begin() + 400, share.begin() + 1000), 0.01);  // 4-10 s: flying
+
+  std::ifstream summary_file(out + "/summary.json");
+  const nlohmann::json j = nlohmann::json::parse(summary_file);
+  ASSERT_TRUE(j.contains("ground"));
+  const nlohmann::json& g = j["ground"];
+  ASSERT_TRUE(g["touchdown_t_s"].is_number());
+  for (const char* key : {"final_sole_load_fraction", "final_jet_thrust_fraction_max", "final_com_speed_mps",
+                          "airborne_after_touchdown_s"})
+    EXPECT_TRUE(g.contains(key) && g[key].is_number()) << key;
+  ASSERT_TRUE(g["sole_load_split"].is_object());
+  EXPECT_TRUE(g["sole_load_split"]["left"].is_number() && g["sole_load_split"]["right"].is_number());
+  EXPECT_TRUE(g["landed"].is_boolean());
+  ASSERT_TRUE(g["landed_window_s"].is_array() && g["landed_window_s"].size() == 2u);
+  EXPECT_NEAR(g["landed_window_s"][0].get<double>(), g["touchdown_t_s"].get<double>() + 4.0, 1e-9);
+  EXPECT_DOUBLE_EQ(g["airborne_after_touchdown_s"].get<double>(), g["after_touchdown_s"]["flight"].get<double>());
+  // the summary's last second lags the log's by one control step (docs/ground.md "Landing measurements")
+  double mean = 0.0;
+  for (std::size_t i = t.size() - 100; i < t.size(); ++i) mean += share[i] / 100.0;
+  EXPECT_NEAR(g["final_sole_load_fraction"].get<double>(), mean, 0.01);
+  EXPECT_NEAR(g["sole_load_split"]["left"].get<double>() + g["sole_load_split"]["right"].get<double>(),
+              g["final_sole_load_fraction"].get<double>(), 1e-9);
   std::filesystem::remove_all(out);
 }
 

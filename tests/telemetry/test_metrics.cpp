@@ -63,7 +63,7 @@ TEST(ErrorStatistics, MaximaAfterTheFaultAndMeansOfTheLastTenSeconds) {
 TEST(GroundMetrics, TouchdownSpeedIsTheFastestOfTheLastStepsBeforeContact) {
   GroundMetrics g;
   const Vec3 start[2] = {Vec3(0.0, 0.1, 0.5), Vec3(0.0, -0.1, 0.5)};
-  g.start(false, start, 0.5, 100.0);
+  g.start(false, start, 0.5, 100.0, 440.0, Eigen::VectorXd::Constant(4, 200.0));
   TelemetryFrame f;
   f.sole_tilt_deg[0] = 2.0;
   f.com_sole_offset_m[0] = 0.03;
@@ -88,7 +88,7 @@ TEST(GroundMetrics, TouchdownSpeedIsTheFastestOfTheLastStepsBeforeContact) {
 TEST(GroundMetrics, FeetSlipIsMeasuredUntilLiftOff) {
   GroundMetrics g;
   const Vec3 start[2] = {Vec3(0.0, 0.1, 0.0), Vec3(0.0, -0.1, 0.0)};
-  g.start(true, start, 0.0, 100.0);
+  g.start(true, start, 0.0, 100.0, 440.0, Eigen::VectorXd::Constant(4, 200.0));
   TelemetryFrame f;
   g.record(0.01, 2, false, Vec3(0.003, 0.104, 0.0), Vec3(0.0, -0.1, 0.0), 0.0, f, true);
   g.record(0.02, 0, false, Vec3(0.3, 0.1, 0.1), Vec3(0.3, -0.1, 0.1), 0.1, f, false);  // lift-off

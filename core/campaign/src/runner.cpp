@@ -273,7 +273,7 @@ RunOutcome executeRun(const Run& run, const std::string& run_dir, std::atomic<do
   const scenario::Scenario sc = scenario::loadScenario(run.scenario, run.overrides);
   session::Session s(sc);
   {
-    telemetry::CsvLog log(run_dir + "/log.csv", s.robot());
+    telemetry::CsvLog log(run_dir + "/log.csv", s.robot(), sc.plant.world.gravity);
     const long total = std::max(1L, s.totalSteps());
     s.run([&](const telemetry::TelemetryFrame& frame) {
       log.write(frame);

@@ -225,8 +225,10 @@ void Session::startGround(const Configuration& q0) {
       m, sole_frame, controller_->contactConstraints().settings().copCentre());
   ground_estimator_->reset(q0, scenario_.initial.on_ground);
   const Vec3 start[2] = {ground_estimator_->soleStart(0), ground_estimator_->soleStart(1)};
+  Eigen::VectorXd thrust_max(K_);
+  for (int k = 0; k < K_; ++k) thrust_max[k] = m.jets[static_cast<std::size_t>(k)].max_thrust_N;
   ground_metrics_.start(scenario_.initial.on_ground, start, std::min(start[0].z(), start[1].z()),
-                        scenario_.rates.control_hz);
+                        scenario_.rates.control_hz, m.totalMass() * scenario_.plant.world.gravity, thrust_max);
 }
 
 void Session::startFrame(const Configuration& q0, const Eigen::VectorXd& T0) {

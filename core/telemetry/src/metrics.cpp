@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "jetsim/signals/jet_status.hpp"
+
 namespace jetsim::telemetry {
 
 namespace {
@@ -96,13 +98,66 @@ void ErrorStatistics::fill(Summary& s) const {
 
 // ---- GroundMetrics -------------------------------------------------------------------------------------
 
-void GroundMetrics::start(bool started_on_ground, const Vec3 sole_start[2], double clearance0, double control_hz) {
+void GroundMetrics::start(bool started_on_ground, const Vec3 sole_start[2], double clearance0, double control_hz,
+                          double weight_N, const Eigen::VectorXd& thrust_max_N) {
   g_ = {};
   g_.enabled = true;
   g_.started_on_ground = started_on_ground;
   for (int i = 0; i < 2; ++i) sole_start_[i] = sole_start[i];
   clearance_prev_ = clearance0;
   control_hz_ = control_hz;
+  weight_N_ = weight_N;
+  thrust_max_N_ = thrust_max_N;
+  ring_.assign(static_cast<std::size_t>(std::lround(landed::kWindow_s * control_hz)) + 1, Sample{});
+  ring_next_ = ring_size_ = 0;
+  landed_judged_ = false;
+}
+
+GroundMetrics::WindowStats GroundMetrics::window(double from, double to) const {
+  WindowStats w;
+  double t_sum = 0.0;
+  Vec3 com_sum = Vec3::Zero();
+  auto each = [&](auto&& f) {
+    for (std::size_t i = 0; i < ring_size_; ++i) {
+      const Sample& s = ring_[(ring_next_ + ring_.size() - ring_size_ + i) % ring_.size()];
+      if (s.t >= from - 1e-9 && s.t < to - 1e-9) f(s);
+    }
+  };
+  each([&](const Sample& s) {
+    ++w.n;
+    for (int i = 0; i < 2; ++i) w.sole_load[i] += s.sole_load[i];
+    if (s.jet_fraction)
+      w.jet_fraction_max = w.jet_fraction_max ? std::max(*w.jet_fraction_max, *s.jet_fraction) : *s.jet_fraction;
+    w.both_feet = w.both_feet && s.phase == 2;
+    t_sum += s.t;
+    com_sum += s.com;
+  });
+  if (w.n == 0) return w;
+  for (int i = 0; i < 2; ++i) w.sole_load[i] /= w.n;
+  // the CoM velocity as the least-squares slope of each coordinate against time (docs/ground.md)
+  const double t_mean = t_sum / w.n;
+  const Vec3 com_mean = com_sum / w.n;
+  double tt = 0.0;
+  Vec3 tp = Vec3::Zero();
+  each([&](const Sample& s) {
+    tt += (s.t - t_mean) * (s.t - t_mean);
+    tp += (s.t - t_mean) * (s.com - com_mean);
+  });
+  w.com_speed_mps = tt > 0.0 ? (tp / tt).norm() : 0.0;
+  return w;
+}
+
+Summary::Ground GroundMetrics::summary() const {
+  Summary::Ground g = g_;
+  if (ring_size_ == 0) return g;
+  const double t_last = ring_[(ring_next_ + ring_.size() - 1) % ring_.size()].t;
+  const WindowStats w = window(t_last - landed::kWindow_s + 1e-6, t_last + 1e-6);
+  g.final_sole_load_fraction = w.sole_load[0] + w.sole_load[1];
+  g.sole_load_split[0] = w.sole_load[0];
+  g.sole_load_split[1] = w.sole_load[1];
+  g.final_jet_thrust_fraction_max = w.jet_fraction_max;
+  g.final_com_speed_mps = w.com_speed_mps;
+  return g;
 }
 
 void GroundMetrics::record(double t, int phase, bool landing, const Vec3& p_L, const Vec3& p_R, double clearance_m,
@@ -135,6 +190,36 @@ void GroundMetrics::record(double t, int phase, bool landing, const Vec3& p_L, c
   if (loaded) g_.max_row_violation_meas = std::max(g_.max_row_violation_meas, f.row_violation_meas);
   was_flying_ = flying;
   clearance_prev_ = clearance_m;
+
+  if (ring_.empty()) return;  // not started
+  Sample& s = ring_[ring_next_];
+  s.t = t;
+  s.phase = phase;
+  for (int i = 0; i < 2; ++i)
+    s.sole_load[i] = weight_N_ > 0.0 ? f.foot_wrench[static_cast<std::size_t>(i)][2] / weight_N_ : 0.0;
+  s.jet_fraction.reset();
+  const Eigen::Index jets =
+      std::min({f.thrust_N.size(), static_cast<Eigen::Index>(f.status.size()), thrust_max_N_.size()});
+  for (Eigen::Index k = 0; k < jets; ++k)
+    if (!signals::jetImpaired(f.status[k]) && thrust_max_N_[k] > 0.0)
+      s.jet_fraction =
+          std::max(s.jet_fraction.value_or(-std::numeric_limits<double>::infinity()), f.thrust_N[k] / thrust_max_N_[k]);
+  s.com = f.com;
+  ring_next_ = (ring_next_ + 1) % ring_.size();
+  ring_size_ = std::min(ring_size_ + 1, ring_.size());
+  if (g_.touchdown_t_s && !landed_judged_) {
+    const double from = *g_.touchdown_t_s + landed::kWindowStart_s, to = from + landed::kWindow_s;
+    g_.landed_window_s[0] = from;
+    g_.landed_window_s[1] = to;
+    if (t >= to - 1e-9) {  // the first step past the window judges it
+      landed_judged_ = true;
+      const WindowStats w = window(from, to);
+      g_.landed = w.n > 0 && w.both_feet && w.sole_load[0] + w.sole_load[1] >= landed::kSoleLoadMin &&
+                  w.sole_load[0] >= landed::kEachSoleLoadMin && w.sole_load[1] >= landed::kEachSoleLoadMin &&
+                  w.jet_fraction_max.value_or(0.0) <= landed::kJetThrustFractionMax &&
+                  w.com_speed_mps <= landed::kComSpeedMax_mps;
+    }
+  }
 }
 
 void GroundMetrics::recordCommand(double row_violation) {

@@ -15,15 +15,15 @@ nlohmann::ordered_json optionalNumber(const std::optional<double>& t) {
 }
 }  // namespace
 
-CsvLog::CsvLog(const std::string& path, const model::RobotModel& robot)
-    : CsvLog(path, static_cast<int>(robot.jets.size()), [&] {
+CsvLog::CsvLog(const std::string& path, const model::RobotModel& robot, double gravity)
+    : CsvLog(path, static_cast<int>(robot.jets.size()), robot.totalMass() * gravity, [&] {
         std::vector<std::string> names;
         for (const model::Joint& j : robot.joints) names.push_back(j.name);
         return names;
       }()) {}
 
-CsvLog::CsvLog(const std::string& path, int n_jets, const std::vector<std::string>& joint_names)
-    : n_jets_(n_jets), n_joints_(static_cast<int>(joint_names.size())) {
+CsvLog::CsvLog(const std::string& path, int n_jets, double weight_N, const std::vector<std::string>& joint_names)
+    : n_jets_(n_jets), n_joints_(static_cast<int>(joint_names.size())), weight_N_(weight_N) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throwInputError(path, "cannot open the log file for writing");
   std::fputs("t_s", file_);
@@ -50,6 +50,7 @@ CsvLog::CsvLog(const std::string& path, int n_jets, const std::vector<std::strin
   std::fputs(",shared_settle,settle_sigma,contact_row_violation,contact_row_violation_cmd,landing_posture_jet", file_);
   std::fputs(",wrench_est_fx_N,wrench_est_fy_N,wrench_est_fz_N,wrench_est_tx_Nm,wrench_est_ty_Nm,wrench_est_tz_Nm", file_);
   for (int k = 1; k <= n_jets_; ++k) std::fprintf(file_, ",capacity_%d", k);
+  std::fputs(",sole_load_fraction_left,sole_load_fraction_right", file_);
   std::fputc('\n', file_);
 }
 
@@ -90,6 +91,7 @@ void CsvLog::write(const TelemetryFrame& f) {
                f.row_violation_cmd, f.landing_posture_jet);
   for (int c = 0; c < 6; ++c) std::fprintf(file_, ",%.6g", f.wrench_estimate[c]);
   for (int k = 0; k < n_jets_; ++k) std::fprintf(file_, ",%.4g", k < f.capacity.size() ? f.capacity[k] : 1.0);
+  for (const Vec6& w : f.foot_wrench) std::fprintf(file_, ",%.5g", weight_N_ > 0.0 ? w[2] / weight_N_ : 0.0);
   std::fputc('\n', file_);
 }
 
@@ -173,7 +175,16 @@ std::string summaryJson(const Summary& s) {
         {"after_touchdown_s", g.touchdown_t_s ? nlohmann::ordered_json({{"flight", g.after_touchdown_phase_s[0]},
                                                                         {"one_foot", g.after_touchdown_phase_s[1]},
                                                                         {"both_feet", g.after_touchdown_phase_s[2]}})
-                                              : nullptr}};
+                                              : nullptr},
+        {"final_sole_load_fraction", g.final_sole_load_fraction},
+        {"sole_load_split", {{"left", g.sole_load_split[0]}, {"right", g.sole_load_split[1]}}},
+        {"final_jet_thrust_fraction_max", optionalNumber(g.final_jet_thrust_fraction_max)},
+        {"final_com_speed_mps", g.final_com_speed_mps},
+        {"airborne_after_touchdown_s",
+         g.touchdown_t_s ? nlohmann::ordered_json(g.after_touchdown_phase_s[0]) : nullptr},
+        {"landed", g.landed},
+        {"landed_window_s",
+         g.touchdown_t_s ? nlohmann::ordered_json({g.landed_window_s[0], g.landed_window_s[1]}) : nullptr}};
   }
   return j.dump(2) + "\n";
 }

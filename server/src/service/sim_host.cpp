@@ -179,7 +179,8 @@ void SimulationHost::buildSession(const scenario::Scenario& sc, const std::strin
   std::error_code ec;
   std::filesystem::create_directories(info->run_dir, ec);
   if (ec) throwInputError(info->run_dir, "cannot create the run directory: " + ec.message());
-  auto log = std::make_unique<telemetry::CsvLog>(info->log_path, static_cast<int>(robot.jets.size()));
+  auto log = std::make_unique<telemetry::CsvLog>(info->log_path, static_cast<int>(robot.jets.size()),
+                                                 robot.totalMass() * sc.plant.world.gravity);
 
   if (session_) finishRun(reason == "reset" ? "reset" : "replaced");
   session_ = std::move(session);

@@ -16,15 +16,17 @@ namespace jetsim::telemetry {
 /// their _ref, weight_momentum, qp_status, qp_iterations, qp_solve_us, controller_step_us; then what a
 /// replay needs to redraw the robot: base_{x,y,z}_m, thrust_true_N_k per jet, and per controlled joint
 /// (when names are given) q_<name>_rad and q_ref_<name>_rad; then the ground's columns (docs/ground.md, "Logs")
-/// the controller's wrench estimate, wrench_est_{fx,fy,fz}_N and wrench_est_{tx,ty,tz}_Nm, and last each jet's
-/// capacity estimate capacity_k (docs/architecture.md "Jet statuses").
+/// the controller's wrench estimate, wrench_est_{fx,fy,fz}_N and wrench_est_{tx,ty,tz}_Nm, each jet's capacity
+/// estimate capacity_k (docs/architecture.md "Jet statuses"), and last the soles' measured F_z / (m g),
+/// sole_load_fraction_left and sole_load_fraction_right (docs/ground.md "Logs").
 /// write() formats with fprintf into the stream's buffer (no allocation).
 class CsvLog {
  public:
-  /// Opens (truncates) the file and writes the header. Throws InputError when it cannot be opened.
-  CsvLog(const std::string& path, int n_jets, const std::vector<std::string>& joint_names = {});
-  /// Same with the robot's jets and controlled joints.
-  CsvLog(const std::string& path, const model::RobotModel& robot);
+  /// Opens (truncates) the file and writes the header. Throws InputError when it cannot be opened. `weight_N`: m g,
+  /// the soles' load share's denominator (≤ 0: those columns read 0).
+  CsvLog(const std::string& path, int n_jets, double weight_N, const std::vector<std::string>& joint_names = {});
+  /// Same with the robot's jets, controlled joints and weight (its mass times `gravity`).
+  CsvLog(const std::string& path, const model::RobotModel& robot, double gravity);
   ~CsvLog();
   CsvLog(const CsvLog&) = delete;
   CsvLog& operator=(const CsvLog&) = delete;
@@ -35,6 +37,7 @@ class CsvLog {
   std::FILE* file_ = nullptr;
   int n_jets_ = 0;
   int n_joints_ = 0;
+  double weight_N_ = 0.0;
 };
 
 }  // namespace jetsim::telemetry

@@ -56,23 +56,61 @@ class ErrorStatistics {
   double com_err_max_ = 0.0, att_err_max_ = 0.0;
 };
 
+/// Issue 30's definition of a landing (docs/ground.md "Landing measurements"): judged on the window
+/// [touchdown + kWindowStart_s, touchdown + kWindowStart_s + kWindow_s); kWindow_s is also the "last second".
+namespace landed {
+inline constexpr double kWindowStart_s = 4.0;         ///< after the touchdown
+inline constexpr double kWindow_s = 1.0;              ///< the window's length, and the run's "last second"
+inline constexpr double kSoleLoadMin = 0.8;           ///< mean (F_z,L + F_z,R) / (m g), at least
+inline constexpr double kEachSoleLoadMin = 0.2;       ///< mean F_z / (m g) of each sole, at least
+inline constexpr double kJetThrustFractionMax = 0.1;  ///< every healthy jet's thrust / T_max, at most
+inline constexpr double kComSpeedMax_mps = 0.02;      ///< CoM speed, at most
+}  // namespace landed
+
 /// The ground phases of a run with a ground (Summary::Ground): lift-off, feet slip while standing, the landing's
-/// touchdown, time per contact phase after it, and the worst contact-row violations.
+/// touchdown, time per contact phase after it, the worst contact-row violations, and the landing measurements
+/// (the soles' load share, the healthy jets' thrust share, the CoM speed and `landed`).
 class GroundMetrics {
  public:
-  /// `sole_start`: the soles' positions at t = 0; `clearance0`: the lowest sole's height then.
-  void start(bool started_on_ground, const Vec3 sole_start[2], double clearance0, double control_hz);
+  /// `sole_start`: the soles' positions at t = 0; `clearance0`: the lowest sole's height then; `weight_N`: m g of
+  /// the controller's model; `thrust_max_N`: each jet's T_max.
+  void start(bool started_on_ground, const Vec3 sole_start[2], double clearance0, double control_hz, double weight_N,
+             const Eigen::VectorXd& thrust_max_N);
   /// One control step: contact phase (0 flight, 1 one foot, 2 both feet), whether a landing runs, the soles'
   /// positions and the lowest one's height, and the frame's sole tilt, CoM-sole offsets and measured row
-  /// violation (`loaded`: a foot carried more than the contact load).
+  /// violation (`loaded`: a foot carried more than the contact load). The frame's feet wrenches, CoM, thrusts and
+  /// statuses are taken as this step's (the session's are one control step older: docs/ground.md).
   void record(double t, int phase, bool landing, const Vec3& p_L, const Vec3& p_R, double clearance_m,
               const TelemetryFrame& frame, bool loaded);
   /// The contact QP's planned row violation of this step.
   void recordCommand(double row_violation);
-  const Summary::Ground& summary() const { return g_; }
+  /// The ground block, with the last second's measurements of the steps recorded so far.
+  Summary::Ground summary() const;
 
  private:
+  struct Sample {
+    double t = 0.0;
+    double sole_load[2] = {0.0, 0.0};    // F_z / (m g), left and right
+    std::optional<double> jet_fraction;  // largest healthy jet's thrust / T_max (none: no healthy jet)
+    Vec3 com = Vec3::Zero();
+    int phase = 0;
+  };
+  struct WindowStats {
+    int n = 0;
+    double sole_load[2] = {0.0, 0.0};
+    std::optional<double> jet_fraction_max;
+    double com_speed_mps = 0.0;
+    bool both_feet = true;  // every sample in phase 2
+  };
+  /// The samples of the ring with t in [from, to).
+  WindowStats window(double from, double to) const;
+
   Summary::Ground g_;
+  double weight_N_ = 0.0;
+  Eigen::VectorXd thrust_max_N_;
+  std::vector<Sample> ring_;  // the last kWindow_s of samples (and one more), oldest at ring_next_ once full
+  std::size_t ring_next_ = 0, ring_size_ = 0;
+  bool landed_judged_ = false;
   Vec3 sole_start_[2] = {Vec3::Zero(), Vec3::Zero()};
   double control_hz_ = 100.0;
   double clearance_prev_ = 0.0;

@@ -102,6 +102,13 @@ struct Summary {
     /// control steps from the landing's touchdown on, in seconds, by contact phase (flight, one foot, both
     /// feet): a robot standing after its landing spends them on both feet, one hovering on its soles does not
     double after_touchdown_phase_s[3] = {0.0, 0.0, 0.0};
+    // the landing measurements (docs/ground.md "Landing measurements"); "final": over the run's last second
+    double final_sole_load_fraction = 0.0;                ///< mean (F_z,L + F_z,R) / (m g), measured feet wrenches
+    double sole_load_split[2] = {0.0, 0.0};               ///< mean F_z / (m g) of each sole (left, right)
+    std::optional<double> final_jet_thrust_fraction_max;  ///< max healthy jet thrust / T_max (none: no healthy jet)
+    double final_com_speed_mps = 0.0;                     ///< norm of the CoM's least-squares velocity over the second
+    bool landed = false;                                  ///< issue 30's definition, on landed_window_s
+    double landed_window_s[2] = {0.0, 0.0};               ///< [touchdown + 4 s, touchdown + 5 s] (with a touchdown)
   } ground;
 };
 
