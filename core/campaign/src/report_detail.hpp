@@ -1,4 +1,4 @@
-// The report's pieces shared by report.cpp, report_figures.cpp and report_tables.cpp (docs/campaign.md "The report").
+// The report's pieces shared by report.cpp and its report_*.cpp (docs/campaign.md "The report").
 #pragma once
 
 #include <cstdint>
@@ -56,6 +56,17 @@ std::string envelopeMarkdown(const Campaign& campaign, const Report& report);
 std::string throughputMarkdown(const Throughput& t);
 
 // report_detection.cpp
+/// A table as rows of cells: the first row is the header.
+using Table = std::vector<std::vector<std::string>>;
+std::string markdownTable(const Table& t);
+std::string htmlTable(const Table& t);
+std::string escapeHtml(const std::string& s);
+/// "k/n = p [lo, hi]" with the 95 % Wilson interval ("–" when n = 0).
+std::string rateText(long k, long n);
+/// The run's summary.json, or nullopt when it is missing or unreadable (a missing result is never a success).
+std::optional<nlohmann::json> readSummary(const std::string& campaign_dir, const Run& run);
+/// The q-quantile of sorted values, linear between order statistics (position (n − 1) q).
+double quantile(const std::vector<double>& sorted, double q);
 /// report.roc (report.roc) and the detection latency rows (report.detection_latency) from the runs' summaries;
 /// report.groups must be filled.
 void detectionStats(const std::string& campaign_dir, const Campaign& campaign, const std::vector<Run>& runs,
@@ -67,6 +78,14 @@ nlohmann::json detectionLatencyJson(const Report& report);
 /// summary.md's and index.html's detection sections: the ROC (with report.roc) and the latency table.
 std::string detectionMarkdown(const Campaign& campaign, const Report& report);
 std::string detectionHtml(const Campaign& campaign, const Report& report);
+
+// report_landing.cpp
+/// The landing rows (report.landing) from the runs' summaries; report.groups must be filled.
+void landingStats(const std::string& campaign_dir, const std::vector<Run>& runs, Report& report);
+nlohmann::json landingJson(const Report& report);
+/// summary.md's and index.html's landing section (empty without a row).
+std::string landingMarkdown(const Report& report);
+std::string landingHtml(const Report& report);
 
 // report_tables.cpp
 /// report.dir/aggregate.json and aggregate.csv.

@@ -15,12 +15,11 @@
 
 namespace jetsim::campaign::detail {
 
-namespace {
-
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-/// The run's summary.json, or nullopt when it is missing or unreadable (a missing result is never a success).
+// ---- shared with report_landing.cpp (report_detail.hpp) ----
+
 std::optional<json> readSummary(const std::string& campaign_dir, const Run& run) {
   const fs::path path = fs::path(campaign_dir) / "runs" / run.name / "summary.json";
   std::error_code ec;
@@ -34,6 +33,66 @@ std::optional<json> readSummary(const std::string& campaign_dir, const Run& run)
     return std::nullopt;
   }
 }
+
+double quantile(const std::vector<double>& sorted, double q) {
+  const double h = static_cast<double>(sorted.size() - 1) * q;
+  const std::size_t lo = static_cast<std::size_t>(std::floor(h));
+  if (lo + 1 >= sorted.size()) return sorted.back();
+  return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[lo + 1] - sorted[lo]);
+}
+
+std::string rateText(long k, long n) {
+  if (n == 0) return "–";
+  const Rate r = wilson(k, n);
+  return std::to_string(k) + "/" + std::to_string(n) + " = " + fmt(r.p, 2) + " [" + fmt(r.lo, 2) + ", " + fmt(r.hi, 2) +
+         "]";
+}
+
+std::string escapeHtml(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '&')
+      out += "&amp;";
+    else if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::string markdownTable(const Table& t) {
+  std::ostringstream md;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    md << '|';
+    for (const std::string& c : t[i]) md << ' ' << c << " |";
+    md << '\n';
+    if (i == 0) {
+      md << '|';
+      for (std::size_t k = 0; k < t[0].size(); ++k) md << "---|";
+      md << '\n';
+    }
+  }
+  return md.str();
+}
+
+std::string htmlTable(const Table& t) {
+  std::ostringstream h;
+  h << "<table>\n";
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    h << "<tr>";
+    for (const std::string& c : t[i]) h << (i == 0 ? "<th>" : "<td>") << escapeHtml(c) << (i == 0 ? "</th>" : "</td>");
+    h << "</tr>\n";
+  }
+  h << "</table>\n";
+  return h.str();
+}
+
+namespace {
 
 /// The summary's first detection entry (nullptr when it has none).
 const json* firstDetection(const json& summary) {
@@ -62,14 +121,6 @@ std::optional<double> pointValue(const SweepPoint& p) {
   return v;
 }
 
-/// The q-quantile of sorted values, linear between order statistics (position (n − 1) q).
-double quantile(const std::vector<double>& sorted, double q) {
-  const double h = static_cast<double>(sorted.size() - 1) * q;
-  const std::size_t lo = static_cast<std::size_t>(std::floor(h));
-  if (lo + 1 >= sorted.size()) return sorted.back();
-  return sorted[lo] + (h - static_cast<double>(lo)) * (sorted[lo + 1] - sorted[lo]);
-}
-
 /// " (fraction F)" when the first fault of the run's scenario is a partial loss, else "".
 std::string partialFraction(const Run& run) {
   try {
@@ -93,38 +144,11 @@ json optionalJson(const std::optional<double>& v) {
   return v ? json(*v) : json(nullptr);
 }
 
-std::string rateText(long k, long n) {
-  if (n == 0) return "–";
-  const Rate r = wilson(k, n);
-  return std::to_string(k) + "/" + std::to_string(n) + " = " + fmt(r.p, 2) + " [" + fmt(r.lo, 2) + ", " + fmt(r.hi, 2) +
-         "]";
-}
-
-std::string escapeHtml(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '&')
-      out += "&amp;";
-    else if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '"')
-      out += "&quot;";
-    else
-      out += c;
-  }
-  return out;
-}
-
 std::string gnuplotText(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
   return out + "'";
 }
-
-/// A table as rows of cells: the first row is the header.
-using Table = std::vector<std::vector<std::string>>;
 
 Table rocTable(const Report& report) {
   Table t{{"point", "value", "healthy runs with a false alarm (95 % Wilson)", "fault runs detected in time (95 % Wilson)"}};
@@ -156,33 +180,6 @@ Table latencyTable(const Report& report) {
     t.push_back(std::move(row));
   }
   return t;
-}
-
-std::string markdownTable(const Table& t) {
-  std::ostringstream md;
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    md << '|';
-    for (const std::string& c : t[i]) md << ' ' << c << " |";
-    md << '\n';
-    if (i == 0) {
-      md << '|';
-      for (std::size_t k = 0; k < t[0].size(); ++k) md << "---|";
-      md << '\n';
-    }
-  }
-  return md.str();
-}
-
-std::string htmlTable(const Table& t) {
-  std::ostringstream h;
-  h << "<table>\n";
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    h << "<tr>";
-    for (const std::string& c : t[i]) h << (i == 0 ? "<th>" : "<td>") << escapeHtml(c) << (i == 0 ? "</th>" : "</td>");
-    h << "</tr>\n";
-  }
-  h << "</table>\n";
-  return h.str();
 }
 
 std::string rocIntro(const Campaign& campaign) {

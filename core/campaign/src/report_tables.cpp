@@ -122,6 +122,7 @@ void writeAggregate(const Campaign& campaign, const Report& report) {
     agg["roc"] = rocJson(report);
   }
   agg["detection_latency"] = detectionLatencyJson(report);
+  agg["landing"] = landingJson(report);
   if (report.throughput) agg["throughput"] = throughputJson(*report.throughput);
   agg["figures_drawn"] = report.figures_drawn;
   agg["warnings"] = report.warnings;
@@ -167,6 +168,8 @@ void writeSummary(const Campaign& campaign, const Report& report) {
   md << envelopeMarkdown(campaign, report);
   md << detectionMarkdown(campaign, report);
   html << detectionHtml(campaign, report);
+  md << landingMarkdown(report);
+  html << landingHtml(report);
   if (report.throughput) md << throughputMarkdown(*report.throughput);
   const std::map<std::string, std::string> captions = {
       {"thrust",

@@ -83,6 +83,24 @@ struct DetectionLatencyRow {
   Stat capacity_fraction;            ///< estimated_capacity_fraction over the runs that have one
 };
 
+/// One report section and variant whose runs touched down (docs/campaign.md "Landing"): issue 30's landing
+/// measurements from the summaries' `ground` blocks.
+struct LandingRow {
+  std::string group, case_name, variant;
+  int runs = 0;        ///< every run, with or without summary.json: the landed rate's denominator
+  int touchdowns = 0;  ///< runs whose ground block has a touchdown_t_s
+  int landed = 0;      ///< runs whose ground block has landed true
+  /// The median and the worst value over the runs with a touchdown that report the key (n of them).
+  struct Spread {
+    int n = 0;
+    std::optional<double> median, worst;
+  };
+  Spread sole_load;      ///< final_sole_load_fraction, worst: the lowest
+  Spread jet_thrust;     ///< final_jet_thrust_fraction_max, worst: the highest
+  Spread com_speed_mps;  ///< final_com_speed_mps, worst: the highest
+  Spread airborne_s;     ///< airborne_after_touchdown_s, worst: the highest
+};
+
 /// How fast the runs went, from DIR/throughput.json (docs/campaign.md "Throughput").
 struct Throughput {
   int invocations = 0, max_jobs = 0;
@@ -109,6 +127,7 @@ struct Report {
   std::vector<RocPoint> roc;                  ///< report.roc's sweep points, in sweep order (empty without report.roc)
   std::vector<std::string> roc_figures;       ///< "roc" when the ROC has a point to draw
   std::vector<DetectionLatencyRow> detection_latency;
+  std::vector<LandingRow> landing;  ///< sections and variants with a touchdown, in the report's order
   std::optional<Throughput> throughput;
   bool figures_drawn = false;
   std::vector<std::string> warnings;
