@@ -29,13 +29,13 @@ jetsim_test(test_dynamics
   LIBS jetsim_dynamics jetsim_allocation_counter)
 
 file(GLOB sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
-jetsim_test(test_sim SOURCES ${sim_tests} LIBS jetsim_sim jetsim_allocation_counter)
+jetsim_test(test_sim SOURCES ${sim_tests} LIBS jetsim_sim jetsim_session jetsim_allocation_counter)
 
 file(GLOB fault_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fault/*.cpp)
 jetsim_test(test_fault SOURCES ${fault_tests} LIBS jetsim_fault jetsim_sim jetsim_allocation_counter)
 
 file(GLOB control_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cpp)
-jetsim_test(test_control SOURCES ${control_tests} LIBS jetsim_control jetsim_fault jetsim_sim jetsim_test_support
+jetsim_test(test_control SOURCES ${control_tests} LIBS jetsim_control jetsim_fault jetsim_sim jetsim_session jetsim_test_support
   jetsim_allocation_counter)
 
 # QP test problems and the Ipopt reference, shared by the qp tests and the QP benchmark

@@ -7,6 +7,7 @@
 #include "jetsim/fault/rpm_fault_detector.hpp"
 #include "jetsim/scenario/scenario.hpp"
 #include "jetsim/sim/plant.hpp"
+#include "servoed_plant.hpp"
 #include "test_support.hpp"
 
 using namespace jetsim;
@@ -15,7 +16,7 @@ namespace {
 
 struct HoverLoop {
   const model::RobotModel& m = test::defaultRobot();
-  sim::Plant plant{m, settings()};
+  test::ServoedPlant plant{m, settings()};
   control::FlightController controller;
   control::FlightReferences ref;
   signals::SensorReadings readings{m.dofs(), 4};

@@ -9,6 +9,7 @@
 #include "jetsim/scenario/scenario.hpp"
 #include "jetsim/session/session.hpp"
 #include "jetsim/sim/plant.hpp"
+#include "servoed_plant.hpp"
 #include "test_support.hpp"
 
 using namespace jetsim;
@@ -16,10 +17,10 @@ using namespace jetsim;
 namespace {
 
 struct PlantFixture {
-  sim::Plant plant;
+  test::ServoedPlant plant;
   signals::ActuatorCommand cmd;
   explicit PlantFixture(bool ground, int variant = 0)
-      : plant(test::defaultRobot(), settings(ground, variant)), cmd(test::defaultRobot().dofs(), 4) {
+      : plant(test::defaultRobot(), settings(ground, variant), servoSettings(variant)), cmd(test::defaultRobot().dofs(), 4) {
     const model::RobotModel& m = test::defaultRobot();
     Configuration q = Configuration::zero(m.dofs());
     q.s = test::initialPosture(m);
@@ -56,12 +57,16 @@ struct PlantFixture {
     }
     plant.step();
   }
+  static control::JointServoSettings servoSettings(int variant) {
+    control::JointServoSettings s;
+    if (variant == 3) s.period_s = 0.001;
+    return s;
+  }
   static sim::PlantSettings settings(bool ground, int variant) {
     sim::PlantSettings s;
     s.world.ground = ground;
     if (variant == 1) s.world.joint_limits = false;
     if (variant == 2) s.world.solver_iterations = 10;
-    if (variant == 3) s.servo.period_s = 0.001;
     if (variant == 7) s.world.predict_motion = true;
     if (variant == 8) s.world.solver_residual_threshold = 0.0;
     if (variant == 5) s.momentum_projection = false;
@@ -116,8 +121,8 @@ void BM_PlantSecondInAir(benchmark::State& state) {
 BENCHMARK(BM_PlantSecondInAir)->Iterations(20)->Unit(benchmark::kMillisecond);  // one 20 s window
 
 /// A closed-loop flight, recorded once (every command its controller handed to the plant), then
-/// replayed open loop into the plant of a fresh session of the same scenario (built and reset exactly as
-/// the recorded one): the same physics steps as the flight, without the detector and controller. The
+/// replayed open loop into the plant and joint servo of a fresh session of the same scenario (built and reset
+/// exactly as the recorded one): the same physics steps as the flight, without the detector and flight controller. The
 /// replay is checked to end bit for bit in the recorded flight's state.
 struct RecordedFlight {
   scenario::Scenario scenario;
@@ -135,10 +140,10 @@ struct RecordedFlight {
     flight.plant().state(q_end, nu_end);
   }
   double seconds() const { return static_cast<double>(commands.size()) * physics_per_tick * scenario.plant.world.dt; }
-  void replay(sim::Plant& plant) const {
+  void replay(session::Session& s) const {  // the plant with its joint servo (the torque loop runs between ticks)
     for (const signals::ActuatorCommand& c : commands) {
-      plant.apply(c);
-      plant.step(physics_per_tick);
+      s.plant().apply(c);
+      s.jointServoLoop().step(c, physics_per_tick);
     }
   }
   bool endsInTheRecordedState(sim::Plant& plant) const {
@@ -157,7 +162,7 @@ void BM_PlantReplayedFlight(benchmark::State& state) {
   const RecordedFlight flight(files[state.range(0)], {"duration_s=45"});
   {
     session::Session check(flight.scenario);
-    flight.replay(check.plant());
+    flight.replay(check);
     if (!flight.endsInTheRecordedState(check.plant())) {
       state.SkipWithError("the replay did not end in the recorded flight's state");
       return;
@@ -167,7 +172,7 @@ void BM_PlantReplayedFlight(benchmark::State& state) {
     state.PauseTiming();
     auto fresh = std::make_unique<session::Session>(flight.scenario);
     state.ResumeTiming();
-    flight.replay(fresh->plant());
+    flight.replay(*fresh);
   }
   state.counters["realtime_factor"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * flight.seconds(), benchmark::Counter::kIsRate);

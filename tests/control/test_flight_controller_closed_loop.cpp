@@ -9,6 +9,7 @@
 #include "jetsim/control/flight_controller.hpp"
 #include "jetsim/dynamics/static_balance.hpp"
 #include "jetsim/sim/plant.hpp"
+#include "servoed_plant.hpp"
 #include "test_support.hpp"
 
 using namespace jetsim;
@@ -32,7 +33,7 @@ struct FlightRecord {
 
 /// Runs the loop from t0 to t1. status_of(t) gives the per-jet status the controller is told.
 template <typename StatusOf>
-void fly(sim::Plant& plant, control::FlightController& controller, const control::FlightReferences& ref, double t1,
+void fly(test::ServoedPlant& plant, control::FlightController& controller, const control::FlightReferences& ref, double t1,
          double settle_time, StatusOf status_of, FlightRecord& rec) {
   const model::RobotModel& m = plant.model();
   const int K = static_cast<int>(m.jets.size());
@@ -105,7 +106,7 @@ void print(const char* name, const FlightRecord& r) {
 TEST(FlightControllerClosedLoop, HoversAtTheInitialPosture) {
   HoverSetup h;
   ASSERT_TRUE((h.T0.array() > 0.0).all()) << h.T0.transpose();
-  sim::Plant plant(h.m, h.plant_settings);
+  test::ServoedPlant plant(h.m, h.plant_settings);
   plant.reset(h.q0, Velocity::Zero(h.m.nv()), h.T0);
   control::FlightController controller(h.m);
   FlightRecord rec;
@@ -125,7 +126,7 @@ TEST(FlightControllerClosedLoop, HoversAtTheInitialPosture) {
 // detector's delay, spec §3.3). The robot must survive 5 s after the fault.
 TEST(FlightControllerClosedLoop, SurvivesTheLossOfAnArmTurbine) {
   HoverSetup h;
-  sim::Plant plant(h.m, h.plant_settings);
+  test::ServoedPlant plant(h.m, h.plant_settings);
   plant.reset(h.q0, Velocity::Zero(h.m.nv()), h.T0);
   signals::FaultEvent fault;
   fault.t = 2.0;
@@ -163,7 +164,7 @@ struct DetectedFlight {
 
 DetectedFlight flyWithDetector(int faulty_jet, double t_fault, double t_end) {
   HoverSetup h;
-  sim::Plant plant(h.m, h.plant_settings);
+  test::ServoedPlant plant(h.m, h.plant_settings);
   plant.reset(h.q0, Velocity::Zero(h.m.nv()), h.T0);
   signals::FaultEvent fault;
   fault.t = t_fault;

@@ -103,11 +103,11 @@ TEST(Scenario, ReadsEverySection) {
   EXPECT_DOUBLE_EQ(s.plant.noise.thrust_N, 0.5);
   EXPECT_EQ(s.rates.physicsStepsPerControl(), 20);
   EXPECT_FALSE(s.plant.momentum_projection);
-  EXPECT_DOUBLE_EQ(s.plant.servo.period_s, 0.005);
-  EXPECT_DOUBLE_EQ(s.plant.servo.contact_period_s, 0.002);
-  EXPECT_FALSE(s.plant.servo.balancing);
-  EXPECT_DOUBLE_EQ(s.plant.servo.balancing_feet_weight, 20.0);
-  EXPECT_DOUBLE_EQ(s.plant.servo.balancing_wrench_weight, 0.01);
+  EXPECT_DOUBLE_EQ(s.joint_servo.period_s, 0.005);
+  EXPECT_DOUBLE_EQ(s.joint_servo.contact_period_s, 0.002);
+  EXPECT_FALSE(s.joint_servo.balancing);
+  EXPECT_DOUBLE_EQ(s.joint_servo.balancing_feet_weight, 20.0);
+  EXPECT_DOUBLE_EQ(s.joint_servo.balancing_wrench_weight, 0.01);
   EXPECT_DOUBLE_EQ(s.controller.Ts, 0.02);
   EXPECT_TRUE(s.plant.world.ground);
   EXPECT_DOUBLE_EQ(s.controller.gravity, 9.8);

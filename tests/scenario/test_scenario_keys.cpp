@@ -80,7 +80,7 @@ TEST(ScenarioKeys, ControllerSettingsOnceFixedInCodeAreSettable) {
   EXPECT_EQ(s.controller.landing.landing_leg_limit_scale, 0.8);
   EXPECT_EQ(s.controller.contact.left_sole_frame, "l_foot");
   EXPECT_EQ(s.controller.contact.rows.mu, 0.5);
-  EXPECT_EQ(s.plant.servo.contact.mu, 0.5);  // the balancing servo keeps the controller's rows
+  EXPECT_EQ(s.joint_servo.contact.mu, 0.5);  // the balancing servo keeps the controller's rows
   EXPECT_EQ(s.controller.contact.rows.sides, 6);
   EXPECT_EQ(s.controller.qp.max_iterations, 50);
   ASSERT_EQ(s.controller.tasks.K_s.size(), 3);

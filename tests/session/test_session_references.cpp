@@ -239,33 +239,38 @@ TEST(SessionReferences, LandingPostureAfterAFailureComesBeforeTheDescent) {
 }
 
 // The session hands the generator the healthy jets' smallest thrust headroom, and the landing posture's blend waits
-// while it is small: in land-after-failure-right-arm the two jets at the posture's thrust-margin bounds reach T_max
-// during the blend, so the blend and the touchdown come later than
-// with the wait off, and the robot still lands in the posture, the CoM over the soles.
+// while it is small: after an arm-jet loss the jets at the posture's thrust-margin bounds reach T_max during the
+// blend, so the blend and the touchdown come later than with the wait off, and the robot still lands in the
+// posture, the CoM over the soles. With the spec's controller (κ = 1, no wrench estimate, K_P kept after the fault,
+// no joint-velocity change task) the healthy arm jet of land-after-failure-left-arm comes near T_max for part of the
+// blend only: the wait is a fraction of it. In land-after-failure-right-arm it stays there through the blend since
+// the joint servo works from readings (docs/decisions/023-joint-control-from-readings.md), and the blend takes its
+// slowest time, 4 s more; with the scenarios' defaults both do.
 TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
-  auto touchdown = [](const std::vector<std::string>& overrides) {
-    session::Session s(load("land-after-failure-right-arm.json", overrides));
+  auto touchdown = [](const char* file, const std::vector<std::string>& overrides) {
+    session::Session s(load(file, overrides));
     s.run([](const telemetry::TelemetryFrame&) {});
     const telemetry::Summary sum = s.summary();
-    EXPECT_TRUE(sum.survived) << sum.failure_reason.value_or("");
-    EXPECT_LT(sum.ground.touchdown_com_offset_m, 0.03);
-    EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
+    EXPECT_TRUE(sum.survived) << file << ": " << sum.failure_reason.value_or("");
+    EXPECT_LT(sum.ground.touchdown_com_offset_m, 0.03) << file;
+    EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7) << file;
     return sum.ground.touchdown_t_s.value_or(-1.0);
   };
-  // the spec's controller (κ = 1, no wrench estimate, K_P kept after the fault, no joint-velocity change task): its
-  // left arm jet comes near T_max for part of the blend only; with the scenarios' defaults it stays there through
-  // the whole blend, which then always takes the slowest time and cannot tell the headroom apart from none
   const std::vector<std::string> spec{"controller.thrust_observer_gain=1", "controller.wrench_observer_gain=0",
                                       "controller.K_P_after_fault_scale=1", "controller.weight_joint_velocity_change=0"};
   std::vector<std::string> without_wait = spec;
   without_wait.push_back("references.landing_posture_blend_headroom_N=0");
-  const double fixed = touchdown(without_wait);
-  const double waiting = touchdown(spec);
-  ASSERT_GT(fixed, 0.0);
-  // the wait is a fraction of the blend; a headroom of about 0 throughout (the faulty jet counted, or the healthy
-  // ones left out) would give the slowest blend, 4 s more
-  EXPECT_GT(waiting, fixed + 0.5);
-  EXPECT_LT(waiting, fixed + 2.0);
+  for (const char* file : {"land-after-failure-left-arm.json", "land-after-failure-right-arm.json"}) {
+    SCOPED_TRACE(file);
+    const double fixed = touchdown(file, without_wait);
+    const double waiting = touchdown(file, spec);
+    ASSERT_GT(fixed, 0.0);
+    EXPECT_GT(waiting, fixed + 0.5);  // the wait is there
+    EXPECT_LT(waiting, fixed + 4.0 + 0.1);  // and at most the slowest blend (8 s for 4 s)
+    if (std::string(file) == "land-after-failure-left-arm.json") {
+      EXPECT_LT(waiting, fixed + 2.0);  // a fraction
+    }
+  }
 }
 
 // After a back-jet loss three jets cannot hold the CoM over the soles' mid-point with the thrust margin; the

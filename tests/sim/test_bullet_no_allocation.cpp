@@ -112,6 +112,7 @@ TEST(BulletNoAllocation, StepsInGroundContact) {
 
 // The whole plant loop: faults due, turbines, jet forces, the joint servo, Bullet, and sense().
 #include "jetsim/sim/plant.hpp"
+#include "servoed_plant.hpp"
 
 namespace {
 
@@ -122,7 +123,7 @@ long countPlantSteps(bool ground) {
   s.noise.base_position_m = 1e-3;
   s.noise.joint_velocity_radps = 1e-2;
   s.rpm.noise_std_rpm = 100.0;
-  sim::Plant plant(m, s);
+  test::ServoedPlant plant(m, s);
   Configuration q = Configuration::zero(m.dofs());
   q.s = test::initialPosture(m);
   q.p_WB.z() = ground ? 0.625 : 50.0;

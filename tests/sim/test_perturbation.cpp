@@ -10,6 +10,7 @@
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "jetsim/dynamics/static_balance.hpp"
 #include "jetsim/sim/plant.hpp"
+#include "servoed_plant.hpp"
 #include "test_support.hpp"
 
 using namespace jetsim;
@@ -29,7 +30,7 @@ std::pair<double, Eigen::VectorXd> dropAfter(const sim::PlantPerturbation& pertu
   q0.s = test::initialPosture(m);
   q0.p_WB = Vec3(0, 0, 5.0);
   const Eigen::VectorXd T0 = dynamics::staticBalanceThrusts(m, q0, s.world.gravity);
-  sim::Plant plant(plant_model, s);
+  test::ServoedPlant plant(plant_model, s, {}, &m);  // the servo knows the nominal model
   plant.reset(q0, Velocity::Zero(m.nv()), T0);
   signals::SensorReadings r(m.dofs(), static_cast<int>(m.jets.size()));
   dynamics::FloatingBaseDynamics kin(plant_model);
@@ -86,7 +87,7 @@ TEST(PlantPerturbation, TheGyroBiasIsAddedToTheReading) {
     sim::PlantSettings s;
     s.world.ground = false;
     s.gyro_bias_radps = bias;
-    sim::Plant plant(m, s);
+    sim::Plant plant(m, s);  // no servo: it reads the biased gyro, and the motion would differ
     Configuration q0 = Configuration::zero(m.dofs());
     q0.p_WB = Vec3(0, 0, 5.0);
     Velocity nu = Velocity::Zero(m.nv());

@@ -11,6 +11,7 @@
 #include "jetsim/common/error.hpp"
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "jetsim/sim/plant.hpp"
+#include "servoed_plant.hpp"
 #include "test_support.hpp"
 
 using namespace jetsim;
@@ -75,7 +76,7 @@ signals::ActuatorCommand zeroCommand(const model::RobotModel& m) {
 
 TEST(Plant, FreeFallFollowsHalfGTSquared) {
   const model::RobotModel& m = test::defaultRobot();
-  sim::Plant plant(m, airSettings(9.81));
+  test::ServoedPlant plant(m, airSettings(9.81));
   const Configuration q0 = hoverPosture(m, 10.0);
   plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
   plant.apply(zeroCommand(m));
@@ -106,9 +107,10 @@ Drift momentumDrift(double dt, bool projection) {
   const model::RobotModel& m = test::defaultRobot();
   sim::PlantSettings s = airSettings(0.0);
   s.world.dt = dt;
-  s.servo.period_s = 1e-3;
+  control::JointServoSettings servo;
+  servo.period_s = 1e-3;
   s.momentum_projection = projection;
-  sim::Plant plant(m, s);
+  test::ServoedPlant plant(m, s, servo);
   std::mt19937 rng(51);
   const Velocity nu0 = test::randomVelocity(m, rng) * 0.5;
   const Configuration q0 = hoverPosture(m, 0.0);
@@ -207,7 +209,7 @@ RateErrors momentumRateErrors(bool projection) {
   const model::RobotModel& m = test::defaultRobot();
   sim::PlantSettings settings = airSettings(9.81);
   settings.momentum_projection = projection;
-  sim::Plant plant(m, settings);
+  test::ServoedPlant plant(m, settings);
   plant.reset(hoverPosture(m, 50.0), Velocity::Zero(m.nv()), 1.3 * Eigen::Vector4d(102.9, 102.4, 125.5, 125.2));
   dynamics::FloatingBaseDynamics dyn(m);
   std::mt19937 rng(52);
@@ -282,7 +284,7 @@ TEST(Plant, MomentumRateIsJetWrenchMinusWeight) {
 TEST(Plant, StandsOnTheGroundWithJetsOff) {
   const model::RobotModel& m = test::defaultRobot();
   sim::PlantSettings s;  // ground on, gravity 9.81
-  sim::Plant plant(m, s);
+  test::ServoedPlant plant(m, s);
   Configuration q0 = hoverPosture(m, 0.0);
   dynamics::FloatingBaseDynamics dyn(m);
   q0.p_WB.z() = -lowestCollisionZ(m, q0) + 0.002;  // feet 2 mm above the ground
@@ -327,7 +329,7 @@ struct SpreadResult {
 };
 /// Puts the robot 2 mm above the ground with the jets off and lets it settle on its soles for 0.3 s under a
 /// zero command that lets the servo balance or not; returns that command.
-signals::ActuatorCommand standOnTheSoles(sim::Plant& plant, bool balance) {
+signals::ActuatorCommand standOnTheSoles(test::ServoedPlant& plant, bool balance) {
   const model::RobotModel& m = plant.model();
   Configuration q0 = hoverPosture(m, 0.0);
   q0.p_WB.z() = -lowestCollisionZ(m, q0) + 0.002;
@@ -342,12 +344,12 @@ signals::ActuatorCommand standOnTheSoles(sim::Plant& plant, bool balance) {
 SpreadResult standWithSpreadHips(bool balance, double spread, int steps) {
   const model::RobotModel& m = test::defaultRobot();
   sim::PlantSettings s;
-  sim::Plant plant(m, s);
+  test::ServoedPlant plant(m, s);
   signals::ActuatorCommand command = standOnTheSoles(plant, balance);
   command.joint_velocity[*m.jointIndex("l_hip_roll")] = spread;
   command.joint_velocity[*m.jointIndex("r_hip_roll")] = spread;  // both roll "outwards" by the model's axes
   plant.apply(command);
-  const signals::ContactWrenchConstraints rows(s.servo.contact);
+  const signals::ContactWrenchConstraints rows(plant.servo().settings().contact);
   dynamics::FloatingBaseDynamics dyn(m);
   const int soles[2] = {*m.frameIndex("l_sole"), *m.frameIndex("r_sole")};
   SpreadResult out;
@@ -408,7 +410,7 @@ TEST(Plant, BalancingServoKeepsTheGroundWrenchesInsideTheRows) {
 
 TEST(Plant, BalancingServoDoesNotAllocate) {
   const model::RobotModel& m = test::defaultRobot();
-  sim::Plant plant(m, sim::PlantSettings{});
+  test::ServoedPlant plant(m, sim::PlantSettings{});
   const signals::ActuatorCommand command = standOnTheSoles(plant, true);
   ASSERT_TRUE(plant.servo().balanced());
   signals::SensorReadings r;
@@ -427,7 +429,7 @@ TEST(Plant, BalancingServoDoesNotAllocate) {
 namespace {
 
 /// Steps (1-based) after which the servo's torque command changed, over `steps` steps.
-std::vector<int> torqueChangeSteps(sim::Plant& plant, int steps) {
+std::vector<int> torqueChangeSteps(test::ServoedPlant& plant, int steps) {
   std::vector<int> out;
   Eigen::VectorXd before = plant.jointTorques();
   for (int i = 1; i <= steps; ++i) {
@@ -443,7 +445,7 @@ TEST(Plant, ServoRunsAt100HzInTheAirAnd1kHzOnTheGround) {
   signals::ActuatorCommand cmd = zeroCommand(m);
   for (int j = 0; j < m.dofs(); ++j) cmd.joint_velocity[j] = 0.3 * std::sin(1.0 + j);  // keeps torques moving
   {  // in the air: the torque is held for 10 steps; the first step after reset updates
-    sim::Plant plant(m, airSettings(9.81));
+    test::ServoedPlant plant(m, airSettings(9.81));
     plant.reset(hoverPosture(m, 5.0), Velocity::Zero(m.nv()), Eigen::VectorXd::Constant(4, 110.0));
     plant.apply(cmd);
     const std::vector<int> changes = torqueChangeSteps(plant, 100);
@@ -452,7 +454,7 @@ TEST(Plant, ServoRunsAt100HzInTheAirAnd1kHzOnTheGround) {
   }
   {  // standing on the ground: every step
     sim::PlantSettings s;
-    sim::Plant plant(m, s);
+    test::ServoedPlant plant(m, s);
     Configuration q0 = hoverPosture(m, 0.0);
     q0.p_WB.z() = -lowestCollisionZ(m, q0) + 0.001;
     plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
@@ -476,7 +478,7 @@ std::vector<double> dropTrace(bool predict_motion, double residual_threshold, bo
   s.world.predict_motion = predict_motion;
   s.world.solver_residual_threshold = residual_threshold;
   s.world.skip_far_collision = skip_far_collision;
-  sim::Plant plant(m, s);
+  test::ServoedPlant plant(m, s);
   Configuration q0 = hoverPosture(m, 0.0);
   q0.p_WB.z() = -lowestCollisionZ(m, q0) + fall_m;
   plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
@@ -531,7 +533,7 @@ TEST(Plant, SkippingFarCollisionDetectionChangesNothing) {
 
 TEST(Plant, CollisionDetectionIsSkippedOnlyFarFromTheGround) {
   const model::RobotModel& m = test::defaultRobot();
-  sim::Plant plant(m, sim::PlantSettings{});
+  test::ServoedPlant plant(m, sim::PlantSettings{});
   Configuration q0 = hoverPosture(m, 0.0);
   const double lowest = lowestCollisionZ(m, q0);
   // 5 cm above the ground: every step detects
@@ -555,7 +557,7 @@ std::vector<double> trace(std::uint64_t seed) {
   s.noise.joint_velocity_radps = 0.01;
   s.noise.thrust_N = 0.5;
   s.rpm.noise_std_rpm = 200.0;
-  sim::Plant plant(m, s);
+  test::ServoedPlant plant(m, s);
   plant.reset(hoverPosture(m, 5.0), Velocity::Zero(m.nv()), Eigen::VectorXd::Constant(4, 110.0));
   signals::ActuatorCommand cmd = zeroCommand(m);
   cmd.thrust_rate_Nps << 5, -5, 3, -3;
@@ -581,7 +583,7 @@ TEST(Plant, SameSeedBitIdenticalDifferentSeedsDiffer) {
 
 TEST(Plant, ShutdownThroughThePlantAtTheRightStep) {
   const model::RobotModel& m = test::defaultRobot();
-  sim::Plant plant(m, airSettings(9.81));
+  test::ServoedPlant plant(m, airSettings(9.81));
   plant.reset(hoverPosture(m, 50.0), Velocity::Zero(m.nv()), Eigen::VectorXd::Constant(4, 120.0));
   plant.apply(zeroCommand(m));
   signals::FaultEvent e;
@@ -618,25 +620,25 @@ TEST(Plant, MomentumProjectionRefusesBulletsRk4) {
 }  // namespace
 
 TEST(Plant, ServoPeriodsMustBeWholeMultiplesOfThePhysicsStep) {
-  auto message = [](const sim::PlantSettings& s) {
+  auto message = [](const control::JointServoSettings& servo) {
     try {
-      sim::Plant(test::defaultRobot(), s);
+      test::ServoedPlant(test::defaultRobot(), sim::PlantSettings{}, servo);
     } catch (const InputError& e) {
       return std::string(e.what());
     }
     return std::string("no error");
   };
-  sim::PlantSettings s;
-  s.servo.period_s = 0.0025;
+  control::JointServoSettings s;
+  s.period_s = 0.0025;
   EXPECT_NE(message(s).find("period_s (0.002500 s) must be a whole multiple of the physics step"), std::string::npos)
       << message(s);
-  s = sim::PlantSettings{};
-  s.servo.contact_period_s = 0.0005;
+  s = control::JointServoSettings{};
+  s.contact_period_s = 0.0005;
   EXPECT_NE(message(s).find("contact_period_s"), std::string::npos) << message(s);
-  s.servo.contact_period_s = -1.0;
+  s.contact_period_s = -1.0;
   EXPECT_NE(message(s).find("contact_period_s must be > 0"), std::string::npos) << message(s);
-  s = sim::PlantSettings{};
-  s.servo.period_s = 0.005;
-  s.servo.contact_period_s = 0.002;
+  s = control::JointServoSettings{};
+  s.period_s = 0.005;
+  s.contact_period_s = 0.002;
   EXPECT_EQ(message(s), "no error");
 }

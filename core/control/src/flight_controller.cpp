@@ -429,14 +429,15 @@ void FlightController::writeCommand(const ContactCommand& contact, signals::Actu
   out.thrust_rate_Nps = u.segment(L.T_dot, K_);
   for (int k = 0; k < K_; ++k) out.thrust_rate_Nps[k] /= deliveredShare(k);  // planned delivered, commanded its own
   out.joint_velocity = u.segment(L.s_dot, nj_);
-  // standing after a landing, the joint servo's integral leaks (sim/joint_servo.hpp)
+  // standing after a landing, the joint servo's integral leaks (control/joint_servo.hpp)
   out.joint_integral_leak = contact_ && contact.settle && settings_.settle.settle_joint_integral_leak;
-  // the feet wrenches planned for this step (f̂_c + Ts ḟ_c*), for the plant's balancing servo
+  // the feet wrenches planned for this step (f̂_c + Ts ḟ_c*), for the balancing joint servo
   out.contact_wrench_planned = contact_;
   if (contact_) out.contact_wrench_W = f_c_;
   // ... and may balance the feet wrenches itself while standing: not during the take-off (the ground forces
   // go to zero and the soles scuff the ground after the lift-off) and not while sharing the load after a failure
   out.joint_balancing = contact_ && !contact.takeoff && !(fault_at_contact_ && settings_.settle.settle_share_after_fault);
+  out.joint_feet_split_planned = contact_ && contact.takeoff;
 }
 
 // docs/architecture.md "The thrust estimate": predicted through the last commanded rate, corrected by the reading.

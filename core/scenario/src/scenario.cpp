@@ -387,13 +387,25 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   sc.controller.bounds.engine_tracker = tracker;
   sc.controller.Ts = Ts;
   sc.controller.gravity = sc.plant.world.gravity;
-  sc.plant.servo.contact = sc.controller.contact.rows;  // the balancing servo keeps the controller's sole rows
+  sc.joint_servo.contact = sc.controller.contact.rows;  // the balancing servo keeps the controller's sole rows
+  sc.joint_servo.left_foot_frame = sc.plant.left_foot_frame;
+  sc.joint_servo.right_foot_frame = sc.plant.right_foot_frame;
+  sc.plant.drive.torque_limit_Nm = sc.joint_servo.torque_limit_Nm;  // the drives' limit is the servo's
   sc.references.Ts = Ts;
   r.validated(sc.references, "references");
   r.validated(sc.plant.world, "world");
   r.validated(sc.detector, "detector");
   r.validated(sc.controller, "controller");
   r.validated(sc.plant, "");
+  struct ServoPeriods {  // the joint servo's periods against the physics step
+    const control::JointServoSettings& servo;
+    double dt;
+    void validate() const {
+      servo.validate();
+      servo.stepsPerPeriod(dt);
+    }
+  };
+  r.validated(ServoPeriods{sc.joint_servo, sc.plant.world.dt}, "");
 
   if (doc.contains("faults")) {
     const json& f = doc["faults"];
@@ -498,6 +510,7 @@ void Scenario::validate() const {
   if (!std::isfinite(duration_s) || !(duration_s > 0.0)) throwInputError(source + ": duration_s", "expected > 0");
   check(rates, "rates");
   check(plant, "plant");
+  check(joint_servo, "joint_servo");
   check(detector, "detector");
   check(controller, "controller");
   check(references, "references");

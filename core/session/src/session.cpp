@@ -315,7 +315,7 @@ void Session::runController(double t) {
 
 void Session::actuate() {
   plant_->apply(command_);
-  plant_->step(n_physics_);
+  servo_loop_->step(command_, n_physics_);
   ++steps_;
 }
 

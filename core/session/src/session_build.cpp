@@ -78,6 +78,8 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
     plant_model_ = std::make_unique<model::RobotModel>(sim::perturbedModel(*model_, perturbation));
   plant_ = std::make_unique<sim::Plant>(plant_model_ ? *plant_model_ : *model_, scenario_.plant);
   plant_->reset(q0, Velocity::Zero(model_->nv()), T0);
+  servo_loop_ = std::make_unique<JointServoLoop>(*plant_, *model_, scenario_.joint_servo, scenario_.plant.world.gravity);
+  servo_loop_->reset();
   for (const signals::FaultEvent& e : scenario_.faults) plant_->schedule(e);
   detector_ = std::make_unique<fault::RpmFaultDetector>(model_->jets, scenario_.detector);
   controller_ = std::make_unique<control::FlightController>(*model_, scenario_.controller);

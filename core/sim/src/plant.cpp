@@ -21,28 +21,26 @@ void SensorNoiseSettings::validate() const {
                       std::string(name) + " must be a finite standard deviation >= 0, got " + std::to_string(v));
 }
 
+void JointDriveSettings::validate() const {
+  if (!(torque_limit_Nm > 0.0))
+    throwInputError("joint_servo", "torque_limit_Nm must be > 0, got " + std::to_string(torque_limit_Nm));
+}
+
 void PlantSettings::validate() const {
   world.validate();
   turbine.validate();
-  servo.validate();
+  drive.validate();
   rpm.validate();
   noise.validate();
   if (momentum_projection && world.rk4)
     throwInputError("plant",
                     "momentum_projection assumes Bullet's semi-implicit (leapfrog) integrator: turn it "
                     "off to use world.rk4");
-  const std::pair<const char*, double> periods[] = {{"period_s", servo.period_s},
-                                                    {"contact_period_s", servo.contact_period_s}};
-  for (const auto& [name, period] : periods) {
-    const double ratio = period / world.dt;
-    if (std::abs(ratio - std::round(ratio)) > 1e-9 || std::round(ratio) < 1)
-      throwInputError("joint_servo", std::string(name) + " (" + std::to_string(period) +
-                                         " s) must be a whole multiple of the physics step dt (" +
-                                         std::to_string(world.dt) + " s)");
-  }
 }
 
 namespace {
+std::uint64_t servoNoiseSeed(std::uint64_t seed) { return seed * 0x9E3779B97F4A7C15ull + 29; }  // its own stream
+
 PlantSettings checked(PlantSettings s) {
   s.validate();
   s.rpm.seed = s.seed * 2654435761ull + 17;  // RPM noise stream, distinct from the state-noise stream
@@ -55,14 +53,12 @@ Plant::Plant(const model::RobotModel& model, const PlantSettings& settings)
       settings_(checked(settings)),
       robot_(model, settings_.world),
       dyn_(model, settings_.world.gravity),
-      servo_(model, settings_.servo),
       turbines_(settings_.turbine, model.jets),
       rpm_(settings_.rpm, model.jets),
       injector_(turbines_, rpm_),
-      noise_(settings_.seed) {
+      noise_(settings_.seed),
+      servo_noise_(servoNoiseSeed(settings_.seed)) {
   settings_.perturbation.validate(static_cast<int>(model.jets.size()));
-  servo_ratio_ = static_cast<int>(std::lround(settings_.servo.period_s / settings_.world.dt));
-  servo_contact_ratio_ = static_cast<int>(std::lround(settings_.servo.contact_period_s / settings_.world.dt));
   const std::string* names[2] = {&settings_.left_foot_frame, &settings_.right_foot_frame};
   for (int i = 0; i < 2; ++i)
     if (auto f = model.frameIndex(*names[i])) foot_frame_[i] = *f;
@@ -70,14 +66,11 @@ Plant::Plant(const model::RobotModel& model, const PlantSettings& settings)
   nu_ = Velocity::Zero(model.nv());
   nu_dot_ = Velocity::Zero(model.nv());
   nu_mid_ = Velocity::Zero(model.nv());
-  s_dot_ref_ = Eigen::VectorXd::Zero(model.dofs());
+  tau_ = Eigen::VectorXd::Zero(model.dofs());
   T_ = Eigen::VectorXd::Zero(static_cast<int>(model.jets.size()));
   jet_force_W_.assign(model.jets.size(), Vec3::Zero());
   jet_point_W_.assign(model.jets.size(), Vec3::Zero());
   q_start_ = q_mid_ = q_;
-  Q_ext_ = Eigen::VectorXd::Zero(model.nv());
-  J_ = dynamics::Jacobian::Zero(6, model.nv());
-  for (auto& J : feet_.J) J = dynamics::Jacobian::Zero(6, model.nv());
   for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
     if (robot_.hasColliders(b)) contact_bodies_.push_back(b);
   truth_.resize(static_cast<int>(model.jets.size()));
@@ -91,37 +84,41 @@ void Plant::reset(const Configuration& q, const Velocity& nu, const Eigen::Vecto
     throwInputError("plant reset", "state sizes do not match the robot (" + std::to_string(model_.dofs()) +
                                        " joints, " + std::to_string(model_.jets.size()) + " jets)");
   k_ = 0;
-  k_servo_ = -1;
   have_h_ = false;
   noise_.reseed(settings_.seed);
+  servo_noise_.reseed(servoNoiseSeed(settings_.seed));
   rpm_.reset();
   injector_.clearPending();
   turbines_.reset(T0_N);
   turbines_.setThrustRateCommand(Eigen::VectorXd::Zero(T0_N.size()));
-  servo_.reset();
-  s_dot_ref_.setZero();
-  integral_leak_ = false;
-  contact_wrench_planned_ = false;
-  joint_balancing_ = false;
+  tau_.setZero();
+  robot_.setJointTorques(tau_);
   robot_.resetLimitRows();
   robot_.setState(q, nu);
-  if (settings_.leapfrog_start) {
-    updateServo();
-    applyJetForces();
-    robot_.generalizedAcceleration(nu_dot_);
-    robot_.setState(q, nu - 0.5 * settings_.world.dt * nu_dot_);
-    servo_.reset();
-    k_servo_ = -1;  // the first step updates the servo again, from the stored state
-  }
+  start_pending_ = true;
+}
+
+void Plant::startIntegration() {
+  if (!start_pending_) return;
+  start_pending_ = false;
+  if (!settings_.leapfrog_start || k_ != 0) return;
+  robot_.getState(q_, nu_);
+  applyJetForces();
+  robot_.generalizedAcceleration(nu_dot_);
+  robot_.setState(q_, nu_ - 0.5 * settings_.world.dt * nu_dot_);
 }
 
 void Plant::apply(const signals::ActuatorCommand& command) {
   turbines_.setThrustRateCommand(command.thrust_rate_Nps);
-  s_dot_ref_ = command.joint_velocity;
-  integral_leak_ = command.joint_integral_leak;
-  contact_wrench_planned_ = command.contact_wrench_planned;
-  contact_wrench_W_ = command.contact_wrench_W;
-  joint_balancing_ = command.joint_balancing;
+}
+
+void Plant::applyJointTorque(const Eigen::VectorXd& tau) {
+  if (tau.size() != model_.dofs())
+    throwInputError("plant", "expected " + std::to_string(model_.dofs()) + " joint torques, got " +
+                                 std::to_string(tau.size()));
+  const double tau_max = settings_.drive.torque_limit_Nm;  // the drives' own limit (spec §4.10)
+  tau_ = tau.cwiseMax(-tau_max).cwiseMin(tau_max);
+  robot_.setJointTorques(tau_);
 }
 
 void Plant::applyJetForces() {
@@ -139,60 +136,17 @@ void Plant::applyJetForces() {
   }
 }
 
-void Plant::updateServo() {
-  robot_.getState(q_, nu_);
-  dyn_.setConfiguration(q_);
-  Q_ext_.setZero();
-  for (std::size_t k = 0; k < model_.jets.size(); ++k) {
-    dyn_.frameJacobian(model_.jets[k].frame, J_);
-    Q_ext_.noalias() += J_.topRows<3>().transpose() * jet_force_W_[k];
-  }
-  // ground wrenches: the feet's go to the servo (balancing QP or closed form; left first), the others into Q_ext
-  bool in_contact = false;
-  for (int b : contact_bodies_) {
-    const BodyContact& c = robot_.contact(b);
-    if (c.points == 0) continue;
-    in_contact = true;
-    if (isFootBody(b)) continue;
-    dyn_.pointJacobian(b, dyn_.bodyPose(b).p, J_);
-    Q_ext_.noalias() += J_.topRows<3>().transpose() * c.force_W;
-    Q_ext_.noalias() += J_.bottomRows<3>().transpose() * c.torque_W;
-  }
-  feet_.count = 0;
-  for (int i = 0; i < 2; ++i) {
-    const int frame = foot_frame_[i];
-    if (frame < 0 || robot_.contact(model_.frames[static_cast<std::size_t>(frame)].body).points == 0) continue;
-    const auto k = static_cast<std::size_t>(feet_.count++);
-    dyn_.frameJacobian(frame, feet_.J[k]);
-    feet_.R_WS[k] = dyn_.framePose(frame).R;
-    feet_.wrench_measured[k] = footWrench(frame);
-    feet_.wrench_reference[k] =
-        contact_wrench_planned_ ? Vec6(contact_wrench_W_.segment<6>(6 * i)) : feet_.wrench_measured[k];
-  }
-  if (feet_.count == 2 && joint_balancing_ && settings_.servo.balancing)  // J̇ν: only the balancing QP reads it
-    for (std::size_t k = 0; k < 2; ++k) feet_.bias_acceleration[k] = dyn_.frameBiasAcceleration(foot_frame_[k], nu_);
-  const double Ts = k_servo_ < 0 ? settings_.world.dt : static_cast<double>(k_ - k_servo_) * settings_.world.dt;
-  k_servo_ = k_;
-  robot_.setJointTorques(
-      servo_.update(dyn_, nu_, s_dot_ref_, Q_ext_, Ts, in_contact, integral_leak_, &feet_, joint_balancing_));
-}
-
 bool Plant::touchingGround() const {
   for (int b : contact_bodies_)
     if (robot_.contact(b).points > 0) return true;
   return false;
 }
 
-bool Plant::servoDue() const {
-  if (k_servo_ < 0) return true;
-  return k_ - k_servo_ >= (touchingGround() ? servo_contact_ratio_ : servo_ratio_);
-}
-
 void Plant::step() {
   injector_.applyDue(time());
+  if (start_pending_) startIntegration();
   turbines_.step(settings_.world.dt);
   applyJetForces();
-  if (servoDue()) updateServo();
   if (settings_.momentum_projection) beginMomentumStep();
   robot_.step();
   ++k_;
@@ -283,14 +237,30 @@ Vec6 Plant::footWrench(int frame) const {
   return w;
 }
 
-void Plant::sense(signals::SensorReadings& out) {
+void Plant::sense(signals::SensorReadings& out) { sense(out, noise_, true); }
+
+void Plant::senseForServo(signals::SensorReadings& out) { sense(out, servo_noise_, false); }
+
+void Plant::senseFeetForServo(std::array<Vec6, 2>& wrench_W) {
+  for (int foot = 0; foot < 2; ++foot) wrench_W[foot] = noisyFootWrench(foot, servo_noise_);
+}
+
+Vec6 Plant::noisyFootWrench(int foot, GaussianNoise& noise) const {
+  Vec6 w = footWrench(foot_frame_[foot]);
+  const double sd = settings_.noise.contact_force_N;
+  if (sd > 0.0 && w.squaredNorm() > 0.0)
+    for (int i = 0; i < 6; ++i) w[i] += sd * noise.next();
+  return w;
+}
+
+void Plant::sense(signals::SensorReadings& out, GaussianNoise& noise, bool with_rpm) {
   const SensorNoiseSettings& n = settings_.noise;
   if (out.nJoints() != model_.dofs() || out.nJets() != static_cast<int>(model_.jets.size()))
     out.resize(model_.dofs(), static_cast<int>(model_.jets.size()));
   robot_.getState(q_, nu_);
   out.t = time();
   auto noisy3 = [&](const Vec3& v, double sd) {
-    return sd > 0.0 ? Vec3(v + sd * Vec3(noise_.next(), noise_.next(), noise_.next())) : v;
+    return sd > 0.0 ? Vec3(v + sd * Vec3(noise.next(), noise.next(), noise.next())) : v;
   };
   out.p_WB = noisy3(q_.p_WB, n.base_position_m);
   out.R_WB =
@@ -301,18 +271,15 @@ void Plant::sense(signals::SensorReadings& out) {
   out.s = q_.s;
   out.s_dot = nu_.tail(model_.dofs());
   for (int i = 0; i < model_.dofs(); ++i) {
-    if (n.joint_position_rad > 0.0) out.s[i] += n.joint_position_rad * noise_.next();
-    if (n.joint_velocity_radps > 0.0) out.s_dot[i] += n.joint_velocity_radps * noise_.next();
+    if (n.joint_position_rad > 0.0) out.s[i] += n.joint_position_rad * noise.next();
+    if (n.joint_velocity_radps > 0.0) out.s_dot[i] += n.joint_velocity_radps * noise.next();
   }
-  for (int foot = 0; foot < 2; ++foot) {
-    out.wrench_feet_W[foot] = footWrench(foot_frame_[foot]);
-    if (n.contact_force_N > 0.0 && out.wrench_feet_W[foot].squaredNorm() > 0.0)
-      for (int i = 0; i < 6; ++i) out.wrench_feet_W[foot][i] += n.contact_force_N * noise_.next();
-  }
+  for (int foot = 0; foot < 2; ++foot) out.wrench_feet_W[foot] = noisyFootWrench(foot, noise);
   turbines_.measureThrust(out.thrust_N);
   if (n.thrust_N > 0.0)
     for (int k = 0; k < out.thrust_N.size(); ++k)
-      out.thrust_N[k] = std::max(0.0, out.thrust_N[k] + n.thrust_N * noise_.next());
+      out.thrust_N[k] = std::max(0.0, out.thrust_N[k] + n.thrust_N * noise.next());
+  if (!with_rpm) return;  // the RPM sensors' noise stream belongs to the detector's readings
   turbines_.trueThrust(T_);
   rpm_.read(T_, out.rpm);
 }

@@ -13,7 +13,7 @@
 
 namespace jetsim::control {
 
-/// The sole's wrench rows live in signals (the plant's balancing servo uses them too).
+/// The sole's wrench rows live in signals (the balancing joint servo uses them too).
 using signals::ContactWrenchConstraints;
 using signals::ContactWrenchSettings;
 

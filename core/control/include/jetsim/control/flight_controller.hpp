@@ -119,7 +119,7 @@ struct ContactPhaseSettings {
   double takeoff_epsilon_step = 0.05;      ///< ε_to increment per step while taking off
   double takeoff_force_threshold_N = 2.5;  ///< take-off drives f̂_z down while both exceed this
   double contact_rate_deadzone = 1e-5;     ///< |ḟ_c,i*| below this is not integrated
-  /// f̂_c each step: true = the measured feet wrenches (this project's default: the plant's joint servo tracks
+  /// f̂_c each step: true = the measured feet wrenches (this project's default: the joint servo tracks
   /// the planned wrench only weakly, so an integrated f̂_c drifts away from the real ground force;
   /// docs/decisions/006-contact-qp-departures.md); false = the spec's integral of ḟ_c*, reset from the measured
   /// vertical forces when contact begins.
@@ -184,8 +184,8 @@ struct SettleSettings {
   double settle_cop_ratio_lo = 0.3;         ///< [-] ratio_lo
   double settle_cop_ratio_hi = 0.6;         ///< [-] ratio_hi (> ratio_lo)
   bool settle_shared_holds_posture = true;  ///< every joint held (ṡ = 0): only the thrusts share the load
-  /// Settling after a landing, the command asks the plant's joint servo to let its velocity-error integral leak
-  /// (ActuatorCommand::joint_integral_leak, time constant in sim::JointServoSettings): with both feet down the
+  /// Settling after a landing, the command asks the joint servo to let its velocity-error integral leak
+  /// (ActuatorCommand::joint_integral_leak, time constant in control::JointServoSettings): with both feet down the
   /// legs close a kinematic chain, and the integral of errors the stance cannot undo rocked landed robots heel
   /// to toe until they fell (docs/decisions/011-servo-integral-leak.md). false: the integral is kept.
   bool settle_joint_integral_leak = true;

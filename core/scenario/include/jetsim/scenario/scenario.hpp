@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "jetsim/common/spatial.hpp"
+#include "jetsim/control/joint_servo.hpp"
 #include "jetsim/control/flight_controller.hpp"
 #include "jetsim/control/reference_generator.hpp"
 #include "jetsim/fault/rpm_fault_detector.hpp"
@@ -97,6 +98,7 @@ struct Scenario {
   std::vector<signals::FaultEvent> faults;  ///< sorted by time (stable)
   Rates rates;
   sim::PlantSettings plant;                          ///< world, turbine, noise, seed (control-rate-consistent)
+  control::JointServoSettings joint_servo;           ///< world.servo_*: the controller's joint servo
   fault::DetectorSettings detector = scenarioDetectorDefaults();  ///< Ts = 1 / control_hz
   std::string detector_model = "auto";        ///< detector.model: auto (the turbine model), ideal, engine
   std::string engine_rate_envelope = "auto";  ///< controller.engine_rate_envelope: auto (with engine turbines), on, off

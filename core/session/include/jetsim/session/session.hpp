@@ -29,6 +29,7 @@
 #include "jetsim/fault/rpm_fault_detector.hpp"
 #include "jetsim/model/robot_model.hpp"
 #include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/joint_servo_loop.hpp"
 #include "jetsim/sim/plant.hpp"
 #include "jetsim/telemetry/frame.hpp"
 #include "jetsim/telemetry/metrics.hpp"
@@ -127,6 +128,7 @@ class Session {
   const scenario::Scenario& scenario() const { return scenario_; }
   const model::RobotModel& robot() const { return *model_; }
   sim::Plant& plant() { return *plant_; }
+  JointServoLoop& jointServoLoop() { return *servo_loop_; }
   const control::FlightController& controller() const { return *controller_; }
   /// The actuator command the last tick handed to the plant.
   const signals::ActuatorCommand& command() const { return command_; }
@@ -160,6 +162,7 @@ class Session {
   std::unique_ptr<model::RobotModel> model_;        // what the controller, detector and references know
   std::unique_ptr<model::RobotModel> plant_model_;  // the plant's, when plant.* perturbs it (else model_)
   std::unique_ptr<sim::Plant> plant_;
+  std::unique_ptr<JointServoLoop> servo_loop_;  // the joint servo between control steps, from readings
   std::unique_ptr<fault::RpmFaultDetector> detector_;
   std::unique_ptr<control::FlightController> controller_;
   std::unique_ptr<control::ReferenceGenerator> reference_generator_;

@@ -1,5 +1,5 @@
 // Contact wrench rows of a flat sole (controller-spec §4.10, §4.11), shared by the controller's contact
-// QP and the plant's balancing joint servo (both pick feet wrenches that must respect them).
+// QP and the balancing joint servo (both pick feet wrenches that must respect them).
 //
 // Contact wrench constraints. A foot's wrench w_S = (f, τ) in its sole frame S, the torque about the sole
 // origin, must satisfy

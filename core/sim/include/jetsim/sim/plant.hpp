@@ -1,16 +1,15 @@
 // The plant: what the controller flies and what users break (architecture.md "One control step").
 // A Bullet multibody robot (bullet_robot.hpp) with ground contact, one turbine model per jet
-// (turbine.hpp, controller-spec §2.1/§2.3), the joint velocity servo (joint_servo.hpp, §4.10), RPM and
+// (turbine.hpp, controller-spec §2.1/§2.3), joint drives that apply the controller's joint torques, RPM and
 // state sensors with optional seeded noise (rpm_sensor.hpp, §2.4, §3.1) and fault injection
 // (fault_injector.hpp). The plant never reads scenario files: faults arrive as signals::FaultEvent values.
 //
 // One physics step (dt, default 1 ms) starting at t_k = k·dt:
 //   1. faults due at t_k are applied;
 //   2. every turbine integrates its held thrust-rate command over dt (fault overlays inside);
-//   3. every servo period (10 ms in the air, 1 ms while a body touches the ground; the first step after
-//      reset always updates) the joint servo computes torques from the state at t_k, the
-//      held joint velocity setpoint, the jet forces and the contact wrenches of the last step (the
-//      robot's force/torque sensing); torques are held in between;
+//   3. the joint drives hold the last torque the controller's joint servo sent (applyJointTorque, clamped to
+//      the drives' limit; control/joint_servo.hpp computes it from readings only: architecture.md "Joint
+//      control");
 //   4. each jet's force T_k a_k acts at its frame origin (a_k = R_WJ · axis, spec §1.3);
 //   5. Bullet advances the multibody one step (semi-implicit Euler);
 //   6. in the air, the momentum projection (below) corrects the base twist and pose of that step.
@@ -35,14 +34,16 @@
 // Bullet's RK4 option is refused with the projection on (it assumes the leapfrog half-step velocities).
 //
 // Integration start (leapfrog): Bullet's semi-implicit Euler is the leapfrog scheme when its velocities
-// are read as half-step values. reset() therefore stores ν0 − ½·ν̇0·dt (ν̇0 from Bullet's forward dynamics
-// with the initial inputs), so positions are second-order accurate from the first step (a free fall
+// are read as half-step values. startIntegration() (called by the first step() if nobody did) therefore stores
+// ν0 − ½·ν̇0·dt (ν̇0 from Bullet's forward dynamics with the initial inputs: thrusts and the joint torques
+// applied since reset), so positions are second-order accurate from the first step (a free fall
 // follows ½gt² to round-off instead of being off by g·t·dt/2). Reported velocities are the half-step ones.
 //
 // Ground truth (true thrusts, active faults, exact state) is kept apart from readings; readings come
 // only from sense().
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -55,7 +56,6 @@
 #include "jetsim/signals/sensor_readings.hpp"
 #include "jetsim/sim/bullet_robot.hpp"
 #include "jetsim/sim/fault_injector.hpp"
-#include "jetsim/sim/joint_servo.hpp"
 #include "jetsim/sim/rpm_sensor.hpp"
 #include "jetsim/sim/turbine.hpp"
 
@@ -91,10 +91,16 @@ struct PlantPerturbation {
 /// The robot model the plant flies: `model` with the perturbation's mass, CoM, inertia and nozzle terms.
 model::RobotModel perturbedModel(const model::RobotModel& model, const PlantPerturbation& perturbation);
 
+/// The joint drives: they apply the commanded torque within their limit (the spec's τ_max, §4.10).
+struct JointDriveSettings {
+  double torque_limit_Nm = 50.0;  // [N m]
+  void validate() const;
+};
+
 struct PlantSettings {
   BulletWorldSettings world;  // dt, gravity, ground, joint limits, damping
   TurbineSettings turbine;    // ideal | engine
-  JointServoSettings servo;
+  JointDriveSettings drive;
   RpmSensorSettings rpm;  // map, quantization, RPM noise (its seed is derived from `seed`)
   SensorNoiseSettings noise;
   Vec3 gyro_bias_radps = Vec3::Zero();  ///< [rad/s] added to the base angular-velocity reading
@@ -103,7 +109,7 @@ struct PlantSettings {
   bool leapfrog_start = true;
   bool momentum_projection = true;  // Newton-Euler momentum update in the air (see the header comment)
   std::string left_foot_frame = "l_sole", right_foot_frame = "r_sole";  // frames of the feet wrenches
-  void validate() const;  // sub-settings, and servo period a whole multiple of dt
+  void validate() const;  // sub-settings
 };
 
 class Plant {
@@ -111,11 +117,17 @@ class Plant {
   Plant(const model::RobotModel& model, const PlantSettings& settings);
   ~Plant();
 
-  /// Puts the robot at (q, ν) with thrusts T0, healthy jets, zero commands, time 0, noise re-seeded.
+  /// Puts the robot at (q, ν) with thrusts T0, healthy jets, zero commands and torques, time 0, noise re-seeded.
   void reset(const Configuration& q, const Velocity& nu, const Eigen::VectorXd& T0_N);
+  /// The leapfrog start (header comment) with the inputs applied since reset; once, before the first step (which
+  /// calls it if nobody did).
+  void startIntegration();
 
-  /// Commands held until the next call: thrust rates (before fault injection) and joint velocities.
+  /// The thrust-rate commands (before fault injection), held until the next call. The command's joint part is the
+  /// joint servo's (control/joint_servo.hpp), which sends torques through applyJointTorque.
   void apply(const signals::ActuatorCommand& command);
+  /// Joint torques (RobotModel::joints order) held by the drives until the next call, clamped to their limit.
+  void applyJointTorque(const Eigen::VectorXd& tau);
   void schedule(const signals::FaultEvent& event) { injector_.schedule(event); }
   void applyNow(const signals::FaultEvent& event) { injector_.applyNow(event); }
 
@@ -126,6 +138,11 @@ class Plant {
 
   /// Readings at the current time (noisy if configured). Allocation-free when `out` is sized.
   void sense(signals::SensorReadings& out);
+  /// The same sensors sampled for the joint servo, between control steps: noise from a stream of their own (the
+  /// controller's readings stay those of sense()), and no RPM (out.rpm is left as it was).
+  void senseForServo(signals::SensorReadings& out);
+  /// Only the feet's force/torque sensors, from the servo's stream (the servo's contact check at every step).
+  void senseFeetForServo(std::array<Vec6, 2>& wrench_W);
   /// Ground truth of the jets at the current time.
   const signals::PlantTruth& truth();
   /// Exact state (half-step velocity, see the header comment).
@@ -137,18 +154,18 @@ class Plant {
   const model::RobotModel& model() const { return model_; }
   BulletRobot& bullet() { return robot_; }
   const FaultInjector& faults() const { return injector_; }
-  const Eigen::VectorXd& jointTorques() const { return servo_.torque(); }
-  const JointServo& servo() const { return servo_; }
+  /// The torques the drives apply (the last command, clamped).
+  const Eigen::VectorXd& jointTorques() const { return tau_; }
   /// A body other than the two feet (the bodies of the foot frames) touching the ground after the last
   /// step, or −1.
   int nonFootGroundContact() const;
 
  private:
   void applyJetForces();
-  void updateServo();
+  void sense(signals::SensorReadings& out, GaussianNoise& noise, bool with_rpm);
+  Vec6 noisyFootWrench(int foot, GaussianNoise& noise) const;
   bool touchingGround() const;      // any collider has contact points after the last step
   bool isFootBody(int body) const;  // the body of a foot frame
-  bool servoDue() const;            // whether step k_ updates the servo (see the header comment)
   void beginMomentumStep();         // records q_n and the external wrench about O of the coming step
   void projectMomentum();           // after the step: the base correction of the header comment
   Vec6 footWrench(int frame) const;
@@ -157,24 +174,17 @@ class Plant {
   PlantSettings settings_;
   BulletRobot robot_;
   dynamics::FloatingBaseDynamics dyn_;
-  JointServo servo_;
   TurbineBank turbines_;
   RpmSensor rpm_;
   FaultInjector injector_;
   GaussianNoise noise_;
+  GaussianNoise servo_noise_;  // the servo's samples (senseForServo)
   long k_ = 0;
-  int servo_ratio_ = 10;         // physics steps per servo update in the air
-  int servo_contact_ratio_ = 1;  // ... while a body touches the ground
-  long k_servo_ = -1;            // step of the last servo update (-1: none since reset)
+  bool start_pending_ = true;  // startIntegration not yet run since reset
   int foot_frame_[2] = {-1, -1};
   Configuration q_;
   Velocity nu_, nu_dot_;
-  Eigen::VectorXd s_dot_ref_, T_;
-  bool integral_leak_ = false;           // the last command's joint_integral_leak
-  bool contact_wrench_planned_ = false;  // ... its planned feet wrenches
-  bool joint_balancing_ = false;         // ... and whether the servo may balance
-  Eigen::Matrix<double, 12, 1> contact_wrench_W_ = Eigen::Matrix<double, 12, 1>::Zero();
-  ServoFeet feet_;  // the feet touching the ground at the last servo update
+  Eigen::VectorXd tau_, T_;
   std::vector<Vec3> jet_force_W_;
   std::vector<Vec3> jet_point_W_;  // jet frame origins where jet_force_W_ act (world)
   // momentum projection
@@ -183,8 +193,6 @@ class Plant {
   Vec6 wrench_O_ = Vec6::Zero();  // (force, moment about O) of the step being taken
   Vec6 h_O_ = Vec6::Zero();       // momentum about O at the last half step
   bool have_h_ = false;
-  Eigen::VectorXd Q_ext_;  // generalized external force seen by the servo (jets + measured contacts)
-  dynamics::Jacobian J_;
   std::vector<int> contact_bodies_;
   signals::PlantTruth truth_;
 };

@@ -1,4 +1,4 @@
-// The plant's joint servo: the velocity-error integral leaks with its time constant when the command asks for
+// The joint servo: the velocity-error integral leaks with its time constant when the command asks for
 // it and a body touches the ground, and is kept otherwise (joint_servo.hpp, step 1).
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 
 #include "jetsim/common/error.hpp"
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
-#include "jetsim/sim/joint_servo.hpp"
+#include "jetsim/control/joint_servo.hpp"
 #include "test_support.hpp"
 
 using namespace jetsim;
@@ -15,14 +15,14 @@ namespace {
 
 /// The integral after one step with joint velocity error `error` on every joint, then `steps` steps without
 /// error, every step `Ts` long and `in_contact`, `leak` as given.
-Eigen::VectorXd integralAfter(const sim::JointServoSettings& settings, double error, int steps, bool in_contact,
+Eigen::VectorXd integralAfter(const control::JointServoSettings& settings, double error, int steps, bool in_contact,
                               bool leak, double Ts) {
   const model::RobotModel& m = test::defaultRobot();
   dynamics::FloatingBaseDynamics dyn(m);
   Configuration q = Configuration::zero(m.dofs());
   q.s = test::initialPosture(m);
   dyn.setConfiguration(q);
-  sim::JointServo servo(m, settings);
+  control::JointServo servo(m, settings);
   const Eigen::VectorXd s_dot_ref = Eigen::VectorXd::Zero(m.dofs());
   const Eigen::VectorXd Q_ext = Eigen::VectorXd::Zero(m.nv());
   Velocity nu = Velocity::Zero(m.nv());
@@ -36,7 +36,7 @@ Eigen::VectorXd integralAfter(const sim::JointServoSettings& settings, double er
 }  // namespace
 
 TEST(JointServo, IntegralLeaksOnTheGroundWhenAsked) {
-  const sim::JointServoSettings settings;  // τ_leak = 2 s
+  const control::JointServoSettings settings;  // τ_leak = 2 s
   ASSERT_GT(settings.integral_leak_contact_s, 0.0);
   const double Ts = 0.001, error = 0.1;
   const int steps = 1000;  // 1 s
@@ -52,12 +52,12 @@ TEST(JointServo, IntegralLeaksOnTheGroundWhenAsked) {
   }
   EXPECT_NEAR(ground[0] / air[0], std::exp(-1.0 / settings.integral_leak_contact_s), 1e-3);  // ≈ e^(−t/τ)
 
-  sim::JointServoSettings no_leak = settings;
+  control::JointServoSettings no_leak = settings;
   no_leak.integral_leak_contact_s = 0.0;
   const Eigen::VectorXd kept_all = integralAfter(no_leak, error, steps, true, true, Ts);
   EXPECT_DOUBLE_EQ(kept_all[0], Ts * error);
 
-  sim::JointServoSettings bad = settings;
+  control::JointServoSettings bad = settings;
   bad.integral_leak_contact_s = -1.0;
   EXPECT_THROW(bad.validate(), InputError);
 }

@@ -1,10 +1,11 @@
-#include "jetsim/sim/joint_servo.hpp"
+#include "jetsim/control/joint_servo.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "jetsim/common/error.hpp"
 
-namespace jetsim::sim {
+namespace jetsim::control {
 
 void JointServoSettings::validate() const {
   auto positive = [](double v, const char* name) {
@@ -24,16 +25,47 @@ void JointServoSettings::validate() const {
     throwInputError("joint_servo", "torque_weight and regularization must be >= 0");
   positive(balancing_feet_weight, "balancing_feet_weight");
   positive(balancing_wrench_weight, "balancing_wrench_weight");
+  if (!(contact_load_N >= 0.0)) throwInputError("joint_servo", "contact_load_N must be >= 0");
   if (balancing && !(torque_weight + regularization > 0.0))
     throwInputError("joint_servo", "balancing needs torque_weight + regularization > 0 (a strictly convex QP)");
   contact.validate();
 }
 
+std::pair<int, int> JointServoSettings::stepsPerPeriod(double dt) const {
+  int steps[2] = {0, 0};
+  const std::pair<const char*, double> periods[] = {{"period_s", period_s}, {"contact_period_s", contact_period_s}};
+  for (int i = 0; i < 2; ++i) {
+    const auto& [name, period] = periods[i];
+    const double ratio = period / dt;
+    if (std::abs(ratio - std::round(ratio)) > 1e-9 || std::round(ratio) < 1)
+      throwInputError("joint_servo", std::string(name) + " (" + std::to_string(period) +
+                                         " s) must be a whole multiple of the physics step dt (" + std::to_string(dt) +
+                                         " s)");
+    steps[i] = static_cast<int>(std::lround(ratio));
+  }
+  return {steps[0], steps[1]};
+}
+
 // The factorizations are sized in the initializer list, not assigned: Eigen's LLT(size) leaves its info member
 // unset, and move-assigning such an LLT reads it (undefined behaviour; an invalid enum load under UBSan).
-JointServo::JointServo(const model::RobotModel& model, const JointServoSettings& settings)
-    : settings_(settings), n_(model.dofs()), nv_(model.nv()), llt_H_(n_), rows_(settings.contact), llt_M_(nv_) {
+JointServo::JointServo(const model::RobotModel& model, const JointServoSettings& settings, double gravity)
+    : settings_(settings),
+      model_(model),
+      n_(model.dofs()),
+      nv_(model.nv()),
+      dyn_(model, gravity),
+      llt_H_(n_),
+      rows_(settings.contact),
+      llt_M_(nv_) {
   settings_.validate();
+  const std::string* names[2] = {&settings_.left_foot_frame, &settings_.right_foot_frame};
+  for (int i = 0; i < 2; ++i)
+    if (auto f = model.frameIndex(*names[i])) foot_frame_[i] = *f;
+  q_ = Configuration::zero(n_);
+  nu_ = Velocity::Zero(nv_);
+  Q_ext_ = Eigen::VectorXd::Zero(nv_);
+  J_ = dynamics::Jacobian::Zero(6, nv_);
+  for (auto& J : feet_.J) J = dynamics::Jacobian::Zero(6, nv_);
   E_v_ = Eigen::VectorXd::Zero(n_);
   e_v_prev_ = Eigen::VectorXd::Zero(n_);
   s_ddot_ref_ = Eigen::VectorXd::Zero(n_);
@@ -56,11 +88,54 @@ JointServo::JointServo(const model::RobotModel& model, const JointServoSettings&
 
 void JointServo::reset() {
   first_ = true;
+  in_contact_ = false;
   balanced_ = false;
   solver_.clearWarmStart();
   E_v_.setZero();
   e_v_prev_.setZero();
   tau_cmd_.setZero();
+}
+
+const Eigen::VectorXd& JointServo::updateFromReadings(const signals::SensorReadings& r,
+                                                      const signals::ActuatorCommand& command, double Ts) {
+  q_.p_WB = r.p_WB;
+  q_.R_WB = r.R_WB;
+  q_.s = r.s;
+  nu_.segment<3>(0) = r.v_WB;
+  nu_.segment<3>(3) = r.omega_WB;
+  nu_.tail(n_) = r.s_dot;
+  dyn_.setConfiguration(q_);
+  // the jets as the thrust sensors and the model see them (no true forces: architecture.md "Joint control")
+  Q_ext_.setZero();
+  for (std::size_t k = 0; k < model_.jets.size(); ++k) {
+    const model::Jet& jet = model_.jets[k];
+    const double T = r.thrust_N[static_cast<Eigen::Index>(k)];
+    if (!std::isfinite(T)) continue;  // a missing reading pushes nothing
+    dyn_.frameJacobian(jet.frame, J_);
+    const Vec3 f_W = T * (dyn_.framePose(jet.frame).R * jet.axis_F);
+    Q_ext_.noalias() += J_.topRows<3>().transpose() * f_W;
+  }
+  // the feet whose force sensors read a load (left first); other bodies touching the ground have no sensor
+  feet_.count = 0;
+  for (int i = 0; i < 2; ++i) {
+    if (foot_frame_[i] < 0 || !(r.wrench_feet_W[static_cast<std::size_t>(i)][2] > settings_.contact_load_N)) continue;
+    const auto k = static_cast<std::size_t>(feet_.count++);
+    dyn_.frameJacobian(foot_frame_[i], feet_.J[k]);
+    const SE3 X_WS = dyn_.framePose(foot_frame_[i]);
+    feet_.R_WS[k] = X_WS.R;
+    feet_.p_WS[k] = X_WS.p;
+    feet_.wrench_measured[k] = r.wrench_feet_W[static_cast<std::size_t>(i)];
+    feet_.wrench_reference[k] = command.contact_wrench_planned
+                                    ? Vec6(command.contact_wrench_W.segment<6>(6 * i))
+                                    : feet_.wrench_measured[k];
+  }
+  in_contact_ = feet_.count > 0;
+  feet_.split_planned = command.joint_feet_split_planned && command.contact_wrench_planned;
+  const bool balance = command.joint_balancing;
+  if (feet_.count == 2 && balance && settings_.balancing)  // J̇ν: only the balancing QP reads it
+    for (std::size_t k = 0; k < 2; ++k) feet_.bias_acceleration[k] = dyn_.frameBiasAcceleration(foot_frame_[k], nu_);
+  return update(dyn_, nu_, command.joint_velocity, Q_ext_, Ts, in_contact_, command.joint_integral_leak, &feet_,
+                balance);
 }
 
 const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, const Velocity& nu,
@@ -81,9 +156,26 @@ const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, c
   const bool with_feet = feet != nullptr && feet->count > 0;
   balanced_ = with_feet && feet->count == 2 && balance && settings_.balancing && solveBalancing(M, *feet);
   if (!balanced_) {
-    if (with_feet)
-      for (std::size_t i = 0; i < static_cast<std::size_t>(feet->count); ++i)
-        b_.noalias() += feet->J[i].transpose() * feet->wrench_measured[i];
+    if (with_feet) {
+      if (feet->count == 2 && feet->split_planned) {  // the measured net wrench, split as planned (header)
+        const Vec3 r = feet->p_WS[1] - feet->p_WS[0];  // left → right sole origin
+        auto atLeft = [&](const Vec6& w_L, const Vec6& w_R) {
+          Vec6 W = w_L + w_R;
+          W.tail<3>() += r.cross(w_R.head<3>());
+          return W;
+        };
+        const Vec6 d = 0.5 * (atLeft(feet->wrench_measured[0], feet->wrench_measured[1]) -
+                              atLeft(feet->wrench_reference[0], feet->wrench_reference[1]));
+        Vec6 d_R = d;  // the same half, about the right sole origin
+        d_R.tail<3>() -= r.cross(d.head<3>());
+        Vec6 w_L = feet->wrench_reference[0] + d, w_R = feet->wrench_reference[1] + d_R;
+        b_.noalias() += feet->J[0].transpose() * w_L;
+        b_.noalias() += feet->J[1].transpose() * w_R;
+      } else {
+        for (std::size_t i = 0; i < static_cast<std::size_t>(feet->count); ++i)
+          b_.noalias() += feet->J[i].transpose() * feet->wrench_measured[i];
+      }
+    }
     closedFormTorque(M);
   }
   const double tau_max = settings_.torque_limit_Nm;
@@ -175,4 +267,4 @@ bool JointServo::solveBalancing(const Eigen::MatrixXd& M, const ServoFeet& feet)
   return true;
 }
 
-}  // namespace jetsim::sim
+}  // namespace jetsim::control

@@ -1,7 +1,10 @@
-// Low-level joint velocity servo of the plant (controller-spec §4.10, flight version).
+// Joint velocity servo of the controller (controller-spec §4.10, flight version; architecture.md "Joint control").
 //
-// The flight controller commands joint velocities ṡ*; the robot's joints are torque driven. Every servo
-// period (in the air 10 ms, as in the spec; 1 ms while a body touches the ground) this servo
+// The flight controller commands joint velocities ṡ*; the robot's joints are torque driven (the plant's joint
+// drives apply the torque this servo sends, sim/plant.hpp). The servo works from the readings alone: the estimated
+// base state, the joint encoders, the measured thrusts along the model's jet axes and the measured feet wrenches
+// (updateFromReadings). Every servo period (in the air 10 ms, as in the spec; 1 ms while a foot carries more than
+// `contact_load_N`) this servo
 //   1. integrates the velocity error with forward Euler, E_v ← clamp(E_v + Ts·(ṡ − ṡ*)_(previous), ±50°);
 //      when asked (ActuatorCommand::joint_integral_leak) and a body touches the ground, the integral then
 //      leaks, E_v ← (1 − Ts/τ_leak) E_v;
@@ -10,6 +13,9 @@
 //        s̈(τ) = Sᵀ M⁻¹ (Q_ext − h + S τ),   min ½‖s̈(τ) − s̈*‖² + ½ w_τ ‖τ‖²,
 //      with Q_ext the generalized external force (jets, and the ground through the measured contact
 //      wrenches: on the ground the weight is carried by the feet and the joints must hold it),
+//      (with both feet down and ActuatorCommand::joint_feet_split_planned, the measured net wrench split between
+//      the feet as planned: fed back as measured, the split, the legs' internal force, is a neutral mode that the
+//      readings' noise drove to 30-55 N in every take-off; docs/decisions/023-joint-control-from-readings.md),
 //      i.e. the spec's torque QP, solved in closed form and then clamped to ±τ_max (the bound is rarely
 //      active in flight: joint loads are a few N·m against the 50 N·m limit). With the mass matrix in
 //      blocks M = [[M_bb, M_bs], [M_sb, M_ss]] and the joint-space inertia Λ = M_ss − M_sb M_bb⁻¹ M_bs
@@ -37,11 +43,16 @@
 #include <Eigen/Cholesky>
 #include <array>
 
+#include <string>
+#include <utility>
+
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "jetsim/qp/active_set_solver.hpp"
+#include "jetsim/signals/actuator_command.hpp"
 #include "jetsim/signals/contact_wrench.hpp"
+#include "jetsim/signals/sensor_readings.hpp"
 
-namespace jetsim::sim {
+namespace jetsim::control {
 
 struct JointServoSettings {
   double k_p = 31.6227766;  // [1/s]   velocity gain, 2·√250
@@ -75,7 +86,15 @@ struct JointServoSettings {
   // joints barely move, and a landed robot rocked heel to toe until it fell (docs/decisions/012-balancing-servo.md).
   double balancing_wrench_weight = 1e-4;
   signals::ContactWrenchSettings contact;  // the rows of each sole (the session copies the controller's)
+  // [N] a foot whose measured normal force exceeds this is in contact: it selects the contact period, k_i_contact,
+  // the leak and the feet of step 3. 0: any load (a lift-off then stays at the contact rate until the last touch,
+  // docs/decisions/023-joint-control-from-readings.md).
+  double contact_load_N = 0.0;
+  std::string left_foot_frame = "l_sole", right_foot_frame = "r_sole";  // the frames of the feet wrenches
   void validate() const;                   // throws InputError naming the field
+  /// Both periods whole multiples of the physics step `dt` [s] (InputError naming the period otherwise); returns
+  /// the physics steps per period (in the air, in contact).
+  std::pair<int, int> stepsPerPeriod(double dt) const;
 };
 
 /// The feet a servo update sees: for each foot touching the ground (count of them, left first), its sole
@@ -85,16 +104,27 @@ struct ServoFeet {
   int count = 0;
   std::array<dynamics::Jacobian, 2> J;
   std::array<Mat3, 2> R_WS{Mat3::Identity(), Mat3::Identity()};
+  std::array<Vec3, 2> p_WS{Vec3::Zero(), Vec3::Zero()};  ///< sole origins, world
   std::array<Vec6, 2> bias_acceleration{Vec6::Zero(), Vec6::Zero()};
   std::array<Vec6, 2> wrench_measured{Vec6::Zero(), Vec6::Zero()};
   std::array<Vec6, 2> wrench_reference{Vec6::Zero(), Vec6::Zero()};
+  bool split_planned = false;  ///< closed form with both feet: the measured net wrench, split as wrench_reference
 };
 
 class JointServo {
  public:
-  JointServo(const model::RobotModel& model, const JointServoSettings& settings);
+  /// `model` is the controller's (nominal) model, `gravity` [m/s²] its gravity; both must outlive the servo.
+  JointServo(const model::RobotModel& model, const JointServoSettings& settings, double gravity = 9.81);
 
   void reset();
+  /// One servo update from the readings (architecture.md "Joint control"): the configuration and velocity are the
+  /// readings' estimate, Q_ext = Σ_k J_kᵀ T_k a_k with the measured thrusts along the model's jet axes, and each foot
+  /// whose measured normal force exceeds contact_load_N brings its measured wrench (and the command's planned one).
+  /// `Ts` [s] since the previous update. Allocation-free.
+  const Eigen::VectorXd& updateFromReadings(const signals::SensorReadings& readings,
+                                            const signals::ActuatorCommand& command, double Ts);
+  /// Whether the last readings had a foot in contact (the session then runs the servo at contact_period_s).
+  bool inContact() const { return in_contact_; }
   /// One servo update, `Ts` [s] after the previous one (the integral and the rate limit use it). `dyn`
   /// must hold the current configuration (setConfiguration called); `nu` is the current velocity; `Q_ext`
   /// the generalized external force (nv), e.g. Σ J_kᵀ f_k of the jets and the measured contact wrenches;
@@ -116,7 +146,17 @@ class JointServo {
 
  private:
   JointServoSettings settings_;
+  const model::RobotModel& model_;
   int n_ = 0, nv_ = 0;
+  // updateFromReadings: the model's dynamics at the estimated state, and what it hands to update()
+  dynamics::FloatingBaseDynamics dyn_;
+  Configuration q_;
+  Velocity nu_;
+  Eigen::VectorXd Q_ext_;
+  dynamics::Jacobian J_;
+  ServoFeet feet_;
+  int foot_frame_[2] = {-1, -1};
+  bool in_contact_ = false;
   bool first_ = true;
   Eigen::VectorXd E_v_, e_v_prev_, s_ddot_ref_, b_, tau_, tau_cmd_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> Mbb_inv_Mbs_;
@@ -137,4 +177,4 @@ class JointServo {
   long balancing_failures_ = 0;
 };
 
-}  // namespace jetsim::sim
+}  // namespace jetsim::control
