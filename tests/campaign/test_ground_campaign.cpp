@@ -223,6 +223,7 @@ struct FailureLandings {
   int met_arm = 0, standing_at_end_arm = 0;    // the same for the 20 arm-jet runs
   int met_back = 0, standing_at_end_back = 0;  // and for the 20 back-jet runs
   int runs = 0;
+  int landed_arm = 0;  ///< arm-jet runs `landed` (summary.json ground.landed: soles take the weight, jets idle)
 };
 
 /// land-after-failure-<jet>.json over the four jets and `seeds` consecutive seeds from `first_seed` with
@@ -244,6 +245,7 @@ FailureLandings failureLandings(const std::string& override, const char* tag, in
       if (std::string(jet).find("arm") != std::string::npos) {
         result.met_arm += landing.met;
         result.standing_at_end_arm += landing.standing_at_end;
+        result.landed_arm += s.summary().ground.landed;
       } else {
         result.met_back += landing.met;
         result.standing_at_end_back += landing.standing_at_end;
@@ -271,7 +273,9 @@ FailureLandings failureLandings(const std::string& override, const char* tag, in
 // landings meet the criteria and that 80 % stand at the end, each checked by the lower 95 % Wilson bound over the
 // 40 runs. Counter-case: with the healthy landing's uniform settle (settle_share_after_fault=false) on seeds
 // 1001-1003, the upper Wilson bound of its rate must lie below the shared settle's lower bound
-// (docs/decisions/013-shared-settle.md).
+// (docs/decisions/013-shared-settle.md). After an arm-jet loss the landing also hands the weight to the soles
+// (summary.json ground.landed): 75 % of the 20 arm-jet runs promised (tuning seeds 1-10: 30 of 30 arm-jet
+// landings, docs/decisions/024-landing-hands-the-weight-to-the-soles.md).
 TEST(LandingAfterFailure, FourJetsTestSeeds) {
   constexpr int kFirstTestSeed = 1001;
   const FailureLandings shared = failureLandings("", "land-after-failure", kFirstTestSeed, 10);
@@ -280,6 +284,9 @@ TEST(LandingAfterFailure, FourJetsTestSeeds) {
   const campaign::Rate met = campaign::wilson(shared.met, shared.runs);
   const campaign::Rate standing = campaign::wilson(shared.standing_at_end, shared.runs);
   const campaign::Rate met_uniform = campaign::wilson(uniform.met, uniform.runs);
+  const campaign::Rate landed_arm = campaign::wilson(shared.landed_arm, shared.runs / 2);
+  std::printf("arm-jet runs landed (soles carry the weight, jets idle) %ld/%ld [%.3f, %.3f]\n", landed_arm.k,
+              landed_arm.n, landed_arm.lo, landed_arm.hi);
   std::printf("met %ld/%ld [%.3f, %.3f], standing %ld/%ld [%.3f, %.3f], uniform settle met %ld/%ld [%.3f, %.3f]\n",
               met.k, met.n, met.lo, met.hi, standing.k, standing.n, standing.lo, standing.hi, met_uniform.k,
               met_uniform.n, met_uniform.lo, met_uniform.hi);
@@ -289,4 +296,5 @@ TEST(LandingAfterFailure, FourJetsTestSeeds) {
   EXPECT_GE(met.lo, 0.80);
   EXPECT_GE(standing.lo, 0.80);
   EXPECT_LT(met_uniform.hi, met.lo);
+  EXPECT_GE(landed_arm.lo, 0.75);
 }

@@ -199,8 +199,11 @@ void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) 
   }
   const double a = s.Ts / (s.Ts + kSharedSettleRatioTimeConstant_s);
   settle_ratio_ += a * (ratio - settle_ratio_);
-  settle_sigma_ =
-      std::clamp((s.settle.settle_cop_ratio_hi - settle_ratio_) / (s.settle.settle_cop_ratio_hi - s.settle.settle_cop_ratio_lo), 0.0, 1.0);
+  const bool one_sole = std::abs(com_sole_weights_[0] - com_sole_weights_[1]) > 1e-9;  // a back-jet loss's posture
+  const double lo = one_sole ? s.settle.settle_one_sole_cop_ratio_lo : s.settle.settle_cop_ratio_lo;
+  const double hi = one_sole ? s.settle.settle_one_sole_cop_ratio_hi : s.settle.settle_cop_ratio_hi;
+  settle_sigma_ = std::clamp((hi - settle_ratio_) / (hi - lo), 0.0, 1.0);
+  const double decay_rate = one_sole ? s.settle.settle_thrust_decay_rate : s.settle.settle_shared_decay_rate;
 
   // c: the mid-point of the soles' CoP-rectangle centres, also after a one-sole landing posture (a point under the
   // CoM asks the jets for no moment as the robot tips: docs/decisions/016-one-sole-landing-posture.md)
@@ -211,14 +214,17 @@ void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) 
   Eigen::VectorXd& g = P.g;
   const auto& A = dyn_.jetMap();
   const auto& Lambda = dyn_.jetMapDerivative();  // d(A T)/dt at fixed T = Λ ν
-  // x, y: the jets' moment about c → the weight's moment about c (the soles' load then acts at c, whatever
-  // its size): B Ṫ + Λ_B ν + k (B T − M_g) → 0
+  // x, y: the jets' moment about c → their share of the weight's moment about c (the soles' load then acts under
+  // the CoM; flight_controller.hpp SettleSettings): B Ṫ + Λ_B ν + k (B T − σ_J M_g) → 0
   const Vec3 r_G = dyn_.com() - c;
   jet_moment_c_ = A.bottomRows<3>();
   jet_moment_c_.noalias() += skew(r_G) * A.topRows<3>();
   jet_moment_c_rate_ = Lambda.bottomRows<3>();
   jet_moment_c_rate_.noalias() += skew(r_G) * Lambda.topRows<3>();
-  const Vec3 moment_error = jet_moment_c_ * T_ - r_G.cross(Vec3(0.0, 0.0, m_ * s.gravity));
+  const double jet_share = s.settle.settle_moment_follows_jet_share && !one_sole
+                               ? std::clamp(dyn_.jetMap().row(2).dot(T_) / (m_ * s.gravity), 0.0, 1.0)
+                               : 1.0;
+  const Vec3 moment_error = jet_moment_c_ * T_ - jet_share * r_G.cross(Vec3(0.0, 0.0, m_ * s.gravity));
   const auto B_xy = jet_moment_c_.topRows<2>();
   const auto L_s = jet_moment_c_rate_.block(0, 6, 2, nj_);
   const Eigen::Vector2d rest =
@@ -237,7 +243,7 @@ void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) 
   const auto e_z = A.row(2);
   H.block(off_T, off_T, K_, K_).noalias() += s.settle.weight_settle_decay * (e_z.transpose() * e_z);
   g.segment(off_T, K_).noalias() +=
-      (s.settle.weight_settle_decay * settle_sigma_ * s.settle.settle_thrust_decay_rate * e_z.dot(T_)) * e_z.transpose();
+      (s.settle.weight_settle_decay * settle_sigma_ * decay_rate * e_z.dot(T_)) * e_z.transpose();
 }
 
 void FlightController::solveContact() {

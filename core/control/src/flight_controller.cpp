@@ -142,8 +142,12 @@ void SettleSettings::validate() const {
   requireNonNegative(settle_cop_gain, "settle_cop_gain");
   requireNonNegative(weight_settle_decay, "weight_settle_decay");
   requireNonNegative(settle_cop_ratio_lo, "settle_cop_ratio_lo");
+  requireNonNegative(settle_shared_decay_rate, "settle_shared_decay_rate");
   if (!(settle_cop_ratio_hi > settle_cop_ratio_lo))
     throwInputError(kWhere, "settle_cop_ratio_hi must exceed settle_cop_ratio_lo");
+  requireNonNegative(settle_one_sole_cop_ratio_lo, "settle_one_sole_cop_ratio_lo");
+  if (!(settle_one_sole_cop_ratio_hi > settle_one_sole_cop_ratio_lo))
+    throwInputError(kWhere, "settle_one_sole_cop_ratio_hi must exceed settle_one_sole_cop_ratio_lo");
 }
 
 void LandingSettings::validate() const {

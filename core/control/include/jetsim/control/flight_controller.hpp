@@ -168,12 +168,13 @@ struct SettleSettings {
   /// Settling with a jet lost (a jet status ≠ 0 when the contact began): the three jets' hover posture leaves the CoM
   /// off the soles' centre, so a uniform throttle-down tips the robot over a sole edge
   /// (docs/decisions/013-shared-settle.md). Instead the jets carry the share of the weight the soles cannot balance:
-  ///  - jets' moment about c (the mid-point of the soles' CoP-rectangle centres; world x, y) → the weight's
-  ///    moment about c, so that the soles' load acts at c whatever its size:
-  ///    w_c·½‖P_xy (B Ṫ + Λ_B ν + k (B T − M_g))‖², B = A_ω + S(p_G − c) A_l, Λ_B = Λ_ω + S(p_G − c) Λ_l (the
-  ///    jets move with the arms), M_g = (p_G − c) × m g e_z; the yaw row keeps the jets' moment about the CoM
-  ///    decaying as in the healthy settle (weight_contact_jet_moment);
-  ///  - the jets' vertical force decays at σ·r: w_d·½(e_zᵀ A_l (Ṫ + σ r T))², σ = 1 while the worst loaded
+  ///  - jets' moment about c (the mid-point of the soles' CoP-rectangle centres; world x, y) → the jets' share of
+  ///    the weight's moment about c, so that the soles' load acts under the CoM:
+  ///    w_c·½‖P_xy (B Ṫ + Λ_B ν + k (B T − σ_J M_g))‖², B = A_ω + S(p_G − c) A_l, Λ_B = Λ_ω + S(p_G − c) Λ_l (the
+  ///    jets move with the arms), M_g = (p_G − c) × m g e_z, σ_J = clamp(e_zᵀ A_l T / m g, 0, 1) (1 without
+  ///    settle_moment_follows_jet_share: the soles' load then acts at c whatever its size); the yaw row keeps the
+  ///    jets' moment about the CoM decaying as in the healthy settle (weight_contact_jet_moment);
+  ///  - the jets' vertical force decays at σ·r_s: w_d·½(e_zᵀ A_l (Ṫ + σ r_s T))², σ = 1 while the worst loaded
   ///    sole's measured CoP (low-passed, 0.2 s) stays within ratio_lo of the rectangle's half-extent from its
   ///    centre, 0 beyond ratio_hi (the throttle-down stops), linear in between.
   /// false: the healthy settle (fixed Ṫ = −r T) after a failure too.
@@ -181,8 +182,17 @@ struct SettleSettings {
   double weight_settle_cop = 300.0;         ///< w_c
   double settle_cop_gain = 5.0;             ///< [1/s] k
   double weight_settle_decay = 1.0;         ///< w_d
-  double settle_cop_ratio_lo = 0.3;         ///< [-] ratio_lo
-  double settle_cop_ratio_hi = 0.6;         ///< [-] ratio_hi (> ratio_lo)
+  // ratio_lo, ratio_hi [-] (hi > lo); with the moment following the jets' share the CoP may go further out
+  // (docs/decisions/024-landing-hands-the-weight-to-the-soles.md)
+  double settle_cop_ratio_lo = 0.8;
+  double settle_cop_ratio_hi = 0.95;
+  bool settle_moment_follows_jet_share = true;  ///< σ_J above (false: the jets' moment → M_g, decision 013)
+  // After a one-sole landing posture (a back-jet loss) the soles cannot take the weight under the CoM without
+  // tipping: σ_J = 1, r_s = settle_thrust_decay_rate and these ratios, decision 013's
+  // (docs/decisions/024-landing-hands-the-weight-to-the-soles.md)
+  double settle_one_sole_cop_ratio_lo = 0.3;
+  double settle_one_sole_cop_ratio_hi = 0.6;
+  double settle_shared_decay_rate = 2.0;        ///< [1/s] r_s (landing postures over the soles' mid-point)
   bool settle_shared_holds_posture = true;  ///< every joint held (ṡ = 0): only the thrusts share the load
   /// Settling after a landing, the command asks the joint servo to let its velocity-error integral leak
   /// (ActuatorCommand::joint_integral_leak, time constant in control::JointServoSettings): with both feet down the
