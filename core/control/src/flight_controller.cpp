@@ -483,12 +483,7 @@ void FlightController::estimateWrench(const ContactCommand& contact) {
 }
 
 void FlightController::readState(const signals::SensorReadings& readings) {
-  q_.p_WB = readings.p_WB;
-  q_.R_WB = readings.R_WB;
-  q_.s = readings.s;
-  nu_.segment<3>(0) = readings.v_WB;
-  nu_.segment<3>(3) = readings.omega_WB;
-  nu_.tail(nj_) = readings.s_dot;
+  readings.state(q_, nu_);
   estimateThrust(readings.thrust_N);
   dyn_.update(q_, T_);
   jet_wrench_.noalias() = dyn_.jetMap() * T_;

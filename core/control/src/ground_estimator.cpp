@@ -28,9 +28,7 @@ void GroundEstimator::reset(const Configuration& q0, bool standing) {
 }
 
 const GroundEstimate& GroundEstimator::update(const signals::SensorReadings& r) {
-  q_.p_WB = r.p_WB;
-  q_.R_WB = r.R_WB;
-  q_.s = r.s;
+  r.configuration(q_);
   kinematics_.setConfiguration(q_);
   GroundEstimate& e = estimate_;
   e.X_sole[0] = kinematics_.framePose(sole_frame_[0]);

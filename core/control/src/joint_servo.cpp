@@ -98,12 +98,7 @@ void JointServo::reset() {
 
 const Eigen::VectorXd& JointServo::updateFromReadings(const signals::SensorReadings& r,
                                                       const signals::ActuatorCommand& command, double Ts) {
-  q_.p_WB = r.p_WB;
-  q_.R_WB = r.R_WB;
-  q_.s = r.s;
-  nu_.segment<3>(0) = r.v_WB;
-  nu_.segment<3>(3) = r.omega_WB;
-  nu_.tail(n_) = r.s_dot;
+  r.state(q_, nu_);
   dyn_.setConfiguration(q_);
   // the jets as the thrust sensors and the model see them (no true forces: architecture.md "Joint control")
   Q_ext_.setZero();

@@ -5,6 +5,19 @@
 
 namespace jetsim::signals {
 
+void SensorReadings::configuration(Configuration& q) const {
+  q.p_WB = p_WB;
+  q.R_WB = R_WB;
+  q.s = s;
+}
+
+void SensorReadings::state(Configuration& q, Velocity& nu) const {
+  configuration(q);
+  nu.segment<3>(0) = v_WB;
+  nu.segment<3>(3) = omega_WB;
+  nu.tail(s.size()) = s_dot;
+}
+
 void SensorReadings::resize(int n_joints, int n_jets) {
   t = 0.0;
   p_WB.setZero();

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "jetsim/common/configuration.hpp"
 #include "jetsim/common/spatial.hpp"
 
 namespace jetsim::signals {
@@ -44,6 +45,9 @@ struct SensorReadings {
 
   int nJoints() const { return static_cast<int>(s.size()); }
   int nJets() const { return static_cast<int>(thrust_N.size()); }
+  /// The configuration and state the readings give (mixed representation). Allocation-free when q.s and ν are sized.
+  void configuration(Configuration& q) const;
+  void state(Configuration& q, Velocity& nu) const;
 };
 
 }  // namespace jetsim::signals
