@@ -84,7 +84,8 @@ void writeRun(const std::string& out, const std::string& run, const json& s) {
   }
 }
 
-std::string fakeCampaign(const std::string& name) {
+/// The campaign's directory at `name` with its runs planned and none run (the tests write their summaries).
+std::string plannedCampaign(const std::string& name) {
   const std::string out = test::binaryPath(name);
   fs::remove_all(out);
   campaign::RunnerOptions o;
@@ -92,6 +93,11 @@ std::string fakeCampaign(const std::string& name) {
   o.progress = false;
   o.max_runs = 0;
   campaign::runCampaign(campaign::parseCampaign(kCampaign, "landing.json", test::sourcePath("")), out, o);
+  return out;
+}
+
+std::string fakeCampaign(const std::string& name) {
+  const std::string out = plannedCampaign(name);
   for (int seed = 1; seed <= 5; ++seed) {
     writeRun(out, "air--v--seed0" + std::to_string(seed), summary(nullptr));
     for (int v = 0; v < 2; ++v) {
@@ -196,13 +202,7 @@ TEST(CampaignLanding, TableGivesTheLandedRateAndTheMediansAndWorstOfTheTouchdown
 }
 
 TEST(CampaignLanding, NoTouchdownNoSection) {
-  const std::string out = test::binaryPath("test-campaign-landing-none");
-  fs::remove_all(out);
-  campaign::RunnerOptions o;
-  o.jobs = 1;
-  o.progress = false;
-  o.max_runs = 0;
-  campaign::runCampaign(campaign::parseCampaign(kCampaign, "landing.json", test::sourcePath("")), out, o);
+  const std::string out = plannedCampaign("test-campaign-landing-none");
   const json standing = {{"started_on_ground", true}, {"touchdown_t_s", nullptr}, {"landed", false}};
   for (int seed = 1; seed <= 5; ++seed) {
     writeRun(out, "air--v--seed0" + std::to_string(seed), summary(nullptr));
