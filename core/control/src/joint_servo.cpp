@@ -151,26 +151,7 @@ const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, c
   const bool with_feet = feet != nullptr && feet->count > 0;
   balanced_ = with_feet && feet->count == 2 && balance && settings_.balancing && solveBalancing(M, *feet);
   if (!balanced_) {
-    if (with_feet) {
-      if (feet->count == 2 && feet->split_planned) {  // the measured net wrench, split as planned (header)
-        const Vec3 r = feet->p_WS[1] - feet->p_WS[0];  // left → right sole origin
-        auto atLeft = [&](const Vec6& w_L, const Vec6& w_R) {
-          Vec6 W = w_L + w_R;
-          W.tail<3>() += r.cross(w_R.head<3>());
-          return W;
-        };
-        const Vec6 d = 0.5 * (atLeft(feet->wrench_measured[0], feet->wrench_measured[1]) -
-                              atLeft(feet->wrench_reference[0], feet->wrench_reference[1]));
-        Vec6 d_R = d;  // the same half, about the right sole origin
-        d_R.tail<3>() -= r.cross(d.head<3>());
-        Vec6 w_L = feet->wrench_reference[0] + d, w_R = feet->wrench_reference[1] + d_R;
-        b_.noalias() += feet->J[0].transpose() * w_L;
-        b_.noalias() += feet->J[1].transpose() * w_R;
-      } else {
-        for (std::size_t i = 0; i < static_cast<std::size_t>(feet->count); ++i)
-          b_.noalias() += feet->J[i].transpose() * feet->wrench_measured[i];
-      }
-    }
+    if (with_feet) addFeetWrenches(*feet);
     closedFormTorque(M);
   }
   const double tau_max = settings_.torque_limit_Nm;
@@ -184,6 +165,27 @@ const Eigen::VectorXd& JointServo::update(dynamics::FloatingBaseDynamics& dyn, c
     tau_cmd_ += (tau_ - tau_cmd_).cwiseMax(-d_max).cwiseMin(d_max);
   }
   return tau_cmd_;
+}
+
+void JointServo::addFeetWrenches(const ServoFeet& feet) {
+  if (feet.count != 2 || !feet.split_planned) {
+    for (std::size_t i = 0; i < static_cast<std::size_t>(feet.count); ++i)
+      b_.noalias() += feet.J[i].transpose() * feet.wrench_measured[i];
+    return;
+  }
+  // the measured net wrench, split as planned (header): half the difference to the plan goes to each foot
+  const Vec3 r = feet.p_WS[1] - feet.p_WS[0];  // left → right sole origin
+  auto atLeft = [&](const Vec6& w_L, const Vec6& w_R) {
+    Vec6 W = w_L + w_R;
+    W.tail<3>() += r.cross(w_R.head<3>());
+    return W;
+  };
+  const Vec6 d = 0.5 * (atLeft(feet.wrench_measured[0], feet.wrench_measured[1]) -
+                        atLeft(feet.wrench_reference[0], feet.wrench_reference[1]));
+  Vec6 d_R = d;  // the same half, about the right sole origin
+  d_R.tail<3>() -= r.cross(d.head<3>());
+  b_.noalias() += feet.J[0].transpose() * (feet.wrench_reference[0] + d);
+  b_.noalias() += feet.J[1].transpose() * (feet.wrench_reference[1] + d_R);
 }
 
 void JointServo::closedFormTorque(const Eigen::MatrixXd& M) {

@@ -164,6 +164,7 @@ class JointServo {
   Eigen::LLT<Mat6> llt_Mbb_;
   Eigen::LLT<Eigen::MatrixXd> llt_H_;
   // balancing QP (both feet on the ground)
+  void addFeetWrenches(const ServoFeet& feet);                           // step 3's feet into b_ (closed form)
   void closedFormTorque(const Eigen::MatrixXd& M);                       // step 3 → tau_ (b_ holds the feet)
   bool solveBalancing(const Eigen::MatrixXd& M, const ServoFeet& feet);  // step 3 by the balancing QP
   signals::ContactWrenchConstraints rows_;
