@@ -149,7 +149,8 @@ Eigen::Vector2d comOverSoles(const model::RobotModel& m, const Configuration& q,
 
 // The landing's feet-centring task: its joint columns are the derivatives of (p_G − c)_xy along each joint
 // (the CoM moves with the legs' mass, the sole centres with the soles' position and rotation), with c the
-// soles' mid-point and, for a one-sole landing posture (ContactCommand::com_sole_weights), the left sole's centre.
+// soles' mid-point and, for a one-sole landing posture (ContactCommand::com_sole_weights (1, 0)), the point its
+// weights moved by feet_centring_one_sole_shift toward the mid-point: 0.9 c_L + 0.1 c_R.
 TEST(ContactPhase, FeetCentringColumnsMatchFiniteDifferences) {
   Standing st;
   st.perturb(11, 0.3, Vec3(0.1, -0.05, 0.4));
@@ -160,6 +161,8 @@ TEST(ContactPhase, FeetCentringColumnsMatchFiniteDifferences) {
     settings.landing.weight_feet_centring = one_sole ? 0.0 : 200.0;  // off by default
     settings.landing.weight_feet_centring_one_sole_posture = one_sole ? 200.0 : 0.0;
     settings.landing.weight_feet_centring_landing_posture = 0.0;  // a one-sole posture must take its own weight
+    settings.landing.feet_centring_one_sole_shift = 0.1;
+    const Eigen::Vector2d w_c = one_sole ? Eigen::Vector2d(0.9, 0.1) : w;
     FlightController c(st.m, settings);
     ContactCommand contact;
     contact.landing = true;
@@ -173,7 +176,7 @@ TEST(ContactPhase, FeetCentringColumnsMatchFiniteDifferences) {
     const auto& J = c.feetCentringJacobian();
     ASSERT_EQ(J.cols(), 6 + st.m.dofs());
     const auto [worst, scale] = jointColumnsAgainstCentralDifferences(
-        measuredConfiguration(st.r), [&](const Configuration& x) { return comOverSoles(st.m, x, c_S, w); },
+        measuredConfiguration(st.r), [&](const Configuration& x) { return comOverSoles(st.m, x, c_S, w_c); },
         [&](int j) { return Eigen::Vector2d(J.col(6 + j)); });
     EXPECT_GT(scale, 0.1) << w.transpose();  // the legs do move the soles under the CoM
     EXPECT_LT(worst, 1e-6 * scale) << w.transpose();

@@ -212,9 +212,9 @@ TEST(ReferenceSolutions, LandingPosturesOfTheHealthyRobotAndAfterAnArmJetLoss) {
   }
 }
 
-// After a back-jet loss the landing posture puts the CoM near the sole on the lost jet's side, a tenth of the
-// way to the other sole (`--landing-com-over-sole` with `--landing-com-sole-weight 0.9`, roll and pitch within
-// 20° of the initial guess): it solves, with the soles level and at one height, the CoM within its box of that
+// After a back-jet loss the landing posture puts the CoM near the sole on the lost jet's side, 0.3 of the way to
+// the other sole (`--landing-com-over-sole` with `--landing-com-sole-weight 0.7`, roll and pitch within 20° of
+// the initial guess, `--thrust-margin 0.04`): it solves, with the soles level and at one height, the CoM within its box of that
 // point (checked here from the model's frames, not the problem's own rows) and between the soles of a wide
 // stance, balanced, collision free and the failed jet off.
 TEST(ReferenceSolutions, OneSoleLandingPosturesAfterABackJetLoss) {
@@ -223,8 +223,9 @@ TEST(ReferenceSolutions, OneSoleLandingPosturesAfterABackJetLoss) {
     optim::ReferenceSettings settings;
     settings.landing = true;
     settings.tilt_range_rad = 20.0 * M_PI / 180.0;
+    settings.thrust_margin = 0.04;
     const int sole = failed == 2 ? 0 : 1;  // chest_l → l_sole, chest_r → r_sole
-    const double w = 0.9;                  // as the CLI sets them: (w, 1 − w) (Ipopt's path depends on the last bit)
+    const double w = 0.7;                  // as the CLI sets them: (w, 1 − w) (Ipopt's path depends on the last bit)
     settings.landing_com_sole_weights = sole == 0 ? Eigen::Vector2d(w, 1.0 - w) : Eigen::Vector2d(1.0 - w, w);
     const std::string name = test::caseName(in.model, failed);
     auto p = test::makeProblem(in, failed, settings);
@@ -243,8 +244,8 @@ TEST(ReferenceSolutions, OneSoleLandingPosturesAfterABackJetLoss) {
     const Eigen::Vector2d axis = (c_far - c_near).head<2>();
     EXPECT_GT(axis.norm(), 0.2) << name;
     const double t = (dyn.com() - c_near).head<2>().dot(axis) / axis.squaredNorm();
-    EXPECT_GT(t, 0.0) << name;
-    EXPECT_LT(t, 0.25) << name;
+    EXPECT_GT(t, 0.15) << name;
+    EXPECT_LT(t, 0.45) << name;
     EXPECT_LE(std::abs(X_L.p.z() - X_R.p.z()), 1e-3 + 1e-7) << name;
     EXPECT_GE(X_L.R(2, 2), std::cos(1.0 * M_PI / 180.0)) << name;
     EXPECT_GE(X_R.R(2, 2), std::cos(1.0 * M_PI / 180.0)) << name;

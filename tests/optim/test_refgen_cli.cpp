@@ -66,9 +66,9 @@ TEST(RefgenCli, RegeneratesThePrecomputedReference) {
 }
 
 // The shipped landing postures (scenarios/references/jet-humanoid/landing/) are what `refgen --landing`
-// computes: after an arm-jet loss with the CoM over the soles' mid-point, after a back-jet loss over the point a
-// tenth of the way from the sole on the lost jet's side to the other (--landing-com-over-sole with
-// --landing-com-sole-weight 0.9, roll and pitch within 20° of the initial guess).
+// computes: after an arm-jet loss with the CoM over the soles' mid-point, after a back-jet loss over the point
+// 0.3 of the way from the sole on the lost jet's side to the other (--landing-com-over-sole with
+// --landing-com-sole-weight 0.7, roll and pitch within 20° of the initial guess, the healthy jets within 0.96 T_max).
 TEST(RefgenCli, RegeneratesThePrecomputedLandingPostures) {
   struct Case {
     std::string jet, options;
@@ -77,10 +77,11 @@ TEST(RefgenCli, RegeneratesThePrecomputedLandingPostures) {
   for (const Case& c :
        {Case{"l_arm_jet_turbine", " --landing", 0.5}, Case{"r_arm_jet_turbine", " --landing", 0.5},
         Case{"chest_l_jet_turbine",
-             " --landing --landing-com-over-sole l_sole --landing-com-sole-weight 0.9 --tilt-range-deg 20", 0.9},
+             " --landing --landing-com-over-sole l_sole --landing-com-sole-weight 0.7 --tilt-range-deg 20 --thrust-margin 0.04",
+             0.7},
         Case{"chest_r_jet_turbine",
-             " --landing --landing-com-over-sole r_sole --landing-com-sole-weight 0.9 --tilt-range-deg 20",
-             1.0 - 0.9}}) {
+             " --landing --landing-com-over-sole r_sole --landing-com-sole-weight 0.7 --tilt-range-deg 20 --thrust-margin 0.04",
+             1.0 - 0.7}}) {
     const std::string file = "scenarios/references/jet-humanoid/landing/" + c.jet + ".json";
     expectRegenerates(file, c.jet, c.options);
     const json stored = readJson(test::sourcePath(file));

@@ -273,20 +273,23 @@ TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
   }
 }
 
-// After a back-jet loss three jets cannot hold the CoM over the soles' mid-point with the thrust margin; the
-// shipped landing posture puts it near the left sole, at 0.9 c_L + 0.1 c_R (refgen --landing-com-over-sole l_sole
-// --landing-com-sole-weight 0.9). Seed 1 of land-after-failure-left-back: the frame names that posture, and at
-// the touchdown the CoM is within 10 cm of the left sole's centre (the feet-centring task is off for this
-// posture), the right sole a wide step away. Counter-case: without the postures the CoM touches down more than
-// 10 cm from both soles' centres (docs/decisions/016-one-sole-landing-posture.md).
+// After a back-jet loss three jets cannot hold the CoM over the soles' mid-point; the shipped landing posture puts
+// it 0.3 of the way from the left sole to the right one, at 0.7 c_L + 0.3 c_R (refgen --landing-com-over-sole
+// l_sole --landing-com-sole-weight 0.7), and the feet-centring task aims 0.08 nearer the middle, at
+// 0.62 c_L + 0.38 c_R (controller.feet_centring_one_sole_shift). Seed 1 of land-after-failure-left-back: the frame
+// names that posture and at the touchdown the CoM is within 1.5 cm of the centring's point, the right sole a wide
+// step away; with the shift 0 it is within 1.5 cm of the posture's own point, and the same file with its soles
+// listed the other way round (and the weights with them) means the same point. Counter-case: without the postures
+// the CoM touches down more than 10 cm from both soles' centres (docs/decisions/025-back-jet-landing-on-both-soles.md).
 TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   const scenario::Scenario sc = load("land-after-failure-left-back.json", {"duration_s=32"});
   const scenario::PostFaultReferenceFile* file = nullptr;
   for (const auto& f : sc.landing_references)
     if (f.failed_jet == "chest_l_jet_turbine") file = &f;
   ASSERT_NE(file, nullptr);
-  EXPECT_NEAR(file->landing_com_sole_weights[0], 0.9, 1e-12);
-  EXPECT_NEAR(file->landing_com_sole_weights[1], 0.1, 1e-12);
+  EXPECT_NEAR(file->landing_com_sole_weights[0], 0.7, 1e-12);
+  EXPECT_NEAR(file->landing_com_sole_weights[1], 0.3, 1e-12);
+  EXPECT_NEAR(sc.controller.landing.feet_centring_one_sole_shift, 0.08, 1e-12);
   auto touchdown = [](session::Session& s) {  // the first frame on the ground after the land button (16 s)
     telemetry::TelemetryFrame first;
     bool seen = false;
@@ -302,16 +305,17 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   auto distance = [](const telemetry::TelemetryFrame& f, int sole) {
     return std::hypot(f.com_sole_offset_m[2 * sole], f.com_sole_offset_m[2 * sole + 1]);
   };
-  // from the posture's point 0.9 c_L + 0.1 c_R: p_G − c = 0.9 (p_G − c_L) + 0.1 (p_G − c_R)
-  auto from_point = [](const telemetry::TelemetryFrame& f) {
+  // from the point w c_L + (1 − w) c_R: p_G − c = w (p_G − c_L) + (1 − w) (p_G − c_R)
+  auto from_point = [](const telemetry::TelemetryFrame& f, double w) {
     const double* d = f.com_sole_offset_m;
-    return std::hypot(0.9 * d[0] + 0.1 * d[2], 0.9 * d[1] + 0.1 * d[3]);
+    return std::hypot(w * d[0] + (1.0 - w) * d[2], w * d[1] + (1.0 - w) * d[3]);
   };
   session::Session s(sc);
   const telemetry::TelemetryFrame f = touchdown(s);
   EXPECT_EQ(f.landing_posture_jet, 2);
-  EXPECT_LT(distance(f, 0), 0.1);  // the CoM nearer the lost jet's sole than without the postures (below)
-  EXPECT_GT(distance(f, 1), 0.2);
+  EXPECT_LT(from_point(f, 0.62), 0.015);
+  EXPECT_GT(from_point(f, 0.7), 0.015);  // the shift moved it
+  EXPECT_GT(distance(f, 1), 0.15);
   const telemetry::Summary sum = s.summary();
   ASSERT_TRUE(sum.survived) << sum.failure_reason.value_or("");
   EXPECT_LT(sum.ground.touchdown_speed_mps, 0.7);
@@ -319,7 +323,7 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   // the summary keeps the same distances (at its touchdown step)
   EXPECT_NEAR(sum.ground.touchdown_com_sole_distance_m[0], distance(f, 0), 0.01);
   EXPECT_NEAR(sum.ground.touchdown_com_sole_distance_m[1], distance(f, 1), 0.01);
-  EXPECT_GT(sum.ground.touchdown_com_offset_m, 0.1);  // from the soles' mid-point
+  EXPECT_GT(sum.ground.touchdown_com_offset_m, 0.03);  // from the soles' mid-point
 
   session::Session without(
       load("land-after-failure-left-back.json", {"duration_s=24", "references.landing_after_fault=[]"}));
@@ -327,18 +331,15 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   EXPECT_EQ(g.landing_posture_jet, -1);
   EXPECT_GT(std::min(distance(g, 0), distance(g, 1)), 0.1);
 
-  // The posture's weights reach the controller: with the one-sole centring weight on, the feet-centring task
-  // brings the CoM over the posture's point before the touchdown; the same file with its soles listed the
-  // other way round (and the weights with them) means the same point.
-  const std::string centred = "controller.weight_feet_centring_one_sole_posture=1000";
-  session::Session on(load("land-after-failure-left-back.json", {"duration_s=32", centred}));
+  const std::string unshifted = "controller.feet_centring_one_sole_shift=0";
+  session::Session on(load("land-after-failure-left-back.json", {"duration_s=32", unshifted}));
   const telemetry::TelemetryFrame h = touchdown(on);
-  EXPECT_LT(from_point(h), 0.015);
+  EXPECT_LT(from_point(h, 0.7), 0.015);
   std::string text = leftBackLandingPostureText();
   for (const auto& [from, to] :
        {std::pair<std::string, std::string>{"\"soles\": [\n      \"l_sole\",\n      \"r_sole\"\n    ]",
                                             "\"soles\": [\"r_sole\", \"l_sole\"]"},
-        {weightsKeyText(text), "\"com_sole_weights\": [0.1, 0.9]"}}) {
+        {weightsKeyText(text), "\"com_sole_weights\": [0.3, 0.7]"}}) {
     const std::size_t at = text.find(from);
     ASSERT_NE(at, std::string::npos) << from;
     text.replace(at, from.size(), to);
@@ -346,13 +347,12 @@ TEST(SessionReferences, OneSoleLandingPostureAfterABackJetLoss) {
   const std::string dir = test::binaryPath("test-one-sole-posture");
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/reversed.json") << text;
-  session::Session reversed(
-      load("land-after-failure-left-back.json",
-           {"duration_s=32", centred, "references.landing_after_fault=[\"" + dir + "/reversed.json\"]"}));
+  session::Session reversed(load("land-after-failure-left-back.json",
+                                 {"duration_s=32", "references.landing_after_fault=[\"" + dir + "/reversed.json\"]"}));
   const telemetry::TelemetryFrame k = touchdown(reversed);
   EXPECT_EQ(k.landing_posture_jet, 2);
-  EXPECT_LT(from_point(k), 0.015);
-  EXPECT_GT(distance(k, 1), 0.2);
+  EXPECT_LT(from_point(k, 0.62), 0.015);
+  EXPECT_GT(distance(k, 1), 0.15);
 }
 
 // A landing-posture file is read and resolved like a post-fault one: errors name the scenario key or the file.

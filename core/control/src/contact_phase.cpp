@@ -199,11 +199,8 @@ void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) 
   }
   const double a = s.Ts / (s.Ts + kSharedSettleRatioTimeConstant_s);
   settle_ratio_ += a * (ratio - settle_ratio_);
-  const bool one_sole = std::abs(com_sole_weights_[0] - com_sole_weights_[1]) > 1e-9;  // a back-jet loss's posture
-  const double lo = one_sole ? s.settle.settle_one_sole_cop_ratio_lo : s.settle.settle_cop_ratio_lo;
-  const double hi = one_sole ? s.settle.settle_one_sole_cop_ratio_hi : s.settle.settle_cop_ratio_hi;
+  const double lo = s.settle.settle_cop_ratio_lo, hi = s.settle.settle_cop_ratio_hi;
   settle_sigma_ = std::clamp((hi - settle_ratio_) / (hi - lo), 0.0, 1.0);
-  const double decay_rate = one_sole ? s.settle.settle_thrust_decay_rate : s.settle.settle_shared_decay_rate;
 
   // c: the mid-point of the soles' CoP-rectangle centres, also after a one-sole landing posture (a point under the
   // CoM asks the jets for no moment as the robot tips: docs/decisions/016-one-sole-landing-posture.md)
@@ -221,7 +218,7 @@ void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) 
   jet_moment_c_.noalias() += skew(r_G) * A.topRows<3>();
   jet_moment_c_rate_ = Lambda.bottomRows<3>();
   jet_moment_c_rate_.noalias() += skew(r_G) * Lambda.topRows<3>();
-  const double jet_share = s.settle.settle_moment_follows_jet_share && !one_sole
+  const double jet_share = s.settle.settle_moment_follows_jet_share
                                ? std::clamp(dyn_.jetMap().row(2).dot(T_) / (m_ * s.gravity), 0.0, 1.0)
                                : 1.0;
   const Vec3 moment_error = jet_moment_c_ * T_ - jet_share * r_G.cross(Vec3(0.0, 0.0, m_ * s.gravity));
@@ -243,7 +240,7 @@ void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) 
   const auto e_z = A.row(2);
   H.block(off_T, off_T, K_, K_).noalias() += s.settle.weight_settle_decay * (e_z.transpose() * e_z);
   g.segment(off_T, K_).noalias() +=
-      (s.settle.weight_settle_decay * settle_sigma_ * decay_rate * e_z.dot(T_)) * e_z.transpose();
+      (s.settle.weight_settle_decay * settle_sigma_ * s.settle.settle_shared_decay_rate * e_z.dot(T_)) * e_z.transpose();
 }
 
 void FlightController::solveContact() {
@@ -289,9 +286,8 @@ void FlightController::feetLevellingTask(qp::Problem& P, const DecisionLayout& L
   H.block(off_s, off_s, nj_, nj_).noalias() += w * (dz_s.transpose() * dz_s);
   g.segment(off_s, nj_).noalias() += (w * dz_offset) * dz_s.transpose();
 
-  const bool one_sole = std::abs(com_sole_weights_[0] - com_sole_weights_[1]) > 1e-9;
-  const double w_c = scale * (!landing_posture_ ? settings_.landing.weight_feet_centring
-                              : one_sole        ? settings_.landing.weight_feet_centring_one_sole_posture
+  const double w_c = scale * (!landing_posture_  ? settings_.landing.weight_feet_centring
+                              : oneSolePosture() ? settings_.landing.weight_feet_centring_one_sole_posture
                                                 : settings_.landing.weight_feet_centring_landing_posture);
   addCentring(P, L, w_c, settings_.landing.feet_centring_gain);
 }
@@ -300,11 +296,19 @@ void FlightController::addCentring(qp::Problem& P, const DecisionLayout& L, doub
   // the CoM over the soles: d/dt (p_G − c)_xy → −k (p_G − c)_xy, c = Σ w_i (p_F + R_F c_S)
   if (w <= 0.0) return;
   const Vec3 c_S = contact_rows_.settings().copCentre();
+  // a one-sole posture's weights, moved δ toward the mid-point (LandingSettings::feet_centring_one_sole_shift)
+  Eigen::Vector2d centring_weights = com_sole_weights_;
+  if (oneSolePosture()) {
+    const int near = com_sole_weights_[0] > com_sole_weights_[1] ? 0 : 1;
+    const double delta = std::min(settings_.landing.feet_centring_one_sole_shift, com_sole_weights_[near] - 0.5);
+    centring_weights[near] -= delta;
+    centring_weights[1 - near] += delta;
+  }
   centring_J_ = dyn_.comJacobian().topRows<2>();
   Vec3 c = Vec3::Zero();
   for (int i = 0; i < 2; ++i) {
     const Vec3 r = X_F_[i].R * c_S;  // v_c = v_F + ω_F × r
-    const double w_i = com_sole_weights_[i];
+    const double w_i = centring_weights[i];
     c += w_i * (X_F_[i].p + r);
     centring_J_.noalias() -= w_i * J_F_[i].topRows<2>();
     centring_J_.noalias() += w_i * skew(r).topRows<2>() * J_F_[i].bottomRows<3>();

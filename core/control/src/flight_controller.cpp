@@ -145,9 +145,6 @@ void SettleSettings::validate() const {
   requireNonNegative(settle_shared_decay_rate, "settle_shared_decay_rate");
   if (!(settle_cop_ratio_hi > settle_cop_ratio_lo))
     throwInputError(kWhere, "settle_cop_ratio_hi must exceed settle_cop_ratio_lo");
-  requireNonNegative(settle_one_sole_cop_ratio_lo, "settle_one_sole_cop_ratio_lo");
-  if (!(settle_one_sole_cop_ratio_hi > settle_one_sole_cop_ratio_lo))
-    throwInputError(kWhere, "settle_one_sole_cop_ratio_hi must exceed settle_one_sole_cop_ratio_lo");
 }
 
 void LandingSettings::validate() const {
@@ -156,6 +153,8 @@ void LandingSettings::validate() const {
   requireNonNegative(weight_feet_centring, "weight_feet_centring");
   requireNonNegative(weight_feet_centring_landing_posture, "weight_feet_centring_landing_posture");
   requireNonNegative(weight_feet_centring_one_sole_posture, "weight_feet_centring_one_sole_posture");
+  if (!(feet_centring_one_sole_shift >= 0.0 && feet_centring_one_sole_shift <= 0.5))
+    throwInputError(kWhere, "feet_centring_one_sole_shift: expected a weight shift in [0, 0.5]");
   requireNonNegative(landing_posture_limit_margin_deg, "landing_posture_limit_margin_deg");
   requireNonNegative(feet_centring_gain, "feet_centring_gain");
   if (!(landing_leg_limit_scale > 0.0 && landing_leg_limit_scale <= 1.0))

@@ -187,12 +187,7 @@ struct SettleSettings {
   double settle_cop_ratio_lo = 0.8;
   double settle_cop_ratio_hi = 0.95;
   bool settle_moment_follows_jet_share = true;  ///< σ_J above (false: the jets' moment → M_g, decision 013)
-  // After a one-sole landing posture (a back-jet loss) the soles cannot take the weight under the CoM without
-  // tipping: σ_J = 1, r_s = settle_thrust_decay_rate and these ratios, decision 013's
-  // (docs/decisions/024-landing-hands-the-weight-to-the-soles.md)
-  double settle_one_sole_cop_ratio_lo = 0.3;
-  double settle_one_sole_cop_ratio_hi = 0.6;
-  double settle_shared_decay_rate = 2.0;        ///< [1/s] r_s (landing postures over the soles' mid-point)
+  double settle_shared_decay_rate = 2.0;        ///< [1/s] r_s
   bool settle_shared_holds_posture = true;  ///< every joint held (ṡ = 0): only the thrusts share the load
   /// Settling after a landing, the command asks the joint servo to let its velocity-error integral leak
   /// (ActuatorCommand::joint_integral_leak, time constant in control::JointServoSettings): with both feet down the
@@ -217,10 +212,12 @@ struct LandingSettings {
   /// landing_posture). The posture puts the CoM over level soles; the levelling task alone leaves the legs
   /// free to level the soles anywhere under it (docs/decisions/015-landing-posture-arm-jet.md).
   double weight_feet_centring_landing_posture = 1000.0;
-  /// The same for a landing posture that puts the CoM over or near one sole (ContactCommand::com_sole_weights off
-  /// the mid-point; refgen --landing-com-over-sole, after a back-jet loss). Off by default: with it fewer of those
-  /// landings stood (docs/decisions/016-one-sole-landing-posture.md).
-  double weight_feet_centring_one_sole_posture = 0.0;
+  /// The same for a landing posture that puts the CoM near one sole (ContactCommand::com_sole_weights off the
+  /// mid-point; refgen --landing-com-over-sole, after a back-jet loss), toward a point nearer the middle than the
+  /// posture's: the weights (w, 1 − w) become (w − δ, 1 − w + δ) for the sole with w > ½, δ below. Both soles then
+  /// take a share of the weight once the jets throttle down (docs/decisions/025-back-jet-landing-on-both-soles.md).
+  double weight_feet_centring_one_sole_posture = 1000.0;
+  double feet_centring_one_sole_shift = 0.08;  ///< δ ∈ [0, ½]
   /// While landing, the joints between the base and the soles get this fraction of the model's limits
   /// instead of the §4.7 ones (legs ×0.2 keep the feet from levelling under a base tilted by a failure).
   double landing_leg_limit_scale = 0.9;
@@ -449,6 +446,8 @@ class FlightController {
   /// The CoM over the soles, ‖P_xy (J_G − J_c) ν(ṡ) + k (p_G − c)‖² with c the ContactCommand's weighted
   /// point of the soles' centres.
   void addCentring(qp::Problem& P, const DecisionLayout& L, double w, double k);
+  /// A landing posture with the CoM near one sole (a back-jet loss: ContactCommand::com_sole_weights off ½, ½).
+  bool oneSolePosture() const { return std::abs(com_sole_weights_[0] - com_sole_weights_[1]) > 1e-9; }
   /// w·½‖A_r (Ṫ + k T)‖² over rows [first_row, first_row + rows) of the jet map (weight_contact_jet_moment,
   /// contact_jet_moment_gain): the jets' moment about the CoM decays while standing.
   void addJetMomentDecay(qp::Problem& P, const DecisionLayout& L, int first_row, int rows);
