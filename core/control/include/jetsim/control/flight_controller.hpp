@@ -182,10 +182,10 @@ struct SettleSettings {
   double weight_settle_cop = 300.0;         ///< w_c
   double settle_cop_gain = 5.0;             ///< [1/s] k
   double weight_settle_decay = 1.0;         ///< w_d
-  // ratio_lo, ratio_hi [-] (hi > lo); with the moment following the jets' share the CoP may go further out
-  // (docs/decisions/024-landing-hands-the-weight-to-the-soles.md)
+  // ratio_lo, ratio_hi [-] (hi > lo); with the moment following the jets' share the CoP may go further out, the
+  // throttle-down stopping only at the edge (docs/decisions/024-landing-hands-the-weight-to-the-soles.md, 025)
   double settle_cop_ratio_lo = 0.8;
-  double settle_cop_ratio_hi = 0.95;
+  double settle_cop_ratio_hi = 1.0;
   bool settle_moment_follows_jet_share = true;  ///< σ_J above (false: the jets' moment → M_g, decision 013)
   double settle_shared_decay_rate = 2.0;        ///< [1/s] r_s
   bool settle_shared_holds_posture = true;  ///< every joint held (ṡ = 0): only the thrusts share the load
