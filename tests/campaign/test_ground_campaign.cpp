@@ -64,15 +64,16 @@ Landed judgeLanded(const session::Session& s) {
                   "healthy jet %.3f of T_max, CoM %.4f m/s; in flight %.2f s after the touchdown; landed %s%s%s",
                   *g.touchdown_t_s, g.touchdown_speed_mps, g.final_sole_load_fraction, g.sole_load_split[0],
                   g.sole_load_split[1], g.final_jet_thrust_fraction_max.value_or(0.0), g.final_com_speed_mps,
-                  g.after_touchdown_phase_s[0], g.landed ? "yes" : "NO", sum.survived ? "" : "; fell: ",
-                  sum.failure_reason.value_or("").c_str());
+                  g.after_touchdown_phase_s[0], g.landed ? "yes" : "NO",
+                  sum.survived ? "" : "; fell: ", sum.failure_reason.value_or("").c_str());
   }
   out.text = line;
   return out;
 }
 
 /// The landed acceptance of one scenario over `n` seeds from 1001: prints every run and the rate.
-campaign::Rate landedRate(const std::string& file, int n, const std::function<void(const session::Session&)>& check = {}) {
+campaign::Rate landedRate(const std::string& file, int n,
+                          const std::function<void(const session::Session&)>& check = {}) {
   long accepted = 0;
   for (const Case& c : test::testSeeds(file, 1001, n)) {
     SCOPED_TRACE(c.scenario + " seed " + std::to_string(c.seed));
@@ -99,7 +100,9 @@ struct LandedCase {
   std::string file;
   double promise, issue;  ///< the lower bound the test checks, and the one the issue asks (0: none)
 };
-void PrintTo(const LandedCase& c, std::ostream* os) { *os << c.file << ", promise " << c.promise; }
+void PrintTo(const LandedCase& c, std::ostream* os) {
+  *os << c.file << ", promise " << c.promise;
+}
 
 /// "the issue's 0.90: met" (or NOT met) for a rate, or nothing when the issue names no rate.
 std::string issueVerdict(const campaign::Rate& r, double issue) {
@@ -184,7 +187,7 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, PaperFromGround,
                                            "paper-left-back-fault-from-ground.json"),
                          [](const ::testing::TestParamInfo<std::string>& i) {
                            return i.param.find("right-arm") != std::string::npos ? std::string("right_arm")
-                                                                                  : std::string("left_back");
+                                                                                 : std::string("left_back");
                          });
 
 namespace {
@@ -251,7 +254,8 @@ LandingOutcome landing(session::Session& session, const test::CampaignCase& c) {
 
 // takeoff-hover-land.json on test seeds 1001-1080, by lower Wilson bounds: landed and standing at the end (the
 // issue's landing, with every jet at idle) promises 95 % (which needs all 80: 79 of 80 give 0.93), touchdowns
-// within the healthy landing's limits 75 %, standing still with the jets at idle within 3 s 70 % (docs/testing.md "Where the promises come from"; tuning seeds 1-40: 40 of 40 landed).
+// within the healthy landing's limits 75 %, standing still with the jets at idle within 3 s 70 % (docs/testing.md
+// "Where the promises come from"; tuning seeds 1-40: 40 of 40 landed).
 TEST(HealthyLanding, TestSeeds) {
   long touchdowns_ok = 0, stood = 0, accepted = 0;
   const long n = 80;
@@ -266,10 +270,11 @@ TEST(HealthyLanding, TestSeeds) {
   }
   const campaign::Rate r_touchdown = campaign::wilson(touchdowns_ok, n), r_stood = campaign::wilson(stood, n),
                        r_landed = campaign::wilson(accepted, n);
-  std::printf("[takeoff-hover-land] touchdowns within the limits %ld/%ld [%.3f, %.3f], stand %ld/%ld [%.3f, %.3f], "
-              "landed %ld/%ld [%.3f, %.3f]\n",
-              r_touchdown.k, r_touchdown.n, r_touchdown.lo, r_touchdown.hi, r_stood.k, r_stood.n, r_stood.lo,
-              r_stood.hi, r_landed.k, r_landed.n, r_landed.lo, r_landed.hi);
+  std::printf(
+      "[takeoff-hover-land] touchdowns within the limits %ld/%ld [%.3f, %.3f], stand %ld/%ld [%.3f, %.3f], "
+      "landed %ld/%ld [%.3f, %.3f]\n",
+      r_touchdown.k, r_touchdown.n, r_touchdown.lo, r_touchdown.hi, r_stood.k, r_stood.n, r_stood.lo, r_stood.hi,
+      r_landed.k, r_landed.n, r_landed.lo, r_landed.hi);
   std::printf("[takeoff-hover-land] landed: promise 0.90%s\n", issueVerdict(r_landed, 0.95).c_str());
   RecordProperty("stood", static_cast<int>(stood));
   RecordProperty("landed", static_cast<int>(accepted));

@@ -104,7 +104,8 @@ TEST(ContactPhase, TaskColumnsMatchFiniteDifferencesOfTheMomentumRate) {
   st.r.wrench_feet_W[0] << 3.0, -2.0, 150.0, 1.0, -2.0, 0.5;
   st.r.wrench_feet_W[1] << -1.0, 4.0, 180.0, -1.5, 2.5, -0.3;
   control::FlightControllerSettings settings;
-  settings.contact.contact_wrench_projection = false;  // Λ_c at exactly these wrenches (the sole tilt puts them off the rows)
+  settings.contact.contact_wrench_projection =
+      false;  // Λ_c at exactly these wrenches (the sole tilt puts them off the rows)
   FlightController c(st.m, settings);
   ContactCommand contact;
   contact.both_feet = true;

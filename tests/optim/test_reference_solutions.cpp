@@ -214,8 +214,8 @@ TEST(ReferenceSolutions, LandingPosturesOfTheHealthyRobotAndAfterAnArmJetLoss) {
 
 // After a back-jet loss the landing posture puts the CoM near the sole on the lost jet's side, 0.3 of the way to
 // the other sole (`--landing-com-over-sole` with `--landing-com-sole-weight 0.7`, roll and pitch within 20° of
-// the initial guess, `--thrust-margin 0.04`): it solves, with the soles level and at one height, the CoM within its box of that
-// point (checked here from the model's frames, not the problem's own rows) and between the soles of a wide
+// the initial guess, `--thrust-margin 0.04`): it solves, with the soles level and at one height, the CoM within its box
+// of that point (checked here from the model's frames, not the problem's own rows) and between the soles of a wide
 // stance, balanced, collision free and the failed jet off.
 TEST(ReferenceSolutions, OneSoleLandingPosturesAfterABackJetLoss) {
   const auto& in = test::defaultInputs();

@@ -74,14 +74,15 @@ TEST(RefgenCli, RegeneratesThePrecomputedLandingPostures) {
     std::string jet, options;
     double w_left;
   };
-  for (const Case& c :
-       {Case{"l_arm_jet_turbine", " --landing", 0.5}, Case{"r_arm_jet_turbine", " --landing", 0.5},
-        Case{"chest_l_jet_turbine",
-             " --landing --landing-com-over-sole l_sole --landing-com-sole-weight 0.7 --tilt-range-deg 20 --thrust-margin 0.04",
-             0.7},
-        Case{"chest_r_jet_turbine",
-             " --landing --landing-com-over-sole r_sole --landing-com-sole-weight 0.7 --tilt-range-deg 20 --thrust-margin 0.04",
-             1.0 - 0.7}}) {
+  for (const Case& c : {Case{"l_arm_jet_turbine", " --landing", 0.5}, Case{"r_arm_jet_turbine", " --landing", 0.5},
+                        Case{"chest_l_jet_turbine",
+                             " --landing --landing-com-over-sole l_sole --landing-com-sole-weight 0.7 --tilt-range-deg "
+                             "20 --thrust-margin 0.04",
+                             0.7},
+                        Case{"chest_r_jet_turbine",
+                             " --landing --landing-com-over-sole r_sole --landing-com-sole-weight 0.7 --tilt-range-deg "
+                             "20 --thrust-margin 0.04",
+                             1.0 - 0.7}}) {
     const std::string file = "scenarios/references/jet-humanoid/landing/" + c.jet + ".json";
     expectRegenerates(file, c.jet, c.options);
     const json stored = readJson(test::sourcePath(file));

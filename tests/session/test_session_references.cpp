@@ -257,7 +257,8 @@ TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
     return sum.ground.touchdown_t_s.value_or(-1.0);
   };
   const std::vector<std::string> spec{"controller.thrust_observer_gain=1", "controller.wrench_observer_gain=0",
-                                      "controller.K_P_after_fault_scale=1", "controller.weight_joint_velocity_change=0"};
+                                      "controller.K_P_after_fault_scale=1",
+                                      "controller.weight_joint_velocity_change=0"};
   std::vector<std::string> without_wait = spec;
   without_wait.push_back("references.landing_posture_blend_headroom_N=0");
   for (const char* file : {"land-after-failure-left-arm.json", "land-after-failure-right-arm.json"}) {
@@ -265,7 +266,7 @@ TEST(SessionReferences, LandingPostureBlendWaitsForThrustHeadroom) {
     const double fixed = touchdown(file, without_wait);
     const double waiting = touchdown(file, spec);
     ASSERT_GT(fixed, 0.0);
-    EXPECT_GT(waiting, fixed + 0.5);  // the wait is there
+    EXPECT_GT(waiting, fixed + 0.5);        // the wait is there
     EXPECT_LT(waiting, fixed + 4.0 + 0.1);  // and at most the slowest blend (8 s for 4 s)
     if (std::string(file) == "land-after-failure-left-arm.json") {
       EXPECT_LT(waiting, fixed + 2.0);  // a fraction

@@ -33,7 +33,8 @@ void FlightController::updateFeet(bool jacobians) {
     if (jacobians) dyn_.frameJacobian(sole_frame_[i], J_F_[i]);
   }
   if (!contact_) return;
-  if (settings_.contact.contact_wrench_from_measurement && settings_.contact.contact_wrench_projection) projectOntoRows();
+  if (settings_.contact.contact_wrench_from_measurement && settings_.contact.contact_wrench_projection)
+    projectOntoRows();
   const Vec3& p_G = dyn_.com();
   const auto& J_G = dyn_.comJacobian();
   Lambda_c_.setZero();
@@ -137,7 +138,8 @@ void FlightController::addContactRateBounds(qp::Problem& P, const DecisionLayout
   const int off_f = L.f_c_dot;
   P.lb.segment(off_f, 12).setConstant(-s.contact.contact_rate_max);
   P.ub.segment(off_f, 12).setConstant(s.contact.contact_rate_max);
-  if (contact.takeoff && f_c_[2] > s.contact.takeoff_force_threshold_N && f_c_[8] > s.contact.takeoff_force_threshold_N) {
+  if (contact.takeoff && f_c_[2] > s.contact.takeoff_force_threshold_N &&
+      f_c_[8] > s.contact.takeoff_force_threshold_N) {
     const double ub = (1.0 - 2.0 * std::tanh(eps_to_)) * s.contact.contact_rate_max;
     P.ub[off_f + 2] = ub;
     P.ub[off_f + 8] = ub;
@@ -146,13 +148,14 @@ void FlightController::addContactRateBounds(qp::Problem& P, const DecisionLayout
     // Ṫ inside the tanh bounds only: the shared-settle terms choose the throttle-down
   } else if (contact.settle && s.settle.settle_thrust_decay_rate > 0.0) {
     for (int k = 0; k < K_; ++k) {  // Ṫ = −max(r T, floor), not below 0 N, inside the tanh bounds
-      const double decay =
-          std::min(std::max(s.settle.settle_thrust_decay_rate * T_[k], s.settle.settle_thrust_decay_floor_Nps), T_[k] / s.Ts);
+      const double decay = std::min(
+          std::max(s.settle.settle_thrust_decay_rate * T_[k], s.settle.settle_thrust_decay_floor_Nps), T_[k] / s.Ts);
       const double rate = std::clamp(-decay, P.lb[L.T_dot + k], P.ub[L.T_dot + k]);
       P.lb[L.T_dot + k] = P.ub[L.T_dot + k] = rate;
     }
   } else if (contact.settle && T_.maxCoeff() > s.settle.settle_idle_thrust_N) {
-    const double lb = std::min(2.0 * std::tanh(eps_land_) * s.contact.contact_rate_max - s.contact.contact_rate_max, s.settle.settle_rate_max);
+    const double lb = std::min(2.0 * std::tanh(eps_land_) * s.contact.contact_rate_max - s.contact.contact_rate_max,
+                               s.settle.settle_rate_max);
     P.lb[off_f + 2] = lb;
     P.lb[off_f + 8] = lb;
     eps_land_ += s.settle.settle_epsilon_step;
@@ -179,8 +182,8 @@ void FlightController::addJetMomentDecay(qp::Problem& P, const DecisionLayout& L
   const auto A_w = dyn_.jetMap().middleRows(first_row, rows);
   P.H.block(L.T_dot, L.T_dot, K_, K_).noalias() += s.contact.weight_contact_jet_moment * (A_w.transpose() * A_w);
   jet_moment_.head(rows).noalias() = A_w * T_;
-  P.g.segment(L.T_dot, K_).noalias() +=
-      s.contact.weight_contact_jet_moment * s.contact.contact_jet_moment_gain * (A_w.transpose() * jet_moment_.head(rows));
+  P.g.segment(L.T_dot, K_).noalias() += s.contact.weight_contact_jet_moment * s.contact.contact_jet_moment_gain *
+                                        (A_w.transpose() * jet_moment_.head(rows));
 }
 
 void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) {
@@ -240,7 +243,8 @@ void FlightController::addSharedSettle(qp::Problem& P, const DecisionLayout& L) 
   const auto e_z = A.row(2);
   H.block(off_T, off_T, K_, K_).noalias() += s.settle.weight_settle_decay * (e_z.transpose() * e_z);
   g.segment(off_T, K_).noalias() +=
-      (s.settle.weight_settle_decay * settle_sigma_ * s.settle.settle_shared_decay_rate * e_z.dot(T_)) * e_z.transpose();
+      (s.settle.weight_settle_decay * settle_sigma_ * s.settle.settle_shared_decay_rate * e_z.dot(T_)) *
+      e_z.transpose();
 }
 
 void FlightController::solveContact() {
@@ -288,7 +292,7 @@ void FlightController::feetLevellingTask(qp::Problem& P, const DecisionLayout& L
 
   const double w_c = scale * (!landing_posture_  ? settings_.landing.weight_feet_centring
                               : oneSolePosture() ? settings_.landing.weight_feet_centring_one_sole_posture
-                                                : settings_.landing.weight_feet_centring_landing_posture);
+                                                 : settings_.landing.weight_feet_centring_landing_posture);
   addCentring(P, L, w_c, settings_.landing.feet_centring_gain);
 }
 

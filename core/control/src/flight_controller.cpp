@@ -339,9 +339,9 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
   updateContact(readings, jet_status, contact);
   if (hasFeet()) updateFeet(contact_ || contact.feet_level > 0.0);  // sole poses, Jacobians, A_c, Λ_c
   estimateWrench(contact);
-  buildLinearMomentumTask(references);                              // §4.2, rows 0–2
-  buildAttitudeTask(references);                                    // §4.4, rows 3–5
-  const double W_mom = updateFaultSchedule(jet_status);             // §4.8: τ_f, W_mom, T_max^eff
+  buildLinearMomentumTask(references);                   // §4.2, rows 0–2
+  buildAttitudeTask(references);                         // §4.4, rows 3–5
+  const double W_mom = updateFaultSchedule(jet_status);  // §4.8: τ_f, W_mom, T_max^eff
   if (contact_)
     solveContactPhase(references, W_mom, contact);  // §4.11
   else
@@ -355,8 +355,8 @@ void FlightController::step(double t, const signals::SensorReadings& readings, c
 
 void FlightController::setJetCapacity(const Eigen::VectorXd& fraction) {
   if (fraction.size() != K_)
-    throwInputError("FlightController::setJetCapacity", "expected " + std::to_string(K_) + " fractions, got " +
-                                                             std::to_string(fraction.size()));
+    throwInputError("FlightController::setJetCapacity",
+                    "expected " + std::to_string(K_) + " fractions, got " + std::to_string(fraction.size()));
   for (int k = 0; k < K_; ++k) capacity_[k] = std::isfinite(fraction[k]) ? std::clamp(fraction[k], 0.05, 1.0) : 1.0;
 }
 
@@ -366,8 +366,9 @@ void FlightController::checkInputs(const signals::SensorReadings& readings, cons
       references.s_d.size() != nj_)
     throwInputError("FlightController::step", "readings, jet_status or references have the wrong size");
   if ((contact.both_feet || contact.feet_level > 0.0) && !hasFeet())
-    throwInputError("FlightController::step", "the model has no sole frames '" + settings_.contact.left_sole_frame + "' and '" +
-                                                  settings_.contact.right_sole_frame + "' for the contact phase");
+    throwInputError("FlightController::step", "the model has no sole frames '" + settings_.contact.left_sole_frame +
+                                                  "' and '" + settings_.contact.right_sole_frame +
+                                                  "' for the contact phase");
   if (!convexWeights(contact.com_sole_weights))  // (the check alone: no message built in the loop)
     requireConvexWeights("FlightController::step: ContactCommand", "com_sole_weights", contact.com_sole_weights);
 }
@@ -439,7 +440,8 @@ void FlightController::writeCommand(const ContactCommand& contact, signals::Actu
   if (contact_) out.contact_wrench_W = f_c_;
   // ... and may balance the feet wrenches itself while standing: not during the take-off (the ground forces
   // go to zero and the soles scuff the ground after the lift-off) and not while sharing the load after a failure
-  out.joint_balancing = contact_ && !contact.takeoff && !(fault_at_contact_ && settings_.settle.settle_share_after_fault);
+  out.joint_balancing =
+      contact_ && !contact.takeoff && !(fault_at_contact_ && settings_.settle.settle_share_after_fault);
   out.joint_feet_split_planned = contact_ && contact.takeoff;
 }
 
@@ -495,7 +497,8 @@ void FlightController::buildLinearMomentumTask(const FlightReferences& ref) {
   const auto& Lambda = dyn_.jetMapDerivative();
   const auto& J_CMM = dyn_.centroidalMomentumMatrix();
   // From the step after a fault is declared (τ_f > 0) the gain is K_P·scale.
-  const Vec3 K_P = tau_f_ > 0.0 ? Vec3(settings_.tasks.K_P * settings_.fault.K_P_after_fault_scale) : settings_.tasks.K_P;
+  const Vec3 K_P =
+      tau_f_ > 0.0 ? Vec3(settings_.tasks.K_P * settings_.fault.K_P_after_fault_scale) : settings_.tasks.K_P;
   const Vec3& K_D = settings_.tasks.K_D;
   const Vec3 K_tilde = K_P + K_D + Vec3::Constant(1.0 / settings_.tasks.K_O);
 
@@ -503,8 +506,10 @@ void FlightController::buildLinearMomentumTask(const FlightReferences& ref) {
   const Vec3 l_d_dot = m_ * ref.p_d_ddot;
   const Vec3 l_d_ddot = m_ * ref.p_d_dddot;
   Vec3 l_dot_est = jet_wrench_.head<3>();
-  if (contact_) l_dot_est += wrench_c_.head<3>();  // + A_c f̂_c (§4.11; Λ_c has no linear rows)
-  else l_dot_est += wrench_hat_.head<3>();          // the wrench estimate, in flight only
+  if (contact_)
+    l_dot_est += wrench_c_.head<3>();  // + A_c f̂_c (§4.11; Λ_c has no linear rows)
+  else
+    l_dot_est += wrench_hat_.head<3>();  // the wrench estimate, in flight only
   l_dot_est.z() -= m_ * settings_.gravity;
 
   task_B_.block(0, 0, 3, K_) = A.topRows<3>();
@@ -528,8 +533,10 @@ void FlightController::buildAttitudeTask(const FlightReferences& ref) {
 
   const Vec3 bL = I0_ * w;
   Vec3 torque = jet_wrench_.tail<3>();
-  if (contact_) torque += wrench_c_.tail<3>();  // + A_c f̂_c (§4.11)
-  else torque += wrench_hat_.tail<3>();         // the wrench estimate, in flight only
+  if (contact_)
+    torque += wrench_c_.tail<3>();  // + A_c f̂_c (§4.11)
+  else
+    torque += wrench_hat_.tail<3>();  // the wrench estimate, in flight only
   const Vec3 bL_dot = bR_w * torque - w.cross(bL);
   const Vec3 bL_d = I0_ * ref.omega_d;  // ᵇL̇_d = ᵇL̈_d = 0 (spec §4.4)
   const Mat3 E = ref.R_d.transpose() * R_B;

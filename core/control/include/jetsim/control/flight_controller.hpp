@@ -146,9 +146,9 @@ struct ContactPhaseSettings {
 
 /// Settling after a landing: the weight moves from the jets onto the feet (docs/ground.md "The settle").
 struct SettleSettings {
-  double settle_epsilon_step = 0.05;     ///< ε_land increment per step while the weight moves to the feet
-  double settle_rate_max = 40.0;         ///< [N/s] the vertical ground-force rate a settling step asks for, per foot
-  double settle_idle_thrust_N = 2.0;     ///< settling ends when every jet is at or below this thrust [N]
+  double settle_epsilon_step = 0.05;  ///< ε_land increment per step while the weight moves to the feet
+  double settle_rate_max = 40.0;      ///< [N/s] the vertical ground-force rate a settling step asks for, per foot
+  double settle_idle_thrust_N = 2.0;  ///< settling ends when every jet is at or below this thrust [N]
   /// [1/s] > 0: settling fixes Ṫ_k = −rate·T_k (every jet decays alike, so the jets' moment pattern of the
   /// hover is kept while the ground takes the weight); 0: the ground-force ramp above instead.
   double settle_thrust_decay_rate = 1.0;
@@ -179,16 +179,16 @@ struct SettleSettings {
   ///    centre, 0 beyond ratio_hi (the throttle-down stops), linear in between.
   /// false: the healthy settle (fixed Ṫ = −r T) after a failure too.
   bool settle_share_after_fault = true;
-  double weight_settle_cop = 300.0;         ///< w_c
-  double settle_cop_gain = 5.0;             ///< [1/s] k
-  double weight_settle_decay = 1.0;         ///< w_d
+  double weight_settle_cop = 300.0;  ///< w_c
+  double settle_cop_gain = 5.0;      ///< [1/s] k
+  double weight_settle_decay = 1.0;  ///< w_d
   // ratio_lo, ratio_hi [-] (hi > lo); with the moment following the jets' share the CoP may go further out, the
   // throttle-down stopping only at the edge (docs/decisions/024-landing-hands-the-weight-to-the-soles.md, 025)
   double settle_cop_ratio_lo = 0.8;
   double settle_cop_ratio_hi = 1.0;
   bool settle_moment_follows_jet_share = true;  ///< σ_J above (false: the jets' moment → M_g, decision 013)
   double settle_shared_decay_rate = 2.0;        ///< [1/s] r_s
-  bool settle_shared_holds_posture = true;  ///< every joint held (ṡ = 0): only the thrusts share the load
+  bool settle_shared_holds_posture = true;      ///< every joint held (ṡ = 0): only the thrusts share the load
   /// Settling after a landing, the command asks the joint servo to let its velocity-error integral leak
   /// (ActuatorCommand::joint_integral_leak, time constant in control::JointServoSettings): with both feet down the
   /// legs close a kinematic chain, and the integral of errors the stance cannot undo rocked landed robots heel
@@ -270,7 +270,8 @@ struct FlightReferences {
   Eigen::VectorXd s_d;            ///< [rad] desired joint positions (n_joints)
 };
 
-/// What the controller is told about the ground this step (FlightModeSupervisor decides it, docs/ground.md "Flight modes").
+/// What the controller is told about the ground this step (FlightModeSupervisor decides it, docs/ground.md "Flight
+/// modes").
 struct ContactCommand {
   bool both_feet = false;   ///< feetContactIsActive: the contact QP (39 variables for the 23-DoF robot) runs
   bool takeoff = false;     ///< the take-off button: drive the ground forces down, the jets up (§4.11)
@@ -369,7 +370,7 @@ class FlightController {
   const Eigen::VectorXd& jointLowerLimits() const { return s_min_; }        ///< [rad]
   const Eigen::VectorXd& jointUpperLimits() const { return s_max_; }        ///< [rad]
   const Eigen::VectorXd& effectiveThrustMax() const { return T_max_eff_; }  ///< T_max,k^eff of the last step
-  const Eigen::VectorXd& thrustEstimate() const { return T_; }  ///< T̂ the last step used [N]
+  const Eigen::VectorXd& thrustEstimate() const { return T_; }              ///< T̂ the last step used [N]
   const dynamics::FloatingBaseDynamics& dynamics() const { return dyn_; }
   double faultTimer() const { return tau_f_; }
   /// d̂, the wrench the model misses (world-aligned, about the CoM; zero while the estimate is off).
@@ -421,12 +422,12 @@ class FlightController {
   void addTasks(const NamedTask* tasks, qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);
 
   // tasks shared by both QPs (tasks.cpp)
-  void momentumTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);       // §4.5: W‖B u + b‖²
-  void consistencyTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);    // §4.5: ᵇJ_H ṡ
-  void posturalTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);       // §4.5: ṡ → −K_s s̃
-  void thrustRateTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);     // ‖Ṫ‖²
+  void momentumTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);     // §4.5: W‖B u + b‖²
+  void consistencyTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);  // §4.5: ᵇJ_H ṡ
+  void posturalTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);     // §4.5: ṡ → −K_s s̃
+  void thrustRateTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);   // ‖Ṫ‖²
   void jointVelocityChangeTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);  // ‖ṡ − ṡ*_prev‖²
-  void symmetriseTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);     // §4.6: ½(H+Hᵀ) + ε𝟙
+  void symmetriseTask(qp::Problem& P, const DecisionLayout& L, const TaskInputs& in);  // §4.6: ½(H+Hᵀ) + ε𝟙
   /// §4.7: tanh-modulated rate bounds of Ṫ and ṡ (while standing, `hold` joints get ṡ = 0).
   void addRateBounds(qp::Problem& P, const DecisionLayout& L, bool hold_legs, bool hold_all) const;
   // flight-only task
@@ -469,13 +470,13 @@ class FlightController {
   Vec6 wrench_hat_ = Vec6::Zero();  // d̂, the wrench the model misses (world-aligned, about the CoM)
   Vec6 wrench_z_ = Vec6::Zero();    // the wrench estimate's momentum state: d̂ = K_o (J_CMM ν − z)
   bool have_wrench_state_ = false;
-  Eigen::VectorXd s_dot_cmd_;    // the last ṡ* sent (the joint-velocity change task)
-  Eigen::VectorXd T_dot_cmd_;    // the last Ṫ* sent: the thrust estimate's prediction (T_ is the estimate)
+  Eigen::VectorXd s_dot_cmd_;  // the last ṡ* sent (the joint-velocity change task)
+  Eigen::VectorXd T_dot_cmd_;  // the last Ṫ* sent: the thrust estimate's prediction (T_ is the estimate)
   bool have_T_estimate_ = false;
   // state of this step
   Configuration q_;
   Velocity nu_;
-  Eigen::VectorXd T_;  // the thrust estimate T̂ (estimateThrust), kept from step to step
+  Eigen::VectorXd T_;         // the thrust estimate T̂ (estimateThrust), kept from step to step
   Eigen::VectorXd capacity_;  // per jet: the delivered share of its healthy thrust (setJetCapacity)
   Eigen::VectorXi status_;    // per jet: the status of the current step
   std::vector<signals::EngineCoefficients> engine_;  // per jet: the identified model (engine_rate_envelope)
