@@ -71,13 +71,14 @@ Landed judgeLanded(const session::Session& s) {
   return out;
 }
 
-/// The landed acceptance of one scenario over `n` seeds from 1001: prints every run and the rate.
-campaign::Rate landedRate(const std::string& file, int n,
+/// The landed acceptance of one scenario over `n` seeds from 1001, with the `--set`-style override `extra` (may be
+/// empty) and `check` (may be empty) run on every finished session: prints every run and the rate.
+campaign::Rate landedRate(const std::string& file, int n, const std::string& extra = "",
                           const std::function<void(const session::Session&)>& check = {}) {
   long accepted = 0;
   for (const Case& c : test::testSeeds(file, 1001, n)) {
     SCOPED_TRACE(c.scenario + " seed " + std::to_string(c.seed));
-    std::unique_ptr<session::Session> s(makeSession(c));
+    std::unique_ptr<session::Session> s(makeSession(c, extra));
     s->run();
     const Landed l = judgeLanded(*s);
     accepted += l.accepted;
@@ -89,13 +90,6 @@ campaign::Rate landedRate(const std::string& file, int n,
   return r;
 }
 
-}  // namespace
-
-// Each landing after a failure over test seeds 1001-1040, by the lower Wilson bound. The promise is the tests':
-// 80 % each (at least 37 of 40; tuning seeds 1-40: 40 of 40 in each land-after-failure scenario, lower bound 0.91,
-// and 38 of 40 in land-during-failure, 0.83; docs/decisions/025-back-jet-landing-on-both-soles.md). The issue asks
-// 90 % of each land-after-failure scenario, which 40 runs show only with all 40 landed: the test prints whether
-// that is met (docs/ground.md "Where it stands" keeps the measured rates).
 struct LandedCase {
   std::string file;
   double promise, issue;  ///< the lower bound the test checks, and the one the issue asks (0: none)
@@ -112,6 +106,13 @@ std::string issueVerdict(const campaign::Rate& r, double issue) {
   return line;
 }
 
+}  // namespace
+
+// Each landing after a failure over test seeds 1001-1040, by the lower Wilson bound. The promise is the tests':
+// 80 % each (at least 37 of 40; tuning seeds 1-40: 40 of 40 in each land-after-failure scenario, lower bound 0.91,
+// and 38 of 40 in land-during-failure, 0.83; docs/decisions/025-back-jet-landing-on-both-soles.md). The issue asks
+// 90 % of each land-after-failure scenario, which 40 runs show only with all 40 landed: the test prints whether
+// that is met (docs/ground.md "Where it stands" keeps the measured rates).
 class LandingAfterFailure : public ::testing::TestWithParam<LandedCase> {};
 
 TEST_P(LandingAfterFailure, LandedOnTestSeeds) {
@@ -139,15 +140,12 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, LandingAfterFailure,
 // 90 % the shared settle promises (docs/decisions/013-shared-settle.md).
 TEST(LandingAfterFailure, UniformSettleDoesNotLand) {
   long accepted = 0, n = 0;
-  for (const char* jet : {"left-arm", "right-arm", "left-back", "right-back"})
-    for (const Case& c : test::testSeeds(std::string("land-after-failure-") + jet + ".json", 1001, 2)) {
-      std::unique_ptr<session::Session> s(makeSession(c, "controller.settle_share_after_fault=false"));
-      s->run();
-      const Landed l = judgeLanded(*s);
-      std::printf("[uniform settle] %s seed %d: %s\n", c.scenario.c_str(), c.seed, l.text.c_str());
-      accepted += l.accepted;
-      ++n;
-    }
+  for (const char* jet : {"left-arm", "right-arm", "left-back", "right-back"}) {
+    const campaign::Rate one =
+        landedRate(std::string("land-after-failure-") + jet + ".json", 2, "controller.settle_share_after_fault=false");
+    accepted += one.k;
+    n += one.n;
+  }
   const campaign::Rate r = campaign::wilson(accepted, n);
   std::printf("[uniform settle] landed %ld/%ld [%.3f, %.3f]\n", r.k, r.n, r.lo, r.hi);
   EXPECT_LT(r.hi, 0.90);
@@ -160,7 +158,7 @@ TEST(LandingAfterFailure, UniformSettleDoesNotLand) {
 class PaperFromGround : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(PaperFromGround, LandedOnTestSeeds) {
-  const campaign::Rate r = landedRate(GetParam(), 40, [](const session::Session& s) {
+  const campaign::Rate r = landedRate(GetParam(), 40, "", [](const session::Session& s) {
     const telemetry::Summary sum = s.summary();
     const telemetry::Summary::Ground& g = sum.ground;
     ASSERT_TRUE(g.liftoff_t_s.has_value());

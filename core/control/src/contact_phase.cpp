@@ -13,7 +13,7 @@
 // feet). Rows: the friction cone, torsional friction and centre of pressure of contact.hpp on f̂_c + Ts ḟ_c, so the
 // integrated wrenches satisfy them after every step.
 // Settling with a jet lost, the shared settle (addSharedSettle) replaces the fixed decay: the jets' moment about
-// the soles' centre follows the weight's, and the throttle-down stops as a sole's CoP nears its edge.
+// the soles' centre follows their share of the weight's, and the throttle-down slows as a sole's CoP nears its edge.
 #include <algorithm>
 #include <cmath>
 #include <limits>
