@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Main job: install what is missing (as root), build if needed, then start the simulation service with the
-# default robot hovering (scenarios/hover.json) on http://127.0.0.1:8080/ (loopback only, real time).
+# default robot hovering until stopped (scenarios/hover-until-stopped.json) on http://127.0.0.1:8080/ (loopback only, real time).
 # Extra arguments go to `jetsim serve` (e.g. --scenario scenarios/paper-right-arm-fault.json --speed 2).
 # Stop with Ctrl-C: the run's log.csv and summary.json are finished under out/runs/.
 set -euo pipefail

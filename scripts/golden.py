@@ -36,7 +36,11 @@ def record(out, jetsim, jobs, seeds):
     def one(run):
         name, seed = run
         target = os.path.join(out, f"{name}-seed{seed}")
-        cmd = [jetsim, "run", os.path.join(ROOT, "scenarios", name + ".json"), "--seed", str(seed), "--out", target]
+        path = os.path.join(ROOT, "scenarios", name + ".json")
+        cmd = [jetsim, "run", path, "--seed", str(seed), "--out", target]
+        with open(path) as f:
+            if json.load(f).get("duration_s") is None:  # open-ended (the service's default): 30 s of it
+                cmd += ["--set", "duration_s=30"]
         p = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         if p.returncode not in (0, 4):  # 4: the robot fell, still a result to compare
             return f"{name} seed {seed}: jetsim run exited {p.returncode}: {p.stderr.strip()[-300:]}"

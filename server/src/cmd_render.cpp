@@ -205,6 +205,8 @@ void report(const RenderArgs& a, long frames, long padded, double wall) {
 
 int renderScenario(const RenderArgs& a) {
   const scenario::Scenario sc = scenario::loadScenario(a.source, a.overrides);
+  if (sc.openEnded() && !a.to)
+    throwInputError("jetsim render: --to", "the scenario is open-ended: give the end of the clip with --to SECONDS");
   const double from = a.from.value_or(0.0), to = a.to.value_or(sc.duration_s);
   if (to > sc.duration_s + 1e-9)
     throwInputError("jetsim render: --to", "the scenario lasts " + std::to_string(sc.duration_s) + " s");

@@ -10,9 +10,9 @@
 #include "commands.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/session.hpp"
 #include "jetsim/telemetry/csv_log.hpp"
 #include "jetsim/telemetry/summary.hpp"
-#include "jetsim/session/session.hpp"
 
 namespace jetsim::cli {
 
@@ -60,6 +60,10 @@ int cmdRun(const std::vector<std::string>& args) {
   if (scenario_path.empty()) throwInputError("jetsim run", "missing SCENARIO.json");
 
   const scenario::Scenario sc = scenario::loadScenario(scenario_path, overrides);
+  if (sc.openEnded())
+    throwInputError(scenario_path + ": duration_s",
+                    "the scenario is open-ended (flown by `jetsim serve` until stopped): give `jetsim run` a "
+                    "duration with --set duration_s=SECONDS");
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) throwInputError(out_dir, "cannot create the output directory: " + ec.message());

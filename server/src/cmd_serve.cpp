@@ -62,6 +62,11 @@ int cmdServe(const std::vector<std::string>& args) {
       o.host.runs_dir = value("--runs-dir");
     } else if (a == "--set") {
       o.overrides.push_back(value("--set"));
+    } else if (a == "--log-cap-mb") {
+      const double mb = parseNumber("--log-cap-mb", value("--log-cap-mb"));
+      if (!(mb >= 0.0) || mb > 1e6)
+        throwInputError("jetsim serve: --log-cap-mb", "expected a size in MiB in [0, 1e6] (0: unbounded)");
+      o.host.log_cap_bytes = static_cast<std::size_t>(mb * 1024.0 * 1024.0);
     } else if (a == "--no-render") {
       o.host.render = false;
     } else if (a == "--paused") {
@@ -92,7 +97,7 @@ int cmdServe(const std::vector<std::string>& args) {
     if (const char* env = std::getenv("JETSIM_TOKEN")) o.api.token = env;
   }
   if (token_given && o.api.token.empty()) throwInputError("jetsim serve: --token", "the token is empty");
-  o.scenario_path = !scenario.empty() ? scenario : root + "/scenarios/hover.json";
+  o.scenario_path = !scenario.empty() ? scenario : root + "/scenarios/hover-until-stopped.json";
   o.api.scenarios_dir = !scenarios_dir.empty() ? scenarios_dir : root + "/scenarios";
   o.api.web_root = !web_root.empty() ? web_root : (root.empty() ? "" : root + "/web");
 
@@ -126,10 +131,12 @@ const CommandRegistration kRegistration{
      "  serve [--scenario FILE] [--bind 127.0.0.1] [--port 8080] [--speed X|max] [--token TOKEN]\n"
      "        [--web-root DIR] [--scenarios-dir DIR] [--runs-dir DIR] [--set path.to.key=value]... [--paused]\n"
      "        [--ws-stall-timeout S] [--no-render] [--allow-origin URL]... [--allow-host NAME]...\n"
-     "        [--data-root DIR]... [--max-connections N] [--header-timeout-s S]\n"
-     "      the simulation service: REST + WebSocket (docs/server.md); default scenario scenarios/hover.json,\n"
-     "      loopback only, real time; a non-loopback --bind needs --token or JETSIM_TOKEN; runs go to\n"
-     "      --runs-dir (default out/runs); stops cleanly on SIGINT/SIGTERM; --no-render: no live rendering\n"
+     "        [--data-root DIR]... [--max-connections N] [--header-timeout-s S] [--log-cap-mb MB]\n"
+     "      the simulation service: REST + WebSocket (docs/server.md); default scenario\n"
+     "      scenarios/hover-until-stopped.json (open-ended: it hovers until stopped), loopback only, real time;\n"
+     "      a non-loopback --bind needs --token or JETSIM_TOKEN; runs go to --runs-dir (default out/runs), each\n"
+     "      log.csv rotated to log.1.csv at --log-cap-mb (default 256, 0: unbounded); stops cleanly on\n"
+     "      SIGINT/SIGTERM; --no-render: no live rendering\n"
      "      (GET /api/frame.png|jpg and /api/stream.mjpg answer 503; saves the GL cost); pages of other origins,\n"
      "      other Host names and files outside the scenarios directory are refused unless allowed by\n"
      "      --allow-origin, --allow-host and --data-root (docs/server.md \"Security\")\n",

@@ -63,6 +63,25 @@ TEST(Scenario, LoadsTheShippedHover) {
   EXPECT_THAT(s.initial.posture, HasSubstr("initial_posture.json"));
 }
 
+// duration_s absent or null: open-ended (the service flies it until stopped); a --set can make either.
+TEST(Scenario, AbsentOrNullDurationIsOpenEnded) {
+  const std::string robot = R"("robot": {"urdf": "scenarios/robots/jet-humanoid/model.urdf",
+            "jets": "scenarios/robots/jet-humanoid/jets.json",
+            "controlled_joints": "scenarios/robots/jet-humanoid/joints.json"})";
+  EXPECT_TRUE(parse("{" + robot + "}").openEnded());
+  EXPECT_TRUE(parse(R"({"duration_s": null, )" + robot + "}").openEnded());
+  EXPECT_TRUE(parse(withTopLevel(""), {"duration_s=null"}).openEnded());
+  const scenario::Scenario finite = parse(withTopLevel(""));
+  EXPECT_FALSE(finite.openEnded());
+  EXPECT_DOUBLE_EQ(finite.duration_s, 2.0);
+  const scenario::Scenario shipped = scenario::loadScenario(test::sourcePath("scenarios/hover-until-stopped.json"));
+  EXPECT_TRUE(shipped.openEnded());
+  EXPECT_FALSE(
+      scenario::loadScenario(test::sourcePath("scenarios/hover-until-stopped.json"), {"duration_s=5"}).openEnded());
+  // a fault of an open-ended run may come at any time
+  EXPECT_TRUE(parse("{" + robot + R"(, "faults": [{"t_s": 90000, "jet": 1, "kind": "shutdown"}]})").openEnded());
+}
+
 TEST(Scenario, LoadsThePaperFaultScenarios) {
   const scenario::Scenario right = scenario::loadScenario(test::sourcePath("scenarios/paper-right-arm-fault.json"));
   ASSERT_EQ(right.faults.size(), 1u);
@@ -162,7 +181,8 @@ TEST(ScenarioBadInput, EachClassNamesFileAndKeyPath) {
        "scenarios/x.json: initial_state.base_rpy_deg[0]: value out of range"},
       {R"({"duration_s": 2, "robot": {"urdf": "nowhere/model.urdf", "jets": "a", "controlled_joints": "b"}})",
        "scenarios/x.json: robot.urdf: file not found: \"nowhere/model.urdf\""},
-      {R"({"robot": {}})", "scenarios/x.json: duration_s: missing"},
+      {R"({"duration_s": "long", "robot": {}})", "scenarios/x.json: duration_s: expected"},
+      {R"({"duration_s": 0, "robot": {}})", "scenarios/x.json: duration_s: value 0 out of range"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.text);

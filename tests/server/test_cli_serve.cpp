@@ -57,7 +57,7 @@ TEST(ServeCli, ServesAndStopsCleanlyOnSignals) {
     std::ifstream summary_file(dirs[0] / "summary.json");
     const json summary = json::parse(summary_file, nullptr, false);
     ASSERT_TRUE(summary.is_object());
-    EXPECT_EQ(summary["scenario"], "hover");
+    EXPECT_EQ(summary["scenario"], "hover-until-stopped");  // the default scenario
     EXPECT_NEAR(summary["sim_duration_s"].get<double>(), t, 1e-6);
     std::ifstream log(dirs[0] / "log.csv");
     std::string line;

@@ -1,6 +1,7 @@
 // REST round trips for every endpoint against an in-process server over loopback.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "service_fixture.hpp"
@@ -192,10 +193,64 @@ TEST_F(Rest, RunFilesAndOpenApi) {
 
   const json api = get(port_, "/api/openapi.json").json();
   EXPECT_EQ(api["openapi"].get<std::string>().rfind("3.", 0), 0u);
-  for (const char* path :
-       {"/api/health", "/api/state", "/api/scenarios", "/api/session", "/api/sim", "/api/jets", "/api/faults",
-        "/api/trajectory", "/api/runs/current/log.csv", "/api/runs/current/summary.json", "/api/openapi.json"})
+  for (const char* path : {"/api/health", "/api/state", "/api/scenarios", "/api/session", "/api/sim", "/api/jets",
+                           "/api/faults", "/api/trajectory", "/api/runs/current/log.csv",
+                           "/api/runs/current/summary.json", "/api/runs/current/history", "/api/openapi.json"})
     EXPECT_TRUE(api["paths"].contains(path)) << path;
+}
+
+// The plotted values of the run's last seconds (docs/server.md "History"): one row per frame in the window,
+// the newest being the state's frame, thinned evenly to at most 2000 rows; a bad window is a 400.
+TEST_F(Rest, HistoryHoldsTheLastSecondsOfTheRun) {
+  step(250);
+  json h = get(port_, "/api/runs/current/history?seconds=1").json();
+  const json state = get(port_, "/api/state").json();
+  EXPECT_EQ(h["run_id"], state["run_id"]);
+  ASSERT_EQ(h["jets"], 4);
+  ASSERT_EQ(h["columns"].size(), 4u * 4u + 5u);
+  EXPECT_EQ(h["columns"][0], "thrust_N_1");
+  EXPECT_EQ(h["columns"][16], "linear_momentum_error");
+  const json& t = h["t_s"];
+  ASSERT_EQ(t.size(), 101u);  // [t − 1, t] at 100 Hz
+  EXPECT_NEAR(t.back().get<double>(), state["t_s"].get<double>(), 1e-9);
+  EXPECT_NEAR(t.back().get<double>() - t.front().get<double>(), 1.0, 1e-9);
+  ASSERT_EQ(h["rows"].size(), t.size());
+  for (const json& row : h["rows"]) ASSERT_EQ(row.size(), h["columns"].size());
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(h["rows"].back()[k].get<double>(), state["jets"][k]["thrust_N"].get<double>(), 1e-6);
+    EXPECT_EQ(h["rows"].back()[12 + k].get<int>(), state["jets"][k]["status"].get<int>());
+  }
+  EXPECT_NEAR(h["rows"].back()[16].get<double>(), state["errors"]["linear_momentum"].get<double>(), 1e-6);
+
+  step(4000);  // 4251 frames: the history keeps them all (60 s) and answers at most 2000 rows
+  h = get(port_, "/api/runs/current/history?seconds=60").json();
+  const double t_now = get(port_, "/api/state").json()["t_s"].get<double>();
+  const json& u = h["t_s"];
+  ASSERT_EQ(u.size(), 1417u);  // every third of the 4251 frames from t = 0, the newest kept
+  EXPECT_NEAR(u.back().get<double>(), t_now, 1e-9);
+  EXPECT_NEAR(u.front().get<double>(), t_now - 1416 * 0.03, 1e-9);
+  for (std::size_t i = 1; i < u.size(); ++i) ASSERT_NEAR(u[i].get<double>() - u[i - 1].get<double>(), 0.03, 1e-9);
+
+  for (const char* bad : {"0", "61", "x", "", "nan", "1e400"}) {
+    const HttpResult r = get(port_, std::string("/api/runs/current/history?seconds=") + bad);
+    EXPECT_EQ(r.status, 400) << bad << ": " << r.body;
+    EXPECT_EQ(r.json()["error"]["field"], "seconds") << bad;
+  }
+}
+
+// A service run's log is bounded (docs/server.md "Open-ended runs"): past its cap it goes on in a fresh
+// log.csv and the part before is kept as log.1.csv.
+TEST(RestLogCap, TheRunsLogRotatesAtItsCap) {
+  service::ServiceOptions o = serviceOptions("rest-log-cap", kMaxSpeed);
+  o.host.start_paused = true;
+  o.host.log_cap_bytes = 64 * 1024;
+  service::Service service(o);
+  const HttpResult r = post(service.port(), "/api/sim", {{"action", "step"}, {"steps", 1500}});
+  ASSERT_EQ(r.status, 200) << r.body;
+  const std::string dir = service.host().run()->run_dir;
+  ASSERT_TRUE(std::filesystem::exists(dir + "/log.1.csv"));
+  EXPECT_LE(std::filesystem::file_size(dir + "/log.1.csv"), 64u * 1024u + 16u * 2048u);
+  EXPECT_LE(std::filesystem::file_size(dir + "/log.csv"), 64u * 1024u + 16u * 2048u);
 }
 
 TEST_F(Rest, StaticFilesStayInTheWebRoot) {

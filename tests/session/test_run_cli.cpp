@@ -44,10 +44,9 @@ TEST(RunCli, WritesTheLogAndTheSummary) {
   std::getline(log, header);
   EXPECT_EQ(header.rfind("t_s,thrust_N_1,thrust_rate_cmd_Nps_1,rpm_meas_1,rpm_ref_1,window_mean_rpm_1,status_1", 0),
             0u);
-  for (const char* column :
-       {"linear_momentum_error", "angular_momentum_error", "joint_error_rad", "com_ref_z_m", "roll_ref_deg", "yaw_deg",
-        "weight_momentum", "qp_status", "qp_iterations", "qp_solve_us", "landing_posture_jet", "wrench_est_fz_N",
-        "wrench_est_tz_Nm"})
+  for (const char* column : {"linear_momentum_error", "angular_momentum_error", "joint_error_rad", "com_ref_z_m",
+                             "roll_ref_deg", "yaw_deg", "weight_momentum", "qp_status", "qp_iterations", "qp_solve_us",
+                             "landing_posture_jet", "wrench_est_fz_N", "wrench_est_tz_Nm"})
     EXPECT_THAT(header, HasSubstr(column));
   // last: one capacity per jet, then the soles' load share
   const std::string last =
@@ -191,5 +190,12 @@ TEST(RunCli, BadInputExitsNonZeroWithAClearMessage) {
   r = run("run " + test::binaryPath("missing.json"));
   EXPECT_NE(r.status, 0);
   EXPECT_THAT(r.out, HasSubstr("missing.json: cannot open"));
+  // an open-ended scenario would never end: `jetsim run` asks for a duration, and takes one by --set
+  const std::string open_ended = test::sourcePath("scenarios/hover-until-stopped.json");
+  r = run("run " + open_ended + out);
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.out, HasSubstr("duration_s: the scenario is open-ended"));
+  r = run("run " + open_ended + out + " --set duration_s=0.5");
+  EXPECT_EQ(r.status, 0) << r.out;
   std::filesystem::remove_all(test::binaryPath("test-run-cli-bad"));
 }

@@ -127,6 +127,28 @@ TEST(Session, CommandQueuePausesInjectsAndStops) {
   EXPECT_EQ(sum.faults[0].kind, "stuck");
 }
 
+// An open-ended scenario (the service's default) has no last step: it flies until a stop, which ends it as
+// survived (a stop interrupts a run with a timeline, the test above), and a tick still allocates nothing.
+TEST(Session, OpenEndedRunFliesUntilStoppedAndSurvives) {
+  const scenario::Scenario sc = load("hover-until-stopped.json", {});
+  ASSERT_TRUE(sc.openEnded());
+  session::Session s(sc);
+  EXPECT_GT(s.totalSteps(), 1000000000L);
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(s.tick());
+  const long before = test::heapAllocations();
+  for (int i = 0; i < 250; ++i) ASSERT_TRUE(s.tick());
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_FALSE(s.finished());
+  s.commands().push(session::SessionCommand::stop());
+  EXPECT_FALSE(s.tick());
+  EXPECT_TRUE(s.finished());
+  const telemetry::Summary sum = s.summary();
+  EXPECT_TRUE(sum.survived);
+  EXPECT_FALSE(sum.failure_reason.has_value());
+  EXPECT_NEAR(sum.sim_duration_s, 3.0, 1e-9);
+  EXPECT_GT(sum.momentum_error_mean_last_10s, 0.0);  // the last 10 s of an open-ended run: what it flew
+}
+
 // House rule: after warm-up, a control tick (sense, detector, controller, plant, telemetry, metrics)
 // does not allocate — also across a fault onset.
 TEST(Session, TickDoesNotAllocateAfterWarmUp) {
@@ -221,8 +243,8 @@ TEST(Session, WrenchEstimateRecoversTheWeightOfALighterPlant) {
   const Vec6& d = s.frame().wrench_estimate;
   const double expected = 0.05 * s.robot().totalMass() * s.scenario().plant.world.gravity;
   EXPECT_NEAR(d[2], expected, 0.02 * expected);
-  EXPECT_LT(d.head<2>().norm(), 0.5);   // [N]
-  EXPECT_LT(d.tail<3>().norm(), 0.1);   // [N m]
+  EXPECT_LT(d.head<2>().norm(), 0.5);                           // [N]
+  EXPECT_LT(d.tail<3>().norm(), 0.1);                           // [N m]
   EXPECT_LT((s.frame().com - s.frame().com_ref).norm(), 0.02);  // [m]: no standing error
   EXPECT_TRUE(s.summary().survived) << s.summary().failure_reason.value_or("");
 }
@@ -243,7 +265,7 @@ TEST(Session, DelayedSensorsShowTheControllerTheReadingsOfKStepsAgo) {
   EXPECT_EQ(delayed[2], delayed[0]);
   EXPECT_EQ(delayed[3], now[0]);
   EXPECT_NE(delayed[0], now[0]);  // the start reading is a draw of its own
-  EXPECT_NE(now[1], now[0]);  // the noise moves the readings each step: the equalities above are not trivial
+  EXPECT_NE(now[1], now[0]);      // the noise moves the readings each step: the equalities above are not trivial
 }
 
 TEST(Session, PlantPerturbationsReachThePlantOnlyAndTheSummary) {

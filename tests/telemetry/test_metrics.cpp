@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "jetsim/telemetry/metrics.hpp"
 
@@ -34,7 +35,7 @@ TEST(DetectionTracker, LatenciesFromOnsetAndFalseAlarmsBeforeIt) {
 }
 
 TEST(ErrorStatistics, MaximaAfterTheFaultAndMeansOfTheLastTenSeconds) {
-  ErrorStatistics e(30.0, 4);
+  ErrorStatistics e(30.0, 4, 100.0);
   TelemetryFrame f;
   auto at = [&](double lin, double ang, double joint) {
     f.linear_momentum_error = lin;
@@ -58,6 +59,45 @@ TEST(ErrorStatistics, MaximaAfterTheFaultAndMeansOfTheLastTenSeconds) {
   EXPECT_DOUBLE_EQ(s.momentum_error_mean_last_10s, 0.5);  // (1 + 0) / 2
   EXPECT_DOUBLE_EQ(s.joint_error_mean_last_10s, 0.3);
   EXPECT_DOUBLE_EQ(s.com_error_max_m, 0.2);
+}
+
+// An open-ended run (no duration) keeps its last 10 s in a ring: its means equal those of a run whose timeline
+// ends at the same step, and its timing percentiles cover only its last kTimingSamples steps.
+TEST(ErrorStatistics, OpenEndedRunKeepsTheLastTenSecondsAndBoundedTimings) {
+  const long steps = 2000;
+  ErrorStatistics finite(20.0, steps, 100.0), open(std::numeric_limits<double>::infinity(), 0, 100.0);
+  TelemetryFrame f;
+  for (long k = 1; k <= steps; ++k) {
+    const double t = 0.01 * static_cast<double>(k);
+    f.linear_momentum_error = std::sin(t);
+    f.angular_momentum_error = t < 12.0 ? 1.0 : 3.0;
+    f.joint_error = 0.001 * static_cast<double>(k % 7);
+    finite.record(f, t, -1.0);
+    open.record(f, t, -1.0);
+  }
+  Summary a, b;
+  finite.fill(a);
+  open.fill(b);
+  EXPECT_GT(a.momentum_error_mean_last_10s, 2.0);  // the window is the last 10 s, mostly after t = 12 s
+  EXPECT_NEAR(b.momentum_error_mean_last_10s, a.momentum_error_mean_last_10s, 1e-12);
+  EXPECT_NEAR(b.joint_error_mean_last_10s, a.joint_error_mean_last_10s, 1e-12);
+
+  ErrorStatistics timing(std::numeric_limits<double>::infinity(), 0, 100.0);
+  const long n = 360000;  // ErrorStatistics::kTimingSamples
+  for (long k = 0; k < 2 * n; ++k) {
+    f.qp_solve_time_us = k < n + n / 2 ? 1.0 : 5.0;  // the last half of the kept samples are slow
+    f.controller_step_us = f.qp_solve_time_us;
+    timing.record(f, 0.01 * static_cast<double>(k), -1.0);
+  }
+  Summary c;
+  timing.fill(c);
+  EXPECT_DOUBLE_EQ(c.qp_p99_us, 5.0);
+  EXPECT_GE(c.qp_median_us, 1.0);
+  EXPECT_LE(c.qp_median_us, 5.0);
+  f.qp_solve_time_us = 5.0;
+  for (long k = 0; k < n / 2 + 1; ++k) timing.record(f, 0.0, -1.0);  // now every kept sample is slow
+  timing.fill(c);
+  EXPECT_DOUBLE_EQ(c.qp_median_us, 5.0);
 }
 
 TEST(GroundMetrics, TouchdownSpeedIsTheFastestOfTheLastStepsBeforeContact) {
@@ -92,7 +132,7 @@ TEST(GroundMetrics, FeetSlipIsMeasuredUntilLiftOff) {
   TelemetryFrame f;
   g.record(0.01, 2, false, Vec3(0.003, 0.104, 0.0), Vec3(0.0, -0.1, 0.0), 0.0, f, true);
   g.record(0.02, 0, false, Vec3(0.3, 0.1, 0.1), Vec3(0.3, -0.1, 0.1), 0.1, f, false);  // lift-off
-  g.record(0.03, 1, false, Vec3(0.9, 0.1, 0.0), Vec3(0.0, -0.1, 0.0), 0.0, f, true);    // after it: not slip
+  g.record(0.03, 1, false, Vec3(0.9, 0.1, 0.0), Vec3(0.0, -0.1, 0.0), 0.0, f, true);   // after it: not slip
   ASSERT_TRUE(g.summary().liftoff_t_s);
   EXPECT_DOUBLE_EQ(*g.summary().liftoff_t_s, 0.02);
   EXPECT_NEAR(g.summary().feet_slip_before_liftoff_m, 0.005, 1e-12);

@@ -19,3 +19,11 @@ add_test(NAME web_foreign_origin
           --jetsim $<TARGET_FILE:jetsim> --root ${JETSIM_SOURCE_DIR}
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(web_foreign_origin PROPERTIES LABELS web TIMEOUT 120)
+
+# The service keeps flying and a late page shows the run's past (web/README.md "History"): the default
+# open-ended scenario a simulated minute on, then a finished run, each opened in headless Chromium.
+add_test(NAME web_history
+  COMMAND ${JETSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/history.test.mjs
+          --jetsim $<TARGET_FILE:jetsim> --root ${JETSIM_SOURCE_DIR}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(web_history PROPERTIES LABELS web TIMEOUT 180)

@@ -271,10 +271,35 @@ async function loadStatus(gen) {
   state.frameDirty = true;
 }
 
+/**
+ * The run's last WINDOW_S seconds from the server (GET /api/runs/current/history), for a page opened mid-run
+ * or after it (web/README.md "History"); frames that arrived live meanwhile stay after them.
+ */
+async function backfill(gen) {
+  const h = await api.get(`/api/runs/current/history?seconds=${WINDOW_S}`);
+  if (gen !== state.generation || h.run_id !== state.runId || h.jets !== state.jets.length || !h.t_s.length) return;
+  const width = columnsFor(state.jets.length).count;
+  const live = ring.window(-Infinity, [...Array(width).keys()]);
+  const lastHistory = h.t_s[h.t_s.length - 1];
+  ring.clear();
+  for (let i = 0; i < h.t_s.length; i++) ring.push(h.t_s[i], h.rows[i]);
+  const row = new Array(width);
+  for (let i = 0; i < live[0].length; i++) {
+    if (!(live[0][i] > lastHistory)) continue;
+    for (let c = 0; c < width; c++) row[c] = live[c + 1][i];
+    ring.push(live[0][i], row);
+  }
+  state.lastT = Math.max(state.lastT, ring.lastT());
+  state.backfilled = h.t_s.length;
+  state.plotsDirty = true;
+}
+
 function refresh() {
   const gen = state.generation;
   loadStatus(gen).catch((e) => commandStatus(`state: ${e.message}`, true));
-  loadSession(gen).catch((e) => commandStatus(`session: ${e.message}`, true));
+  loadSession(gen)
+    .then(() => backfill(gen))
+    .catch((e) => commandStatus(`session: ${e.message}`, true));
   loadScenarios(gen).catch((e) => commandStatus(`scenarios: ${e.message}`, true));
 }
 

@@ -112,10 +112,12 @@ void readEnvelope(const Reader& r, const json& env, Campaign& c) {
       const SweepPoint& p = c.sweeps[si].points[pi];
       if (p.axis.empty()) continue;
       const std::string ppath = Reader::element(Reader::element("sweeps", si) + ".points", pi);
-      const auto it = std::find_if(e.axes.begin(), e.axes.end(), [&](const EnvelopeAxis& a) { return a.name == p.axis; });
+      const auto it =
+          std::find_if(e.axes.begin(), e.axes.end(), [&](const EnvelopeAxis& a) { return a.name == p.axis; });
       if (it == e.axes.end()) r.fail(ppath + ".axis", "'" + p.axis + "' is not in report.envelope.axes");
       const bool has_value = p.value.has_value();
-      if (!it->categorical && !has_value) r.fail(ppath + ".value", "a point on the numeric axis '" + p.axis + "' needs a value");
+      if (!it->categorical && !has_value)
+        r.fail(ppath + ".value", "a point on the numeric axis '" + p.axis + "' needs a value");
       if (it->categorical && has_value) r.fail(ppath + ".value", "the axis '" + p.axis + "' is categorical: no value");
     }
 }
@@ -259,7 +261,8 @@ Campaign parseCampaign(const std::string& json_text, const std::string& source, 
           if (points[v].contains("nominal")) {
             if (!points[v]["nominal"].is_boolean()) r.fail(ppath + ".nominal", "expected true or false");
             p.nominal = points[v]["nominal"].get<bool>();
-            if (p.nominal && !p.axis.empty()) r.fail(ppath + ".nominal", "a nominal point sits on every axis: drop \"axis\"");
+            if (p.nominal && !p.axis.empty())
+              r.fail(ppath + ".nominal", "a nominal point sits on every axis: drop \"axis\"");
           }
           if (!labels.insert(p.label).second) r.fail(ppath + ".label", "duplicate label '" + p.label + "'");
           const json& set = r.required(points[v], ppath, "set");
@@ -313,7 +316,10 @@ Campaign parseCampaign(const std::string& json_text, const std::string& source, 
       for (const std::string& o : ov) key += "\n" + o;
       if (!checked.insert(key).second) continue;
       try {
-        scenario::loadScenario(run.scenario, run.overrides);
+        if (scenario::loadScenario(run.scenario, run.overrides).openEnded())
+          throwInputError(run.scenario + ": duration_s",
+                          "the scenario is open-ended: a campaign's runs need a duration (\"set\": "
+                          "[\"duration_s=SECONDS\"])");
       } catch (const InputError& e) {
         throwInputError(source + ": run " + run.name, e.what());
       }

@@ -6,8 +6,8 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -20,9 +20,9 @@
 #include "jetsim/campaign/campaign.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/session.hpp"
 #include "jetsim/telemetry/csv_log.hpp"
 #include "jetsim/telemetry/summary.hpp"
-#include "jetsim/session/session.hpp"
 #include "state.hpp"
 
 namespace jetsim::campaign {
@@ -78,23 +78,22 @@ json definitionJson(const Campaign& c) {
                     {"categorical", a.categorical},
                     {"nominal", a.nominal}});
   json definition = {{"name", c.name},
-          {"cases", cases},
-          {"seeds", c.seeds},
-          {"set", c.set},
-          {"sweeps", sweeps},
-          {"report",
-           {{"post_fault_window_s", r.post_fault_window_s},
-            {"paper_detection_s", r.paper_detection_s},
-            {"paper_shutdown_s", r.paper_shutdown_s},
-            {"paper_survival_rate", r.paper_survival_rate},
-            {"detection_tolerance_s", r.detection_tolerance_s},
-            {"shutdown_tolerance_s", r.shutdown_tolerance_s}}}};
+                     {"cases", cases},
+                     {"seeds", c.seeds},
+                     {"set", c.set},
+                     {"sweeps", sweeps},
+                     {"report",
+                      {{"post_fault_window_s", r.post_fault_window_s},
+                       {"paper_detection_s", r.paper_detection_s},
+                       {"paper_shutdown_s", r.paper_shutdown_s},
+                       {"paper_survival_rate", r.paper_survival_rate},
+                       {"detection_tolerance_s", r.detection_tolerance_s},
+                       {"shutdown_tolerance_s", r.shutdown_tolerance_s}}}};
   if (!r.group_figures) definition["report"]["group_figures"] = false;
   if (!axes.empty()) definition["report"]["envelope"] = {{"promise", r.envelope.promise}, {"axes", axes}};
   if (!r.roc.sweep.empty())
-    definition["report"]["roc"] = {{"sweep", r.roc.sweep},
-                                   {"healthy_cases", r.roc.healthy_cases},
-                                   {"detect_within_s", r.roc.detect_within_s}};
+    definition["report"]["roc"] = {
+        {"sweep", r.roc.sweep}, {"healthy_cases", r.roc.healthy_cases}, {"detect_within_s", r.roc.detect_within_s}};
   return definition;
 }
 
@@ -271,6 +270,8 @@ RunOutcome executeRun(const Run& run, const std::string& run_dir, std::atomic<do
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = threadCpuSeconds();
   const scenario::Scenario sc = scenario::loadScenario(run.scenario, run.overrides);
+  if (sc.openEnded())  // it would never end (docs/campaign.md)
+    throwInputError(run.scenario + ": duration_s", "the scenario is open-ended: a campaign's runs need a duration");
   session::Session s(sc);
   {
     telemetry::CsvLog log(run_dir + "/log.csv", s.robot(), sc.plant.world.gravity);

@@ -126,7 +126,7 @@ const std::vector<Field>& fields() {
   static const std::vector<Field> table = {
     {.path = "name", .type = Type::Custom, .unit = "", .doc = "the scenario's name in logs and summaries", .choices = "text", .noun = "string", .default_text = "the file name without extension"},
     {.path = "description", .type = Type::Custom, .unit = "", .doc = "free text, ignored", .choices = "text", .noun = "string", .default_text = "—"},
-    {.path = "duration_s", .type = Type::Custom, .unit = "s", .doc = "simulated time of the run (required)", .choices = "> 0, ≤ 86400", .noun = "number", .default_text = "required"},
+    {.path = "duration_s", .type = Type::Custom, .unit = "s", .doc = "simulated time of the run; absent or null: open-ended, flown by the service until stopped (jetsim run and campaigns need a number)", .choices = "> 0, ≤ 86400, or null", .noun = "number", .default_text = "null"},
     {.path = "seed", .type = Type::Custom, .unit = "", .doc = "one seed for every noise source", .choices = "integer ≥ 0", .noun = "integer", .default_text = "1"},
     {.path = "robot", .type = Type::Object, .doc = "the robot's files, relative to the project root or absolute (required)"},
     {.path = "robot.urdf", .type = Type::Custom, .unit = "", .doc = "the URDF (required)", .choices = "file", .noun = "file path", .default_text = "required"},

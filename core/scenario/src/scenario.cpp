@@ -9,10 +9,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "fields.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/common/json_depth.hpp"
 #include "jetsim/common/validate.hpp"
-#include "fields.hpp"
 #include "jetsim/scenario/json_reader.hpp"
 
 namespace jetsim::scenario {
@@ -27,8 +27,8 @@ std::string brief(const json& j) {
 }
 
 using detail::childrenOf;
-using detail::readSection;
 using detail::Reader;
+using detail::readSection;
 
 // ---- overrides ----------------------------------------------------------------------------------------
 
@@ -149,8 +149,7 @@ std::string resolveConfined(const Reader& r, const fs::path& p, const std::strin
   bool inside = false;
   for (const fs::path& candidate : candidates) {
     const fs::path c = fs::weakly_canonical(candidate, ec);
-    if (ec || std::none_of(roots.begin(), roots.end(), [&](const fs::path& root) { return within(c, root); }))
-      continue;
+    if (ec || std::none_of(roots.begin(), roots.end(), [&](const fs::path& root) { return within(c, root); })) continue;
     inside = true;
     if (fs::is_regular_file(c, ec)) return c.string();
   }
@@ -254,9 +253,11 @@ void readReferences(const Reader& r, const json& j, const std::string& base_dir,
         throwFileInputError(r.source(), ep, "references file", e.what());
       }
       if (landing && !out.back().landing)
-        r.fail(ep, "the file is not a landing posture (it has no \"landing\" object; jetsim refgen --landing writes one)");
+        r.fail(ep,
+               "the file is not a landing posture (it has no \"landing\" object; jetsim refgen --landing writes one)");
       if (!landing && out.back().landing)
-        r.fail(ep, "the file is a landing posture (jetsim refgen --landing): list it under references.landing_after_fault");
+        r.fail(ep,
+               "the file is a landing posture (jetsim refgen --landing): list it under references.landing_after_fault");
       for (std::size_t k = 0; k + 1 < out.size(); ++k)
         if (out[k].failed_jet == out.back().failed_jet)
           r.fail(ep, "a second references file for the jet of " + Reader::element(fp, k));
@@ -309,8 +310,10 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   sc.name = fs::path(r.source()).stem().string();
   if (doc.contains("name")) sc.name = r.text(doc["name"], "name");
   if (doc.contains("description")) (void)r.text(doc["description"], "description");
-  if (!doc.contains("duration_s")) r.fail("duration_s", "missing (required)");
-  sc.duration_s = r.number(doc["duration_s"], "duration_s", 0.0, 86400.0, true);
+  // absent or null: open-ended, the service flies it until stopped (docs/scenarios.md "Open-ended runs")
+  sc.duration_s = std::numeric_limits<double>::infinity();
+  if (doc.contains("duration_s") && !doc["duration_s"].is_null())
+    sc.duration_s = r.number(doc["duration_s"], "duration_s", 0.0, 86400.0, true);
   if (doc.contains("seed"))
     sc.seed = static_cast<std::uint64_t>(r.integer(doc["seed"], "seed", 0, std::numeric_limits<long long>::max()));
 
@@ -378,12 +381,14 @@ Scenario read(const Reader& r, const json& doc, const std::string& base_dir) {
   sc.detector.Ts = Ts;
   // the detector and the controller know the turbines the robot has (docs/architecture.md "Engine-aware ...")
   const bool engine = sc.plant.turbine.model == sim::TurbineModel::Engine;
-  sc.detector.model = sc.detector_model == "engine" || (sc.detector_model == "auto" && engine) ? fault::ThrustPrediction::Engine
-                                                                                               : fault::ThrustPrediction::Ideal;
+  sc.detector.model = sc.detector_model == "engine" || (sc.detector_model == "auto" && engine)
+                          ? fault::ThrustPrediction::Engine
+                          : fault::ThrustPrediction::Ideal;
   sc.detector.engine_substeps = std::max(1, static_cast<int>(std::lround(sc.rates.physics_hz / sc.rates.control_hz)));
   const signals::ThrustRateTracker& tracker = sc.plant.turbine.tracker;
   sc.detector.tracker = tracker;
-  sc.controller.bounds.engine_rate_envelope = sc.engine_rate_envelope == "on" || (sc.engine_rate_envelope == "auto" && engine);
+  sc.controller.bounds.engine_rate_envelope =
+      sc.engine_rate_envelope == "on" || (sc.engine_rate_envelope == "auto" && engine);
   sc.controller.bounds.engine_tracker = tracker;
   sc.controller.Ts = Ts;
   sc.controller.gravity = sc.plant.world.gravity;
@@ -507,7 +512,7 @@ void Scenario::validate() const {
       throwInputError(source + ": " + where, e.what());
     }
   };
-  if (!std::isfinite(duration_s) || !(duration_s > 0.0)) throwInputError(source + ": duration_s", "expected > 0");
+  if (!(duration_s > 0.0)) throwInputError(source + ": duration_s", "expected > 0 (or absent: open-ended)");
   check(rates, "rates");
   check(plant, "plant");
   check(joint_servo, "joint_servo");

@@ -132,7 +132,11 @@ void Session::handle(const SessionCommand& c) {
       break;
     case SessionCommand::Kind::Stop:
       stopped_ = true;
-      fail("stopped by command at t = " + std::to_string(plant_->time()) + " s");
+      // a stop is the end of an open-ended run, and an interruption of any other
+      if (scenario_.openEnded())
+        finished_ = true;
+      else
+        fail("stopped by command at t = " + std::to_string(plant_->time()) + " s");
       break;
   }
 }
@@ -212,7 +216,8 @@ void Session::monitorJets(double t) {
       if (readings_.thrust_N[k] > kMonitorThrust_N) watched = 1;
     }
   }
-  const auto& health = detector_->update(t, readings_.rpm, readings_.thrust_N, command_.thrust_rate_Nps);  // previous command
+  const auto& health =
+      detector_->update(t, readings_.rpm, readings_.thrust_N, command_.thrust_rate_Nps);  // previous command
   for (int k = 0; k < K_; ++k) {
     const fault::JetDiagnostics& d = health[static_cast<std::size_t>(k)];
     status_[k] = static_cast<int>(d.status);
@@ -263,8 +268,8 @@ void Session::estimateGround(double t) {
       frame_.row_violation_meas = loaded ? std::max(frame_.row_violation_meas, v) : v;
       loaded = true;
     }
-  ground_metrics_.record(t, static_cast<int>(e.phase), reference_generator_->landing(), e.X_sole[0].p,
-                         e.X_sole[1].p, ground_.clearance_m, frame_, loaded);
+  ground_metrics_.record(t, static_cast<int>(e.phase), reference_generator_->landing(), e.X_sole[0].p, e.X_sole[1].p,
+                         ground_.clearance_m, frame_, loaded);
   frame_.contact_phase = static_cast<int>(e.phase);
   frame_.foot_wrench = readings_.wrench_feet_W;
   frame_.sole_clearance_m = ground_.clearance_m;
@@ -373,7 +378,8 @@ Summary Session::summary() const {
   s.sim_duration_s = static_cast<double>(steps_) / scenario_.rates.control_hz;
   s.wall_time_s = wall_s_;
   s.realtime_factor = wall_s_ > 0.0 ? s.sim_duration_s / wall_s_ : 0.0;
-  const bool completed = steps_ >= total_steps_ && !stopped_;
+  // an open-ended run has no timeline to complete: it survived unless it failed
+  const bool completed = scenario_.openEnded() || (steps_ >= total_steps_ && !stopped_);
   s.survived = completed && !failure_;
   s.failure_reason = failure_;
   if (!s.survived && !s.failure_reason) s.failure_reason = "the timeline did not complete";

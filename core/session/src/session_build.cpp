@@ -48,14 +48,15 @@ double lowestColliderZ(const model::RobotModel& m, const Configuration& q) {
   return z_min;
 }
 
-
 }  // namespace
 
 Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   scenario_.validate();
   loadRobot();
   n_physics_ = scenario_.rates.physicsStepsPerControl();
-  total_steps_ = std::lround(scenario_.duration_s * scenario_.rates.control_hz);
+  // an open-ended scenario has no last step (Scenario::openEnded)
+  total_steps_ = scenario_.openEnded() ? std::numeric_limits<long>::max()
+                                       : std::lround(scenario_.duration_s * scenario_.rates.control_hz);
   Eigen::VectorXd T0;
   const Configuration q0 = initialConfiguration(T0);
   double z0 = 0.0;
@@ -78,7 +79,8 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
     plant_model_ = std::make_unique<model::RobotModel>(sim::perturbedModel(*model_, perturbation));
   plant_ = std::make_unique<sim::Plant>(plant_model_ ? *plant_model_ : *model_, scenario_.plant);
   plant_->reset(q0, Velocity::Zero(model_->nv()), T0);
-  servo_loop_ = std::make_unique<JointServoLoop>(*plant_, *model_, scenario_.joint_servo, scenario_.plant.world.gravity);
+  servo_loop_ =
+      std::make_unique<JointServoLoop>(*plant_, *model_, scenario_.joint_servo, scenario_.plant.world.gravity);
   servo_loop_->reset();
   for (const signals::FaultEvent& e : scenario_.faults) plant_->schedule(e);
   detector_ = std::make_unique<fault::RpmFaultDetector>(model_->jets, scenario_.detector);
@@ -102,7 +104,7 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
   faults_seen_ = 0;
   detection_ = telemetry::DetectionTracker(K_, scenario_.faults.size() + 64);
   for (const signals::FaultEvent& e : scenario_.faults) recordFault(e);
-  errors_ = telemetry::ErrorStatistics(scenario_.duration_s, total_steps_);
+  errors_ = telemetry::ErrorStatistics(scenario_.duration_s, total_steps_, scenario_.rates.control_hz);
   survival_ = telemetry::SurvivalJudge(z0, scenario_.survival);
   drained_.reserve(64);
 }
@@ -111,8 +113,9 @@ Session::Session(const scenario::Scenario& sc) : scenario_(sc) {
 /// (docs/server.md "Security").
 void Session::loadRobot() {
   const std::string& src = scenario_.source;
-  const model::ControlledJoints controlled = loadFileFor(src, "robot.controlled_joints", "controlled-joints file",
-                                                         [&] { return model::readControlledJoints(scenario_.robot.controlled_joints); });
+  const model::ControlledJoints controlled = loadFileFor(src, "robot.controlled_joints", "controlled-joints file", [&] {
+    return model::readControlledJoints(scenario_.robot.controlled_joints);
+  });
   const std::vector<model::JetSpec> jets =
       loadFileFor(src, "robot.jets", "jets file", [&] { return model::readJets(scenario_.robot.jets); });
   model_ = std::make_unique<model::RobotModel>(loadFileFor(src, "robot", "robot (URDF, joints and jets files)", [&] {

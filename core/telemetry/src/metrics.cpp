@@ -1,8 +1,8 @@
 #include "jetsim/telemetry/metrics.hpp"
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "jetsim/signals/jet_status.hpp"
@@ -62,20 +62,33 @@ void DetectionTracker::fill(Summary& s) const {
 
 // ---- ErrorStatistics -----------------------------------------------------------------------------------
 
-ErrorStatistics::ErrorStatistics(double duration_s, long steps) : duration_s_(duration_s) {
-  qp_us_.reserve(static_cast<std::size_t>(steps) + 1);
-  step_us_.reserve(static_cast<std::size_t>(steps) + 1);
+ErrorStatistics::ErrorStatistics(double duration_s, long steps, double control_hz) : duration_s_(duration_s) {
+  const bool open_ended = std::isinf(duration_s);
+  const long timing = open_ended ? kTimingSamples : steps + 1;
+  qp_us_.reserve(static_cast<std::size_t>(timing));
+  step_us_.reserve(static_cast<std::size_t>(timing));
+  if (open_ended) last_ring_.assign(static_cast<std::size_t>(std::ceil(kLastWindow_s * control_hz)) + 1, {0.0, 0.0});
 }
 
 void ErrorStatistics::record(const TelemetryFrame& f, double t, double first_fault_t) {
-  qp_us_.push_back(f.qp_solve_time_us);
-  step_us_.push_back(f.controller_step_us);
+  if (qp_us_.size() < qp_us_.capacity()) {
+    qp_us_.push_back(f.qp_solve_time_us);
+    step_us_.push_back(f.controller_step_us);
+  } else if (!qp_us_.empty()) {  // open-ended: the ring of the last kTimingSamples steps
+    qp_us_[timing_next_] = f.qp_solve_time_us;
+    step_us_[timing_next_] = f.controller_step_us;
+    timing_next_ = (timing_next_ + 1) % qp_us_.size();
+  }
   const double mom = std::hypot(f.linear_momentum_error, f.angular_momentum_error);
   if (first_fault_t < 0.0 || t >= first_fault_t) {
     mom_max_after_ = std::max(mom_max_after_, mom);
     joint_max_after_ = std::max(joint_max_after_, f.joint_error);
   }
-  if (t >= duration_s_ - kLastWindow_s - 1e-9) {
+  if (!last_ring_.empty()) {
+    last_ring_[last_next_] = {mom, f.joint_error};
+    last_next_ = (last_next_ + 1) % last_ring_.size();
+    last_count_ = std::min(last_count_ + 1, last_ring_.size());
+  } else if (t >= duration_s_ - kLastWindow_s - 1e-9) {
     mom_sum_last_ += mom;
     joint_sum_last_ += f.joint_error;
     ++n_last_;
@@ -87,8 +100,15 @@ void ErrorStatistics::record(const TelemetryFrame& f, double t, double first_fau
 void ErrorStatistics::fill(Summary& s) const {
   s.momentum_error_max_after_fault = mom_max_after_;
   s.joint_error_max_after_fault = joint_max_after_;
-  s.momentum_error_mean_last_10s = n_last_ > 0 ? mom_sum_last_ / static_cast<double>(n_last_) : 0.0;
-  s.joint_error_mean_last_10s = n_last_ > 0 ? joint_sum_last_ / static_cast<double>(n_last_) : 0.0;
+  double mom_sum = mom_sum_last_, joint_sum = joint_sum_last_;
+  long n = n_last_;
+  for (std::size_t i = 0; i < last_count_; ++i) {  // open-ended: the ring holds the last 10 s
+    mom_sum += last_ring_[i].first;
+    joint_sum += last_ring_[i].second;
+    ++n;
+  }
+  s.momentum_error_mean_last_10s = n > 0 ? mom_sum / static_cast<double>(n) : 0.0;
+  s.joint_error_mean_last_10s = n > 0 ? joint_sum / static_cast<double>(n) : 0.0;
   s.com_error_max_m = com_err_max_;
   s.attitude_error_max_deg = att_err_max_ * kRadToDeg;
   s.qp_median_us = percentile(qp_us_, 0.5);
@@ -258,7 +278,8 @@ std::optional<std::string> SurvivalJudge::judge(const TelemetryFrame& f, double 
     return fail("angular_rate_radps", t,
                 "|omega| reached " + number(L.angular_rate_radps) + " rad/s (" + number(f.angular_rate_radps) + ")");
   if (f.com_error >= L.com_error_m)
-    return fail("com_error_m", t, "the CoM error reached " + number(L.com_error_m) + " m (" + number(f.com_error) + ")");
+    return fail("com_error_m", t,
+                "the CoM error reached " + number(L.com_error_m) + " m (" + number(f.com_error) + ")");
   if (drop_m > L.com_drop_m)
     return fail("com_drop_m", t, "the CoM fell more than " + number(L.com_drop_m) + " m below its initial height");
   return std::nullopt;

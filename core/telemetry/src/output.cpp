@@ -1,6 +1,9 @@
 #include "jetsim/telemetry/csv_log.hpp"
 #include "jetsim/telemetry/summary.hpp"
 
+#include <algorithm>
+#include <cstdio>
+
 #include <nlohmann/json.hpp>
 
 #include "jetsim/common/error.hpp"
@@ -23,9 +26,17 @@ CsvLog::CsvLog(const std::string& path, const model::RobotModel& robot, double g
       }()) {}
 
 CsvLog::CsvLog(const std::string& path, int n_jets, double weight_N, const std::vector<std::string>& joint_names)
-    : n_jets_(n_jets), n_joints_(static_cast<int>(joint_names.size())), weight_N_(weight_N) {
+    : path_(path),
+      joint_names_(joint_names),
+      n_jets_(n_jets),
+      n_joints_(static_cast<int>(joint_names.size())),
+      weight_N_(weight_N) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throwInputError(path, "cannot open the log file for writing");
+  writeHeader();
+}
+
+void CsvLog::writeHeader() {
   std::fputs("t_s", file_);
   for (int k = 1; k <= n_jets_; ++k)
     std::fprintf(file_, ",thrust_N_%d,thrust_rate_cmd_Nps_%d,rpm_meas_%d,rpm_ref_%d,window_mean_rpm_%d,status_%d", k, k,
@@ -36,8 +47,8 @@ CsvLog::CsvLog(const std::string& path, int n_jets, double weight_N, const std::
       "qp_iterations,qp_solve_us,controller_step_us,base_x_m,base_y_m,base_z_m",
       file_);
   for (int k = 1; k <= n_jets_; ++k) std::fprintf(file_, ",thrust_true_N_%d", k);
-  for (const std::string& name : joint_names) std::fprintf(file_, ",q_%s_rad", name.c_str());
-  for (const std::string& name : joint_names) std::fprintf(file_, ",q_ref_%s_rad", name.c_str());
+  for (const std::string& name : joint_names_) std::fprintf(file_, ",q_%s_rad", name.c_str());
+  for (const std::string& name : joint_names_) std::fprintf(file_, ",q_ref_%s_rad", name.c_str());
   std::fputs(
       ",contact_phase,landing,takeoff,sole_clearance_m,sole_tilt_l_deg,sole_tilt_r_deg,com_sole_l_dx_m,com_sole_l_dy_m,"
       "com_sole_r_dx_m,com_sole_r_dy_m",
@@ -48,7 +59,8 @@ CsvLog::CsvLog(const std::string& path, int n_jets, double weight_N, const std::
                    ",foot_%s_%sfx_N,foot_%s_%sfy_N,foot_%s_%sfz_N,foot_%s_%stx_Nm,foot_%s_%sty_Nm,foot_%s_%stz_Nm",
                    foot, source, foot, source, foot, source, foot, source, foot, source, foot, source);
   std::fputs(",shared_settle,settle_sigma,contact_row_violation,contact_row_violation_cmd,landing_posture_jet", file_);
-  std::fputs(",wrench_est_fx_N,wrench_est_fy_N,wrench_est_fz_N,wrench_est_tx_Nm,wrench_est_ty_Nm,wrench_est_tz_Nm", file_);
+  std::fputs(",wrench_est_fx_N,wrench_est_fy_N,wrench_est_fz_N,wrench_est_tx_Nm,wrench_est_ty_Nm,wrench_est_tz_Nm",
+             file_);
   for (int k = 1; k <= n_jets_; ++k) std::fprintf(file_, ",capacity_%d", k);
   std::fputs(",sole_load_fraction_left,sole_load_fraction_right", file_);
   std::fputc('\n', file_);
@@ -63,8 +75,24 @@ void CsvLog::close() {
   file_ = nullptr;
 }
 
+void CsvLog::rotateAt(std::size_t max_bytes) {
+  max_bytes_ = max_bytes;
+  const std::string::size_type dot = path_.rfind(".csv");
+  rotated_path_ = (dot != std::string::npos && dot + 4 == path_.size() ? path_.substr(0, dot) : path_) + ".1.csv";
+}
+
+void CsvLog::rotate() {
+  std::fclose(file_);
+  std::rename(path_.c_str(), rotated_path_.c_str());  // replaces the part before
+  file_ = std::fopen(path_.c_str(), "w");
+  ++rotations_;
+  rows_ = 0;
+  if (file_) writeHeader();
+}
+
 void CsvLog::write(const TelemetryFrame& f) {
   if (!file_) return;
+
   std::fprintf(file_, "%.3f", f.t);
   for (int k = 0; k < n_jets_; ++k)
     std::fprintf(file_, ",%.6g,%.6g,%.6g,%.6g,%.6g,%d", f.thrust_N[k], f.thrust_rate_cmd_Nps[k], f.rpm_meas[k],
@@ -93,6 +121,10 @@ void CsvLog::write(const TelemetryFrame& f) {
   for (int k = 0; k < n_jets_; ++k) std::fprintf(file_, ",%.4g", k < f.capacity.size() ? f.capacity[k] : 1.0);
   for (const Vec6& w : f.foot_wrench) std::fprintf(file_, ",%.5g", weight_N_ > 0.0 ? w[2] / weight_N_ : 0.0);
   std::fputc('\n', file_);
+  // bounded: the size is looked at every kRowsPerSizeCheck rows (a seek each), so a part ends within that many
+  // rows past the cap
+  if (max_bytes_ > 0 && ++rows_ % kRowsPerSizeCheck == 0 && std::ftell(file_) >= static_cast<long>(max_bytes_))
+    rotate();
 }
 
 std::string summaryJson(const Summary& s) {
@@ -106,7 +138,9 @@ std::string summaryJson(const Summary& s) {
   j["failure_reason"] = s.failure_reason ? nlohmann::ordered_json(*s.failure_reason) : nlohmann::ordered_json(nullptr);
   {
     const Summary::Survival& v = s.survival;
-    auto criterion = [](double limit, double worst) { return nlohmann::ordered_json{{"limit", limit}, {"worst", worst}}; };
+    auto criterion = [](double limit, double worst) {
+      return nlohmann::ordered_json{{"limit", limit}, {"worst", worst}};
+    };
     j["survival"] = {
         {"attitude_error_deg", criterion(v.limits.attitude_error_deg, v.attitude_error_deg)},
         {"angular_rate_radps", criterion(v.limits.angular_rate_radps, v.angular_rate_radps)},
@@ -139,7 +173,8 @@ std::string summaryJson(const Summary& s) {
     e["status1_t_s"] = optionalNumber(d.status1_t_s);
     e["status2_t_s"] = optionalNumber(d.status2_t_s);
     e["latency_s"] = optionalNumber(d.status1_t_s ? std::optional<double>(*d.status1_t_s - d.onset_s) : std::nullopt);
-    e["off_latency_s"] = optionalNumber(d.status2_t_s ? std::optional<double>(*d.status2_t_s - d.onset_s) : std::nullopt);
+    e["off_latency_s"] =
+        optionalNumber(d.status2_t_s ? std::optional<double>(*d.status2_t_s - d.onset_s) : std::nullopt);
     e["status"] = d.first_status;
     e["final_status"] = d.final_status;
     e["estimated_capacity_fraction"] = optionalNumber(d.estimated_capacity_fraction);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -51,6 +52,7 @@ constexpr Route kRoutes[] = {
     {"/api/openapi.json", "GET"},
     {"/api/runs/current/log.csv", "GET"},
     {"/api/runs/current/summary.json", "GET"},
+    {"/api/runs/current/history", "GET"},
     {"/api/frame.png", "GET"},
     {"/api/frame.jpg", "GET"},
     {"/api/stream.mjpg", "GET"},
@@ -162,17 +164,17 @@ json faultsBody(const FaultsSnapshot& snapshot) {
   json faults = json::array();
   for (const TrackedFault& r : snapshot.faults) {
     const signals::FaultEvent& e = r.event;
-    json j = {{"id", r.id},
-              {"source", r.from_scenario ? "scenario" : "api"},
-              {"jet", e.jet},
-              {"jet_name", static_cast<std::size_t>(e.jet) < jet_names.size()
-                               ? jet_names[static_cast<std::size_t>(e.jet)]
-                               : std::string()},
-              {"kind", signals::toString(e.kind)},
-              {"state", stateName(r.state)},
-              {"at_s", optionalNumber(r.at_s)},
-              {"applied_t_s", optionalNumber(r.applied_t_s)},
-              {"apply_latency_ms", optionalNumber(r.apply_latency_ms)}};
+    json j = {
+        {"id", r.id},
+        {"source", r.from_scenario ? "scenario" : "api"},
+        {"jet", e.jet},
+        {"jet_name", static_cast<std::size_t>(e.jet) < jet_names.size() ? jet_names[static_cast<std::size_t>(e.jet)]
+                                                                        : std::string()},
+        {"kind", signals::toString(e.kind)},
+        {"state", stateName(r.state)},
+        {"at_s", optionalNumber(r.at_s)},
+        {"applied_t_s", optionalNumber(r.applied_t_s)},
+        {"apply_latency_ms", optionalNumber(r.apply_latency_ms)}};
     if (e.kind == signals::FaultKind::Partial) j["fraction"] = e.fraction;
     if (e.kind == signals::FaultKind::RpmSensor) j["rpm_mode"] = signals::toString(e.rpm_mode);
     if (e.kind != signals::FaultKind::Clear) {
@@ -199,12 +201,8 @@ json faultsBody(const FaultsSnapshot& snapshot) {
 json simBody(const CommandResult& r, SimRequest::Action action) {
   if (r.interrupted) return {{"id", r.id}, {"action", actionName(action)}, {"interrupted", true}};
   const HostStatus& st = r.status;
-  return {{"id", r.id},
-          {"action", actionName(action)},
-          {"sim_time_s", st.sim_time_s},
-          {"paused", st.paused},
-          {"running", st.running()},
-          {"speed", speedJson(st.speed)},
+  return {{"id", r.id},          {"action", actionName(action)}, {"sim_time_s", st.sim_time_s},
+          {"paused", st.paused}, {"running", st.running()},      {"speed", speedJson(st.speed)},
           {"run_id", st.run_id}};
 }
 
@@ -403,6 +401,7 @@ void Api::route(const HttpRequest& req, const Reply& reply) {
       if (path == "/api/faults") return reply(json(200, faultsBody(host_.faults())));
       if (path == "/api/openapi.json") return reply(json(200, openApi()));
       if (path == "/api/runs/current/log.csv") return reply(runFile("log.csv"));
+      if (path == "/api/runs/current/history") return reply(history(req));
       if (path == "/api/frame.png") return frame(req, true, reply);
       if (path == "/api/frame.jpg") return frame(req, false, reply);
       if (path == "/api/stream.mjpg") return reply(stream());
@@ -557,6 +556,21 @@ HttpReply Api::state() const {
   HttpReply r;
   r.body = *text;
   return r;
+}
+
+HttpReply Api::history(const HttpRequest& req) const {
+  double seconds = 30.0;
+  if (const std::optional<std::string> text = queryValue(req.target, "seconds")) {
+    char* end = nullptr;
+    seconds = std::strtod(text->c_str(), &end);
+    if (text->empty() || end != text->c_str() + text->size() || !std::isfinite(seconds) || !(seconds > 0.0) ||
+        seconds > PlotHistory::kMaxSeconds)
+      return error(
+          {400, "invalid_value",
+           "seconds must be a number in (0, " + std::to_string(static_cast<int>(PlotHistory::kMaxSeconds)) + "]",
+           "seconds"});
+  }
+  return json(200, host_.hub().historyJson(seconds));
 }
 
 HttpReply Api::jets() const {

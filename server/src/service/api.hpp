@@ -64,9 +64,9 @@ struct NetworkStats {
 };
 
 struct ApiSettings {
-  std::string token;                                    ///< bearer token for mutating requests; empty = none required
-  std::string web_root;                                 ///< static files; "" = built-in page only
-  std::string scenarios_dir;                            ///< *.json directly in it are the named scenarios
+  std::string token;          ///< bearer token for mutating requests; empty = none required
+  std::string web_root;       ///< static files; "" = built-in page only
+  std::string scenarios_dir;  ///< *.json directly in it are the named scenarios
   /// besides scenarios_dir, where files named by scenarios loaded through the API may be (--data-root)
   std::vector<std::string> data_roots;
   int max_streams = 8;                                  ///< concurrent GET /api/stream.mjpg clients; more get 503
@@ -112,6 +112,7 @@ class Api {
   void post(const std::string& resource, const nlohmann::json& body, Reply reply);
   HttpReply health() const;
   HttpReply state() const;
+  HttpReply history(const HttpRequest& req) const;
   HttpReply jets() const;
   HttpReply scenarios() const;
   HttpReply runFile(const std::string& which) const;

@@ -181,6 +181,7 @@ void SimulationHost::buildSession(const scenario::Scenario& sc, const std::strin
   if (ec) throwInputError(info->run_dir, "cannot create the run directory: " + ec.message());
   auto log = std::make_unique<telemetry::CsvLog>(info->log_path, static_cast<int>(robot.jets.size()),
                                                  robot.totalMass() * sc.plant.world.gravity);
+  log->rotateAt(settings_.log_cap_bytes);
 
   if (session_) finishRun(reason == "reset" ? "reset" : "replaced");
   session_ = std::move(session);

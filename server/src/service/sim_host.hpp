@@ -24,10 +24,10 @@
 
 #include "jetsim/render/live_renderer.hpp"
 #include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/session.hpp"
 #include "jetsim/signals/fault_event.hpp"
 #include "jetsim/telemetry/csv_log.hpp"
 #include "jetsim/telemetry/summary.hpp"
-#include "jetsim/session/session.hpp"
 #include "protocol.hpp"
 #include "telemetry.hpp"
 
@@ -38,6 +38,9 @@ struct HostSettings {
   std::string runs_dir = "out/runs";  ///< each run gets runs_dir/<stamp>-<pid>-<n>-<scenario>/
   bool start_paused = false;
   double summary_period_s = 1.0;  ///< [s wall] how often summary.json is rewritten while a run goes on
+  /// log.csv is rotated to log.1.csv at about this size (CsvLog::rotateAt; 0: unbounded), so that an
+  /// open-ended run keeps at most about twice as much (docs/server.md "Open-ended runs")
+  std::size_t log_cap_bytes = std::size_t{256} << 20;
   /// Live rendering (docs/server.md "Rendering"). Off by default in the library (in-process tests skip the
   /// GL cost); `jetsim serve` turns it on unless --no-render.
   bool render = false;

@@ -124,6 +124,7 @@ void TelemetryHub::publishFrame(const telemetry::TelemetryFrame& frame, const st
     meta_ = meta;
     if (run_ != run) run_ = run;
     have_frame_ = true;
+    history_.push(frame, run ? run->run_id : 0);
   }
   notify();
 }
@@ -167,7 +168,8 @@ std::shared_ptr<const std::string> TelemetryHub::frameText(std::uint64_t* seq) {
   return text;
 }
 
-bool TelemetryHub::latest(telemetry::TelemetryFrame& frame, FrameMeta& meta, std::shared_ptr<const RunInfo>& run) const {
+bool TelemetryHub::latest(telemetry::TelemetryFrame& frame, FrameMeta& meta,
+                          std::shared_ptr<const RunInfo>& run) const {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!have_frame_) return false;
   frame = frame_;
@@ -183,6 +185,11 @@ std::vector<std::shared_ptr<const std::string>> TelemetryHub::eventsSince(std::u
     if (seq > cursor) out.push_back(text);
   cursor = event_seq_;
   return out;
+}
+
+nlohmann::json TelemetryHub::historyJson(double seconds) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return history_.toJson(seconds);
 }
 
 std::uint64_t TelemetryHub::eventSeq() const {

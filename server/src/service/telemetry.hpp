@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "history.hpp"
 #include "jetsim/session/session.hpp"
 
 namespace jetsim::service {
@@ -63,6 +64,8 @@ class TelemetryHub {
   /// Events published after `cursor` (oldest first; the hub keeps the last kEventLog); advances cursor.
   std::vector<std::shared_ptr<const std::string>> eventsSince(std::uint64_t& cursor) const;
   std::uint64_t eventSeq() const;
+  /// The current (or last) run's plotted values over the last `seconds` (PlotHistory::toJson).
+  nlohmann::json historyJson(double seconds) const;
 
   static constexpr std::size_t kEventLog = 4096;
 
@@ -75,6 +78,7 @@ class TelemetryHub {
   FrameMeta meta_;
   std::shared_ptr<const RunInfo> run_;
   bool have_frame_ = false;
+  PlotHistory history_;
   std::uint64_t cached_seq_ = 0;
   std::shared_ptr<const std::string> cached_;
   std::deque<std::pair<std::uint64_t, std::shared_ptr<const std::string>>> events_;

@@ -10,13 +10,14 @@
 // faults[0].t_s, and the value is JSON (1.5, true, "engine", [0,0,3]) or else taken as a string.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "jetsim/common/spatial.hpp"
-#include "jetsim/control/joint_servo.hpp"
 #include "jetsim/control/flight_controller.hpp"
+#include "jetsim/control/joint_servo.hpp"
 #include "jetsim/control/reference_generator.hpp"
 #include "jetsim/fault/rpm_fault_detector.hpp"
 #include "jetsim/signals/fault_event.hpp"
@@ -89,21 +90,23 @@ inline fault::DetectorSettings scenarioDetectorDefaults() {
 PostFaultReferenceFile readPostFaultReferenceFile(const std::string& path);
 
 struct Scenario {
+  /// No end of its own (`duration_s` absent or null in the file): the service flies it until stopped.
+  bool openEnded() const { return std::isinf(duration_s); }
   std::string source;  ///< file it came from (as given), for messages
   std::string name;
-  double duration_s = 0.0;
+  double duration_s = 0.0;  ///< [s]; +inf: open-ended (flown until stopped; only the service runs it)
   std::uint64_t seed = 1;
   RobotFiles robot;
   InitialState initial;
   std::vector<signals::FaultEvent> faults;  ///< sorted by time (stable)
   Rates rates;
-  sim::PlantSettings plant;                          ///< world, turbine, noise, seed (control-rate-consistent)
-  control::JointServoSettings joint_servo;           ///< world.servo_*: the controller's joint servo
+  sim::PlantSettings plant;                 ///< world, turbine, noise, seed (control-rate-consistent)
+  control::JointServoSettings joint_servo;  ///< world.servo_*: the controller's joint servo
   fault::DetectorSettings detector = scenarioDetectorDefaults();  ///< Ts = 1 / control_hz
   std::string detector_model = "auto";        ///< detector.model: auto (the turbine model), ideal, engine
   std::string engine_rate_envelope = "auto";  ///< controller.engine_rate_envelope: auto (with engine turbines), on, off
-  telemetry::SurvivalLimits survival;                ///< survival.*
-  int sensor_delay_steps = 0;                        ///< sensors.delay_steps: readings this many control steps old
+  telemetry::SurvivalLimits survival;         ///< survival.*
+  int sensor_delay_steps = 0;                 ///< sensors.delay_steps: readings this many control steps old
   /// Ts = 1 / control_hz, gravity = world gravity; the thrust estimate filters the reading (κ 0.1) where the
   /// controller's own default is the spec's measured thrust (docs/architecture.md "The thrust estimate")
   control::FlightControllerSettings controller = scenarioControllerDefaults();

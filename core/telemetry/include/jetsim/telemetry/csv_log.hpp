@@ -32,9 +32,23 @@ class CsvLog {
   CsvLog& operator=(const CsvLog&) = delete;
   void write(const TelemetryFrame& frame);
   void close();
+  /// Bounds the log for a run without an end (docs/server.md "Open-ended runs"): once the file holds
+  /// `max_bytes` (checked every 16 rows), it is renamed to `<name>.1.csv` (replacing the part before) and a new file
+  /// with the header begins, so the log never takes more than about 2 × max_bytes. 0 (the default): unbounded.
+  void rotateAt(std::size_t max_bytes);
+  /// How many times the log was rotated.
+  int rotations() const { return rotations_; }
 
  private:
+  void writeHeader();
+  void rotate();
   std::FILE* file_ = nullptr;
+  std::string path_, rotated_path_;
+  std::vector<std::string> joint_names_;
+  std::size_t max_bytes_ = 0;
+  static constexpr long kRowsPerSizeCheck = 16;
+  long rows_ = 0;
+  int rotations_ = 0;
   int n_jets_ = 0;
   int n_joints_ = 0;
   double weight_N_ = 0.0;

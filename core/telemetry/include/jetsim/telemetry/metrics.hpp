@@ -41,15 +41,21 @@ class DetectionTracker {
 /// Momentum, joint, CoM and attitude error statistics and the controller's timing.
 class ErrorStatistics {
  public:
-  ErrorStatistics() : ErrorStatistics(0.0, 0) {}
-  /// `duration_s`: the timeline's length (the last-10-s means end there); `steps`: the run's control steps.
-  ErrorStatistics(double duration_s, long steps);
+  ErrorStatistics() : ErrorStatistics(0.0, 0, 100.0) {}
+  /// `duration_s`: the timeline's length (the last-10-s means end there); `steps`: the run's control steps;
+  /// `control_hz`: their rate. An open-ended run (duration +inf) keeps the last 10 s of errors in a ring and
+  /// the timing percentiles over its last kTimingSamples steps, so that its memory is bounded.
+  ErrorStatistics(double duration_s, long steps, double control_hz);
   void record(const TelemetryFrame& frame, double t, double first_fault_t);
   void fill(Summary& summary) const;
 
  private:
+  static constexpr long kTimingSamples = 360000;  ///< an hour at 100 Hz
   double duration_s_;
   std::vector<double> qp_us_, step_us_;
+  std::size_t timing_next_ = 0;                       ///< ring position once qp_us_ is full (open-ended)
+  std::vector<std::pair<double, double>> last_ring_;  ///< (momentum, joint) errors of the last 10 s (open-ended)
+  std::size_t last_next_ = 0, last_count_ = 0;
   double mom_max_after_ = 0.0, joint_max_after_ = 0.0;
   double mom_sum_last_ = 0.0, joint_sum_last_ = 0.0;
   long n_last_ = 0;
