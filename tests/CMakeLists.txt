@@ -50,8 +50,8 @@ add_subdirectory(bench)
 file(GLOB scenario_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/*.cpp)
 jetsim_test(test_scenario SOURCES ${scenario_tests} LIBS jetsim_scenario GTest::gmock)
 
-file(GLOB telemetry_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/telemetry/*.cpp)
-jetsim_test(test_telemetry SOURCES ${telemetry_tests} LIBS jetsim_telemetry)
+file(GLOB telemetry_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/telemetry/test_*.cpp)
+jetsim_test(test_telemetry SOURCES ${telemetry_tests} LIBS jetsim_telemetry jetsim_allocation_counter)
 
 file(GLOB session_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/session/*.cpp)
 jetsim_test(test_session SOURCES ${session_tests} LIBS jetsim_session jetsim_scenario GTest::gmock
