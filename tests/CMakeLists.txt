@@ -52,6 +52,9 @@ jetsim_test(test_scenario SOURCES ${scenario_tests} LIBS jetsim_scenario GTest::
 
 file(GLOB telemetry_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/telemetry/test_*.cpp)
 jetsim_test(test_telemetry SOURCES ${telemetry_tests} LIBS jetsim_telemetry jetsim_allocation_counter)
+# The known MCAP file that tests/web/mcap_read.test.mjs reads with @mcap/core (docs/mcap.md).
+add_executable(jetsim_mcap_sample telemetry/mcap_sample_main.cpp)
+target_link_libraries(jetsim_mcap_sample PRIVATE jetsim_telemetry)
 
 file(GLOB session_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/session/*.cpp)
 jetsim_test(test_session SOURCES ${session_tests} LIBS jetsim_session jetsim_scenario GTest::gmock

@@ -19,3 +19,10 @@ add_test(NAME web_foreign_origin
           --jetsim $<TARGET_FILE:jetsim> --root ${JETSIM_SOURCE_DIR}
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(web_foreign_origin PROPERTIES LABELS web TIMEOUT 120)
+
+# The MCAP writer read by @mcap/core (docs/mcap.md): jetsim_mcap_sample writes a known file, McapIndexedReader and
+# McapStreamReader read it back (tests/web/package-lock.json).
+add_test(NAME web_mcap_read
+  COMMAND ${JETSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/mcap_read.test.mjs --sample $<TARGET_FILE:jetsim_mcap_sample>
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(web_mcap_read PROPERTIES LABELS web TIMEOUT 60)
