@@ -177,6 +177,7 @@ void LiveRenderer::loop() {
     std::cerr << "live renderer: " << init_error << "\n";
   }
   SceneBuilder builder(model_, settings_.scene);
+  std::unique_ptr<SceneBuilder> replay_builder;  // made at the first replayed frame
   Scene scene;
   Image image;
   telemetry::TelemetryFrame current = restFrame();
@@ -214,7 +215,13 @@ void LiveRenderer::loop() {
       takeFrame();
       try {
         if (!renderer) throw std::runtime_error("live renderer: " + init_error);
-        builder.build(current, scene);
+        if (r->request.frame) {  // a replayed run's frame: its own builder, so the live trail stays as it is
+          if (!replay_builder) replay_builder = std::make_unique<SceneBuilder>(model_, settings_.scene);
+          replay_builder->clearTrail();
+          replay_builder->build(*r->request.frame, scene);
+        } else {
+          builder.build(current, scene);
+        }
         const Camera cam = makeCamera(r->camera, scene.focus, scene.heading_rad);
         renderer->render(scene, cam, r->request.width, r->request.height, image);
         if (r->encode) {

@@ -53,6 +53,7 @@ constexpr Route kRoutes[] = {
     {"/api/runs/current/log.csv", "GET"},
     {"/api/runs/current/summary.json", "GET"},
     {"/api/runs/current/history", "GET"},
+    {"/api/runs", "GET"},
     {"/api/frame.png", "GET"},
     {"/api/frame.jpg", "GET"},
     {"/api/stream.mjpg", "GET"},
@@ -252,7 +253,7 @@ class MjpegStream final : public PartStream {
 }  // namespace
 
 Api::Api(SimulationHost& host, ApiSettings settings)
-    : host_(host), settings_(std::move(settings)), render_jobs_(settings_.max_queued_frames) {}
+    : host_(host), settings_(std::move(settings)), render_jobs_(settings_.max_queued_frames), runs_(host.runsDir()) {}
 
 Api::~Api() {
   stop();
@@ -262,7 +263,8 @@ void Api::stop() {
   render_jobs_.stop();
 }
 
-void Api::frame(const HttpRequest& req, bool png, const Reply& reply) {
+void Api::frame(const HttpRequest& req, bool png, const Reply& reply,
+                std::shared_ptr<const telemetry::TelemetryFrame> recorded) {
   const std::optional<std::string> width = queryValue(req.target, "width"), height = queryValue(req.target, "height"),
                                    camera = queryValue(req.target, "camera");
   if (auto e = checkSize(width, "width", settings_.max_frame_width)) return reply(error(*e));
@@ -281,6 +283,7 @@ void Api::frame(const HttpRequest& req, bool png, const Reply& reply) {
   } catch (const std::exception& e) {
     return reply(error({400, "invalid_value", e.what(), ""}));
   }
+  request.frame = std::move(recorded);
   std::shared_ptr<LiveView> view = host_.live();
   if (!view) return reply(error({503, "render_off", "rendering is off (the server was started with --no-render)", ""}));
   auto done = [png, reply](RenderOutcome outcome) {
@@ -379,6 +382,15 @@ void Api::route(const HttpRequest& req, const Reply& reply) {
     const Route* route = nullptr;
     for (const Route& r : kRoutes)
       if (path == r.path) route = &r;
+    if (!route && path.rfind("/api/runs/", 0) == 0 && path.rfind("/api/runs/current/", 0) != 0) {
+      if (req.method != "GET") {
+        HttpReply r = error({405, "method_not_allowed",
+                             req.method + " is not allowed on " + std::string(path) + " (allowed: GET)", ""});
+        r.headers.emplace_back("Allow", "GET");
+        return reply(std::move(r));
+      }
+      return pastRun(req, path, reply);
+    }
     if (!route) return reply(error({404, "not_found", "no such endpoint: " + std::string(path), ""}));
     const std::string methods = route->methods;
     const bool allowed = (req.method == "GET" && methods.find("GET") != std::string::npos) ||
@@ -402,6 +414,7 @@ void Api::route(const HttpRequest& req, const Reply& reply) {
       if (path == "/api/openapi.json") return reply(json(200, openApi()));
       if (path == "/api/runs/current/log.csv") return reply(runFile("log.csv"));
       if (path == "/api/runs/current/history") return reply(history(req));
+      if (path == "/api/runs") return reply(json(200, runs_.list(host_.run()->run_dir)));
       if (path == "/api/frame.png") return frame(req, true, reply);
       if (path == "/api/frame.jpg") return frame(req, false, reply);
       if (path == "/api/stream.mjpg") return reply(stream());
@@ -556,6 +569,46 @@ HttpReply Api::state() const {
   HttpReply r;
   r.body = *text;
   return r;
+}
+
+void Api::pastRun(const HttpRequest& req, std::string_view path, const Reply& reply) {
+  const std::string_view rest = path.substr(std::string_view("/api/runs/").size());
+  const std::size_t slash = rest.find('/');
+  const std::string_view name = rest.substr(0, slash),
+                         file = slash == std::string_view::npos ? "" : rest.substr(slash + 1);
+  std::string why;
+  const std::optional<std::string> dir = runs_.dirOf(name, &why);
+  if (!dir) return reply(error({why == "no such run" ? 404 : 400, "unknown_run", why, "run"}));
+  if (file == "log.csv" || file == "summary.json") {
+    const std::string p = *dir + "/" + std::string(file);
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec)) return reply(error({404, "not_found", "the run has no " + std::string(file), ""}));
+    HttpReply r;
+    r.file_path = p;
+    r.file_bytes = file == "log.csv" ? completeLinesSize(p) : fs::file_size(p, ec);
+    if (file == "log.csv") r.content_type = "text/csv; charset=utf-8";
+    return reply(std::move(r));
+  }
+  if (file != "frame.jpg" && file != "frame.png")
+    return reply(error({404, "not_found", "a run has log.csv, summary.json, frame.jpg and frame.png", ""}));
+  double t = 0.0;
+  const std::optional<std::string> text = queryValue(req.target, "t");
+  if (text) {
+    char* end = nullptr;
+    t = std::strtod(text->c_str(), &end);
+    if (text->empty() || end != text->c_str() + text->size() || !std::isfinite(t))
+      return reply(error({400, "invalid_value", "t must be a time in seconds", "t"}));
+  }
+  const std::shared_ptr<LiveView> view = host_.live();
+  if (!view) return reply(error({503, "render_off", "rendering is off (the server was started with --no-render)", ""}));
+  std::shared_ptr<const telemetry::TelemetryFrame> recorded;
+  try {
+    recorded = runs_.frameAt(*dir, t, *view->model);
+  } catch (const InputError& e) {
+    return reply(
+        error({409, "unreplayable_run", std::string("cannot redraw this run with the live robot: ") + e.what(), ""}));
+  }
+  frame(req, file == "frame.png", reply, std::move(recorded));
 }
 
 HttpReply Api::history(const HttpRequest& req) const {

@@ -18,6 +18,7 @@
 
 #include "protocol.hpp"
 #include "render_jobs.hpp"
+#include "runs.hpp"
 #include "sim_host.hpp"
 
 namespace jetsim::service {
@@ -118,7 +119,11 @@ class Api {
   HttpReply runFile(const std::string& which) const;
   HttpReply staticFile(const std::string& path) const;
   void postSession(const nlohmann::json& body, Reply reply);
-  void frame(const HttpRequest& request, bool png, const Reply& reply);
+  /// `recorded`: draw that frame (a replayed run, "Run browser") instead of the latest telemetry.
+  void frame(const HttpRequest& request, bool png, const Reply& reply,
+             std::shared_ptr<const telemetry::TelemetryFrame> recorded = nullptr);
+  /// GET /api/runs/<name>/<file>: an earlier run's log.csv, summary.json or frame.jpg|png?t=… (docs/server.md).
+  void pastRun(const HttpRequest& request, std::string_view path, const Reply& reply);
   HttpReply stream();
   nlohmann::json renderJson() const;
 
@@ -128,6 +133,7 @@ class Api {
   NetworkStats stats_;
 
   RenderJobs render_jobs_;  ///< on-demand frames, rendered off the io thread
+  RunArchive runs_;         ///< earlier runs (the run browser)
   std::shared_ptr<std::atomic<int>> streams_ = std::make_shared<std::atomic<int>>(0);
 };
 

@@ -179,8 +179,8 @@ void SimulationHost::buildSession(const scenario::Scenario& sc, const std::strin
   std::error_code ec;
   std::filesystem::create_directories(info->run_dir, ec);
   if (ec) throwInputError(info->run_dir, "cannot create the run directory: " + ec.message());
-  auto log = std::make_unique<telemetry::CsvLog>(info->log_path, static_cast<int>(robot.jets.size()),
-                                                 robot.totalMass() * sc.plant.world.gravity);
+  // the columns of `jetsim run`, joints included, so that the run browser can redraw the run
+  auto log = std::make_unique<telemetry::CsvLog>(info->log_path, robot, sc.plant.world.gravity);
   log->rotateAt(settings_.log_cap_bytes);
 
   if (session_) finishRun(reason == "reset" ? "reset" : "replaced");

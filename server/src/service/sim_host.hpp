@@ -143,6 +143,8 @@ class SimulationHost {
   void stop();
 
   TelemetryHub& hub() { return hub_; }
+  /// Where the runs go (each run a directory in it).
+  const std::string& runsDir() const { return settings_.runs_dir; }
 
   // ---- commands (any thread; return at once) ----
   /// Queues a fault (validated against `jet_names` of run()); applied at the next step or at at_s.

@@ -50,6 +50,9 @@ struct FrameRequest {
   std::string camera = "chase";
   Format format = Format::Jpeg;
   int quality = 85;  ///< JPEG quality
+  /// A recorded frame to draw instead of the latest telemetry (a replayed run: no trail, no truth outline; the
+  /// live stream's trail is untouched). It must belong to the renderer's robot.
+  std::shared_ptr<const telemetry::TelemetryFrame> frame;
 };
 
 /// Builds a FrameRequest from HTTP query values (empty string: default). Throws InputError with the
