@@ -51,7 +51,8 @@ file(GLOB scenario_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/
 jetsim_test(test_scenario SOURCES ${scenario_tests} LIBS jetsim_scenario GTest::gmock)
 
 file(GLOB telemetry_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/telemetry/*.cpp)
-jetsim_test(test_telemetry SOURCES ${telemetry_tests} LIBS jetsim_telemetry)
+# the channel tests take their link poses from session::LinkPoses and count heap allocations
+jetsim_test(test_telemetry SOURCES ${telemetry_tests} LIBS jetsim_telemetry jetsim_session jetsim_allocation_counter)
 
 file(GLOB session_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/session/*.cpp)
 jetsim_test(test_session SOURCES ${session_tests} LIBS jetsim_session jetsim_scenario GTest::gmock
