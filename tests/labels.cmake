@@ -4,7 +4,7 @@
 
 # every test of these binaries is integration, but for the suites named in the next list
 set(jetsim_integration_binaries test_session test_server)
-set(jetsim_unit_suites Access Protocol)
+set(jetsim_unit_suites Access Protocol Foxglove)
 # suites of the other binaries that are integration
 set(jetsim_integration_suites
   FlightControllerClosedLoop              # closed-loop flights with the plant

@@ -19,3 +19,12 @@ add_test(NAME web_foreign_origin
           --jetsim $<TARGET_FILE:jetsim> --root ${JETSIM_SOURCE_DIR}
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(web_foreign_origin PROPERTIES LABELS web TIMEOUT 120)
+
+# The Foxglove WebSocket at /foxglove (docs/server.md "Foxglove WebSocket") with the real client library
+# (@foxglove/ws-protocol over ws): channels, the telemetry rate, /tf and /scene against @foxglove/schemas, the
+# fault service, a foreign Origin. RUN_SERIAL: the rate check wants the cores.
+add_test(NAME web_foxglove
+  COMMAND ${JETSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/foxglove.test.mjs
+          --jetsim $<TARGET_FILE:jetsim> --root ${JETSIM_SOURCE_DIR}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(web_foxglove PROPERTIES LABELS web TIMEOUT 120 RUN_SERIAL TRUE)

@@ -54,6 +54,7 @@ constexpr Route kRoutes[] = {
     {"/api/frame.png", "GET"},
     {"/api/frame.jpg", "GET"},
     {"/api/stream.mjpg", "GET"},
+    {"/api/robot.urdf", "GET"},
 };
 
 const char* contentTypeFor(const fs::path& p) {
@@ -406,6 +407,7 @@ void Api::route(const HttpRequest& req, const Reply& reply) {
       if (path == "/api/frame.png") return frame(req, true, reply);
       if (path == "/api/frame.jpg") return frame(req, false, reply);
       if (path == "/api/stream.mjpg") return reply(stream());
+      if (path == "/api/robot.urdf") return reply(robotUrdf());
       return reply(runFile("summary.json"));
     }
     // POST: mutating
@@ -423,14 +425,45 @@ void Api::route(const HttpRequest& req, const Reply& reply) {
     return post(std::string(path.substr(5)), std::get<nlohmann::json>(body), reply);
   }
 
-  if (path == "/ws")
-    return reply(error({426, "upgrade_required", "/ws is a WebSocket endpoint (send an Upgrade request)", ""}));
+  if (path == "/ws" || path == "/foxglove")
+    return reply(
+        error({426, "upgrade_required", std::string(path) + " is a WebSocket endpoint (send an Upgrade request)", ""}));
   if (req.method != "GET") {
     HttpReply r = error({405, "method_not_allowed", "static files are GET only", ""});
     r.headers.emplace_back("Allow", "GET");
     return reply(std::move(r));
   }
   return reply(staticFile(std::string(path)));
+}
+
+void Api::command(const std::string& resource, const nlohmann::json& body, bool authorized, Reply reply) {
+  auto replied = std::make_shared<bool>(false);
+  Reply once = [replied, reply](HttpReply r) {
+    if (*replied) return;
+    *replied = true;
+    reply(std::move(r));
+  };
+  if (!authorized)
+    return once(error(
+        {401, "unauthorized", "this server needs its token for changes (a 'token' key in the request)", "token"}));
+  try {
+    post(resource, body, once);
+  } catch (const std::exception& e) {
+    once(error({500, "internal_error", e.what(), ""}));
+  }
+}
+
+HttpReply Api::robotUrdf() const {
+  const auto run = host_.run();
+  std::error_code ec;
+  if (run->urdf_path.empty() || !fs::is_regular_file(run->urdf_path, ec))
+    return error({404, "not_found", "the robot's URDF file cannot be read", ""});
+  HttpReply r;
+  r.file_path = run->urdf_path;
+  r.file_bytes = fs::file_size(run->urdf_path, ec);
+  r.content_type = "application/xml";
+  r.headers.emplace_back("X-Jetsim-Run", std::to_string(run->run_id));
+  return r;
 }
 
 void Api::post(const std::string& resource, const nlohmann::json& body, Reply reply) {

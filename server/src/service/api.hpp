@@ -93,6 +93,10 @@ class Api {
   void handleWsMessage(const std::string& text, bool header_authorized, double& rate_hz,
                        std::function<void(std::string)> reply);
 
+  /// A command from another transport (the Foxglove services): POST /api/<resource>'s rules and answers, with
+  /// `authorized` from the transport (the upgrade's header or the request's token). `reply` is called once.
+  void command(const std::string& resource, const nlohmann::json& body, bool authorized, Reply reply);
+
   bool authorized(const std::string& authorization) const { return bearerMatches(authorization, settings_.token); }
   bool tokenRequired() const { return !settings_.token.empty(); }
 
@@ -119,6 +123,7 @@ class Api {
   void postSession(const nlohmann::json& body, Reply reply);
   void frame(const HttpRequest& request, bool png, const Reply& reply);
   HttpReply stream();
+  HttpReply robotUrdf() const;
   nlohmann::json renderJson() const;
 
   SimulationHost& host_;

@@ -10,7 +10,7 @@ constexpr const char* kOpenApi = R"json({
   "info": {
     "title": "jetsim simulation service",
     "version": "1",
-    "description": "A simulated jet-powered humanoid and its fault-tolerant flight controller. Telemetry is also streamed over the WebSocket at /ws (see docs/server.md). Every error is {error: {code, message, field}}. When the server has a token, POST endpoints need 'Authorization: Bearer TOKEN'. Any request from a web page of another origin gets 403 origin_not_allowed, and on loopback any request whose Host is not a loopback name 403 host_not_allowed (unless allowed by --allow-origin, --allow-host; docs/server.md Security). Over --max-connections a connection gets 503 too_many_connections."
+    "description": "A simulated jet-powered humanoid and its fault-tolerant flight controller. Telemetry is also streamed over the WebSocket at /ws and, in the Foxglove WebSocket protocol, at /foxglove (see docs/server.md). Every error is {error: {code, message, field}}. When the server has a token, POST endpoints need 'Authorization: Bearer TOKEN'. Any request from a web page of another origin gets 403 origin_not_allowed, and on loopback any request whose Host is not a loopback name 403 host_not_allowed (unless allowed by --allow-origin, --allow-host; docs/server.md Security). Over --max-connections a connection gets 503 too_many_connections."
   },
   "components": {
     "securitySchemes": {"bearer": {"type": "http", "scheme": "bearer"}},
@@ -167,6 +167,9 @@ constexpr const char* kOpenApi = R"json({
       "responses": {"200": {"description": "endless multipart body, boundary jetsimframe; each part has Content-Type image/jpeg, Content-Length, X-Sim-Time and X-Frame-Sequence",
         "content": {"multipart/x-mixed-replace": {"schema": {"type": "string", "format": "binary"}}}},
         "503": {"$ref": "#/components/responses/RenderUnavailable"}}}},
+    "/api/robot.urdf": {"get": {"summary": "The current run's robot description (the scenario's URDF file), for a viewer's URDF layer next to the Foxglove WebSocket at /foxglove (docs/server.md Foxglove WebSocket)",
+      "responses": {"200": {"description": "URDF", "content": {"application/xml": {"schema": {"type": "string"}}}},
+        "404": {"description": "the file cannot be read", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Error"}}}}}}},
     "/api/openapi.json": {"get": {"summary": "This document", "responses": {"200": {"description": "OpenAPI 3", "content": {"application/json": {"schema": {"type": "object"}}}}}}}
   }
 })json";

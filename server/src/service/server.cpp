@@ -21,7 +21,10 @@
 #include <unordered_map>
 #include <vector>
 
+#include "foxglove.hpp"
 #include "jetsim/common/error.hpp"
+#include "jetsim/session/link_poses.hpp"
+#include "jetsim/telemetry/channels.hpp"
 
 namespace jetsim::service {
 
@@ -42,7 +45,11 @@ bool isLoopbackAddress(const std::string& address) {
 namespace {
 
 class WsSession;
+class FoxgloveSession;
 class StreamSession;
+
+/// Telemetry rate of every Foxglove client [frames per wall second] (docs/server.md "Foxglove WebSocket").
+constexpr double kFoxgloveRateHz = 30.0;
 
 /// What a stream's part thread and its session share.
 struct StreamState {
@@ -62,6 +69,8 @@ struct Shared {
   TelemetryHub& hub;
   ServerSettings settings;
   std::unordered_map<WsSession*, std::weak_ptr<WsSession>> ws_sessions;
+  std::unordered_map<FoxgloveSession*, std::weak_ptr<FoxgloveSession>> fox_sessions;
+  std::string fox_session_id;  ///< serverInfo's sessionId: when this server started (µs since the epoch)
   std::unordered_map<StreamSession*, std::weak_ptr<StreamSession>> stream_sessions;
   std::vector<StreamThread> stream_threads;  ///< io thread only (joined when done, all of them at stop)
   std::atomic<long> mjpeg_skipped{0};        ///< updated by the part threads
@@ -241,6 +250,284 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   Clock::time_point write_started_, refill_;
   double tokens_ = 1.0;
   std::uint64_t last_seq_ = 0;
+};
+
+// ---- Foxglove WebSocket session (/foxglove) -----------------------------------------------------------
+//
+// The protocol's rules live in foxglove.cpp (ClientState); this class moves its bytes. Message data goes out at
+// kFoxgloveRateHz through a token bucket like /ws; a data message is the 13-byte header of this client's
+// subscription and a payload shared by every client, written as one WebSocket message of two buffers.
+
+class FoxgloveSession : public std::enable_shared_from_this<FoxgloveSession> {
+ public:
+  FoxgloveSession(tcp::socket socket, Shared& shared, bool authorized, std::string subprotocol)
+      : ws_(std::move(socket)), shared_(shared), authorized_(authorized), subprotocol_(std::move(subprotocol)) {
+    ++shared_.connections;
+  }
+  ~FoxgloveSession() {
+    shared_.fox_sessions.erase(this);
+    --shared_.connections;
+  }
+
+  void accept(http::request<http::string_body> request) {
+    request_ = std::move(request);
+    beast::get_lowest_layer(ws_).expires_never();
+    boost::system::error_code ec;
+    beast::get_lowest_layer(ws_).socket().set_option(
+        net::socket_base::send_buffer_size(shared_.settings.ws_send_buffer_bytes), ec);
+    beast::get_lowest_layer(ws_).socket().set_option(tcp::no_delay(true), ec);
+    ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.set_option(websocket::stream_base::decorator([protocol = subprotocol_](websocket::response_type& res) {
+      res.set(http::field::server, "jetsim");
+      res.set(http::field::sec_websocket_protocol, protocol);  // the one the client offered (spec: must select)
+    }));
+    ws_.read_message_max(kMaxBodyBytes);
+    ws_.async_accept(request_, beast::bind_front_handler(&FoxgloveSession::onAccept, shared_from_this()));
+  }
+
+  const foxglove::ClientState& state() const { return state_; }
+  std::uint64_t lastSeq() const { return last_seq_; }
+
+  /// Frames: due when the token bucket allows (kFoxgloveRateHz tokens per second, at most 2 saved).
+  bool due(Clock::time_point now) {
+    if (!open_ || closing_) return false;
+    const double elapsed = std::chrono::duration<double>(now - refill_).count();
+    refill_ = now;
+    tokens_ = std::min(2.0, tokens_ + elapsed * kFoxgloveRateHz);
+    return tokens_ >= 1.0;
+  }
+  void frameSent(std::uint64_t seq) {
+    last_seq_ = seq;
+    tokens_ -= 1.0;
+  }
+
+  /// One message data on a channel: frames may be dropped for a slow client (the oldest waiting), events never.
+  void sendData(std::uint32_t subscription, std::uint64_t timestamp_ns, std::shared_ptr<const std::string> payload,
+                bool droppable) {
+    if (!open_ || closing_) return;
+    if (droppable) {
+      std::size_t waiting = 0;
+      for (std::size_t i = writing_ ? 1 : 0; i < queue_.size(); ++i) waiting += queue_[i].droppable ? 1 : 0;
+      if (waiting >= shared_.settings.ws_max_queued_frames * 3) {  // three frame channels per frame
+        for (std::size_t i = writing_ ? 1 : 0; i < queue_.size(); ++i) {
+          if (queue_[i].droppable) {
+            queued_bytes_ -= queue_[i].payload->size();
+            queue_.erase(queue_.begin() + static_cast<std::ptrdiff_t>(i));
+            ++shared_.stats.ws_frames_dropped;
+            break;
+          }
+        }
+      }
+    }
+    Out out;
+    out.payload = std::move(payload);
+    out.header = foxglove::messageDataHeader(subscription, timestamp_ns);
+    out.has_header = true;
+    out.binary = true;
+    out.droppable = droppable;
+    push(std::move(out));
+  }
+  void sendMessage(foxglove::Outgoing message) {
+    if (!open_ || closing_) return;
+    Out out;
+    out.payload = std::make_shared<const std::string>(std::move(message.data));
+    out.binary = message.binary;
+    push(std::move(out));
+  }
+  void checkStall(Clock::time_point now) {
+    if (writing_ && !closing_ && now - write_started_ > seconds(shared_.settings.ws_stall_timeout_s)) closeStalled();
+  }
+  void hardClose() {
+    closing_ = true;
+    boost::system::error_code ec;
+    beast::get_lowest_layer(ws_).socket().shutdown(tcp::socket::shutdown_both, ec);
+    beast::get_lowest_layer(ws_).socket().close(ec);
+  }
+
+ private:
+  struct Out {
+    std::shared_ptr<const std::string> payload;
+    std::array<char, foxglove::kMessageDataHeaderBytes> header{};
+    bool has_header = false, binary = false, droppable = false;
+  };
+
+  void onAccept(boost::system::error_code ec) {
+    if (ec) return;
+    open_ = true;
+    refill_ = Clock::now();
+    tokens_ = 1.0;
+    shared_.fox_sessions.emplace(this, weak_from_this());
+    for (foxglove::Outgoing& m : foxglove::ClientState::hello("jetsim", shared_.fox_session_id))
+      sendMessage(std::move(m));
+    read();
+  }
+
+  void read() { ws_.async_read(buffer_, beast::bind_front_handler(&FoxgloveSession::onRead, shared_from_this())); }
+
+  void onRead(boost::system::error_code ec, std::size_t) {
+    if (ec) {
+      open_ = false;
+      return;  // closed, too big (Beast answers 1009) or broken
+    }
+    const std::string data = beast::buffers_to_string(buffer_.data());
+    buffer_.consume(buffer_.size());
+    std::vector<foxglove::Outgoing> replies;
+    std::optional<foxglove::ServiceCall> call;
+    try {
+      call = state_.handle(data, ws_.got_binary(), replies);
+    } catch (const std::exception& e) {  // a bug must not take the io thread down
+      replies.push_back({false, foxglove::status(foxglove::Level::Error, std::string("internal error: ") + e.what())});
+    }
+    for (foxglove::Outgoing& m : replies) sendMessage(std::move(m));
+    if (call) runServiceCall(std::move(*call));
+    read();
+  }
+
+  /// The REST command behind the service, with the REST token rule: the upgrade's header or the call's token.
+  void runServiceCall(foxglove::ServiceCall call) {
+    const bool authorized = authorized_ || (!call.token.empty() && shared_.api.authorized("Bearer " + call.token));
+    std::weak_ptr<FoxgloveSession> weak = weak_from_this();
+    net::any_io_executor executor = ws_.get_executor();
+    auto pending = std::make_shared<foxglove::ServiceCall>(std::move(call));
+    shared_.api.command(pending->resource, pending->body, authorized, [weak, executor, pending](HttpReply reply) {
+      auto answer =
+          std::make_shared<foxglove::Outgoing>(foxglove::answerServiceCall(*pending, reply.status, reply.body));
+      net::post(executor, [weak, answer] {
+        if (auto self = weak.lock()) self->sendMessage(std::move(*answer));
+      });
+    });
+  }
+
+  void push(Out out) {
+    queued_bytes_ += out.payload->size();
+    queue_.push_back(std::move(out));
+    if (queued_bytes_ > shared_.settings.ws_max_queued_bytes) return closeStalled();
+    write();
+  }
+
+  void write() {
+    if (writing_ || queue_.empty() || closing_) return;
+    writing_ = true;
+    write_started_ = Clock::now();
+    Out& out = queue_.front();
+    ws_.binary(out.binary);
+    auto done = beast::bind_front_handler(&FoxgloveSession::onWrite, shared_from_this());
+    if (out.has_header) {
+      // the header is copied out of the queue: dropping a waiting frame may move the queue's elements
+      writing_header_ = out.header;
+      const std::array<net::const_buffer, 2> buffers = {net::buffer(writing_header_), net::buffer(*out.payload)};
+      ws_.async_write(buffers, std::move(done));
+    } else {
+      ws_.async_write(net::buffer(*out.payload), std::move(done));
+    }
+  }
+
+  void onWrite(boost::system::error_code ec, std::size_t) {
+    writing_ = false;
+    if (!queue_.empty()) {
+      if (queue_.front().droppable) ++shared_.stats.ws_frames_sent;
+      queued_bytes_ -= queue_.front().payload->size();
+      queue_.pop_front();
+    }
+    if (ec) {
+      open_ = false;
+      queue_.clear();
+      return;
+    }
+    write();
+  }
+
+  void closeStalled() {
+    if (closing_) return;
+    ++shared_.stats.ws_closed_stalled;
+    boost::system::error_code ec;  // reset at once: the unsent bytes are for a client that does not read
+    beast::get_lowest_layer(ws_).socket().set_option(net::socket_base::linger(true, 0), ec);
+    hardClose();
+  }
+
+  websocket::stream<beast::tcp_stream> ws_;
+  http::request<http::string_body> request_;
+  Shared& shared_;
+  bool authorized_ = false;
+  std::string subprotocol_;
+  foxglove::ClientState state_;
+  std::array<char, foxglove::kMessageDataHeaderBytes> writing_header_{};
+  beast::flat_buffer buffer_;
+  std::deque<Out> queue_;
+  std::size_t queued_bytes_ = 0;
+  bool writing_ = false, open_ = false, closing_ = false;
+  Clock::time_point write_started_, refill_;
+  double tokens_ = 1.0;
+  std::uint64_t last_seq_ = 0;
+};
+
+/// The channels' encoded messages of the hub's latest frame, encoded on the io thread at most once per frame
+/// and channel, whatever the number of clients (docs/server.md "Foxglove WebSocket").
+class FoxglovePublisher {
+ public:
+  /// Loads the latest frame (false before the first one); a new run rebuilds the encoder and the kinematics.
+  bool load(const TelemetryHub& hub) {
+    std::shared_ptr<const RunInfo> run;
+    if (!hub.latest(frame_, meta_, run) || !run || !run->model) return false;
+    if (run != run_) {
+      run_ = run;
+      encoder_ = std::make_unique<telemetry::ChannelEncoder>(*run->model,
+                                                             telemetry::ChannelRun{run->run_id, run->scenario_name});
+      poses_ = std::make_unique<session::LinkPoses>(*run->model);
+      for (auto& c : cached_) c = {};
+      poses_seq_ = 0;
+    }
+    return true;
+  }
+  const FrameMeta& meta() const { return meta_; }
+  std::uint64_t timestampNs() const { return telemetry::simTimeNs(frame_.t); }
+
+  /// The payload of a frame channel for the loaded frame.
+  std::shared_ptr<const std::string> payload(telemetry::Channel channel) {
+    Cached& c = cached_[static_cast<std::size_t>(channel)];
+    if (c.text && c.seq == meta_.seq) return c.text;
+    if (channel != telemetry::Channel::Telemetry && poses_seq_ != meta_.seq) {
+      link_poses_ = poses_->compute(frame_);
+      poses_seq_ = meta_.seq;
+    }
+    switch (channel) {
+      case telemetry::Channel::Telemetry:
+        encoder_->telemetry(frame_, buffer_);
+        break;
+      case telemetry::Channel::Tf:
+        encoder_->frameTransforms(frame_.t, link_poses_, buffer_);
+        break;
+      case telemetry::Channel::Scene:
+        encoder_->sceneUpdate(frame_, link_poses_, buffer_);
+        break;
+      case telemetry::Channel::Events:
+        return nullptr;
+    }
+    c.seq = meta_.seq;
+    c.text = std::make_shared<const std::string>(buffer_);
+    return c.text;
+  }
+
+  /// An event for /events (its JSON as the hub has it), nullptr when it is not an object.
+  std::shared_ptr<const std::string> event(const std::string& text) {
+    if (!telemetry::ChannelEncoder::event(text, buffer_)) return nullptr;
+    return std::make_shared<const std::string>(buffer_);
+  }
+
+ private:
+  struct Cached {
+    std::uint64_t seq = 0;
+    std::shared_ptr<const std::string> text;
+  };
+  std::shared_ptr<const RunInfo> run_;
+  std::unique_ptr<telemetry::ChannelEncoder> encoder_;
+  std::unique_ptr<session::LinkPoses> poses_;
+  telemetry::TelemetryFrame frame_;
+  FrameMeta meta_;
+  std::span<const SE3> link_poses_;
+  std::uint64_t poses_seq_ = 0;
+  std::string buffer_;
+  std::array<Cached, telemetry::kChannelCount> cached_{};
 };
 
 // ---- multipart stream (GET /api/stream.mjpg) ----------------------------------------------------------
@@ -466,8 +753,25 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
     http::request<http::string_body>& req = parser_->get();
     const std::string target(req.target());
+    if (websocket::is_upgrade(req) && targetPath(target) == "/foxglove") {
+      // the Origin/Host rules first: nothing is upgraded for a foreign page or a rebound name
+      if (auto e = refused(req)) return sendError(e->status, e->code, e->message, true, e->field);
+      const std::string_view protocol = foxglove::chooseSubprotocol(view(req[http::field::sec_websocket_protocol]));
+      if (protocol.empty())
+        return sendError(400, "unsupported_subprotocol",
+                         "the Foxglove WebSocket needs the subprotocol foxglove.websocket.v1 or foxglove.sdk.v1", true,
+                         "Sec-WebSocket-Protocol");
+      const bool authorized = shared_.api.authorized(std::string(req[http::field::authorization]));
+      upgraded_ = true;
+      --shared_.connections;
+      auto fox =
+          std::make_shared<FoxgloveSession>(stream_.release_socket(), shared_, authorized, std::string(protocol));
+      fox->accept(parser_->release());
+      return;
+    }
     if (websocket::is_upgrade(req)) {
-      if (targetPath(target) != "/ws") return sendError(404, "not_found", "WebSocket upgrades go to /ws", false);
+      if (targetPath(target) != "/ws")
+        return sendError(404, "not_found", "WebSocket upgrades go to /ws or /foxglove", false);
       double rate = kDefaultRateHz;
       for (const char* key : {"rate_hz", "rate"}) {
         if (auto value = queryValue(target, key)) {
@@ -670,6 +974,7 @@ struct Server::Impl {
   Shared shared;
   std::atomic<bool> notify_pending{false};
   std::uint64_t event_cursor = 0;
+  FoxglovePublisher foxglove;
   std::thread thread;
   bool started = false, stopped = false;
   // declared last: destroyed first, while `shared` (the registry the sessions update) still exists
@@ -719,6 +1024,46 @@ struct Server::Impl {
         if (frame) session->sendFrame(frame, seq);
       }
     }
+    if (!shared.fox_sessions.empty()) broadcastFoxglove(events, now);
+  }
+
+  /// Events to the /events subscribers; the latest frame's channels to each client that is due.
+  void broadcastFoxglove(const std::vector<std::shared_ptr<const std::string>>& events, Clock::time_point now) {
+    std::vector<std::shared_ptr<FoxgloveSession>> sessions;
+    for (auto& [ptr, weak] : shared.fox_sessions)
+      if (auto s = weak.lock()) sessions.push_back(std::move(s));
+    bool loaded = false, have_frame = false;
+    auto load = [&] {
+      if (!loaded) have_frame = foxglove.load(shared.hub);
+      loaded = true;
+      return have_frame;
+    };
+    for (const auto& text : events) {
+      std::shared_ptr<const std::string> payload;
+      std::uint64_t ts = 0;
+      for (auto& s : sessions) {
+        const auto sub = s->state().subscription(telemetry::Channel::Events);
+        if (!sub) continue;
+        if (!payload) {
+          payload = foxglove.event(*text);
+          if (!payload) break;
+          ts = foxglove::eventTimeNs(*payload, load() ? foxglove.timestampNs() : 0);
+        }
+        s->sendData(*sub, ts, payload, false);
+      }
+    }
+    for (auto& s : sessions) {
+      if (!s->state().subscribedToFrames() || !s->due(now) || !load()) continue;
+      if (s->lastSeq() == foxglove.meta().seq) continue;  // nothing new (paused, finished)
+      try {
+        for (telemetry::Channel c : {telemetry::Channel::Telemetry, telemetry::Channel::Tf, telemetry::Channel::Scene})
+          if (const auto sub = s->state().subscription(c))
+            s->sendData(*sub, foxglove.timestampNs(), foxglove.payload(c), true);
+      } catch (const std::exception& e) {  // an encoder's input error: say so, never crash the io thread
+        s->sendMessage({false, foxglove::status(foxglove::Level::Error, e.what())});
+      }
+      s->frameSent(foxglove.meta().seq);
+    }
   }
 
   void reapStreamThreads() {
@@ -739,6 +1084,8 @@ struct Server::Impl {
       if (ec) return;
       const Clock::time_point now = Clock::now();
       for (auto& [ptr, weak] : shared.ws_sessions)
+        if (auto s = weak.lock()) s->checkStall(now);
+      for (auto& [ptr, weak] : shared.fox_sessions)
         if (auto s = weak.lock()) s->checkStall(now);
       for (auto& [ptr, weak] : shared.stream_sessions)
         if (auto s = weak.lock()) s->checkStall(now);
@@ -766,6 +1113,7 @@ Server::Server(Api& api, TelemetryHub& hub, ServerSettings settings)
   if (ec) throwInputError(s.bind + ":" + std::to_string(s.port), "cannot listen: " + ec.message());
   impl_->shared.access = std::make_unique<AccessPolicy>(s.bind, port(), s.access);
   impl_->event_cursor = hub.eventSeq();
+  impl_->shared.fox_session_id = std::to_string(unixMicros());
   Impl* impl = impl_.get();
   hub.setListener([impl] {
     if (!impl->notify_pending.exchange(true)) net::post(impl->ioc, [impl] { impl->broadcast(); });
@@ -799,6 +1147,8 @@ void Server::stop() {
       impl->acceptor.close(ec);
       impl->housekeeping.cancel();
       for (auto& [ptr, weak] : impl->shared.ws_sessions)
+        if (auto s = weak.lock()) s->hardClose();
+      for (auto& [ptr, weak] : impl->shared.fox_sessions)
         if (auto s = weak.lock()) s->hardClose();
       for (auto& [ptr, weak] : impl->shared.stream_sessions)
         if (auto s = weak.lock()) s->close();

@@ -170,6 +170,8 @@ void SimulationHost::buildSession(const scenario::Scenario& sc, const std::strin
     info->jet_max_thrust_rate_Nps.push_back(j.max_thrust_rate_Nps);
   }
   for (const model::Joint& j : robot.joints) info->joint_names.push_back(j.name);
+  info->urdf_path = sc.robot.urdf;
+  info->model = std::make_shared<const model::RobotModel>(robot);
   char counter[32];
   std::snprintf(counter, sizeof counter, "%d-%03llu", static_cast<int>(getpid()),
                 static_cast<unsigned long long>(info->run_id));

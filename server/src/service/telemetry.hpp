@@ -28,6 +28,8 @@ struct RunInfo {
   double duration_s = 0.0, control_hz = 100.0;
   std::vector<std::string> jet_names, jet_engines, joint_names;
   std::vector<double> jet_max_thrust_N, jet_max_thrust_rate_Nps;
+  std::string urdf_path;                           ///< the robot's URDF (GET /api/robot.urdf)
+  std::shared_ptr<const model::RobotModel> model;  ///< the run's robot, for the Foxglove channels' poses and scene
   nlohmann::json toJson() const;
 };
 

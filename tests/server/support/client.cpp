@@ -410,6 +410,7 @@ struct WsClient::Impl : std::enable_shared_from_this<WsClient::Impl> {
       }
       WsMessage m;
       m.text = beast::buffers_to_string(self->buffer.data());
+      m.binary = self->ws.got_binary();
       self->buffer.consume(self->buffer.size());
       m.received = std::chrono::steady_clock::now();
       m.received_unix_us =
@@ -491,6 +492,16 @@ void WsClient::send(const std::string& text) {
     boost::system::error_code ec;
     self->ws.text(true);
     self->ws.write(net::buffer(text), ec);
+  });
+}
+
+void WsClient::sendBinary(const std::string& bytes) {
+  net::post(impl_->ioc, [weak = std::weak_ptr<Impl>(impl_), bytes] {
+    const auto self = weak.lock();
+    if (!self) return;
+    boost::system::error_code ec;
+    self->ws.binary(true);
+    self->ws.write(net::buffer(bytes), ec);
   });
 }
 

@@ -89,6 +89,7 @@ struct WsMessage {
   nlohmann::json json;  ///< parsed on arrival when the client was asked to (else discarded)
   std::chrono::steady_clock::time_point received;
   std::int64_t received_unix_us = 0;
+  bool binary = false;  ///< a binary message (the Foxglove WebSocket's data), `text` holds its bytes
 };
 
 class WsClient {
@@ -100,6 +101,7 @@ class WsClient {
   std::string error() const;
   bool closed() const;  ///< the server closed or the connection broke
   void send(const std::string& text);
+  void sendBinary(const std::string& bytes);
   std::vector<WsMessage> messages() const;
   std::size_t count() const;
   /// Polls `pred` over the messages every 5 ms until it holds or `timeout_s` passes.
