@@ -51,7 +51,8 @@ file(GLOB scenario_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenario/
 jetsim_test(test_scenario SOURCES ${scenario_tests} LIBS jetsim_scenario GTest::gmock)
 
 file(GLOB telemetry_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/telemetry/test_*.cpp)
-jetsim_test(test_telemetry SOURCES ${telemetry_tests} LIBS jetsim_telemetry jetsim_allocation_counter)
+# the channel tests take their link poses from session::LinkPoses and count heap allocations
+jetsim_test(test_telemetry SOURCES ${telemetry_tests} LIBS jetsim_telemetry jetsim_session jetsim_allocation_counter)
 # The known MCAP file that tests/web/mcap_read.test.mjs reads with @mcap/core (docs/mcap.md).
 add_executable(jetsim_mcap_sample telemetry/mcap_sample_main.cpp)
 target_link_libraries(jetsim_mcap_sample PRIVATE jetsim_telemetry)

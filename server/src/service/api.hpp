@@ -94,6 +94,10 @@ class Api {
   void handleWsMessage(const std::string& text, bool header_authorized, double& rate_hz,
                        std::function<void(std::string)> reply);
 
+  /// A command from another transport (the Foxglove services): POST /api/<resource>'s rules and answers, with
+  /// `authorized` from the transport (the upgrade's header or the request's token). `reply` is called once.
+  void command(const std::string& resource, const nlohmann::json& body, bool authorized, Reply reply);
+
   bool authorized(const std::string& authorization) const { return bearerMatches(authorization, settings_.token); }
   bool tokenRequired() const { return !settings_.token.empty(); }
 
@@ -125,6 +129,7 @@ class Api {
   /// GET /api/runs/<name>/<file>: an earlier run's log.csv, summary.json or frame.jpg|png?t=… (docs/server.md).
   void pastRun(const HttpRequest& request, std::string_view path, const Reply& reply);
   HttpReply stream();
+  HttpReply robotUrdf() const;
   nlohmann::json renderJson() const;
 
   SimulationHost& host_;
