@@ -65,6 +65,8 @@ int cmdCampaign(const std::vector<std::string>& args) {
       report_dir = value("--report");
     } else if (a == "--no-report") {
       report = false;
+    } else if (a == "--no-mcap") {
+      options.mcap = false;
     } else if (a == "--no-progress") {
       options.progress = false;
     } else if (!a.empty() && a[0] == '-') {
@@ -117,6 +119,7 @@ int cmdCampaign(const std::vector<std::string>& args) {
 const CommandRegistration kRegistration{
     {"campaign",
      "  campaign CAMPAIGN.json --out DIR [--jobs N] [--shard I/N] [--set key.path=value]... [--no-report]\n"
+     "           [--no-mcap]\n"
      "      run scenario variants x seeds x sweeps in parallel (N worker threads, default: the cores), one\n"
      "      DIR/runs/<run>/ each as `run` writes it; resumes skipping completed runs; --shard runs the I-th\n"
      "      (0-based) of N deterministic slices; writes DIR/campaign.json and DIR/report/ (docs/campaign.md)\n"

@@ -1,15 +1,18 @@
-// `jetsim run SCENARIO.json [--out DIR] [--seed N] [--set path.to.key=value]...`: runs a scenario headless,
-// as fast as it can, and writes DIR/log.csv (one row per control step) and DIR/summary.json.
+// `jetsim run SCENARIO.json [--out DIR] [--seed N] [--set path.to.key=value]... [--no-mcap]`: runs a scenario
+// headless, as fast as it can, and writes DIR/log.csv (one row per control step), DIR/run.mcap (the same
+// steps on the viewers' channels, docs/mcap.md) and DIR/summary.json.
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 
 #include "commands.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/mcap_recorder.hpp"
 #include "jetsim/session/session.hpp"
 #include "jetsim/telemetry/csv_log.hpp"
 #include "jetsim/telemetry/summary.hpp"
@@ -32,6 +35,7 @@ void progress(double fraction, double t, double duration) {
 int cmdRun(const std::vector<std::string>& args) {
   std::string scenario_path, out_dir = "out";
   std::vector<std::string> overrides;
+  bool mcap = true;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](const char* flag) -> std::string {
@@ -45,6 +49,8 @@ int cmdRun(const std::vector<std::string>& args) {
       if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos)
         throwInputError("jetsim run: --seed", "expected a non-negative integer, got '" + s + "'");
       overrides.push_back("seed=" + s);
+    } else if (a == "--no-mcap") {
+      mcap = false;
     } else if (a == "--set") {
       overrides.push_back(value("--set"));
     } else if (a.rfind("--set=", 0) == 0) {
@@ -70,17 +76,23 @@ int cmdRun(const std::vector<std::string>& args) {
 
   session::Session run(sc);
   telemetry::CsvLog log(out_dir + "/log.csv", run.robot(), sc.plant.world.gravity);
+  std::unique_ptr<session::McapRecorder> recorder;
+  if (mcap)
+    recorder = std::make_unique<session::McapRecorder>(out_dir + "/run.mcap", run.robot(),
+                                                       telemetry::ChannelRun{0, sc.name}, sc.faults);
   const bool tty = isatty(STDERR_FILENO) != 0;
   const long total = run.totalSteps();
   const long every = std::max<long>(1, total / 200);
   run.run([&](const telemetry::TelemetryFrame& frame) {
     log.write(frame);
+    if (recorder) recorder->write(frame);
     if (tty && (run.steps() % every == 0 || run.steps() == total))
       progress(static_cast<double>(run.steps()) / static_cast<double>(total), frame.t + 1.0 / sc.rates.control_hz,
                sc.duration_s);
   });
   if (tty) std::fputc('\n', stderr);
   log.close();
+  if (recorder) recorder->close();
 
   const telemetry::Summary summary = run.summary();
   const std::string summary_path = out_dir + "/summary.json";
@@ -92,15 +104,17 @@ int cmdRun(const std::vector<std::string>& args) {
   std::cout << sc.name << ": " << (summary.survived ? "survived" : "FAILED") << ", " << summary.sim_duration_s
             << " s simulated in " << summary.wall_time_s << " s (x" << summary.realtime_factor << " real time)";
   if (summary.failure_reason) std::cout << ": " << *summary.failure_reason;
-  std::cout << "\n  wrote " << out_dir << "/log.csv and " << summary_path << "\n";
+  std::cout << "\n  wrote " << out_dir << "/log.csv" << (recorder ? ", " + out_dir + "/run.mcap" : std::string())
+            << " and " << summary_path << "\n";
   return summary.survived ? 0 : 4;
 }
 
 namespace {
 const CommandRegistration kRegistration{
     {"run",
-     "  run SCENARIO.json [--out DIR] [--seed N] [--set path.to.key=value]...\n"
-     "      run a scenario headless as fast as possible; writes DIR/log.csv and DIR/summary.json\n"
+     "  run SCENARIO.json [--out DIR] [--seed N] [--set path.to.key=value]... [--no-mcap]\n"
+     "      run a scenario headless as fast as possible; writes DIR/log.csv, DIR/run.mcap (unless --no-mcap;\n"
+     "      docs/mcap.md) and DIR/summary.json\n"
      "      (DIR defaults to ./out; exit code 0 survived, 4 did not survive, 1 bad input)\n",
      cmdRun, 20}};
 }  // namespace

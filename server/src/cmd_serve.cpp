@@ -67,6 +67,13 @@ int cmdServe(const std::vector<std::string>& args) {
       if (!(mb >= 0.0) || mb > 1e6)
         throwInputError("jetsim serve: --log-cap-mb", "expected a size in MiB in [0, 1e6] (0: unbounded)");
       o.host.log_cap_bytes = static_cast<std::size_t>(mb * 1024.0 * 1024.0);
+    } else if (a == "--no-mcap") {
+      o.host.mcap = false;
+    } else if (a == "--mcap-cap-mb") {
+      const double mb = parseNumber("--mcap-cap-mb", value("--mcap-cap-mb"));
+      if (!(mb >= 0.0) || mb > 1e6)
+        throwInputError("jetsim serve: --mcap-cap-mb", "expected a size in MiB in [0, 1e6] (0: unbounded)");
+      o.host.mcap_cap_bytes = static_cast<std::uint64_t>(mb * 1024.0 * 1024.0);
     } else if (a == "--no-render") {
       o.host.render = false;
     } else if (a == "--paused") {
@@ -132,10 +139,12 @@ const CommandRegistration kRegistration{
      "        [--web-root DIR] [--scenarios-dir DIR] [--runs-dir DIR] [--set path.to.key=value]... [--paused]\n"
      "        [--ws-stall-timeout S] [--no-render] [--allow-origin URL]... [--allow-host NAME]...\n"
      "        [--data-root DIR]... [--max-connections N] [--header-timeout-s S] [--log-cap-mb MB]\n"
+     "        [--no-mcap] [--mcap-cap-mb MB]\n"
      "      the simulation service: REST + WebSocket (docs/server.md); default scenario\n"
      "      scenarios/hover-until-stopped.json (open-ended: it hovers until stopped), loopback only, real time;\n"
      "      a non-loopback --bind needs --token or JETSIM_TOKEN; runs go to --runs-dir (default out/runs), each\n"
-     "      log.csv rotated to log.1.csv at --log-cap-mb (default 256, 0: unbounded); stops cleanly on\n"
+     "      log.csv rotated to log.1.csv at --log-cap-mb (default 256, 0: unbounded), run.mcap to run.1.mcap\n"
+     "      at --mcap-cap-mb (default 512; --no-mcap: none); stops cleanly on\n"
      "      SIGINT/SIGTERM; --no-render: no live rendering\n"
      "      (GET /api/frame.png|jpg and /api/stream.mjpg answer 503; saves the GL cost); pages of other origins,\n"
      "      other Host names and files outside the scenarios directory are refused unless allowed by\n"

@@ -43,3 +43,11 @@ add_test(NAME web_foxglove
           --jetsim $<TARGET_FILE:jetsim> --root ${JETSIM_SOURCE_DIR}
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(web_foxglove PROPERTIES LABELS web TIMEOUT 120 RUN_SERIAL TRUE)
+
+# run.mcap of a paper run read by @mcap/core (docs/mcap.md "Recordings"): schemas, one /telemetry message per
+# log.csv row, increasing timestamps, /tf and /scene against @foxglove/schemas, the events, --no-mcap.
+add_test(NAME web_mcap_run
+  COMMAND ${JETSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/mcap_run.test.mjs --jetsim $<TARGET_FILE:jetsim>
+          --root ${JETSIM_SOURCE_DIR}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(web_mcap_run PROPERTIES LABELS web TIMEOUT 120)

@@ -7,13 +7,13 @@
 //
 //   node tests/web/foxglove.test.mjs --jetsim build/jetsim [--root .]
 
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import { createRequire } from 'node:module';
-import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+
+import { check, expect, finish, sleep, startJetsim, validate } from './support/harness.mjs';
 
 const require = createRequire(import.meta.url);
 const { FoxgloveClient } = require('@foxglove/ws-protocol');
@@ -30,97 +30,12 @@ for (let i = 2; i < process.argv.length; i++) {
   else throw new Error(`unknown option ${a}`);
 }
 
-const results = [];
-async function check(name, fn) {
-  try {
-    await fn();
-    results.push(true);
-    console.log(`ok    ${name}`);
-  } catch (e) {
-    results.push(false);
-    console.log(`FAIL  ${name}: ${e && e.message ? e.message : e}`);
-  }
-}
-function expect(condition, message) {
-  if (!condition) throw new Error(message);
-}
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 const SUBPROTOCOLS = ['foxglove.websocket.v1', 'foxglove.sdk.v1'];
 
-/** A small JSON-schema validator for what @foxglove/schemas uses: type, properties, required, items,
- *  minimum, maximum, minItems, maxItems, enum, const, oneOf. Returns a list of "path: problem". */
-function validate(value, schema, at = '$', errors = []) {
-  const typeOk = (t) => {
-    if (t === 'object') return value !== null && typeof value === 'object' && !Array.isArray(value);
-    if (t === 'array') return Array.isArray(value);
-    if (t === 'string') return typeof value === 'string';
-    if (t === 'number') return typeof value === 'number' && Number.isFinite(value);
-    if (t === 'integer') return Number.isInteger(value);
-    if (t === 'boolean') return typeof value === 'boolean';
-    if (t === 'null') return value === null;
-    return false;
-  };
-  if (schema.type !== undefined) {
-    const types = Array.isArray(schema.type) ? schema.type : [schema.type];
-    if (!types.some(typeOk)) {
-      errors.push(`${at}: expected ${types.join('|')}, got ${JSON.stringify(value)}`);
-      return errors;
-    }
-  }
-  if ('const' in schema && value !== schema.const) errors.push(`${at}: expected ${schema.const}`);
-  if (schema.enum && !schema.enum.includes(value)) errors.push(`${at}: not one of ${schema.enum}`);
-  if (schema.oneOf) {
-    const matching = schema.oneOf.filter((s) => validate(value, s, at, []).length === 0).length;
-    if (matching !== 1) errors.push(`${at}: matches ${matching} of oneOf`);
-  }
-  if (typeof value === 'number') {
-    if (schema.minimum !== undefined && value < schema.minimum) errors.push(`${at}: below ${schema.minimum}`);
-    if (schema.maximum !== undefined && value > schema.maximum) errors.push(`${at}: above ${schema.maximum}`);
-  }
-  if (Array.isArray(value)) {
-    if (schema.minItems !== undefined && value.length < schema.minItems) errors.push(`${at}: too few items`);
-    if (schema.maxItems !== undefined && value.length > schema.maxItems) errors.push(`${at}: too many items`);
-    if (schema.items) value.forEach((v, i) => validate(v, schema.items, `${at}[${i}]`, errors));
-  } else if (value !== null && typeof value === 'object') {
-    for (const key of schema.required || []) if (!(key in value)) errors.push(`${at}: missing ${key}`);
-    for (const [key, sub] of Object.entries(schema.properties || {}))
-      if (key in value) validate(value[key], sub, `${at}.${key}`, errors);
-  }
-  return errors;
-}
-
-function freePort() {
-  return new Promise((resolve) => {
-    const s = net.createServer();
-    s.listen(0, '127.0.0.1', () => {
-      const { port } = s.address();
-      s.close(() => resolve(port));
-    });
-  });
-}
-
-async function startJetsim(runsDir) {
-  const port = await freePort();
+function startFoxgloveJetsim(runsDir) {
   // a scenario with a fault of its own (the right arm's shutdown at 15 s); the test injects another before it
-  const child = spawn(opts.jetsim, [
-    'serve', '--port', String(port), '--scenario', path.join(opts.root, 'scenarios', 'paper-right-arm-fault.json'),
-    '--set', 'duration_s=600', '--runs-dir', runsDir, '--no-render',
-  ], { stdio: ['ignore', 'pipe', 'pipe'] });
-  let output = '';
-  child.stdout.on('data', (d) => { output += d; });
-  child.stderr.on('data', (d) => { output += d; });
-  const base = `http://127.0.0.1:${port}`;
-  for (let i = 0; i < 300; i++) {
-    if (child.exitCode !== null) throw new Error(`jetsim serve exited: ${output.slice(-1000)}`);
-    try {
-      if ((await fetch(`${base}/api/health`)).ok) return { child, port, base };
-    } catch {
-      // not up yet
-    }
-    await sleep(100);
-  }
-  child.kill('SIGKILL');
-  throw new Error(`jetsim serve did not answer: ${output.slice(-1000)}`);
+  return startJetsim(opts.jetsim, ['--scenario', path.join(opts.root, 'scenarios', 'paper-right-arm-fault.json'),
+    '--set', 'duration_s=600', '--runs-dir', runsDir, '--no-render']);
 }
 
 /** A FoxgloveClient on `ws` with one subprotocol; resolves once serverInfo, channels and services are in. */
@@ -191,7 +106,7 @@ function callService(c, name, request) {
 
 async function main() {
   const runsDir = fs.mkdtempSync(path.join(os.tmpdir(), 'jetsim-foxglove-test-'));
-  const jetsim = await startJetsim(runsDir);
+  const jetsim = await startFoxgloveJetsim(runsDir);
   const clients = [];
   try {
     for (const sub of SUBPROTOCOLS) {
@@ -330,9 +245,7 @@ async function main() {
     await new Promise((r) => jetsim.child.on('exit', r));
     fs.rmSync(runsDir, { recursive: true, force: true });
   }
-  const passed = results.filter(Boolean).length;
-  console.log(`${passed} passed, ${results.length - passed} failed`);
-  process.exit(passed === results.length && results.length > 0 ? 0 : 1);
+  finish();
 }
 
 /** A call to a service id the server never advertised; resolves to the failure's message. */

@@ -8,12 +8,12 @@
 //
 //   node tests/web/history.test.mjs --jetsim build/jetsim [--root .] [--chromium /usr/bin/chromium]
 
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
-import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+
+import { check, expect, finish, sleep, startJetsim, stopJetsim } from './support/harness.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const opts = { jetsim: '', root: path.resolve(here, '../..'), chromium: process.env.CHROMIUM || '/usr/bin/chromium' };
@@ -26,59 +26,10 @@ for (let i = 2; i < process.argv.length; i++) {
   else throw new Error(`unknown option ${a}`);
 }
 
-const results = [];
-async function check(name, fn) {
-  try {
-    await fn();
-    results.push(true);
-    console.log(`ok    ${name}`);
-  } catch (e) {
-    results.push(false);
-    console.log(`FAIL  ${name}: ${e && e.message ? e.message : e}`);
-  }
-}
-function expect(condition, message) {
-  if (!condition) throw new Error(message);
-}
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-function freePort() {
-  return new Promise((resolve) => {
-    const s = net.createServer();
-    s.listen(0, '127.0.0.1', () => {
-      const { port } = s.address();
-      s.close(() => resolve(port));
-    });
-  });
-}
-
-async function startJetsim(extra) {
-  const port = await freePort();
+function startServer(extra) {
   const runsDir = fs.mkdtempSync(path.join(os.tmpdir(), 'jetsim-history-test-'));
-  const child = spawn(opts.jetsim, ['serve', '--port', String(port), '--runs-dir', runsDir, '--web-root',
-    path.join(opts.root, 'web'), '--scenarios-dir', path.join(opts.root, 'scenarios'), '--no-render', ...extra],
-  { stdio: ['ignore', 'pipe', 'pipe'] });
-  let output = '';
-  child.stdout.on('data', (d) => { output += d; });
-  child.stderr.on('data', (d) => { output += d; });
-  const base = `http://127.0.0.1:${port}`;
-  for (let i = 0; i < 300; i++) {
-    if (child.exitCode !== null) throw new Error(`jetsim serve exited: ${output.slice(-1000)}`);
-    try {
-      if ((await fetch(`${base}/api/health`)).ok) return { child, base, output: () => output };
-    } catch {
-      // not up yet
-    }
-    await sleep(100);
-  }
-  child.kill('SIGKILL');
-  throw new Error(`jetsim serve did not answer: ${output.slice(-1000)}`);
-}
-
-async function stop(server) {
-  if (server.child.exitCode !== null) return;
-  server.child.kill('SIGTERM');
-  await new Promise((r) => server.child.once('exit', r));
+  return startJetsim(opts.jetsim, ['--runs-dir', runsDir, '--web-root', path.join(opts.root, 'web'), '--scenarios-dir',
+    path.join(opts.root, 'scenarios'), '--no-render', ...extra]);
 }
 
 const health = async (base) => (await fetch(`${base}/api/health`)).json();
@@ -95,7 +46,7 @@ async function main() {
   const browser = await chromium.launch({ executablePath: opts.chromium, headless: true,
     args: ['--disable-gpu', '--disable-dev-shm-usage'] });
   try {
-    const open = await startJetsim(['--speed', '4']);
+    const open = await startServer(['--speed', '4']);
     try {
       await check('the default scenario is open-ended and still flying after more than a minute', async () => {
         const session = await (await fetch(`${open.base}/api/session`)).json();
@@ -132,10 +83,10 @@ async function main() {
         await page.close();
       });
     } finally {
-      await stop(open);
+      await stopJetsim(open);
     }
 
-    const finite = await startJetsim(['--scenario', path.join(opts.root, 'scenarios', 'hover.json'), '--set',
+    const finite = await startServer(['--scenario', path.join(opts.root, 'scenarios', 'hover.json'), '--set',
       'duration_s=12', '--speed', 'max']);
     try {
       await check('a page opened after a run ended shows its plots', async () => {
@@ -155,14 +106,12 @@ async function main() {
         await page.close();
       });
     } finally {
-      await stop(finite);
+      await stopJetsim(finite);
     }
   } finally {
     await browser.close();
   }
-  const failed = results.filter((r) => !r).length;
-  console.log(`${results.length - failed} passed, ${failed} failed`);
-  process.exit(failed ? 1 : 0);
+  finish();
 }
 
 main().catch((e) => {

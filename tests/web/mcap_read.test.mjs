@@ -13,6 +13,8 @@ import path from 'node:path';
 
 import { McapIndexedReader, McapStreamReader } from '@mcap/core';
 
+import { check, expect, FileReadable, finish } from './support/harness.mjs';
+
 const opts = { sample: '' };
 for (let i = 2; i < process.argv.length; i++) {
   const a = process.argv[i];
@@ -22,46 +24,12 @@ for (let i = 2; i < process.argv.length; i++) {
 }
 if (!opts.sample) throw new Error('--sample PATH (the jetsim_mcap_sample program) is required');
 
-const results = [];
-async function check(name, fn) {
-  try {
-    await fn();
-    results.push(true);
-    console.log(`ok    ${name}`);
-  } catch (e) {
-    results.push(false);
-    console.log(`FAIL  ${name}: ${e && e.message ? e.message : e}`);
-  }
-}
-function expect(condition, message) {
-  if (!condition) throw new Error(message);
-}
-
 // What jetsim_mcap_sample writes (tests/telemetry/mcap_sample_main.cpp).
 const expectedCounts = { '/jetsim/state': 2000, '/jetsim/jets': 1000, '/jetsim/events': 40 };
 const expectedTotal = 3040;
 const t0 = 1_000_000_000n;
 const tEnd = t0 + 19_990_000_000n;
 
-/** The IReadable McapIndexedReader wants, over a file handle; counts the bytes it reads. */
-class FileReadable {
-  constructor(handle, size) {
-    this.handle = handle;
-    this.fileSize = size;
-    this.bytesRead = 0;
-  }
-  async size() {
-    return BigInt(this.fileSize);
-  }
-  async read(offset, length) {
-    if (offset + length > BigInt(this.fileSize)) throw new Error(`read past the end: ${offset} + ${length}`);
-    const buffer = new Uint8Array(Number(length));
-    const { bytesRead } = await this.handle.read(buffer, 0, buffer.length, Number(offset));
-    if (bytesRead !== buffer.length) throw new Error(`short read at ${offset}`);
-    this.bytesRead += bytesRead;
-    return buffer;
-  }
-}
 
 const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'jetsim-mcap-'));
 const file = path.join(dir, 'sample.mcap');
@@ -193,6 +161,4 @@ try {
   fs.rmSync(dir, { recursive: true, force: true });
 }
 
-const failed = results.filter((r) => !r).length;
-console.log(`${results.length - failed} passed, ${failed} failed`);
-process.exit(failed ? 1 : 0);
+finish();

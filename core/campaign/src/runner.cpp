@@ -20,6 +20,7 @@
 #include "jetsim/campaign/campaign.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/mcap_recorder.hpp"
 #include "jetsim/session/session.hpp"
 #include "jetsim/telemetry/csv_log.hpp"
 #include "jetsim/telemetry/summary.hpp"
@@ -265,7 +266,7 @@ double threadCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-RunOutcome executeRun(const Run& run, const std::string& run_dir, std::atomic<double>& fraction) {
+RunOutcome executeRun(const Run& run, const std::string& run_dir, std::atomic<double>& fraction, bool mcap) {
   RunOutcome o;
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = threadCpuSeconds();
@@ -275,12 +276,18 @@ RunOutcome executeRun(const Run& run, const std::string& run_dir, std::atomic<do
   session::Session s(sc);
   {
     telemetry::CsvLog log(run_dir + "/log.csv", s.robot(), sc.plant.world.gravity);
+    std::unique_ptr<session::McapRecorder> recorder;
+    if (mcap)
+      recorder = std::make_unique<session::McapRecorder>(run_dir + "/run.mcap", s.robot(),
+                                                         telemetry::ChannelRun{0, sc.name}, sc.faults);
     const long total = std::max(1L, s.totalSteps());
     s.run([&](const telemetry::TelemetryFrame& frame) {
       log.write(frame);
+      if (recorder) recorder->write(frame);
       if (s.steps() % 50 == 0) fraction.store(static_cast<double>(s.steps()) / static_cast<double>(total));
     });
     log.close();
+    if (recorder) recorder->close();
   }
   const telemetry::Summary summary = s.summary();
   writeFileAtomically(run_dir + "/summary.json", telemetry::summaryJson(summary));
@@ -414,7 +421,7 @@ CampaignResult runCampaign(const Campaign& campaign, const std::string& out_dir,
         fs::remove(fs::path(dir) / "error.txt");
         writeFileAtomically(dir + "/run.json", detail::runJson(run, RunOutcome{}).dump(2) + "\n");
         if (options.before_run) options.before_run(run);
-        o = executeRun(run, dir, *fractions[static_cast<std::size_t>(w)]);
+        o = executeRun(run, dir, *fractions[static_cast<std::size_t>(w)], options.mcap);
       } catch (const std::exception& e) {
         o.status = RunStatus::Error;
         o.message = e.what();

@@ -187,6 +187,15 @@ void SimulationHost::buildSession(const scenario::Scenario& sc, const std::strin
 
   if (session_) finishRun(reason == "reset" ? "reset" : "replaced");
   session_ = std::move(session);
+  if (settings_.mcap) {
+    session::McapRecorderOptions rec;
+    rec.derive_events = false;  // the hub's events are recorded instead (afterTick)
+    rec.size_limit_bytes = settings_.mcap_cap_bytes;
+    recorded_events_ = hub_.eventSeq();
+    recorder_ = std::make_unique<session::McapRecorder>(info->run_dir + "/run.mcap", session_->robot(),
+                                                        telemetry::ChannelRun{info->run_id, sc.name},
+                                                        std::vector<signals::FaultEvent>{}, rec);
+  }
   scenario_ = std::make_unique<scenario::Scenario>(sc);
   log_ = std::move(log);
   run_closed_ = false;
@@ -268,6 +277,7 @@ void SimulationHost::finishRun(const char* why) {
   if (!session_ || run_closed_) return;
   run_closed_ = true;
   if (log_) log_->close();
+
   writeSummary();
   const telemetry::Summary summary = session_->summary();
   json event = eventBase(summary.survived || !session_->finished() ? "run_finished" : "crash");
@@ -276,6 +286,10 @@ void SimulationHost::finishRun(const char* why) {
   event["failure_reason"] = summary.failure_reason ? json(*summary.failure_reason) : json(nullptr);
   event["summary_path"] = run_->summary_path;
   hub_.publishEvent(std::move(event));
+  if (recorder_) {  // with the run's last events, the end among them
+    for (const auto& e : hub_.eventsSince(recorded_events_)) recorder_->event(*e, session_->time());
+    recorder_.reset();
+  }
   publishStatus();
 }
 
@@ -469,6 +483,11 @@ void SimulationHost::tickOnce() {
 void SimulationHost::afterTick(Clock::time_point tick_start, std::int64_t tick_start_unix_us) {
   const telemetry::TelemetryFrame& f = session_->frame();
   if (log_) log_->write(f);
+  if (recorder_) {
+    recorder_->write(f);
+    if (hub_.eventSeq() != recorded_events_)
+      for (const auto& e : hub_.eventsSince(recorded_events_)) recorder_->event(*e, f.t);
+  }
   const double dt = 1.0 / scenario_->rates.control_hz;
   {
     std::lock_guard<std::mutex> lock(snapshot_mutex_);

@@ -24,6 +24,7 @@
 
 #include "jetsim/render/live_renderer.hpp"
 #include "jetsim/scenario/scenario.hpp"
+#include "jetsim/session/mcap_recorder.hpp"
 #include "jetsim/session/session.hpp"
 #include "jetsim/signals/fault_event.hpp"
 #include "jetsim/telemetry/csv_log.hpp"
@@ -41,6 +42,10 @@ struct HostSettings {
   /// log.csv is rotated to log.1.csv at about this size (CsvLog::rotateAt; 0: unbounded), so that an
   /// open-ended run keeps at most about twice as much (docs/server.md "Open-ended runs")
   std::size_t log_cap_bytes = std::size_t{256} << 20;
+  /// each run also records run.mcap (docs/mcap.md "Recordings"), rotated to run.1.mcap at mcap_cap_bytes (0: no
+  /// cap), so that an open-ended run keeps at most twice that
+  bool mcap = true;
+  std::uint64_t mcap_cap_bytes = std::uint64_t{512} << 20;
   /// Live rendering (docs/server.md "Rendering"). Off by default in the library (in-process tests skip the
   /// GL cost); `jetsim serve` turns it on unless --no-render.
   bool render = false;
@@ -202,6 +207,8 @@ class SimulationHost {
   std::unique_ptr<scenario::Scenario> scenario_;
   std::unique_ptr<session::Session> session_;
   std::unique_ptr<telemetry::CsvLog> log_;
+  std::unique_ptr<session::McapRecorder> recorder_;  ///< run.mcap (HostSettings::mcap)
+  std::uint64_t recorded_events_ = 0;                ///< the hub's event cursor of the recorder
   bool run_closed_ = false;
   double speed_ = 1.0;
   bool paused_ = false;

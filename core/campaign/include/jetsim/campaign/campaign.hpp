@@ -81,7 +81,7 @@ struct EnvelopeAxis {
 };
 
 struct EnvelopeSettings {
-  double promise = 0.9;  ///< a point is inside the envelope when its survival rate's lower bound is ≥ this
+  double promise = 0.9;            ///< a point is inside the envelope when its survival rate's lower bound is ≥ this
   std::vector<EnvelopeAxis> axes;  ///< empty: no envelope in the report
 };
 
@@ -157,6 +157,7 @@ struct RunnerOptions {
   int jobs = 0;  ///< worker threads; ≤ 0: the machine's cores
   Shard shard;
   bool progress = true;  ///< progress bar (a line per run when stderr is not a terminal)
+  bool mcap = true;      ///< each run also writes run.mcap (docs/mcap.md "Recordings")
   /// Test hook: called by a worker before it runs `run`; an exception thrown here is recorded as that
   /// run's error.
   std::function<void(const Run&)> before_run;
@@ -171,7 +172,7 @@ struct CampaignResult {
   double wall_time_s = 0.0;
 };
 
-/// Runs (or resumes) the campaign's shard into `out_dir`: DIR/runs/<name>/{run.json, log.csv, summary.json}
+/// Runs (or resumes) the campaign's shard into `out_dir`: DIR/runs/<name>/{run.json, log.csv, run.mcap, summary.json}
 /// (summary.json written last, atomically: its presence marks the run complete; complete runs are skipped),
 /// DIR/runs/<name>/error.txt for a run that threw, DIR/campaign.json with every run's status (rewritten
 /// atomically after each run), DIR/throughput.json with one entry appended per invocation (jobs, runs executed,
