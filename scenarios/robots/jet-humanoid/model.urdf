@@ -1,7 +1,8 @@
 <?xml version="1.0"?>
 <!-- jet-humanoid: the default robot of jetsim. A 23-DoF jet-powered humanoid with the published
      kinematics and lumped mass properties of the iRonCub-Mk1_1 (see README.md beside this file),
-     primitive geometry only. -->
+     primitive geometry only. The <visual> elements were redrawn after the export as a humanoid with jets
+     (docs/decisions/027-faster-frames.md); inertials, collisions, joints and frames are the export's. -->
 <robot name="jet-humanoid">
   <link name="root_link">
     <inertial>
@@ -10,24 +11,14 @@
       <inertia ixx="0.024912400000000001" ixy="-1.5545799999995137e-05" ixz="0.0017096799999999979" iyy="0.0139679" iyz="5.9348800000007657e-06" izz="0.020211199999999999"/>
     </inertial>
     <visual>
-      <origin xyz="0.0032257499999999995 -0.013000000000000012 -0.059956499999999996" rpy="2.9280738676674916 0.052531371452617832 0.48081357413444326"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.12286883014519996"/></geometry>
-      <material name="root_link_0"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.012 0.0 -0.062" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.115 0.165 0.085"/></geometry>
+      <material name="root_link_0"><color rgba="0.9 0.91 0.93 1"/></material>
     </visual>
     <visual>
-      <origin xyz="0.003225749999999996 0.012999999999999984 -0.059956499999999996" rpy="-2.9280738676674924 0.052531371452617784 -0.48081357413444392"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.12286883014519995"/></geometry>
-      <material name="root_link_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="0 0.013523149999999996 0" rpy="-1.5707963267948963 0 0"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.027046299999999992"/></geometry>
-      <material name="root_link_2"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="0.024882099999999994 0.00010394699999999019 -0.044080600000000011" rpy="0 -0 0"/>
-      <geometry><box size="0.15483023341339042 0.15483023341339042 0.15483023341339042"/></geometry>
-      <material name="root_link_3"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.012 0.0 -0.12" rpy="-1.570796 -1.570796 0.0"/>
+      <geometry><cylinder radius="0.036" length="0.18"/></geometry>
+      <material name="root_link_1"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="l_hip_1">
@@ -37,14 +28,9 @@
       <inertia ixx="0.00057898200000000002" ixy="-9.6451400000007793e-07" ixz="-1.0602799999999969e-06" iyy="0.00040453899999999998" iyz="1.18502e-06" izz="0.00057331500000000002"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="l_hip_1_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="0 0.022049999999999993 0" rpy="-1.5707963267948963 0 0"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.044099999999999986"/></geometry>
-      <material name="l_hip_1_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.02955 0.0" rpy="-1.570796 1.570796 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.0691"/></geometry>
+      <material name="l_hip_1_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="l_hip_2">
@@ -54,14 +40,9 @@
       <inertia ixx="0.010450952123552104" ixy="-7.6749014607361897e-08" ixz="7.3452412293012963e-06" iyy="0.010618856189212695" iyz="1.8236958658504449e-06" izz="0.010279841479709203"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="l_hip_2_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="-0.00041509999999999811 3.7599999999997865e-05 -0.044349999999999973" rpy="-3.1407448522145636 -0.009359362573983173 2.9609205614558221"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.088703916977098535"/></geometry>
-      <material name="l_hip_2_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.0 -0.03435" rpy="3.141593 0.0 -1.570796"/>
+      <geometry><cylinder radius="0.04" length="0.0887"/></geometry>
+      <material name="l_hip_2_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="l_upper_leg">
@@ -71,14 +52,9 @@
       <inertia ixx="0.0077654145346884125" ixy="-4.7651012250345302e-06" ixz="-0.00016405457894194374" iyy="0.0077761274071817942" iyz="-0.00014893806511719564" izz="0.001753647693486041"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="l_upper_leg_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="0 0 -0.072912499999999977" rpy="3.1415926535897931 0 0"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.14582499999999995"/></geometry>
-      <material name="l_upper_leg_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.0 -0.055412" rpy="3.141593 0.0 -1.570796"/>
+      <geometry><cylinder radius="0.047" length="0.150825"/></geometry>
+      <material name="l_upper_leg_0"><color rgba="0.9 0.91 0.93 1"/></material>
     </visual>
   </link>
   <link name="l_lower_leg">
@@ -88,14 +64,19 @@
       <inertia ixx="0.005687448808126723" ixy="8.414880319886146e-05" ixz="-0.00029014597407562626" iyy="0.0052729239781857187" iyz="-0.00029820080035259679" izz="0.0018943923873043853"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="l_lower_leg_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 3.141593"/>
+      <geometry><sphere radius="0.042"/></geometry>
+      <material name="l_lower_leg_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
     <visual>
-      <origin xyz="0 0 -0.10024999999999998" rpy="3.1415926535897931 0 0"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.20049999999999996"/></geometry>
-      <material name="l_lower_leg_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.0 -0.09275" rpy="3.141593 0.0 -1.570796"/>
+      <geometry><cylinder radius="0.04" length="0.1555"/></geometry>
+      <material name="l_lower_leg_1"><color rgba="0.9 0.91 0.93 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.012 0.0 -0.075" rpy="0.0 0.0 3.141593"/>
+      <geometry><box size="0.05 0.07 0.09"/></geometry>
+      <material name="l_lower_leg_2"><color rgba="0.9 0.91 0.93 1"/></material>
     </visual>
   </link>
   <link name="l_ankle_1">
@@ -105,9 +86,9 @@
       <inertia ixx="0.0003076030453774591" ixy="3.0466510577589965e-05" ixz="2.57265834141302e-06" iyy="0.00040447429734460005" iyz="-1.1322603878053538e-06" izz="0.0004478873540695352"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="l_ankle_1_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 3.141593"/>
+      <geometry><sphere radius="0.032"/></geometry>
+      <material name="l_ankle_1_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="l_ankle_2">
@@ -117,9 +98,19 @@
       <inertia ixx="0.010346247585091846" ixy="3.3561041221453564e-05" ixz="8.2696155007511379e-05" iyy="0.011412261363427555" iyz="1.7095033114991721e-05" izz="0.011553594927476452"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="l_ankle_2_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
+      <origin xyz="0.0265 0.005 -0.0575" rpy="0.0 0.0 3.141593"/>
+      <geometry><box size="0.165 0.078 0.014"/></geometry>
+      <material name="l_ankle_2_0"><color rgba="0.2 0.21 0.24 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.0215 0.005 -0.0345" rpy="0.0 0.0 3.141593"/>
+      <geometry><box size="0.15 0.07 0.032"/></geometry>
+      <material name="l_ankle_2_1"><color rgba="0.9 0.91 0.93 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.0 0.0 -0.025" rpy="0.0 0.0 3.141593"/>
+      <geometry><box size="0.06 0.06 0.03"/></geometry>
+      <material name="l_ankle_2_2"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
     <collision>
       <origin xyz="0.026499999999999996 0.0049999999999999984 -0.065000000000000002" rpy="3.1415926535897931 -0 0"/>
@@ -133,14 +124,9 @@
       <inertia ixx="0.00058002499999999996" ixy="1.1105499999999224e-06" ixz="-7.6947399999999823e-07" iyy="0.000404268" iyz="-1.2685199999999991e-06" izz="0.00057474100000000003"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="r_hip_1_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="0 -0.02204999999999999 0" rpy="1.5707963267948963 0 0"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.044099999999999979"/></geometry>
-      <material name="r_hip_1_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 -0.02955 0.0" rpy="1.570796 -1.570796 0.0"/>
+      <geometry><cylinder radius="0.04" length="0.0691"/></geometry>
+      <material name="r_hip_1_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="r_hip_2">
@@ -150,14 +136,9 @@
       <inertia ixx="0.010445049397466898" ixy="7.0394763436347438e-08" ixz="2.9012194389913435e-06" iyy="0.010610291951721777" iyz="1.2845304033379708e-06" izz="0.010277117603965193"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="r_hip_2_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="-0.00046814999999999704 6.9499999999838644e-06 -0.044349999999999973" rpy="-3.1414359455865672 -0.010555413924169319 3.1119026692518186"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.088704942652030327"/></geometry>
-      <material name="r_hip_2_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.0 -0.03435" rpy="3.141593 0.0 -1.570796"/>
+      <geometry><cylinder radius="0.04" length="0.0887"/></geometry>
+      <material name="r_hip_2_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="r_upper_leg">
@@ -167,14 +148,9 @@
       <inertia ixx="0.0077581397411668595" ixy="6.576333365504114e-06" ixz="-0.00016388268004075698" iyy="0.0077705029312875665" iyz="0.00015544502130009121" izz="0.001750687934586949"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="r_upper_leg_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="0 0 -0.072912499999999977" rpy="3.1415926535897931 0 0"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.14582499999999995"/></geometry>
-      <material name="r_upper_leg_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.0 -0.055412" rpy="3.141593 0.0 -1.570796"/>
+      <geometry><cylinder radius="0.047" length="0.150825"/></geometry>
+      <material name="r_upper_leg_0"><color rgba="0.9 0.91 0.93 1"/></material>
     </visual>
   </link>
   <link name="r_lower_leg">
@@ -184,14 +160,19 @@
       <inertia ixx="0.0056921258577832543" ixy="-6.9153825660201294e-05" ixz="-0.00032873071873207234" iyy="0.0052768714865410356" iyz="0.00028477462873653582" izz="0.0018929220081157446"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="r_lower_leg_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 3.141593"/>
+      <geometry><sphere radius="0.042"/></geometry>
+      <material name="r_lower_leg_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
     <visual>
-      <origin xyz="0 0 -0.10024999999999998" rpy="3.1415926535897931 0 0"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.20049999999999996"/></geometry>
-      <material name="r_lower_leg_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.0 -0.09275" rpy="3.141593 0.0 -1.570796"/>
+      <geometry><cylinder radius="0.04" length="0.1555"/></geometry>
+      <material name="r_lower_leg_1"><color rgba="0.9 0.91 0.93 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.012 0.0 -0.075" rpy="0.0 0.0 3.141593"/>
+      <geometry><box size="0.05 0.07 0.09"/></geometry>
+      <material name="r_lower_leg_2"><color rgba="0.9 0.91 0.93 1"/></material>
     </visual>
   </link>
   <link name="r_ankle_1">
@@ -201,9 +182,9 @@
       <inertia ixx="0.00030823593913944066" ixy="-3.0134946769058175e-05" ixz="2.5726697409004772e-06" iyy="0.00040461884893176308" iyz="7.4981928694506312e-07" izz="0.00044863365466369986"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="r_ankle_1_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 3.141593"/>
+      <geometry><sphere radius="0.032"/></geometry>
+      <material name="r_ankle_1_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="r_ankle_2">
@@ -213,9 +194,19 @@
       <inertia ixx="0.010346113033653549" ixy="-3.3444094094144816e-05" ixz="8.2391925620384801e-05" iyy="0.01140878472188105" iyz="-1.7215569481037228e-05" izz="0.011550253705167692"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="r_ankle_2_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
+      <origin xyz="0.0265 -0.005 -0.0575" rpy="0.0 0.0 3.141593"/>
+      <geometry><box size="0.165 0.078 0.014"/></geometry>
+      <material name="r_ankle_2_0"><color rgba="0.2 0.21 0.24 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.0215 -0.005 -0.0345" rpy="0.0 0.0 3.141593"/>
+      <geometry><box size="0.15 0.07 0.032"/></geometry>
+      <material name="r_ankle_2_1"><color rgba="0.9 0.91 0.93 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.0 0.0 -0.025" rpy="0.0 0.0 3.141593"/>
+      <geometry><box size="0.06 0.06 0.03"/></geometry>
+      <material name="r_ankle_2_2"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
     <collision>
       <origin xyz="0.026499999999999996 -0.0050000000000000018 -0.065000000000000002" rpy="3.1415926535897931 -0 0"/>
@@ -229,14 +220,9 @@
       <inertia ixx="0.00040911000000000002" ixy="-1.0452200000000001e-06" ixz="-1.0251599999999999e-06" iyy="0.00038414100000000001" iyz="6.5070800000000002e-06" izz="0.00029944500000000002"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="torso_1_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="0.013523149904632499 0.016 -0.028672300000000005" rpy="-2.6326053815045363 0.39068735713662306 -1.300544878102311"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.071020458197146613"/></geometry>
-      <material name="torso_1_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.027046 0.0075 0.0" rpy="-1.570796 0.0 0.0"/>
+      <geometry><cylinder radius="0.055" length="0.055"/></geometry>
+      <material name="torso_1_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="torso_2">
@@ -246,14 +232,9 @@
       <inertia ixx="0.00082923399999999998" ixy="2.37006e-08" ixz="9.2523100000000006e-08" iyy="0.00043651699999999998" iyz="-1.7481399999999999e-07" izz="0.00060480199999999999"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="torso_2_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="0 0.025000000000000001 0.031421050000000006" rpy="-0.67207978153203773 0 0"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.080306472543687293"/></geometry>
-      <material name="torso_2_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.028 0.057345" rpy="-1.570796 0.0 0.0"/>
+      <geometry><cylinder radius="0.052" length="0.06"/></geometry>
+      <material name="torso_2_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="chest">
@@ -263,34 +244,99 @@
       <inertia ixx="0.19071927401018524" ixy="0.00032372076453493145" ixz="-0.00051435583329859612" iyy="0.26427392226331414" iyz="-0.02659195707144292" izz="0.29028349822379285"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="chest_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
+      <origin xyz="0.0 0.058 0.002503" rpy="-1.570796 1.570796 0.0"/>
+      <geometry><box size="0.12 0.17 0.12"/></geometry>
+      <material name="chest_0"><color rgba="0.9 0.91 0.93 1"/></material>
     </visual>
     <visual>
-      <origin xyz="0.060129000095367501 0.037649999999999996 0.0040169999999999997" rpy="-1.4645052023513669 1.008818947766456 -0.92132774210217205"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.14211481895240488"/></geometry>
-      <material name="chest_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.093 0.004503" rpy="-1.570796 0.0 1.570796"/>
+      <geometry><cylinder radius="0.038" length="0.2"/></geometry>
+      <material name="chest_1"><color rgba="0.9 0.91 0.93 1"/></material>
     </visual>
     <visual>
-      <origin xyz="-0.060128999904632503 0.037649999999999996 0.0040169999999999997" rpy="-1.4645052023513672 -1.0088189463361315 0.9213277407560202"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.14211481862960379"/></geometry>
-      <material name="chest_2"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.0 0.006503" rpy="-1.570796 1.570796 0.0"/>
+      <geometry><box size="0.1 0.13 0.04"/></geometry>
+      <material name="chest_2"><color rgba="0.9 0.91 0.93 1"/></material>
     </visual>
     <visual>
-      <origin xyz="0.0008554373679457725 0.084753037360640993 -0.076650451281861778" rpy="0 -0 0"/>
-      <geometry><box size="0.23138825985701106 0.23138825985701106 0.23138825985701106"/></geometry>
-      <material name="chest_3"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.1655 0.006503" rpy="-1.570796 0.0 0.0"/>
+      <geometry><cylinder radius="0.028" length="0.095"/></geometry>
+      <material name="chest_3"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
     <visual>
-      <origin xyz="0.17000000049628339 0.0058998000000000037 -0.11588849992381854" rpy="-1.5707963261600513 2.5462362542490644e-09 -2.546236252632598e-09"/>
-      <geometry><cylinder radius="0.055" length="0.23999999999999999"/></geometry>
-      <material name="chest_4"><color rgba="0.34999999999999998 0.35999999999999999 0.38 1"/></material>
+      <origin xyz="0.0 0.263 0.010503" rpy="-1.570796 1.570796 0.0"/>
+      <geometry><sphere radius="0.072"/></geometry>
+      <material name="chest_4"><color rgba="0.9 0.91 0.93 1"/></material>
     </visual>
     <visual>
-      <origin xyz="-0.17000000065381171 0.0058998000000000037 -0.11588850042338111" rpy="-1.5707963303230725 -7.037889368510796e-09 7.0378893933417083e-09"/>
-      <geometry><cylinder radius="0.055" length="0.23999999999999999"/></geometry>
-      <material name="chest_5"><color rgba="0.34999999999999998 0.35999999999999999 0.38 1"/></material>
+      <origin xyz="0.0 0.258 0.066503" rpy="-1.570796 1.570796 0.0"/>
+      <geometry><box size="0.05 0.105 0.05"/></geometry>
+      <material name="chest_5"><color rgba="0.06 0.06 0.08 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.027 0.261 0.085503" rpy="-1.570796 1.570796 0.0"/>
+      <geometry><sphere radius="0.013"/></geometry>
+      <material name="chest_6"><color rgba="0.95 0.97 1.0 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.027 0.261 0.085503" rpy="-1.570796 1.570796 0.0"/>
+      <geometry><sphere radius="0.013"/></geometry>
+      <material name="chest_7"><color rgba="0.95 0.97 1.0 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.0 0.033 -0.090497" rpy="-1.570796 1.570796 0.0"/>
+      <geometry><box size="0.07 0.2 0.17"/></geometry>
+      <material name="chest_8"><color rgba="0.3 0.31 0.34 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.0 -0.052 -0.115497" rpy="-1.570796 0.0 1.570796"/>
+      <geometry><cylinder radius="0.014" length="0.24"/></geometry>
+      <material name="chest_9"><color rgba="0.2 0.21 0.24 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.0 0.088 -0.115497" rpy="-1.570796 0.0 1.570796"/>
+      <geometry><cylinder radius="0.014" length="0.24"/></geometry>
+      <material name="chest_10"><color rgba="0.2 0.21 0.24 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.17 0.0119 -0.115888" rpy="-1.570796 0.0 0.0"/>
+      <geometry><cylinder radius="0.055" length="0.192"/></geometry>
+      <material name="chest_11"><color rgba="0.6 0.62 0.66 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.17 0.1169 -0.115888" rpy="-1.570796 0.0 0.0"/>
+      <geometry><cylinder radius="0.058" length="0.018"/></geometry>
+      <material name="chest_12"><color rgba="0.78 0.79 0.82 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.17 0.1219 -0.115888" rpy="-1.570796 1.570796 0.0"/>
+      <geometry><sphere radius="0.03"/></geometry>
+      <material name="chest_13"><color rgba="0.2 0.21 0.24 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.17 -0.0991 -0.115888" rpy="-1.570796 0.0 0.0"/>
+      <geometry><cylinder radius="0.043" length="0.03"/></geometry>
+      <material name="chest_14"><color rgba="0.28 0.28 0.3 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.17 0.0119 -0.115889" rpy="-1.570796 0.0 0.0"/>
+      <geometry><cylinder radius="0.055" length="0.192"/></geometry>
+      <material name="chest_15"><color rgba="0.6 0.62 0.66 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.17 0.1169 -0.115889" rpy="-1.570796 0.0 0.0"/>
+      <geometry><cylinder radius="0.058" length="0.018"/></geometry>
+      <material name="chest_16"><color rgba="0.78 0.79 0.82 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.17 0.1219 -0.115889" rpy="-1.570796 1.570796 0.0"/>
+      <geometry><sphere radius="0.03"/></geometry>
+      <material name="chest_17"><color rgba="0.2 0.21 0.24 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.17 -0.0991 -0.115889" rpy="-1.570796 0.0 0.0"/>
+      <geometry><cylinder radius="0.043" length="0.03"/></geometry>
+      <material name="chest_18"><color rgba="0.28 0.28 0.3 1"/></material>
     </visual>
   </link>
   <link name="l_shoulder_1">
@@ -300,14 +346,9 @@
       <inertia ixx="0.01" ixy="-1.7706400000000002e-08" ixz="3.5595099999999998e-06" iyy="0.01" iyz="6.5759699999999998e-08" izz="0.01"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="l_shoulder_1_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="0.0037901328661181025 0 0.0071052963870039537" rpy="0 0.49002761011032642 0"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.016105942243780716"/></geometry>
-      <material name="l_shoulder_1_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.0 0.0" rpy="1.570796 1.047197 0.0"/>
+      <geometry><sphere radius="0.042"/></geometry>
+      <material name="l_shoulder_1_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="l_shoulder_2">
@@ -317,14 +358,9 @@
       <inertia ixx="0.01" ixy="1.1970099999999999e-07" ixz="-1.29687e-05" iyy="0.01" iyz="1.2011199999999999e-06" izz="0.01"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="l_shoulder_2_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="0.012656664922123577 6.4611084704679911e-08 -0.0026984105571450576" rpy="-3.1415687094629363 1.3607405476805658 -3.1415630664192693"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.025882239971841688"/></geometry>
-      <material name="l_shoulder_2_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.012657 0.0 -0.002698" rpy="-1.789862 -0.285605 -1.508148"/>
+      <geometry><cylinder radius="0.03" length="0.025882"/></geometry>
+      <material name="l_shoulder_2_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="l_shoulder_3">
@@ -334,14 +370,9 @@
       <inertia ixx="0.010543309962302667" ixy="-8.8131937654403639e-06" ixz="-0.00032921714987877186" iyy="0.0113989351319991" iyz="1.0451045714894415e-05" izz="0.011309070912898501"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="l_shoulder_3_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="0.063744712591247837 0.010000000184158199 0.024844911546263636" rpy="-0.38265703268813328 1.173046847589571 -0.25602909351697389"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.13828460531477277"/></geometry>
-      <material name="l_shoulder_3_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.058915 0.01 0.023551" rpy="-1.209876 -0.035132 -1.439247"/>
+      <geometry><cylinder radius="0.034" length="0.148131"/></geometry>
+      <material name="l_shoulder_3_0"><color rgba="0.9 0.91 0.93 1"/></material>
     </visual>
   </link>
   <link name="l_elbow_1">
@@ -351,14 +382,54 @@
       <inertia ixx="0.015736189874787945" ixy="0.00010687313386862273" ixz="-0.00061072679253053644" iyy="0.018714507562462575" iyz="-0.0013020842793496428" izz="0.019234311206236861"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="l_elbow_1_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
+      <origin xyz="0.0 0.0 0.0" rpy="-3.141593 1.308997 0.0"/>
+      <geometry><sphere radius="0.035"/></geometry>
+      <material name="l_elbow_1_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
     <visual>
-      <origin xyz="0.14140033834575982 0.053612001272147547 0.066358188436657334" rpy="3.1415926535888863 -1.308996989468461 -3.141592653588611"/>
-      <geometry><cylinder radius="0.048000000000000001" length="0.24000000000000005"/></geometry>
-      <material name="l_elbow_1_1"><color rgba="0.34999999999999998 0.35999999999999999 0.38 1"/></material>
+      <origin xyz="0.0652 0.0 0.01747" rpy="-1.308997 0.0 -1.570796"/>
+      <geometry><cylinder radius="0.031" length="0.135"/></geometry>
+      <material name="l_elbow_1_1"><color rgba="0.9 0.91 0.93 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.173867 0.0 0.046587" rpy="-3.141593 1.308997 0.0"/>
+      <geometry><box size="0.066 0.032 0.07"/></geometry>
+      <material name="l_elbow_1_2"><color rgba="0.74 0.75 0.78 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.231822 0.004 0.062117" rpy="-3.141593 1.308997 0.0"/>
+      <geometry><box size="0.06 0.028 0.055"/></geometry>
+      <material name="l_elbow_1_3"><color rgba="0.3 0.31 0.35 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.169464 0.005 0.091995" rpy="-0.738028 -0.056175 -1.359355"/>
+      <geometry><cylinder radius="0.012" length="0.055"/></geometry>
+      <material name="l_elbow_1_4"><color rgba="0.3 0.31 0.35 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.137537 0.053612 0.065323" rpy="-1.832596 0.0 1.570796"/>
+      <geometry><cylinder radius="0.048" length="0.196"/></geometry>
+      <material name="l_elbow_1_5"><color rgba="0.6 0.62 0.66 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.034183 0.053612 0.037629" rpy="-1.832596 0.0 1.570796"/>
+      <geometry><cylinder radius="0.051" length="0.018"/></geometry>
+      <material name="l_elbow_1_6"><color rgba="0.78 0.79 0.82 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.029353 0.053612 0.036335" rpy="-3.141593 1.308997 0.0"/>
+      <geometry><sphere radius="0.026"/></geometry>
+      <material name="l_elbow_1_7"><color rgba="0.2 0.21 0.24 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.244754 0.053612 0.094052" rpy="-1.832596 0.0 1.570796"/>
+      <geometry><cylinder radius="0.037" length="0.026"/></geometry>
+      <material name="l_elbow_1_8"><color rgba="0.28 0.28 0.3 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="0.080359 0.026806 0.035767" rpy="-1.019459 -0.220809 -0.577686"/>
+      <geometry><cylinder radius="0.012" length="0.069065"/></geometry>
+      <material name="l_elbow_1_9"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="r_shoulder_1">
@@ -368,14 +439,9 @@
       <inertia ixx="0.01" ixy="-1.6517300000000001e-08" ixz="-3.5562599999999999e-06" iyy="0.01" iyz="-6.1333699999999996e-08" izz="0.01"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="r_shoulder_1_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="-0.0037902328661368404 0 0.0071051231819340144" rpy="0 -0.49004868968940685 0"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.016105730732878906"/></geometry>
-      <material name="r_shoulder_1_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="0.0 0.0 0.0" rpy="-1.570796 1.047197 -3.141593"/>
+      <geometry><sphere radius="0.042"/></geometry>
+      <material name="r_shoulder_1_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="r_shoulder_2">
@@ -385,14 +451,9 @@
       <inertia ixx="0.01" ixy="-1.1209099999999999e-07" ixz="1.0257399999999999e-05" iyy="0.01" iyz="1.1978500000000001e-06" izz="0.01"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="r_shoulder_2_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="-0.012673035661575016 1.1637521364626924e-07 -0.0026938240322828197" rpy="-3.141549452841645 -1.3613502371267912 3.1415393047499038"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.025912353873008127"/></geometry>
-      <material name="r_shoulder_2_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="-0.012673 0.0 -0.002694" rpy="-1.789222 0.285561 1.508341"/>
+      <geometry><cylinder radius="0.03" length="0.025912"/></geometry>
+      <material name="r_shoulder_2_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <link name="r_shoulder_3">
@@ -402,14 +463,9 @@
       <inertia ixx="0.010542860082533067" ixy="8.0490932892126115e-06" ixz="0.00032898166590149372" iyy="0.011397162182691822" iyz="8.930881143417136e-06" izz="0.011307562417645961"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="r_shoulder_3_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
-    </visual>
-    <visual>
-      <origin xyz="-0.063728292076278864 -7.0000000000070006e-06 0.024840510965769044" rpy="0.00028179773855551077 -1.1991244354220465 -0.00019260715364595007"/>
-      <geometry><cylinder radius="0.021999999999999999" length="0.13679687489120501"/></geometry>
-      <material name="r_shoulder_3_1"><color rgba="0.84999999999999998 0.85999999999999999 0.88 1"/></material>
+      <origin xyz="-0.058899 -7e-06 0.023546" rpy="-1.206597 -2.5e-05 1.570889"/>
+      <geometry><cylinder radius="0.034" length="0.146741"/></geometry>
+      <material name="r_shoulder_3_0"><color rgba="0.9 0.91 0.93 1"/></material>
     </visual>
   </link>
   <link name="r_elbow_1">
@@ -419,14 +475,54 @@
       <inertia ixx="0.015730423782914761" ixy="-1.3023822353964087e-05" ixz="0.00049122735346222206" iyy="0.018679595141835682" iyz="-0.0013062316269371863" izz="0.019261317700263993"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 -0 0"/>
-      <geometry><sphere radius="0.028000000000000001"/></geometry>
-      <material name="r_elbow_1_0"><color rgba="0.25 0.27000000000000002 0.29999999999999999 1"/></material>
+      <origin xyz="0.0 0.0 0.0" rpy="-3.141593 1.308997 -3.141593"/>
+      <geometry><sphere radius="0.035"/></geometry>
+      <material name="r_elbow_1_0"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
     <visual>
-      <origin xyz="-0.14140033817994127 0.073625999999999969 0.066358190018098867" rpy="3.14159265358979 1.3089970025555995 3.1415926535897891"/>
-      <geometry><cylinder radius="0.048000000000000001" length="0.24000000000000005"/></geometry>
-      <material name="r_elbow_1_1"><color rgba="0.34999999999999998 0.35999999999999999 0.38 1"/></material>
+      <origin xyz="-0.0652 0.0 0.01747" rpy="-1.308997 0.0 1.570796"/>
+      <geometry><cylinder radius="0.031" length="0.135"/></geometry>
+      <material name="r_elbow_1_1"><color rgba="0.9 0.91 0.93 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.173867 0.0 0.046587" rpy="-3.141593 1.308997 -3.141593"/>
+      <geometry><box size="0.066 0.032 0.07"/></geometry>
+      <material name="r_elbow_1_2"><color rgba="0.74 0.75 0.78 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.231822 0.004 0.062117" rpy="-3.141593 1.308997 -3.141593"/>
+      <geometry><box size="0.06 0.028 0.055"/></geometry>
+      <material name="r_elbow_1_3"><color rgba="0.3 0.31 0.35 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.169464 0.005 0.091995" rpy="-0.738028 0.056175 1.359355"/>
+      <geometry><cylinder radius="0.012" length="0.055"/></geometry>
+      <material name="r_elbow_1_4"><color rgba="0.3 0.31 0.35 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.137537 0.073626 0.065323" rpy="-1.832596 0.0 -1.570796"/>
+      <geometry><cylinder radius="0.048" length="0.196"/></geometry>
+      <material name="r_elbow_1_5"><color rgba="0.6 0.62 0.66 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.034183 0.073626 0.037629" rpy="-1.832596 0.0 -1.570796"/>
+      <geometry><cylinder radius="0.051" length="0.018"/></geometry>
+      <material name="r_elbow_1_6"><color rgba="0.78 0.79 0.82 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.029353 0.073626 0.036335" rpy="-3.141593 1.308997 -3.141593"/>
+      <geometry><sphere radius="0.026"/></geometry>
+      <material name="r_elbow_1_7"><color rgba="0.2 0.21 0.24 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.244754 0.073626 0.094052" rpy="-1.832596 0.0 -1.570796"/>
+      <geometry><cylinder radius="0.037" length="0.026"/></geometry>
+      <material name="r_elbow_1_8"><color rgba="0.28 0.28 0.3 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="-0.080359 0.036813 0.035767" rpy="-1.132271 0.237495 0.443176"/>
+      <geometry><cylinder radius="0.012" length="0.085537"/></geometry>
+      <material name="r_elbow_1_9"><color rgba="0.2 0.21 0.24 1"/></material>
     </visual>
   </link>
   <joint name="torso_pitch" type="revolute">
