@@ -1,11 +1,14 @@
 // The only file that includes the OSMesa/GL headers. Legacy (compatibility-profile) GL: fixed-function
 // lighting with client-side vertex arrays is the fastest path on llvmpipe for a scene of this size
 // (stack-notes §7). Frame steps:
-//   1. bind the multisampled FBO (colour RGBA8 + depth 24 / stencil 8) of the current size;
+//   1. bind the multisampled FBO (colour RGBA8 + depth 24 / stencil 8) of the current size (MSAA only;
+//      otherwise draw into the OSMesa buffer);
 //   2. sky gradient, ground (stencil 1) with fog and grid, robot shadow (stencil-limited, blended once);
-//   3. opaque shapes, depth-tested lines, translucent shapes back to front, markers and on-top lines;
-//   4. resolve into the OSMesa colour buffer (glBlitFramebuffer), glFinish, flip rows into the Image;
-//   5. the text overlay, drawn on the CPU.
+//   3. opaque shapes (batched: a few world-space arrays; legacy: one draw per shape), depth-tested lines,
+//      translucent shapes back to front, markers and on-top lines;
+//   4. resolve into the OSMesa colour buffer (MSAA: glBlitFramebuffer), glFinish, flip rows into the Image;
+//   5. FXAA on the CPU (Antialias::Fxaa), then the text overlay, drawn on the CPU.
+// Why batched + FXAA: docs/decisions/027-faster-frames.md.
 #include <GL/gl.h>
 #include <GL/glext.h>
 #include <GL/osmesa.h>
@@ -13,11 +16,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
 #include "jetsim/common/error.hpp"
 #include "jetsim/render/font.hpp"
+#include "jetsim/render/fxaa.hpp"
 #include "jetsim/render/renderer.hpp"
 
 namespace jetsim::render {
@@ -124,6 +129,64 @@ Primitive makeCone(int slices) {
   return p;
 }
 
+/// Tessellations of the batched path: slices per revolution, chosen per shape by its size on screen.
+constexpr int kLevels = 5;
+constexpr int kSlices[kLevels] = {8, 12, 16, 24, 32};
+
+/// The coarsest level whose polygon outline stays within 0.35 px of a circle of `radius_px` pixels.
+int levelFor(double radius_px) {
+  for (int i = 0; i < kLevels; ++i)
+    if (radius_px * (1.0 - std::cos(kPi / kSlices[i])) <= 0.35) return i;
+  return kLevels - 1;
+}
+
+/// Triangles of many shapes, already placed in the world: float positions, unit normals and RGBA8 colours,
+/// drawn with one glDrawArrays instead of one per shape (each costs llvmpipe state validation; decision 027).
+struct Batch {
+  std::vector<float> v, n;
+  std::vector<std::uint8_t> c;
+  void clear() {
+    v.clear();
+    n.clear();
+    c.clear();
+  }
+  bool empty() const { return v.empty(); }
+  /// Appends `p` transformed by p ↦ A p + t, normals by N (then normalised), in one colour.
+  void append(const std::vector<float>& pv, const std::vector<float>& pn, const Eigen::Matrix3f& A,
+              const Eigen::Vector3f& t, const Eigen::Matrix3f& N, const std::uint8_t rgba[4]) {
+    const std::size_t count = pv.size() / 3, base = v.size();
+    v.resize(base + 3 * count);
+    n.resize(base + 3 * count);
+    c.resize(c.size() + 4 * count);
+    std::uint8_t* col = c.data() + c.size() - 4 * count;
+    for (std::size_t i = 0; i < count; ++i) {
+      const Eigen::Vector3f p = A * Eigen::Map<const Eigen::Vector3f>(pv.data() + 3 * i) + t;
+      Eigen::Vector3f m = N * Eigen::Map<const Eigen::Vector3f>(pn.data() + 3 * i);
+      const float len = m.norm();
+      if (len > 0.0f) m /= len;
+      Eigen::Map<Eigen::Vector3f>(v.data() + base + 3 * i) = p;
+      Eigen::Map<Eigen::Vector3f>(n.data() + base + 3 * i) = m;
+      std::memcpy(col + 4 * i, rgba, 4);
+    }
+  }
+  void draw(bool with_normals_and_colours) const {
+    if (v.empty()) return;
+    glVertexPointer(3, GL_FLOAT, 0, v.data());
+    if (with_normals_and_colours) {
+      glEnableClientState(GL_COLOR_ARRAY);
+      glNormalPointer(GL_FLOAT, 0, n.data());
+      glColorPointer(4, GL_UNSIGNED_BYTE, 0, c.data());
+    } else {
+      glDisableClientState(GL_NORMAL_ARRAY);
+    }
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(v.size() / 3));
+    if (with_normals_and_colours)
+      glDisableClientState(GL_COLOR_ARRAY);
+    else
+      glEnableClientState(GL_NORMAL_ARRAY);
+  }
+};
+
 void loadMatrix(GLenum mode, const Mat4& M) {
   glMatrixMode(mode);
   glLoadMatrixd(M.data());  // Eigen is column-major like GL
@@ -160,6 +223,47 @@ struct Renderer::Impl {
   // coarse versions for the shadow pass: the shadow is a flat dark silhouette, far below the robot
   Primitive sphere_lo, cylinder_lo, tube_lo, cone_lo;
   bool coarse = false;  // drawShapeGeometry uses the coarse primitives
+  // batched path: unit primitives per tessellation level, and the frame's opaque solids by kind of draw
+  Primitive sphere_lod[kLevels], cylinder_lod[kLevels], tube_lod[kLevels], cone_lod[kLevels];
+  enum BatchBits { kUnlit = 1, kNoShadow = 2, kNoCull = 4 };
+  Batch batches[8];
+  FxaaScratch fxaa;
+  std::vector<PixelRect> fxaa_regions;
+  static constexpr GLuint kObjectBit = 2;  // stencil: 1 lit ground (0 under the shadow), 2 covered by an object
+  std::vector<std::uint8_t> stencil, fxaa_mask;
+
+  /// FXAA candidates (rows top to bottom): pixels next to an object's pixel or on a shadow's edge, read from
+  /// the stencil inside the regions' bounding box. The open ground and its GL-smoothed grid are left alone.
+  void findFxaaMask() {
+    fxaa_mask.assign(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0);
+    if (fxaa_regions.empty()) return;
+    PixelRect b = fxaa_regions.front();
+    for (const PixelRect& r : fxaa_regions) {
+      b.x0 = std::min(b.x0, r.x0);
+      b.y0 = std::min(b.y0, r.y0);
+      b.x1 = std::max(b.x1, r.x1);
+      b.y1 = std::max(b.y1, r.y1);
+    }
+    const int bw = b.x1 - b.x0, bh = b.y1 - b.y0;
+    stencil.resize(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh));
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glReadPixels(b.x0, h - b.y1, bw, bh, GL_STENCIL_INDEX, GL_UNSIGNED_BYTE, stencil.data());
+    auto at = [&](int x, int y) {  // stencil of image pixel (x, y), clamped to the box
+      x = std::clamp(x, b.x0, b.x1 - 1);
+      y = std::clamp(y, b.y0, b.y1 - 1);
+      return stencil[static_cast<std::size_t>(b.y1 - 1 - y) * static_cast<std::size_t>(bw) +
+                     static_cast<std::size_t>(x - b.x0)];
+    };
+    for (int y = b.y0; y < b.y1; ++y)
+      for (int x = b.x0; x < b.x1; ++x) {
+        const std::uint8_t c = at(x, y), n = at(x, y - 1), sv = at(x, y + 1), e = at(x + 1, y), wv = at(x - 1, y);
+        const bool object =
+            ((c | n | sv | e | wv | at(x - 1, y - 1) | at(x + 1, y - 1) | at(x - 1, y + 1) | at(x + 1, y + 1)) &
+             kObjectBit) != 0;
+        const bool shadow_edge = ((c ^ n) | (c ^ sv) | (c ^ e) | (c ^ wv)) & 1;
+        if (object || shadow_edge) fxaa_mask[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + x] = 1;
+      }
+  }
 
   explicit Impl(RenderSettings s) : settings(s) {
     ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 0, nullptr);
@@ -173,6 +277,12 @@ struct Renderer::Impl {
     cylinder_lo = makeCylinder(10, true);
     tube_lo = makeCylinder(10, false);
     cone_lo = makeCone(10);
+    for (int i = 0; i < kLevels; ++i) {
+      sphere_lod[i] = makeSphere(kSlices[i], kSlices[i] / 2 + 2);
+      cylinder_lod[i] = makeCylinder(kSlices[i], true);
+      tube_lod[i] = makeCylinder(kSlices[i], false);
+      cone_lod[i] = makeCone(kSlices[i]);
+    }
   }
   ~Impl() {
     if (ctx) {
@@ -208,6 +318,7 @@ struct Renderer::Impl {
       fbo = 0;
     }
     samples = 1;
+    if (settings.antialias != Antialias::Msaa) return;
     GLint max_samples = 0;
     glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
     const int want = std::min(settings.msaa_samples, static_cast<int>(max_samples));
@@ -285,6 +396,135 @@ struct Renderer::Impl {
     glPopMatrix();
   }
 
+  /// Sorts the scene's opaque solids into the batches, placed in the world, each tessellated for its size
+  /// on screen (a deterministic function of the scene, the camera and the image height).
+  void buildBatches(const Scene& scene, const Camera& camera) {
+    for (Batch& b : batches) b.clear();
+    const Vec3 forward = (camera.target - camera.eye).normalized();
+    const double focal_px = 0.5 * h / std::tan(0.5 * camera.fov_y_deg * kPi / 180.0);
+    for (const Shape& s : scene.shapes) {
+      if (s.layer != Shape::Layer::Opaque) continue;
+      if (s.kind == Shape::Kind::Mesh && !s.mesh) continue;
+      const int bits = (s.lit ? 0 : kUnlit) | (s.casts_shadow ? 0 : kNoShadow) |
+                       (s.kind == Shape::Kind::Mesh ? kNoCull : 0);  // mesh files do not always wind consistently
+      Batch& batch = batches[bits];
+      std::uint8_t rgba[4];
+      for (int k = 0; k < 4; ++k)
+        rgba[k] = static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(s.rgba[k], 0.0, 1.0)));
+      const Eigen::Matrix3f R = s.X_WS.R.cast<float>();
+      const Eigen::Vector3f p = s.X_WS.p.cast<float>();
+      const double depth = std::max(camera.near_m, (s.X_WS.p - camera.eye).dot(forward));
+      auto level = [&](double radius) { return levelFor(radius * focal_px / depth); };
+      auto place = [&](const Primitive& prim, const Vec3& scale, const Vec3& offset) {
+        const Eigen::Vector3f sc = scale.cast<float>();
+        const Eigen::Vector3f inv = scale.cwiseMax(1e-9).cwiseInverse().cast<float>();
+        batch.append(prim.v, prim.n, R * sc.asDiagonal(), p + R * offset.cast<float>(), R * inv.asDiagonal(), rgba);
+      };
+      switch (s.kind) {
+        case Shape::Kind::Box:
+          place(box, s.size, Vec3::Zero());
+          break;
+        case Shape::Kind::Cylinder:
+          place(cylinder_lod[level(std::max(s.size.x(), s.size.y()))], s.size, Vec3::Zero());
+          break;
+        case Shape::Kind::Sphere:
+          place(sphere_lod[level(s.size.maxCoeff())], s.size, Vec3::Zero());
+          break;
+        case Shape::Kind::Capsule: {
+          const double r = s.size.x(), half = 0.5 * s.size.z();
+          const int l = level(r);
+          place(tube_lod[l], Vec3(r, r, s.size.z()), Vec3::Zero());
+          for (double z : {-half, half}) place(sphere_lod[l], Vec3::Constant(r), Vec3(0.0, 0.0, z));
+          break;
+        }
+        case Shape::Kind::Cone:
+          place(cone_lod[level(std::max(s.size.x(), s.size.y()))], s.size, Vec3::Zero());
+          break;
+        case Shape::Kind::Mesh: {
+          const Eigen::Vector3f sc = s.size.cast<float>();
+          const Eigen::Vector3f inv = s.size.cwiseMax(1e-9).cwiseInverse().cast<float>();
+          batch.append(s.mesh->positions, s.mesh->normals, R * sc.asDiagonal(), p, R * inv.asDiagonal(), rgba);
+        } break;
+      }
+    }
+  }
+
+  /// Screen boxes of every shape (bounding sphere) and of its shadow on the ground: FXAA filters only these,
+  /// the grid and the lines being smoothed by GL itself (filtering the whole frame costs 3× more; decision 027).
+  void findFxaaRegions(const Scene& scene, const Camera& camera) {
+    fxaa_regions.clear();
+    const Vec3 forward = (camera.target - camera.eye).normalized();
+    const double focal_px = 0.5 * h / std::tan(0.5 * camera.fov_y_deg * kPi / 180.0);
+    bool whole = false;
+    auto add = [&](const Vec3& c, double r) {
+      const double depth = (c - camera.eye).dot(forward);
+      const std::optional<Vec2> p = camera.project(c, w, h);
+      if (depth - r <= camera.near_m || !p) {
+        whole = true;
+        return;
+      }
+      // 1.4: an off-axis sphere projects to an ellipse up to 1/cos² of the half field of view longer
+      const double rp = 1.4 * r * focal_px / (depth - r) + 2.0;
+      PixelRect b{static_cast<int>(std::floor(p->x() - rp)), static_cast<int>(std::floor(p->y() - rp)),
+                  static_cast<int>(std::ceil(p->x() + rp)) + 1, static_cast<int>(std::ceil(p->y() + rp)) + 1};
+      b.x0 = std::max(b.x0, 0);
+      b.y0 = std::max(b.y0, 0);
+      b.x1 = std::min(b.x1, w);
+      b.y1 = std::min(b.y1, h);
+      if (b.x0 < b.x1 && b.y0 < b.y1) fxaa_regions.push_back(b);
+    };
+    const Vec3 L = scene.sun_W.normalized();
+    const bool shadows = scene.ground.enabled && scene.ground.shadow && L.z() >= 0.05;
+    for (const Shape& s : scene.shapes) {
+      Vec3 c = s.X_WS.p;
+      double r = 0.0;
+      switch (s.kind) {
+        case Shape::Kind::Box:
+          r = 0.5 * s.size.norm();
+          break;
+        case Shape::Kind::Cylinder:
+          r = std::hypot(std::max(s.size.x(), s.size.y()), 0.5 * s.size.z());
+          break;
+        case Shape::Kind::Sphere:
+          r = s.size.maxCoeff();
+          break;
+        case Shape::Kind::Capsule:
+          r = s.size.x() + 0.5 * s.size.z();
+          break;
+        case Shape::Kind::Cone:
+          c = s.X_WS.act(Vec3(0.0, 0.0, 0.5 * s.size.z()));
+          r = std::hypot(std::max(s.size.x(), s.size.y()), 0.5 * s.size.z());
+          break;
+        case Shape::Kind::Mesh:
+          if (!s.mesh) continue;
+          c = s.X_WS.act(0.5 * (s.mesh->min + s.mesh->max).cwiseProduct(s.size));
+          r = 0.5 * (s.mesh->max - s.mesh->min).cwiseProduct(s.size).norm();
+          break;
+      }
+      add(c, r);
+      // the shadow of the bounding sphere (with its penumbra) lies within this of the centre's projection
+      const double height = c.z() - scene.ground.z;
+      if (shadows && s.layer == Shape::Layer::Opaque && s.casts_shadow && height > 0.0)
+        add(c - (height / L.z()) * L,
+            (r + 1.2 * height * std::tan(scene.ground.shadow_softness_rad)) / (L.z() * L.z()));
+      if (whole) break;
+    }
+    if (whole) fxaa_regions.assign(1, PixelRect{0, 0, w, h});
+  }
+
+  void drawBatches(bool unlit) const {
+    if (unlit)
+      glDisable(GL_LIGHTING);
+    else
+      glEnable(GL_LIGHTING);
+    for (int bits = 0; bits < 8; ++bits) {
+      if (((bits & kUnlit) != 0) != unlit || batches[bits].empty()) continue;
+      if (bits & kNoCull) glDisable(GL_CULL_FACE);
+      batches[bits].draw(true);
+      if (bits & kNoCull) glEnable(GL_CULL_FACE);
+    }
+  }
+
   void drawShape(const Shape& s) const {
     if (s.lit)
       glEnable(GL_LIGHTING);
@@ -297,12 +537,17 @@ struct Renderer::Impl {
   void drawLines(const Lines& l, double px_scale) const {
     if (l.points.size() < 2) return;
     glDisable(GL_LIGHTING);
+    if (smoothLines()) glEnable(GL_LINE_SMOOTH);
     glLineWidth(static_cast<GLfloat>(std::max(1.0, l.width_px * px_scale)));
     color(l.rgba);
     glBegin(l.strip ? GL_LINE_STRIP : GL_LINES);
     for (const Vec3& p : l.points) glVertex3d(p.x(), p.y(), p.z());
     glEnd();
+    glDisable(GL_LINE_SMOOTH);
   }
+
+  /// With FXAA, lines are anti-aliased by GL (coverage blended): FXAA does not filter the open ground.
+  bool smoothLines() const { return settings.antialias == Antialias::Fxaa; }
 
   void drawSky(const Scene& scene) const {
     glMatrixMode(GL_PROJECTION);
@@ -325,31 +570,38 @@ struct Renderer::Impl {
 
   void setupLights(const Scene& scene) const {
     // Directional lights are given in world axes: the modelview holds only the view here.
-    const GLfloat ambient[] = {0.28f, 0.29f, 0.31f, 1.0f};
+    // soft shading: a sky-tinted ambient, a strong fill and a ground bounce keep the shaded side readable
+    const GLfloat ambient[] = {0.36f, 0.37f, 0.41f, 1.0f};
     glLightModelfv(GL_LIGHT_MODEL_AMBIENT, ambient);
     glLightModeli(GL_LIGHT_MODEL_LOCAL_VIEWER, GL_TRUE);
     const Vec3 s = scene.sun_W.normalized();
     const GLfloat sun_pos[] = {static_cast<GLfloat>(s.x()), static_cast<GLfloat>(s.y()), static_cast<GLfloat>(s.z()),
                                0.0f};
-    const GLfloat sun_diffuse[] = {0.80f, 0.78f, 0.74f, 1.0f}, sun_specular[] = {0.45f, 0.45f, 0.45f, 1.0f};
+    const GLfloat sun_diffuse[] = {0.72f, 0.70f, 0.66f, 1.0f}, sun_specular[] = {0.40f, 0.40f, 0.40f, 1.0f};
     const GLfloat zero[] = {0.0f, 0.0f, 0.0f, 1.0f};
     glLightfv(GL_LIGHT0, GL_POSITION, sun_pos);
     glLightfv(GL_LIGHT0, GL_DIFFUSE, sun_diffuse);
     glLightfv(GL_LIGHT0, GL_SPECULAR, sun_specular);
     glLightfv(GL_LIGHT0, GL_AMBIENT, zero);
-    const Vec3 f = Vec3(-s.x(), -s.y(), 0.35).normalized();  // fill from the other side, low
+    const Vec3 f = Vec3(-s.x(), -s.y(), 0.15).normalized();  // fill from the other side, low
     const GLfloat fill_pos[] = {static_cast<GLfloat>(f.x()), static_cast<GLfloat>(f.y()), static_cast<GLfloat>(f.z()),
                                 0.0f};
-    const GLfloat fill_diffuse[] = {0.30f, 0.32f, 0.36f, 1.0f};
+    const GLfloat fill_diffuse[] = {0.40f, 0.42f, 0.47f, 1.0f};
     glLightfv(GL_LIGHT1, GL_POSITION, fill_pos);
     glLightfv(GL_LIGHT1, GL_DIFFUSE, fill_diffuse);
     glLightfv(GL_LIGHT1, GL_SPECULAR, zero);
     glLightfv(GL_LIGHT1, GL_AMBIENT, zero);
     glEnable(GL_LIGHT0);
     glEnable(GL_LIGHT1);
-    const GLfloat spec[] = {0.35f, 0.35f, 0.35f, 1.0f};
+    const GLfloat bounce_pos[] = {0.0f, 0.0f, -1.0f, 0.0f}, bounce_diffuse[] = {0.17f, 0.18f, 0.17f, 1.0f};
+    glLightfv(GL_LIGHT2, GL_POSITION, bounce_pos);  // light from the ground, below
+    glLightfv(GL_LIGHT2, GL_DIFFUSE, bounce_diffuse);
+    glLightfv(GL_LIGHT2, GL_SPECULAR, zero);
+    glLightfv(GL_LIGHT2, GL_AMBIENT, zero);
+    glEnable(GL_LIGHT2);
+    const GLfloat spec[] = {0.25f, 0.25f, 0.25f, 1.0f};  // broad, soft highlights
     glMaterialfv(GL_FRONT_AND_BACK, GL_SPECULAR, spec);
-    glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, 40.0f);
+    glMaterialf(GL_FRONT_AND_BACK, GL_SHININESS, 24.0f);
     glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
     glEnable(GL_COLOR_MATERIAL);
     glEnable(GL_NORMALIZE);
@@ -399,6 +651,11 @@ struct Renderer::Impl {
       // grid lines only where the fog still lets them show
       const double d = g.grid_spacing, ge = 0.6 * e;
       const double x_start = std::ceil((cx - ge) / d) * d, y_start = std::ceil((cy - ge) / d) * d;
+      if (smoothLines()) {
+        glEnable(GL_LINE_SMOOTH);
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+      }
       glBegin(GL_LINES);
       for (double x = x_start; x <= cx + ge; x += d) {
         glVertex3d(x, cy - ge, g.z);
@@ -409,24 +666,18 @@ struct Renderer::Impl {
         glVertex3d(cx + ge, y, g.z);
       }
       glEnd();
+      glDisable(GL_LINE_SMOOTH);
+      glDisable(GL_BLEND);
     }
     glDisable(GL_FOG);
   }
 
+  /// The casters' silhouette projected onto the ground along the sun, darkening each ground pixel once (stencil);
+  /// then a lighter penumbra from three sun directions `shadow_softness_rad` off the sun, outside the core.
   void drawShadow(const Scene& scene) {
     const Vec3 L = scene.sun_W.normalized();
     if (L.z() < 0.05) return;
     const double z0 = scene.ground.z;
-    // p' = p − ((p_z − z0) / L_z) L: projection onto the plane along the light direction
-    Mat4 P = Mat4::Identity();
-    P(0, 2) = -L.x() / L.z();
-    P(0, 3) = L.x() / L.z() * z0;
-    P(1, 2) = -L.y() / L.z();
-    P(1, 3) = L.y() / L.z() * z0;
-    P(2, 2) = 0.0;
-    P(2, 3) = z0;
-    glPushMatrix();
-    glMultMatrixd(P.data());
     glDisable(GL_LIGHTING);
     glEnable(GL_BLEND);
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
@@ -434,15 +685,38 @@ struct Renderer::Impl {
     glStencilFunc(GL_EQUAL, 1, 0xFF);
     glStencilOp(GL_KEEP, GL_KEEP, GL_ZERO);  // darken each ground pixel once
     glDepthMask(GL_FALSE);
-    glColor4d(0.0, 0.0, 0.0, 0.38);
-    coarse = true;
-    for (const Shape& s : scene.shapes)
-      if (s.layer == Shape::Layer::Opaque && s.casts_shadow) drawShapeGeometry(s);
-    coarse = false;
+    const Rgba& c = scene.ground.shadow_color;
+    const double soft = scene.ground.shadow_softness_rad;
+    const Vec3 u = L.cross(std::abs(L.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).normalized(), v = L.cross(u);
+    for (int pass = 0; pass < (soft > 0.0 ? 4 : 1); ++pass) {
+      const double phi = 2.0 * kPi * (pass - 1) / 3.0;
+      const Vec3 d = pass == 0 ? L : (L + std::tan(soft) * (std::cos(phi) * u + std::sin(phi) * v)).normalized();
+      if (d.z() < 0.05) continue;
+      glColor4d(c[0], c[1], c[2], pass == 0 ? c[3] : 0.5 * c[3]);
+      // p' = p − ((p_z − z0) / d_z) d: projection onto the plane along the light direction
+      Mat4 P = Mat4::Identity();
+      P(0, 2) = -d.x() / d.z();
+      P(0, 3) = d.x() / d.z() * z0;
+      P(1, 2) = -d.y() / d.z();
+      P(1, 3) = d.y() / d.z() * z0;
+      P(2, 2) = 0.0;
+      P(2, 3) = z0;
+      glPushMatrix();
+      glMultMatrixd(P.data());
+      if (settings.batched) {
+        for (int bits = 0; bits < 8; ++bits)
+          if (!(bits & kNoShadow)) batches[bits].draw(false);
+      } else {
+        coarse = true;
+        for (const Shape& s : scene.shapes)
+          if (s.layer == Shape::Layer::Opaque && s.casts_shadow) drawShapeGeometry(s);
+        coarse = false;
+      }
+      glPopMatrix();
+    }
     glDepthMask(GL_TRUE);
     glDisable(GL_STENCIL_TEST);
     glDisable(GL_BLEND);
-    glPopMatrix();
   }
 
   void draw(const Scene& scene, const Camera& camera) {
@@ -460,19 +734,33 @@ struct Renderer::Impl {
     loadMatrix(GL_PROJECTION, camera.projection(static_cast<double>(w) / static_cast<double>(h)));
     loadMatrix(GL_MODELVIEW, camera.view());
     setupLights(scene);
+    if (settings.batched) buildBatches(scene, camera);
 
     if (scene.ground.enabled) {
       drawGround(scene, px_scale);
       if (scene.ground.shadow) drawShadow(scene);
     }
+    if (settings.antialias == Antialias::Fxaa) {  // stencil bit 2 marks what objects cover: FXAA filters near them
+      glEnable(GL_STENCIL_TEST);
+      glStencilMask(kObjectBit);
+      glStencilFunc(GL_ALWAYS, kObjectBit, kObjectBit);
+      glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    }
 
     glEnable(GL_CULL_FACE);
     glCullFace(GL_BACK);
-    for (const Shape& s : scene.shapes) {
-      if (s.layer != Shape::Layer::Opaque) continue;
-      if (s.kind == Shape::Kind::Mesh) glDisable(GL_CULL_FACE);  // mesh files do not always wind consistently
-      drawShape(s);
-      if (s.kind == Shape::Kind::Mesh) glEnable(GL_CULL_FACE);
+    if (settings.batched) {
+      glDisable(GL_NORMALIZE);  // the batches' normals are unit and the modelview is rigid
+      drawBatches(false);
+      drawBatches(true);
+      glEnable(GL_NORMALIZE);
+    } else {
+      for (const Shape& s : scene.shapes) {
+        if (s.layer != Shape::Layer::Opaque) continue;
+        if (s.kind == Shape::Kind::Mesh) glDisable(GL_CULL_FACE);  // mesh files do not always wind consistently
+        drawShape(s);
+        if (s.kind == Shape::Kind::Mesh) glEnable(GL_CULL_FACE);
+      }
     }
     glDisable(GL_CULL_FACE);
     glEnable(GL_BLEND);
@@ -504,6 +792,8 @@ struct Renderer::Impl {
       if (l.on_top) drawLines(l, px_scale);
     glEnable(GL_DEPTH_TEST);
     glDisable(GL_BLEND);
+    glDisable(GL_STENCIL_TEST);
+    glStencilMask(0xFF);
     glDisableClientState(GL_VERTEX_ARRAY);
     glDisableClientState(GL_NORMAL_ARRAY);
   }
@@ -535,6 +825,9 @@ std::string Renderer::info() const {
 int Renderer::samples() const {
   return impl_->samples;
 }
+const RenderSettings& Renderer::settings() const {
+  return impl_->settings;
+}
 
 Image Renderer::render(const Scene& scene, const Camera& camera, int width, int height) {
   Image out;
@@ -555,6 +848,10 @@ void Renderer::render(const Scene& scene, const Camera& camera, int width, int h
   }
   // OSMesa copies into the user buffer when the window-system framebuffer is bound at glFinish.
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  if (m.settings.antialias == Antialias::Fxaa) {
+    m.findFxaaRegions(scene, camera);
+    m.findFxaaMask();
+  }
   glFinish();
   out.resize(width, height);
   const std::size_t row = static_cast<std::size_t>(width) * 4u;
@@ -562,6 +859,8 @@ void Renderer::render(const Scene& scene, const Camera& camera, int width, int h
     std::memcpy(out.rgba.data() + static_cast<std::size_t>(y) * row,
                 m.buffer.data() + static_cast<std::size_t>(height - 1 - y) * row, row);
   for (std::size_t i = 3; i < out.rgba.size(); i += 4) out.rgba[i] = 255;
+  if (m.settings.antialias == Antialias::Fxaa)  // before the overlay: crisp text
+    applyFxaa(out, m.fxaa, FxaaSettings{}, &m.fxaa_regions, &m.fxaa_mask);
   m.drawOverlay(scene, out);
 }
 

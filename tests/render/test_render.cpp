@@ -1,6 +1,8 @@
-// OSMesa renders: a hovering robot is drawn (not blank) where the camera projects it, both the healthy and
-// the failed plume colours show in a fault frame, rendering is deterministic, the real iRonCub URDF draws
-// with its fallbacks; PNG/JPEG encodings; the live renderer.
+// OSMesa renders: a hovering robot is drawn (not blank) where the camera projects it, with a head above its
+// shoulders, both the healthy and the failed plume colours show in a fault frame, rendering is deterministic
+// (default and legacy paths), the batched draws show what one draw per shape shows, FXAA changes edges only,
+// the real iRonCub URDF draws with its fallbacks; FXAA on synthetic images; PNG/JPEG encodings; the live
+// renderer.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <png.h>
@@ -12,6 +14,7 @@
 #include "jetsim/common/error.hpp"
 #include "jetsim/render/camera.hpp"
 #include "jetsim/render/font.hpp"
+#include "jetsim/render/fxaa.hpp"
 #include "jetsim/render/image.hpp"
 #include "jetsim/render/live_renderer.hpp"
 #include "jetsim/render/renderer.hpp"
@@ -68,7 +71,45 @@ TEST(Render, HoveringRobotIsNotBlank) {
   empty.lines.clear();
   const Image bare = renderer().render(empty, cam, 320, 240);
   EXPECT_GT(countDifferent(img, bare, 8), 320 * 240 / 50);
-  EXPECT_EQ(renderer().samples(), 4) << renderer().info();
+  EXPECT_EQ(renderer().settings().antialias, Antialias::Fxaa);
+  EXPECT_EQ(renderer().samples(), 1) << "FXAA draws one sample per pixel";
+}
+
+TEST(Render, DefaultRobotHasAHeadAboveItsShoulders) {
+  const telemetry::TelemetryFrame f = hoverFrame();
+  const Scene scene = robotOnly(f);
+  Scene bare_scene = scene;
+  bare_scene.shapes.clear();
+  for (const char* name : {"chase", "front", "side"}) {  // pictures for people, under build/artifacts
+    SceneBuilder b(defaultRobot());
+    const Scene full = b.build(f);
+    saveArtifact(std::string("render-robot-") + name + ".png",
+                 renderer().render(full, makeCamera(parseCamera(name), full.focus, full.heading_rad), 640, 480));
+  }
+  // front view, robot only: the silhouette's top tenth (the head) is much narrower than its widest row
+  const Camera cam = makeCamera(parseCamera("front"), scene.focus, scene.heading_rad);
+  const Image img = renderer().render(scene, cam, 640, 480), bare = renderer().render(bare_scene, cam, 640, 480);
+  std::vector<int> width(480, 0);
+  int top = 480, bottom = -1;
+  for (int y = 0; y < 480; ++y) {
+    int x0 = 640, x1 = -1;
+    for (int x = 0; x < 640; ++x) {
+      const std::uint8_t *a = img.pixel(x, y), *b = bare.pixel(x, y);
+      if (std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]) <= 24) continue;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+    }
+    if (x1 < 0) continue;
+    width[static_cast<std::size_t>(y)] = x1 - x0 + 1;
+    top = std::min(top, y);
+    bottom = std::max(bottom, y);
+  }
+  ASSERT_GT(bottom - top, 100) << "the robot is tall in the picture";
+  const int widest = *std::max_element(width.begin(), width.end());
+  int head = 0;
+  for (int y = top; y < top + (bottom - top) / 10; ++y) head = std::max(head, width[static_cast<std::size_t>(y)]);
+  EXPECT_LT(head, 0.4 * widest) << "head " << head << " px wide, widest row " << widest << " px";
+  EXPECT_GT(head, 0.1 * widest) << "head " << head << " px wide, widest row " << widest << " px";
 }
 
 TEST(Render, RobotPixelsSitWhereTheCameraProjectsItsCom) {
@@ -169,6 +210,66 @@ TEST(Render, SameFrameRenderedTwiceIsIdentical) {
   EXPECT_TRUE(a.rgba == b.rgba) << countDifferent(a, b) << " pixels differ";
   EXPECT_TRUE(a.rgba == c.rgba) << countDifferent(a, c) << " pixels differ with a second context";
   EXPECT_EQ(other.width, 256) << "a render at another size in between changes nothing";
+  // the legacy path (4× MSAA, one draw per shape) is deterministic too
+  Renderer legacy(RenderSettings::legacy()), legacy2(RenderSettings::legacy());
+  const Image d = legacy.render(scene, cam, 400, 300), e = legacy2.render(scene, cam, 400, 300);
+  EXPECT_EQ(legacy.samples(), 4) << legacy.info();
+  EXPECT_TRUE(d.rgba == e.rgba) << countDifferent(d, e) << " pixels differ (legacy)";
+  EXPECT_FALSE(d.rgba == a.rgba) << "legacy and default are different paths";
+}
+
+TEST(Render, BatchedDrawsShowWhatPerShapeDrawsShow) {
+  SceneBuilder builder(defaultRobot());
+  telemetry::TelemetryFrame f = hoverFrame(Vec3(0, 0, 1.5), 3.0);
+  f.status << 0, 1, 2, 0;
+  const Scene scene = builder.build(f);
+  Scene bare_scene = scene;
+  bare_scene.shapes.clear();
+  bare_scene.lines.clear();
+  RenderSettings per_shape = RenderSettings::noAntialias();
+  per_shape.batched = false;
+  Renderer batched(RenderSettings::noAntialias()), unbatched(per_shape);
+  for (const char* name : {"chase", "front", "orbit:60,40,2"}) {
+    const Camera cam = makeCamera(parseCamera(name), scene.focus, scene.heading_rad);
+    const Image a = batched.render(scene, cam, 320, 240), b = unbatched.render(scene, cam, 320, 240);
+    const Image bare = batched.render(bare_scene, cam, 320, 240);
+    const long robot = countDifferent(a, bare, 8);
+    ASSERT_GT(robot, 1500) << name;
+    // tessellation and rounding differ (and so do the shading of coarse spheres): a few edge pixels, no shapes
+    EXPECT_LT(countDifferent(a, b, 40), robot / 15) << name;
+  }
+}
+
+TEST(Render, FxaaChangesOnlyPixelsAtEdges) {
+  SceneBuilder builder(defaultRobot());
+  const Scene scene = builder.build(hoverFrame(Vec3(0, 0, 1.5), 3.0));
+  const Camera cam = makeCamera(parseCamera("chase"), scene.focus, scene.heading_rad);
+  Renderer aliased(RenderSettings::noAntialias());
+  Scene no_text = scene;  // without text, grid and lines, which the two settings draw differently
+  no_text.overlay.clear();
+  no_text.lines.clear();
+  no_text.ground.grid_spacing = 0.0;
+  const Image raw = aliased.render(no_text, cam, 640, 480), aa = renderer().render(no_text, cam, 640, 480);
+  long changed = 0, flat = 0;
+  for (int y = 1; y + 1 < 480; ++y)
+    for (int x = 1; x + 1 < 640; ++x) {
+      const std::uint8_t *p = raw.pixel(x, y), *q = aa.pixel(x, y);
+      if (p[0] == q[0] && p[1] == q[1] && p[2] == q[2]) continue;
+      ++changed;
+      int contrast = 0;  // the largest channel range over the pixel and its 4-neighbours in the aliased image
+      for (int c = 0; c < 3; ++c) {
+        int lo = p[c], hi = p[c];
+        for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+          lo = std::min<int>(lo, raw.pixel(x + dx, y + dy)[c]);
+          hi = std::max<int>(hi, raw.pixel(x + dx, y + dy)[c]);
+        }
+        contrast = std::max(contrast, hi - lo);
+      }
+      flat += contrast < 7 ? 1 : 0;  // below FXAA's minimum contrast (0.0312 in luma, 8 levels)
+    }
+  EXPECT_GT(changed, 640 * 480 / 500) << "edges were smoothed";
+  EXPECT_LT(changed, 640 * 480 / 10) << "only edges";
+  EXPECT_EQ(flat, 0) << "a pixel without an edge next to it changed";
 }
 
 TEST(Render, RealIronCubUrdfRendersWithPrimitiveFallbacks) {
@@ -231,6 +332,55 @@ TEST(Encoding, PngRoundTripsAndJpegIsWellFormed) {
   EXPECT_EQ(jpg[jpg.size() - 2], 0xFF);
   EXPECT_EQ(jpg[jpg.size() - 1], 0xD9);
   EXPECT_LT(jpg.size(), png.size());
+}
+
+/// A white half-plane on black, bounded by a line of slope 1/5 (long aliased steps), and a flat grey square.
+Image slantedEdge() {
+  Image img;
+  img.resize(120, 80);
+  for (int y = 0; y < 80; ++y)
+    for (int x = 0; x < 120; ++x) {
+      std::uint8_t* p = img.pixel(x, y);
+      const bool white = y > 20 + x / 5;
+      const bool grey = x >= 90 && y < 15;
+      p[0] = p[1] = p[2] = grey ? 128 : white ? 255 : 0;
+      p[3] = 255;
+    }
+  return img;
+}
+
+TEST(Fxaa, BlendsAcrossAStaircaseAndLeavesFlatAreas) {
+  const Image src = slantedEdge();
+  Image out = src;
+  applyFxaa(out);
+  long blended = 0, flat_changed = 0;
+  for (int y = 1; y + 1 < 80; ++y)
+    for (int x = 1; x + 1 < 120; ++x) {
+      const std::uint8_t* p = out.pixel(x, y);
+      const std::uint8_t* s = src.pixel(x, y);
+      const bool flat = s[0] == src.pixel(x - 1, y)[0] && s[0] == src.pixel(x + 1, y)[0] &&
+                        s[0] == src.pixel(x, y - 1)[0] && s[0] == src.pixel(x, y + 1)[0];
+      if (p[0] != s[0]) {
+        if (flat) ++flat_changed;
+        if (std::abs(y - (20 + x / 5)) <= 2) ++blended;
+      }
+      EXPECT_EQ(p[0], p[1]);  // grey stays grey
+      EXPECT_EQ(p[3], 255);
+    }
+  EXPECT_EQ(flat_changed, 0) << "pixels equal to their four neighbours stay as they are";
+  EXPECT_GT(blended, 60) << "most of the 120 edge columns get an intermediate value";
+  // the steps become a ramp: down each column crossing the edge, values run monotonically from black to white
+  for (int x = 5; x < 85; ++x)
+    for (int y = 10; y < 40; ++y) EXPECT_LE(out.pixel(x, y)[0], out.pixel(x, y + 1)[0]) << x << "," << y;
+  Image again = src;
+  applyFxaa(again);
+  EXPECT_TRUE(again.rgba == out.rgba) << "deterministic";
+  Image uniform;
+  uniform.resize(32, 32);
+  std::fill(uniform.rgba.begin(), uniform.rgba.end(), 77);
+  Image u = uniform;
+  applyFxaa(u);
+  EXPECT_TRUE(u.rgba == uniform.rgba);
 }
 
 TEST(Font, DrawsTextInsideTheImage) {

@@ -83,7 +83,9 @@ struct Ground {
   double extent = 60.0;       ///< [m] half size of the drawn square around the focus
   Rgba color = Rgba(0.56, 0.60, 0.58, 1.0);
   Rgba grid_color = Rgba(0.40, 0.44, 0.43, 1.0);
-  bool shadow = true;  ///< the robot's shadow (planar projection along the sun direction)
+  bool shadow = true;                                ///< the robot's shadow (planar projection along the sun direction)
+  Rgba shadow_color = Rgba(0.08, 0.10, 0.16, 0.45);  ///< blended once over the ground (a cool, sky-lit shade)
+  double shadow_softness_rad = 0.035;  ///< penumbra: half as dark, from sun directions this far off (0: hard)
 };
 
 struct Scene {
