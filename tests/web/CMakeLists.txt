@@ -51,3 +51,11 @@ add_test(NAME web_mcap_run
           --root ${JETSIM_SOURCE_DIR}
   WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(web_mcap_run PROPERTIES LABELS web TIMEOUT 120)
+
+# The run browser (web/README.md "Run browser"): GET /api/runs and an earlier run's files and recorded frames,
+# then its replay in headless Chromium without a page reload (plots, events, 3D view at the replay clock, speed).
+add_test(NAME web_runs
+  COMMAND ${JETSIM_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/runs.test.mjs --jetsim $<TARGET_FILE:jetsim>
+          --root ${JETSIM_SOURCE_DIR}
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(web_runs PROPERTIES LABELS web TIMEOUT 180)

@@ -5,6 +5,7 @@
 import { Api } from './api.js';
 import { Connection } from './connection.js';
 import { EventLog } from './events.js';
+import { Replay, parseLog } from './replay.js';
 import { Ring } from './ring.js';
 import { Plots, columnsFor, sampleOf, WINDOW_S } from './plots.js';
 import { TurbinePanel } from './turbines.js';
@@ -35,11 +36,13 @@ const state = {
   lastPlotDraw: 0,
   sample: [],
   generation: 0,  // bumped per (re)connection, so late answers of an old one are ignored
+  replay: null,  // a Replay of an earlier run while one is shown (the live run goes on in `ring`)
 };
 
 let ring = new Ring(columnsFor(4).count, RING_CAPACITY);
 let plots = null;
 let uPlotCtor = null;
+let replayRing = null;
 
 const events = new EventLog($('events-list'));
 const turbines = new TurbinePanel($('turbines'), (jet, kind) => injectFault(jet, kind));
@@ -198,7 +201,7 @@ function startRun(runId) {
   state.runEnd = null;
   state.flagsEventWallUs = 0;
   ring.clear();
-  events.clear();
+  if (!state.replay) events.clear();  // a replay's events stay until it ends (exitReplay reloads the live ones)
   turbines.setJets(state.jets);
   state.plotsDirty = true;
 }
@@ -236,6 +239,7 @@ function syncEventState() {
 }
 
 function onEvent(e) {
+  if (state.replay) return;  // the live run's state is reloaded when the replay ends (exitReplay)
   if (e.kind === 'scenario_loaded') {
     startRun(e.run_id);
     events.note('run', e.t_s, `run ${e.run_id} started (${e.reason}): ${e.run && e.run.scenario ? e.run.scenario : ''}`);
@@ -330,6 +334,97 @@ const connection = new Connection(api.websocketUrl(TELEMETRY_RATE_HZ), {
   onEvent,
 });
 
+// ---- run browser ---------------------------------------------------------------------------------------
+
+/** The runs directory's runs (GET /api/runs), newest first, each with a replay button. */
+async function loadRuns() {
+  const list = $('runs-list');
+  const body = await api.get('/api/runs');
+  list.replaceChildren(...body.runs.map((r) => {
+    const li = document.createElement('li');
+    li.dataset.run = r.name;
+    li.classList.toggle('failed', r.survived === false);
+    const name = document.createElement('span');
+    name.className = 'name';
+    name.textContent = `${r.started ? r.started.replace('T', ' ') : r.name} · ${r.scenario || '?'}${r.current ? ' (live)' : ''}`;
+    name.title = r.name;
+    const outcome = document.createElement('span');
+    outcome.className = 'outcome';
+    outcome.textContent = `${fmt(r.sim_duration_s, 1)} s ${r.survived === true ? 'survived' : r.survived === false ? 'failed' : ''}`;
+    const play = document.createElement('button');
+    play.className = 'small';
+    play.textContent = 'replay';
+    play.disabled = !r.log_bytes;
+    play.addEventListener('click', () => startReplay(r.name).catch((e) => commandStatus(`replay: ${e.message}`, true)));
+    li.append(name, outcome, play);
+    return li;
+  }));
+  if (!body.runs.length) list.replaceChildren(Object.assign(document.createElement('li'), { textContent: 'no runs yet' }));
+}
+
+/** Shows an earlier run: its plots and events, and the 3D view of its recorded frames, at a chosen speed. */
+async function startReplay(name) {
+  const base = `/api/runs/${encodeURIComponent(name)}`;
+  const [text, summary] = await Promise.all([
+    fetch(`${base}/log.csv`, { cache: 'no-store' }).then((r) => (r.ok ? r.text() : Promise.reject(new Error(`log.csv: HTTP ${r.status}`)))),
+    fetch(`${base}/summary.json`, { cache: 'no-store' }).then((r) => (r.ok ? r.json() : {})),
+  ]);
+  const log = parseLog(text);
+  const replay = new Replay(name, log, summary);
+  replay.speed = Number($('replay-speed').value) || 1;
+  state.replay = replay;
+  replayRing = new Ring(columnsFor(log.jets).count, RING_CAPACITY);
+  if (log.jets !== state.jets.length) {  // another robot's run: plots with its own jet count
+    const jets = Array.from({ length: log.jets }, (_, k) => ({ name: `jet ${k + 1}`, short: `J${k + 1}`, color: JET_COLORS[k % JET_COLORS.length] }));
+    plots = new Plots($('plots'), uPlotCtor, jets);
+  }
+  events.clear();
+  for (const f of summary.faults || []) events.note('fault', f.t_s, `${f.kind} on jet ${f.jet} (recorded)`);
+  for (const d of summary.detection || []) {
+    if (typeof d.status1_t_s === 'number') events.note('detector', d.status1_t_s, `jet ${d.jet}: fault declared (recorded)`);
+    if (typeof d.status2_t_s === 'number') events.note('detector', d.status2_t_s, `jet ${d.jet}: off (recorded)`);
+  }
+  $('replay-name').textContent = name;
+  $('replay-scenario').textContent = summary.scenario || '';
+  const seek = $('replay-seek');
+  seek.min = String(replay.tStart);
+  seek.max = String(replay.tEnd);
+  $('replay-bar').hidden = false;
+  $('runs-box').open = false;
+  document.body.classList.add('replaying');
+  view.setReplay(replay);
+  state.replayLastWall = performance.now();
+}
+
+function exitReplay() {
+  if (!state.replay) return;
+  state.replay = null;
+  replayRing = null;
+  $('replay-bar').hidden = true;
+  document.body.classList.remove('replaying');
+  view.setReplay(null);
+  buildPlots();  // the live run's jets and ring again
+  events.clear();
+  state.plotsDirty = true;
+  state.frameDirty = true;
+  refresh();
+}
+
+function drawReplay(now) {
+  const r = state.replay;
+  r.advance((now - (state.replayLastWall || now)) / 1000);
+  state.replayLastWall = now;
+  $('replay-t').textContent = fmt(r.t, 2);
+  $('replay-play').textContent = r.playing ? 'pause' : 'play';
+  const seek = $('replay-seek');
+  if (document.activeElement !== seek) seek.value = String(r.t);
+  if (plots && !plots.paused && now - state.lastPlotDraw >= PLOT_INTERVAL_MS) {
+    state.lastPlotDraw = now;
+    r.fill(replayRing, WINDOW_S);
+    plots.draw(replayRing);
+  }
+}
+
 // ---- drawing -------------------------------------------------------------------------------------------
 
 const fmt = (v, d) => (typeof v === 'number' && Number.isFinite(v) ? v.toFixed(d) : '–');
@@ -376,7 +471,9 @@ function frameLoop(now) {
   }
   view.draw();
   $('camera-readout').textContent = view.describe();
-  if (plots && state.plotsDirty && !plots.paused && now - state.lastPlotDraw >= PLOT_INTERVAL_MS) {
+  if (state.replay) {
+    drawReplay(now);
+  } else if (plots && state.plotsDirty && !plots.paused && now - state.lastPlotDraw >= PLOT_INTERVAL_MS) {
     state.plotsDirty = false;
     state.lastPlotDraw = now;
     plots.draw(ring);
@@ -421,6 +518,26 @@ function wire() {
     camera: selectCamera,
   });
   new ResizeObserver(() => plots && plots.resize()).observe($('plots'));
+  $('runs-box').addEventListener('toggle', () => {
+    if ($('runs-box').open) loadRuns().catch((e) => commandStatus(`runs: ${e.message}`, true));
+  });
+  $('replay-exit').addEventListener('click', exitReplay);
+  $('replay-play').addEventListener('click', () => {
+    const r = state.replay;
+    if (!r) return;
+    if (!r.playing && r.t >= r.tEnd) r.seek(r.tStart);  // at the end, play starts over
+    r.playing = !r.playing;
+    view.poke();
+  });
+  $('replay-speed').addEventListener('change', (e) => {
+    if (state.replay) state.replay.speed = Number(e.target.value) || 1;
+  });
+  $('replay-seek').addEventListener('input', (e) => {
+    if (!state.replay) return;
+    state.replay.seek(Number(e.target.value));
+    state.lastPlotDraw = 0;
+    view.poke();
+  });
 }
 
 async function main() {
@@ -441,6 +558,9 @@ window.jetsim = {
   events,
   get ring() {
     return ring;
+  },
+  get replayRing() {
+    return replayRing;
   },
   view,
   connection,

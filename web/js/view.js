@@ -107,6 +107,8 @@ export class View {
     this.frames = 0;
     this.wake = null;
     this.cameraVersion = 0;
+    this.replay = null;  // a Replay (replay.js) while an earlier run is shown
+    this.replayShownT = NaN;
     this.setupDrag();
   }
 
@@ -203,6 +205,13 @@ export class View {
     this.start();
   }
 
+  /** Shows a replayed run (a Replay of replay.js) instead of the live robot; null goes back to live. */
+  setReplay(replay) {
+    this.replay = replay;
+    this.replayShownT = NaN;
+    this.restart();
+  }
+
   /** Wakes a poll loop that waits (camera moved, run resumed). */
   poke() {
     if (this.wake) this.wake();
@@ -227,7 +236,7 @@ export class View {
   async loop(gen) {
     while (gen === this.generation) {
       try {
-        if (this.camera === 'chase') await this.stream(gen);
+        if (this.camera === 'chase' && !this.replay) await this.stream(gen);
         else await this.poll(gen);
       } catch (e) {
         if (gen !== this.generation) return;
@@ -267,29 +276,35 @@ export class View {
     try {
       for (;;) {
         const { value, done } = await reader.read();
-        if (done || gen !== this.generation || this.camera !== 'chase') break;
+        if (done || gen !== this.generation || this.camera !== 'chase' || this.replay) break;
         parser.push(value);
       }
     } finally {
       abort.abort();
     }
-    if (gen === this.generation && this.camera === 'chase') throw new Error('the stream ended');
+    if (gen === this.generation && this.camera === 'chase' && !this.replay) throw new Error('the stream ended');
   }
 
   async poll(gen) {
-    while (gen === this.generation && this.camera !== 'chase') {
+    while (gen === this.generation && (this.camera !== 'chase' || this.replay)) {
       const started = performance.now();
       const version = this.cameraVersion;
       const w = 640, h = 480;
       const abort = new AbortController();
       this.abort = abort;
-      const url = `api/frame.jpg?camera=${encodeURIComponent(this.cameraParam())}&width=${w}&height=${h}`;
+      const camera = `camera=${encodeURIComponent(this.cameraParam())}&width=${w}&height=${h}`;
+      const replay = this.replay;  // a replayed run: its recorded frame at the replay clock (docs/server.md)
+      const url = replay
+        ? `api/runs/${encodeURIComponent(replay.name)}/frame.jpg?t=${replay.t.toFixed(3)}&${camera}`
+        : `api/frame.jpg?${camera}`;
       const r = await this.fetchOk(url, abort.signal);
       const blob = await r.blob();
       if (gen !== this.generation) return;
-      this.offer(blob, '');
+      this.offer(blob, replay ? replay.t.toFixed(3) : '');
       const elapsed = performance.now() - started;
-      const idle = this.simPaused && version === this.cameraVersion;
+      const idle = (replay ? !replay.playing && replay.t === this.replayShownT : this.simPaused) &&
+        version === this.cameraVersion;
+      if (replay) this.replayShownT = replay.t;
       const wait = idle ? IDLE_POLL_MS : Math.max(0, POLL_MIN_INTERVAL_MS - elapsed);
       if (wait > 0) await this.sleep(wait);
     }
