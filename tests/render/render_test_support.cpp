@@ -46,12 +46,4 @@ long countDifferent(const render::Image& a, const render::Image& b, int tol) {
   return n;
 }
 
-std::string scratchDir(const std::string& name) {
-  const std::filesystem::path dir =
-      std::filesystem::path(binaryPath("test-scratch/render")) / (name + "-" + std::to_string(getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
-
 }  // namespace jetsim::test

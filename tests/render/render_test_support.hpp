@@ -19,7 +19,4 @@ long countColor(const render::Image& image, const Eigen::Vector4d& rgb, int tol)
 /// Number of pixels that differ between two images of the same size (any channel by more than `tol`).
 long countDifferent(const render::Image& a, const render::Image& b, int tol = 0);
 
-/// A unique empty directory under the build tree's test scratch area.
-std::string scratchDir(const std::string& name);
-
 }  // namespace jetsim::test

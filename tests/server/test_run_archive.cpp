@@ -18,13 +18,6 @@ using namespace jetsim;
 
 namespace {
 
-std::string scratch(const std::string& name) {
-  const std::string dir = test::binaryPath("scratch/" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
 void write(const std::string& path, const std::string& text) {
   std::ofstream(path) << text;
 }
@@ -32,7 +25,7 @@ void write(const std::string& path, const std::string& text) {
 }  // namespace
 
 TEST(RunArchive, ListsRunsNewestFirstWithTheirOutcome) {
-  const std::string runs = scratch("run-archive-list");
+  const std::string runs = test::scratchDir("run-archive-list");
   for (const char* d : {"20261201-100000-1-001-hover", "20261202-100000-1-001-paper", "junk dir", "20261203-x"})
     std::filesystem::create_directories(runs + "/" + d);
   write(runs + "/20261201-100000-1-001-hover/summary.json",
@@ -46,7 +39,7 @@ TEST(RunArchive, ListsRunsNewestFirstWithTheirOutcome) {
   EXPECT_EQ(list[1]["name"], "20261202-100000-1-001-paper");
   EXPECT_TRUE(list[1]["current"].get<bool>());
   EXPECT_TRUE(list[1]["survived"].is_null());  // its summary does not parse
-  EXPECT_EQ(list[1]["log_bytes"], 6);  // "t_s\n0\n"
+  EXPECT_EQ(list[1]["log_bytes"], 6);          // "t_s\n0\n"
   EXPECT_EQ(list[2]["scenario"], "hover");
   EXPECT_EQ(list[2]["started"], "2026-12-01T10:00:00");
   EXPECT_TRUE(list[2]["survived"].get<bool>());
@@ -54,7 +47,7 @@ TEST(RunArchive, ListsRunsNewestFirstWithTheirOutcome) {
 }
 
 TEST(RunArchive, OnlyPlainNamesOfExistingRunsResolve) {
-  const std::string runs = scratch("run-archive-names");
+  const std::string runs = test::scratchDir("run-archive-names");
   std::filesystem::create_directories(runs + "/20261201-100000-1-001-hover");
   const service::RunArchive archive(runs);
   std::string why;
@@ -69,7 +62,7 @@ TEST(RunArchive, OnlyPlainNamesOfExistingRunsResolve) {
 }
 
 TEST(RunArchive, TheFrameAtATimeIsTheLastRowAtOrBeforeIt) {
-  const std::string runs = scratch("run-archive-frames");
+  const std::string runs = test::scratchDir("run-archive-frames");
   const std::string dir = runs + "/20261201-100000-1-001-hover";
   std::filesystem::create_directories(dir);
   const scenario::Scenario sc = scenario::loadScenario(test::sourcePath("scenarios/hover.json"), {"duration_s=1"});

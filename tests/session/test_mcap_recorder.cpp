@@ -21,13 +21,6 @@ using telemetry::Channel;
 
 namespace {
 
-std::string scratch(const std::string& name) {
-  const std::string dir = test::binaryPath("scratch/" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
 bool wholeMcap(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -45,7 +38,7 @@ TEST(McapRecorder, RecordsEveryStepAtTheChannelsPeriodsWithTheFaultEvents) {
   const scenario::Scenario sc = scenario::loadScenario(test::sourcePath("scenarios/paper-right-arm-fault.json"),
                                                        {"duration_s=3", "faults[0].t_s=1"});
   session::Session s(sc);
-  const std::string dir = scratch("mcap-recorder");
+  const std::string dir = test::scratchDir("mcap-recorder");
   session::McapRecorder recorder(dir + "/run.mcap", s.robot(), {7, sc.name}, sc.faults);
   long steps = 0, before = 0;
   s.run([&](const telemetry::TelemetryFrame& f) {
@@ -68,7 +61,7 @@ TEST(McapRecorder, ASizeCapRotatesTheFileIntoWholeParts) {
   const scenario::Scenario sc =
       scenario::loadScenario(test::sourcePath("scenarios/hover-until-stopped.json"), {"duration_s=10"});
   session::Session s(sc);
-  const std::string dir = scratch("mcap-recorder-cap");
+  const std::string dir = test::scratchDir("mcap-recorder-cap");
   session::McapRecorderOptions o;
   o.size_limit_bytes = 600 * 1024;
   session::McapRecorder recorder(dir + "/run.mcap", s.robot(), {1, sc.name}, {}, o);

@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +18,13 @@ std::string sharedPath(const std::string& relative) {
 }
 std::string binaryPath(const std::string& relative) {
   return std::string(JETSIM_BINARY_DIR) + "/" + relative;
+}
+std::string scratchDir(const std::string& name) {
+  const std::filesystem::path dir =
+      std::filesystem::path(binaryPath("test-scratch")) / (name + "-" + std::to_string(getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
 }
 bool sharedExists(const std::string& relative) {
   return std::filesystem::exists(sharedPath(relative));

@@ -14,6 +14,8 @@ std::string sourcePath(const std::string& relative);  // inside the project tree
 std::string sharedPath(const std::string& relative);  // inside ../shared (may not exist)
 std::string binaryPath(const std::string& relative);  // inside the build tree
 bool sharedExists(const std::string& relative);
+/// A fresh, empty directory build/test-scratch/<name>-<pid> (what was there before is removed).
+std::string scratchDir(const std::string& name);
 
 /// The project's default robot (scenarios/robots/jet-humanoid), with jets and controlled joints.
 const model::RobotModel& defaultRobot();

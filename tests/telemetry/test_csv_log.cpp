@@ -16,14 +16,6 @@ using namespace jetsim;
 
 namespace {
 
-/// A fresh scratch directory inside the build tree.
-std::string scratchDir(const std::string& name) {
-  const std::string dir = test::binaryPath("scratch/" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
 std::vector<std::string> lines(const std::string& path) {
   std::ifstream in(path);
   std::vector<std::string> out;
@@ -43,7 +35,7 @@ telemetry::TelemetryFrame frame(int n_jets) {
 }  // namespace
 
 TEST(CsvLog, RotatesNearItsCapAndKeepsEveryRowOfTheLastTwoParts) {
-  const std::string dir = scratchDir("csv-log-rotation");
+  const std::string dir = test::scratchDir("csv-log-rotation");
   const std::string path = dir + "/log.csv", rotated = dir + "/log.1.csv";
   telemetry::TelemetryFrame f = frame(4);
   const std::size_t cap = 64 * 1024;
@@ -76,7 +68,7 @@ TEST(CsvLog, RotatesNearItsCapAndKeepsEveryRowOfTheLastTwoParts) {
 }
 
 TEST(CsvLog, WithoutACapNothingRotates) {
-  const std::string dir = scratchDir("csv-log-unbounded");
+  const std::string dir = test::scratchDir("csv-log-unbounded");
   telemetry::TelemetryFrame f = frame(2);
   {
     telemetry::CsvLog log(dir + "/log.csv", 2, 440.0);

@@ -13,7 +13,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
-import { check, expect, finish, sleep, startJetsim, validate } from './support/harness.mjs';
+import { check, expect, finish, options, sleep, startJetsim, validate } from './support/harness.mjs';
 
 const require = createRequire(import.meta.url);
 const { FoxgloveClient } = require('@foxglove/ws-protocol');
@@ -21,14 +21,7 @@ const WebSocket = require('ws');
 const schemas = require('@foxglove/schemas/jsonschema');
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-const opts = { jetsim: '', root: path.resolve(here, '../..') };
-for (let i = 2; i < process.argv.length; i++) {
-  const a = process.argv[i];
-  const v = process.argv[++i];
-  if (a === '--jetsim') opts.jetsim = v;
-  else if (a === '--root') opts.root = v;
-  else throw new Error(`unknown option ${a}`);
-}
+const opts = options({ jetsim: '', root: path.resolve(here, '../..') });
 
 const SUBPROTOCOLS = ['foxglove.websocket.v1', 'foxglove.sdk.v1'];
 

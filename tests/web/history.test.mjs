@@ -13,18 +13,10 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
-import { check, expect, finish, sleep, startJetsim, stopJetsim } from './support/harness.mjs';
+import { check, expect, finish, options, sleep, startJetsim, stopJetsim } from './support/harness.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-const opts = { jetsim: '', root: path.resolve(here, '../..'), chromium: process.env.CHROMIUM || '/usr/bin/chromium' };
-for (let i = 2; i < process.argv.length; i++) {
-  const a = process.argv[i];
-  const v = process.argv[++i];
-  if (a === '--jetsim') opts.jetsim = v;
-  else if (a === '--root') opts.root = v;
-  else if (a === '--chromium') opts.chromium = v;
-  else throw new Error(`unknown option ${a}`);
-}
+const opts = options({ jetsim: '', root: path.resolve(here, '../..'), chromium: process.env.CHROMIUM || '/usr/bin/chromium' });
 
 function startServer(extra) {
   const runsDir = fs.mkdtempSync(path.join(os.tmpdir(), 'jetsim-history-test-'));

@@ -13,15 +13,9 @@ import path from 'node:path';
 
 import { McapIndexedReader, McapStreamReader } from '@mcap/core';
 
-import { check, expect, FileReadable, finish } from './support/harness.mjs';
+import { check, expect, FileReadable, finish, options } from './support/harness.mjs';
 
-const opts = { sample: '' };
-for (let i = 2; i < process.argv.length; i++) {
-  const a = process.argv[i];
-  const v = process.argv[++i];
-  if (a === '--sample') opts.sample = v;
-  else throw new Error(`unknown option ${a}`);
-}
+const opts = options({ sample: '' });
 if (!opts.sample) throw new Error('--sample PATH (the jetsim_mcap_sample program) is required');
 
 // What jetsim_mcap_sample writes (tests/telemetry/mcap_sample_main.cpp).

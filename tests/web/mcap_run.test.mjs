@@ -16,20 +16,13 @@ import { fileURLToPath } from 'node:url';
 
 import { McapIndexedReader } from '@mcap/core';
 
-import { check, expect, FileReadable, finish, sleep, startJetsim, stopJetsim, validate } from './support/harness.mjs';
+import { check, expect, FileReadable, finish, options, sleep, startJetsim, stopJetsim, validate } from './support/harness.mjs';
 
 const require = createRequire(import.meta.url);
 const schemas = require('@foxglove/schemas/jsonschema');
 
 const here = path.dirname(fileURLToPath(import.meta.url));
-const opts = { jetsim: '', root: path.resolve(here, '../..') };
-for (let i = 2; i < process.argv.length; i++) {
-  const a = process.argv[i];
-  const v = process.argv[++i];
-  if (a === '--jetsim') opts.jetsim = v;
-  else if (a === '--root') opts.root = v;
-  else throw new Error(`unknown option ${a}`);
-}
+const opts = options({ jetsim: '', root: path.resolve(here, '../..') });
 
 const out = fs.mkdtempSync(path.join(os.tmpdir(), 'jetsim-mcap-run-'));
 const scenario = path.join(opts.root, 'scenarios', 'paper-right-arm-fault.json');

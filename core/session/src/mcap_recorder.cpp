@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/signals/jet_status.hpp"
 
 namespace jetsim::session {
 
@@ -91,7 +92,7 @@ void McapRecorder::write(const telemetry::TelemetryFrame& f) {
     }
     for (Eigen::Index k = 0; k < f.status.size() && k < previous_status_.size(); ++k) {
       if (f.status[k] == previous_status_[k]) continue;
-      const std::string_view name = telemetry::jetStatusName(f.status[k]);
+      const std::string_view name = signals::jetStatusName(f.status[k]);
       std::snprintf(text, sizeof text,
                     "{\"kind\":\"detector_status\",\"t_s\":%.6g,\"jet\":%d,\"jet_name\":\"%s\",\"status\":%d,"
                     "\"status_name\":\"%.*s\",\"previous\":%d}",

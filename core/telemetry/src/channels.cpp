@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "jetsim/common/error.hpp"
+#include "jetsim/signals/jet_status.hpp"
 
 namespace jetsim::telemetry {
 
@@ -294,24 +295,6 @@ Vec4 statusColor(int status) {
 
 }  // namespace
 
-std::string_view jetStatusName(int status) {
-  switch (status) {
-    case 0:
-      return "healthy";
-    case 1:
-      return "fault";
-    case 2:
-      return "off";
-    case 3:
-      return "sensor_fault";
-    case 4:
-      return "degraded";
-    case 5:
-      return "stuck";
-  }
-  return "unknown";
-}
-
 const std::array<ChannelSpec, kChannelCount>& channelSpecs() {
   static const std::array<std::string, kChannelCount> schemas = {
       telemetrySchema().dump(), eventSchema().dump(), frameTransformsSchema().dump(), sceneUpdateSchema().dump()};
@@ -405,7 +388,7 @@ void ChannelEncoder::telemetry(const TelemetryFrame& f, std::string& out) const 
     w.raw(",\"status\":");
     w.integer(status);
     w.raw(",\"status_name\":\"");
-    w.raw(jetStatusName(status));
+    w.raw(signals::jetStatusName(status));
     w.raw("\",\"capacity\":");
     w.num(at(f.capacity, k));
     w.out += '}';

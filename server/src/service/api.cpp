@@ -12,6 +12,7 @@
 #include "jetsim/common/error.hpp"
 #include "jetsim/render/camera.hpp"
 #include "jetsim/scenario/scenario.hpp"
+#include "jetsim/signals/jet_status.hpp"
 
 namespace jetsim::service {
 
@@ -73,24 +74,6 @@ const char* contentTypeFor(const fs::path& p) {
   if (ext == ".txt" || ext == ".md") return "text/plain; charset=utf-8";
   if (ext == ".wasm") return "application/wasm";
   return "application/octet-stream";
-}
-
-const char* statusName(int status) {
-  switch (status) {
-    case 0:
-      return "healthy";
-    case 1:
-      return "fault";
-    case 2:
-      return "off";
-    case 3:
-      return "sensor_fault";
-    case 4:
-      return "degraded";
-    case 5:
-      return "stuck";
-  }
-  return "unknown";
 }
 
 /// Bytes of a growing CSV up to and including its last newline (a reader never sees half a row).
@@ -682,7 +665,7 @@ HttpReply Api::jets() const {
                     {"rpm_ref", value(f.rpm_ref)},
                     {"window_mean_rpm", value(f.window_mean_rpm)},
                     {"status", status},
-                    {"status_name", statusName(status)}});
+                    {"status_name", signals::jetStatusName(status)}});
   }
   return json(200, {{"t_s", f.t}, {"run_id", run->run_id}, {"jets", jets}});
 }

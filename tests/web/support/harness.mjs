@@ -4,6 +4,17 @@
 import { spawn } from 'node:child_process';
 import net from 'node:net';
 
+/** The tests' command line (--jetsim, --root, --chromium, --sample …) over `defaults`; an unknown option throws. */
+export function options(defaults) {
+  const opts = { ...defaults };
+  for (let i = 2; i < process.argv.length; i++) {
+    const key = process.argv[i].replace(/^--/, '');
+    if (!(key in opts) || !process.argv[i].startsWith('--')) throw new Error(`unknown option ${process.argv[i]}`);
+    opts[key] = process.argv[++i];
+  }
+  return opts;
+}
+
 const results = [];
 
 /** Runs one named check; prints "ok" or "FAIL" with the reason and remembers the outcome. */

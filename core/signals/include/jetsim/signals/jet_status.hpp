@@ -3,6 +3,8 @@
 // isolation (detector.isolation).
 #pragma once
 
+#include <string_view>
+
 namespace jetsim::signals {
 
 enum class JetStatus : int {
@@ -16,10 +18,35 @@ enum class JetStatus : int {
 
 /// A jet the controller has lost and ramps down (the paper's statuses 1 and 2): the post-fault schedule,
 /// references and landing postures are for these.
-constexpr bool jetLost(int status) { return status == 1 || status == 2; }
+constexpr bool jetLost(int status) {
+  return status == 1 || status == 2;
+}
 /// A jet whose thrust the controller still commands (healthy, sensor fault, degraded): not lost, not stuck.
-constexpr bool jetCommanded(int status) { return !jetLost(status) && status != 5; }
+constexpr bool jetCommanded(int status) {
+  return !jetLost(status) && status != 5;
+}
 /// A jet the controller flies differently from a healthy one (lost, degraded or stuck; not a sensor fault).
-constexpr bool jetImpaired(int status) { return jetLost(status) || status == 4 || status == 5; }
+constexpr bool jetImpaired(int status) {
+  return jetLost(status) || status == 4 || status == 5;
+}
+/// The status's name in the service's JSON and the recorded events: "healthy", "fault", "off", "sensor_fault",
+/// "degraded", "stuck", else "unknown".
+constexpr std::string_view jetStatusName(int status) {
+  switch (status) {
+    case 0:
+      return "healthy";
+    case 1:
+      return "fault";
+    case 2:
+      return "off";
+    case 3:
+      return "sensor_fault";
+    case 4:
+      return "degraded";
+    case 5:
+      return "stuck";
+  }
+  return "unknown";
+}
 
 }  // namespace jetsim::signals

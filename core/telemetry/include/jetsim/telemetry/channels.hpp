@@ -94,8 +94,4 @@ class ChannelEncoder {
   std::vector<Plume> plumes_;
 };
 
-/// The detector status's name (signals/jet_status.hpp): "healthy", "fault", "off", "sensor_fault", "degraded",
-/// "stuck", else "unknown".
-std::string_view jetStatusName(int status);
-
 }  // namespace jetsim::telemetry
