@@ -1,7 +1,8 @@
 // Acceptance campaign of the paper's scenarios (issue "fault-tolerant flight"): test seeds 1001–1010 with each
 // scenario's default sensor noise, default robot, ideal turbines, no post-fault references, the default survival
-// criteria. Survival is a promised rate over the 30 runs (PaperCampaignRate: at least 80 %, checked by the lower
-// Wilson bound; docs/testing.md "Where the promises come from"). Per run:
+// criteria, each run once (one test: a rate test in its own ctest process could not reuse the per-seed runs).
+// Survival is a promised rate over the 30 runs (at least 80 %, checked by the lower Wilson bound; docs/testing.md
+// "Where the promises come from"). Per run:
 //   - zero false alarms; status 1 within 0.30 ± 0.06 s of the fault; status 2 when the faulty jet's
 //     thrust reaches zero, i.e. T(t_fault)/150 N/s after the fault, within one control step;
 //   - the faulty jet's true thrust is 0 from then on; every jet's true thrust stays in [0, T_max];
@@ -14,7 +15,6 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
-#include <map>
 #include <string>
 
 #include "campaign_support.hpp"
@@ -29,24 +29,14 @@ namespace {
 
 using Case = test::CampaignCase;
 
-class PaperCampaign : public testing::TestWithParam<Case> {};
-
 const char* const kScenarios[] = {"paper-right-arm-fault.json", "paper-left-back-fault.json", "nominal-flight.json"};
 
 scenario::Scenario load(const Case& c) {
   return scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario), {"seed=" + std::to_string(c.seed)});
 }
 
-/// Survival per scenario and seed, from the Run tests (the rate test reruns what is missing).
-std::map<std::pair<std::string, int>, bool>& survivedRuns() {
-  static std::map<std::pair<std::string, int>, bool> m;
-  return m;
-}
-
-}  // namespace
-
-TEST_P(PaperCampaign, Run) {
-  const Case& c = GetParam();
+/// One run and its checks (the header's list); `survived` says whether it survived.
+void checkRun(const Case& c, bool& survived) {
   const scenario::Scenario sc = load(c);
   session::Session s(sc);
   const auto& jets = s.robot().jets;
@@ -102,7 +92,7 @@ TEST_P(PaperCampaign, Run) {
         T_at_fault / 150.0, mean_pre, peak, returned_t);
   std::printf("\n");
 
-  survivedRuns()[{c.scenario, c.seed}] = sum.survived;
+  survived = sum.survived;
   if (!sum.survived) std::printf("  not survived: %s\n", sum.failure_reason.value_or("").c_str());
   EXPECT_EQ(sum.false_alarms, 0);
   EXPECT_EQ(out_of_limits, 0) << "true thrust left [0, T_max]";
@@ -122,24 +112,16 @@ TEST_P(PaperCampaign, Run) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(RightArm, PaperCampaign, testing::ValuesIn(test::testSeeds(kScenarios[0])),
-                         test::campaignCaseName);
-INSTANTIATE_TEST_SUITE_P(LeftBack, PaperCampaign, testing::ValuesIn(test::testSeeds(kScenarios[1])),
-                         test::campaignCaseName);
-INSTANTIATE_TEST_SUITE_P(Nominal, PaperCampaign, testing::ValuesIn(test::testSeeds(kScenarios[2])),
-                         test::campaignCaseName);
+}  // namespace
 
-TEST(PaperCampaignRate, SurvivalOnTestSeeds) {
+TEST(PaperCampaign, TestSeedsAndTheSurvivalRate) {
   long survived = 0, runs = 0;
   for (const char* scenario : kScenarios)
     for (const Case& c : test::testSeeds(scenario)) {
-      auto it = survivedRuns().find({c.scenario, c.seed});
-      if (it == survivedRuns().end()) {
-        session::Session s(load(c));
-        s.run();
-        it = survivedRuns().emplace(std::make_pair(c.scenario, c.seed), s.summary().survived).first;
-      }
-      survived += it->second;
+      SCOPED_TRACE(c.scenario + " seed " + std::to_string(c.seed));
+      bool ok = false;
+      checkRun(c, ok);
+      survived += ok;
       ++runs;
     }
   const campaign::Rate r = campaign::wilson(survived, runs);

@@ -10,8 +10,8 @@
 // bound (docs/testing.md "Where the promises come from").
 // Comparison (the paper's claim for the left-back fault): the momentum error norm ‖(l̃, k̃)‖ averaged over the
 // 20 s after the fault (15 ≤ t < 35 s) and over seeds 1001–1010 is lower with references than without; the
-// without-references runs of the same seeds are part of this test (run by the comparison test itself, so
-// that it also holds when ctest runs it in its own process). The right-arm numbers are printed too.
+// without-references runs of the same seeds are part of this test. The right-arm numbers are printed too. One
+// test, so that each run is flown once (a test in another ctest process could not reuse them).
 // Label campaign: ./test.sh runs it.
 #include <gtest/gtest.h>
 
@@ -38,8 +38,8 @@ using Case = test::CampaignCase;
 
 constexpr int kFirstSeed = 1001, kSeeds = 10;
 
-/// Mean momentum error over the window and survival, per scenario and seed, collected by the Run tests and
-/// read by the comparison tests (which rerun any seed that is missing, e.g. under a gtest filter).
+/// Mean momentum error over the window and survival, per scenario and seed, kept by checkRun and read by the
+/// comparison (which flies what is missing: the runs without references).
 struct Outcome {
   double mean_error = 0.0;
   bool survived = false;
@@ -61,8 +61,7 @@ struct RunResult {
 
 RunResult runScenario(const std::string& scenario, int seed) {
   const scenario::Scenario sc =
-      scenario::loadScenario(test::sourcePath("scenarios/" + scenario),
-                             {"seed=" + std::to_string(seed)});
+      scenario::loadScenario(test::sourcePath("scenarios/" + scenario), {"seed=" + std::to_string(seed)});
   session::Session s(sc);
   const auto& jets = s.robot().jets;
   const int K = static_cast<int>(jets.size());
@@ -108,13 +107,8 @@ Outcome outcome(const std::string& scenario, int seed) {
   return it->second;
 }
 
-
-class ReferencesCampaign : public testing::TestWithParam<Case> {};
-
-}  // namespace
-
-TEST_P(ReferencesCampaign, Run) {
-  const Case& c = GetParam();
+/// One run with references and its checks (the header's list).
+void checkRun(const Case& c) {
   const scenario::Scenario sc = scenario::loadScenario(test::sourcePath("scenarios/" + c.scenario));
   const double t_fault = sc.faults.empty() ? 1e9 : sc.faults[0].t;
   const double Ts = 1.0 / sc.rates.control_hz;
@@ -131,8 +125,8 @@ TEST_P(ReferencesCampaign, Run) {
   std::printf(", momentum error mean %.0f-%.0f s %.3f, roll/pitch ref at %.1f s %.1f/%.1f deg\n", kWindowStart,
               kWindowEnd, r.mean_error, kCheckT, r.rpy_ref[0] * 180.0 / M_PI, r.rpy_ref[1] * 180.0 / M_PI);
 
-  if (!sum.survived) std::printf("[%s seed %d] not survived: %s\n", c.scenario.c_str(), c.seed,
-                                 sum.failure_reason.value_or("").c_str());
+  if (!sum.survived)
+    std::printf("[%s seed %d] not survived: %s\n", c.scenario.c_str(), c.seed, sum.failure_reason.value_or("").c_str());
   EXPECT_EQ(sum.false_alarms, 0);
   EXPECT_EQ(r.out_of_limits, 0) << "true thrust left [0, T_max]";
   ASSERT_FALSE(sc.faults.empty());
@@ -159,17 +153,20 @@ TEST_P(ReferencesCampaign, Run) {
       }
 }
 
-INSTANTIATE_TEST_SUITE_P(RightArm, ReferencesCampaign,
-                         testing::ValuesIn(test::testSeeds("paper-right-arm-fault-with-references.json")),
-                         test::campaignCaseName);
-INSTANTIATE_TEST_SUITE_P(LeftBack, ReferencesCampaign,
-                         testing::ValuesIn(test::testSeeds("paper-left-back-fault-with-references.json")),
-                         test::campaignCaseName);
+}  // namespace
 
-// The promised survival rate over both scenarios' test seeds (reusing the runs above when they ran in this process).
-TEST(ReferencesComparison, SurvivalRateOnTestSeeds) {
+TEST(ReferencesCampaign, TestSeedsSurvivalAndTheMomentumErrorComparison) {
+  for (const char* scenario :
+       {"paper-right-arm-fault-with-references.json", "paper-left-back-fault-with-references.json"})
+    for (const Case& c : test::testSeeds(scenario)) {
+      SCOPED_TRACE(c.scenario + " seed " + std::to_string(c.seed));
+      checkRun(c);
+    }
+
+  // the promised survival rate over both scenarios' test seeds
   long survived = 0, runs = 0;
-  for (const char* scenario : {"paper-right-arm-fault-with-references.json", "paper-left-back-fault-with-references.json"})
+  for (const char* scenario :
+       {"paper-right-arm-fault-with-references.json", "paper-left-back-fault-with-references.json"})
     for (int seed = kFirstSeed; seed < kFirstSeed + kSeeds; ++seed) {
       survived += outcome(scenario, seed).survived;
       ++runs;
@@ -177,27 +174,19 @@ TEST(ReferencesComparison, SurvivalRateOnTestSeeds) {
   const campaign::Rate r = campaign::wilson(survived, runs);
   std::printf("[with references] survived %ld/%ld [%.3f, %.3f], promised 0.75\n", r.k, r.n, r.lo, r.hi);
   EXPECT_GE(r.lo, 0.75);
-}
 
-// Not parameterised: the seed averages of both variants (reusing the runs above when they ran in this process).
-TEST(ReferencesComparison, LeftBackMomentumErrorLowerWithReferences) {
-  double with = 0.0, without = 0.0;
-  for (int seed = kFirstSeed; seed < kFirstSeed + kSeeds; ++seed) {
-    with += outcome("paper-left-back-fault-with-references.json", seed).mean_error / kSeeds;
-    without += outcome("paper-left-back-fault.json", seed).mean_error / kSeeds;
+  // the paper's claim for the left-back fault: the seed average of the momentum error is lower with references;
+  // the paper makes none for the right arm, printed for the record
+  for (const char* jet : {"left-back", "right-arm"}) {
+    double with = 0.0, without = 0.0;
+    for (int seed = kFirstSeed; seed < kFirstSeed + kSeeds; ++seed) {
+      with += outcome(std::string("paper-") + jet + "-fault-with-references.json", seed).mean_error / kSeeds;
+      without += outcome(std::string("paper-") + jet + "-fault.json", seed).mean_error / kSeeds;
+    }
+    std::printf("[%s] momentum error mean %.0f-%.0f s over seeds 1001-1010: with references %.3f, without %.3f\n", jet,
+                kWindowStart, kWindowEnd, with, without);
+    if (std::string(jet) == "left-back") {
+      EXPECT_LT(with, without);
+    }
   }
-  std::printf("[left back] momentum error mean %.0f-%.0f s over seeds 1001-1010: with references %.3f, without %.3f\n",
-              kWindowStart, kWindowEnd, with, without);
-  EXPECT_LT(with, without);
-}
-
-// The paper makes no claim for the right-arm case; printed for the record.
-TEST(ReferencesComparison, RightArmPrinted) {
-  double with = 0.0, without = 0.0;
-  for (int seed = kFirstSeed; seed < kFirstSeed + kSeeds; ++seed) {
-    with += outcome("paper-right-arm-fault-with-references.json", seed).mean_error / kSeeds;
-    without += outcome("paper-right-arm-fault.json", seed).mean_error / kSeeds;
-  }
-  std::printf("[right arm] momentum error mean %.0f-%.0f s over seeds 1001-1010: with references %.3f, without %.3f\n",
-              kWindowStart, kWindowEnd, with, without);
 }
