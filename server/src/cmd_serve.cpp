@@ -37,6 +37,12 @@ int cmdServe(const std::vector<std::string>& args) {
       if (i + 1 >= args.size()) throwInputError("jetsim serve", std::string(flag) + " needs a value");
       return args[++i];
     };
+    auto sizeMiB = [&](const char* flag) {  // a file cap: MiB in [0, 1e6], 0 unbounded; in bytes
+      const double mb = parseNumber(flag, value(flag));
+      if (!(mb >= 0.0) || mb > 1e6)
+        throwInputError(std::string("jetsim serve: ") + flag, "expected a size in MiB in [0, 1e6] (0: unbounded)");
+      return mb * 1024.0 * 1024.0;
+    };
     if (a == "--scenario") {
       scenario = value("--scenario");
     } else if (a == "--bind") {
@@ -63,17 +69,11 @@ int cmdServe(const std::vector<std::string>& args) {
     } else if (a == "--set") {
       o.overrides.push_back(value("--set"));
     } else if (a == "--log-cap-mb") {
-      const double mb = parseNumber("--log-cap-mb", value("--log-cap-mb"));
-      if (!(mb >= 0.0) || mb > 1e6)
-        throwInputError("jetsim serve: --log-cap-mb", "expected a size in MiB in [0, 1e6] (0: unbounded)");
-      o.host.log_cap_bytes = static_cast<std::size_t>(mb * 1024.0 * 1024.0);
+      o.host.log_cap_bytes = static_cast<std::size_t>(sizeMiB("--log-cap-mb"));
     } else if (a == "--no-mcap") {
       o.host.mcap = false;
     } else if (a == "--mcap-cap-mb") {
-      const double mb = parseNumber("--mcap-cap-mb", value("--mcap-cap-mb"));
-      if (!(mb >= 0.0) || mb > 1e6)
-        throwInputError("jetsim serve: --mcap-cap-mb", "expected a size in MiB in [0, 1e6] (0: unbounded)");
-      o.host.mcap_cap_bytes = static_cast<std::uint64_t>(mb * 1024.0 * 1024.0);
+      o.host.mcap_cap_bytes = static_cast<std::uint64_t>(sizeMiB("--mcap-cap-mb"));
     } else if (a == "--no-render") {
       o.host.render = false;
     } else if (a == "--paused") {

@@ -24,7 +24,6 @@ McapRecorder::McapRecorder(const std::string& path, const model::RobotModel& rob
                            std::vector<signals::FaultEvent> faults, McapRecorderOptions options)
     : path_(path),
       rotated_path_(rotatedPath(path)),
-      robot_(robot),
       encoder_(robot, std::move(run)),
       poses_(robot),
       faults_(std::move(faults)),

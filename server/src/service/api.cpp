@@ -587,6 +587,20 @@ HttpReply Api::state() const {
   return r;
 }
 
+namespace {
+
+/// A finite number in the request's query (nullopt when the key is absent); `bad` when present but not one.
+std::optional<double> queryNumber(std::string_view target, std::string_view key, bool& bad) {
+  const std::optional<std::string> text = queryValue(target, key);
+  if (!text) return std::nullopt;
+  char* end = nullptr;
+  const double x = std::strtod(text->c_str(), &end);
+  bad = text->empty() || end != text->c_str() + text->size() || !std::isfinite(x);
+  return x;
+}
+
+}  // namespace
+
 void Api::pastRun(const HttpRequest& req, std::string_view path, const Reply& reply) {
   const std::string_view rest = path.substr(std::string_view("/api/runs/").size());
   const std::size_t slash = rest.find('/');
@@ -607,14 +621,9 @@ void Api::pastRun(const HttpRequest& req, std::string_view path, const Reply& re
   }
   if (file != "frame.jpg" && file != "frame.png")
     return reply(error({404, "not_found", "a run has log.csv, summary.json, frame.jpg and frame.png", ""}));
-  double t = 0.0;
-  const std::optional<std::string> text = queryValue(req.target, "t");
-  if (text) {
-    char* end = nullptr;
-    t = std::strtod(text->c_str(), &end);
-    if (text->empty() || end != text->c_str() + text->size() || !std::isfinite(t))
-      return reply(error({400, "invalid_value", "t must be a time in seconds", "t"}));
-  }
+  bool bad = false;
+  const double t = queryNumber(req.target, "t", bad).value_or(0.0);
+  if (bad) return reply(error({400, "invalid_value", "t must be a time in seconds", "t"}));
   const std::shared_ptr<LiveView> view = host_.live();
   if (!view) return reply(error({503, "render_off", "rendering is off (the server was started with --no-render)", ""}));
   std::shared_ptr<const telemetry::TelemetryFrame> recorded;
@@ -628,17 +637,12 @@ void Api::pastRun(const HttpRequest& req, std::string_view path, const Reply& re
 }
 
 HttpReply Api::history(const HttpRequest& req) const {
-  double seconds = 30.0;
-  if (const std::optional<std::string> text = queryValue(req.target, "seconds")) {
-    char* end = nullptr;
-    seconds = std::strtod(text->c_str(), &end);
-    if (text->empty() || end != text->c_str() + text->size() || !std::isfinite(seconds) || !(seconds > 0.0) ||
-        seconds > PlotHistory::kMaxSeconds)
-      return error(
-          {400, "invalid_value",
-           "seconds must be a number in (0, " + std::to_string(static_cast<int>(PlotHistory::kMaxSeconds)) + "]",
-           "seconds"});
-  }
+  bool bad = false;
+  const double seconds = queryNumber(req.target, "seconds", bad).value_or(30.0);
+  if (bad || !(seconds > 0.0) || seconds > PlotHistory::kMaxSeconds)
+    return error({400, "invalid_value",
+                  "seconds must be a number in (0, " + std::to_string(static_cast<int>(PlotHistory::kMaxSeconds)) + "]",
+                  "seconds"});
   return json(200, host_.hub().historyJson(seconds));
 }
 

@@ -54,7 +54,6 @@ class McapRecorder {
   void put(telemetry::Channel channel, std::uint64_t t_ns, const std::string& payload);
 
   std::string path_, rotated_path_;
-  const model::RobotModel& robot_;
   telemetry::ChannelEncoder encoder_;
   LinkPoses poses_;
   std::vector<signals::FaultEvent> faults_;
