@@ -15,6 +15,8 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
+import { check, expect, finish, sleep } from './support/harness.mjs';
+
 const here = path.dirname(fileURLToPath(import.meta.url));
 const opts = { jetsim: '', root: path.resolve(here, '../..'), chromium: process.env.CHROMIUM || '/usr/bin/chromium' };
 for (let i = 2; i < process.argv.length; i++) {
@@ -26,21 +28,6 @@ for (let i = 2; i < process.argv.length; i++) {
   else throw new Error(`unknown option ${a}`);
 }
 
-const results = [];
-async function check(name, fn) {
-  try {
-    await fn();
-    results.push(true);
-    console.log(`ok    ${name}`);
-  } catch (e) {
-    results.push(false);
-    console.log(`FAIL  ${name}: ${e && e.message ? e.message : e}`);
-  }
-}
-function expect(condition, message) {
-  if (!condition) throw new Error(message);
-}
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
 /** An HTTP server on a free loopback port; resolves to it once listening. */
 function listen(handler) {
@@ -172,9 +159,7 @@ async function main() {
     await new Promise((r) => jetsim.child.on('exit', r));
     fs.rmSync(runsDir, { recursive: true, force: true });
   }
-  const passed = results.filter(Boolean).length;
-  console.log(`${passed} passed, ${results.length - passed} failed`);
-  process.exit(passed === results.length && results.length > 0 ? 0 : 1);
+  finish();
 }
 
 main().catch((e) => {
