@@ -4,7 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <limits>
+#include <map>
+#include <regex>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
@@ -171,7 +175,7 @@ TEST(Channels, TelemetryOfAnEmptyFrameIsValid) {
   EXPECT_TRUE(j["jets"][0]["thrust_N"].is_null());
 }
 
-TEST(Channels, FrameTransformsRoundTripThePoses) {
+TEST(Channels, FrameTransformsFollowTheUrdfTreeAndComposeToThePoses) {
   const model::RobotModel& m = test::defaultRobot();
   const ChannelEncoder enc(m, {1, "hover"});
   session::LinkPoses poses(m);
@@ -182,19 +186,52 @@ TEST(Channels, FrameTransformsRoundTripThePoses) {
   const json j = json::parse(out);
   EXPECT_EQ(validate(j, schemaOf(Channel::Tf)), "");
   ASSERT_EQ(j["transforms"].size(), m.frames.size());
-  for (std::size_t i = 0; i < m.frames.size(); ++i) {
-    const json& t = j["transforms"][i];
-    EXPECT_EQ(t["parent_frame_id"], "world");
-    EXPECT_EQ(t["child_frame_id"], m.frames[i].name);
+  // The URDF's own parent of every link, read from the file here rather than from the model's Frame::parent.
+  std::map<std::string, std::string> urdf_parent;
+  {
+    std::ifstream in(m.source);
+    ASSERT_TRUE(in) << m.source;
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::regex joint(R"re(<joint[^>]*>[\s\S]*?</joint>)re"), parent(R"re(<parent\s+link="([^"]+)")re"),
+        child(R"re(<child\s+link="([^"]+)")re");
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), joint); it != std::sregex_iterator(); ++it) {
+      const std::string body = it->str();
+      std::smatch p, c;
+      ASSERT_TRUE(std::regex_search(body, p, parent) && std::regex_search(body, c, child)) << body;
+      urdf_parent[c[1]] = p[1];
+    }
+  }
+  std::map<std::string, SE3> X_parent_child;
+  std::map<std::string, std::string> parent_of;
+  int from_world = 0;
+  for (const json& t : j["transforms"]) {
     EXPECT_EQ(t["timestamp"]["sec"], 3);
     EXPECT_EQ(t["timestamp"]["nsec"], 250000000);
     const Eigen::Quaterniond q(t["rotation"]["w"].get<double>(), t["rotation"]["x"].get<double>(),
                                t["rotation"]["y"].get<double>(), t["rotation"]["z"].get<double>());
     EXPECT_NEAR(q.norm(), 1.0, 1e-12);
-    EXPECT_LT((q.toRotationMatrix() - X[i].R).norm(), 1e-9) << m.frames[i].name;
-    const Vec3 p(t["translation"]["x"].get<double>(), t["translation"]["y"].get<double>(),
-                 t["translation"]["z"].get<double>());
-    EXPECT_LT((p - X[i].p).norm(), 2e-6) << m.frames[i].name;  // six decimals
+    const std::string child = t["child_frame_id"], parent = t["parent_frame_id"];
+    SE3 T;
+    T.R = q.toRotationMatrix();
+    T.p = Vec3(t["translation"]["x"].get<double>(), t["translation"]["y"].get<double>(),
+               t["translation"]["z"].get<double>());
+    X_parent_child[child] = T;
+    parent_of[child] = parent;
+    if (parent == "world") {
+      ++from_world;
+      EXPECT_FALSE(urdf_parent.count(child)) << child << " is not the URDF root";
+    } else {
+      EXPECT_EQ(parent, urdf_parent[child]) << child;
+    }
+  }
+  EXPECT_EQ(from_world, 1);
+  for (std::size_t i = 0; i < m.frames.size(); ++i) {  // world → link along the chain gives the link's pose
+    SE3 X_WL = SE3::Identity();
+    int depth = 0;
+    for (std::string link = m.frames[i].name; link != "world" && depth < 100; link = parent_of.at(link), ++depth)
+      X_WL = X_parent_child.at(link) * X_WL;
+    EXPECT_LT((X_WL.R - X[i].R).norm(), 1e-9) << m.frames[i].name;
+    EXPECT_LT((X_WL.p - X[i].p).norm(), 2e-6 * depth) << m.frames[i].name;  // six decimals per link
   }
 }
 

@@ -147,7 +147,7 @@ async function main() {
       expect(messages.every((x, i) => i === 0 || x.timestamp > messages[i - 1].timestamp), 'timestamps do not increase');
     });
 
-    await check('/tf: foxglove.FrameTransforms from the world to every URDF link, valid against @foxglove/schemas', async () => {
+    await check('/tf: foxglove.FrameTransforms along the URDF tree to every link, valid against @foxglove/schemas', async () => {
       const messages = await collect(c, '/tf', 600);
       expect(messages.length > 0, 'no /tf message');
       const m = messages[messages.length - 1].body;
@@ -157,7 +157,13 @@ async function main() {
       const links = [...urdf.matchAll(/<link\s+name="([^"]+)"/g)].map((x) => x[1]);
       const children = new Set(m.transforms.map((t) => t.child_frame_id));
       expect(links.length > 0 && links.every((l) => children.has(l)), `links without a transform: ${links.filter((l) => !children.has(l))}`);
-      expect(m.transforms.every((t) => t.parent_frame_id === 'world'), 'a transform not from world');
+      // the URDF's own tree, so a 3D panel's URDF layer and /tf agree on every frame's parent
+      const urdfParent = new Map([...urdf.matchAll(/<joint[\s\S]*?<\/joint>/g)].map((j) => [
+        /<child\s+link="([^"]+)"/.exec(j[0])[1], /<parent\s+link="([^"]+)"/.exec(j[0])[1]]));
+      const fromWorld = m.transforms.filter((t) => t.parent_frame_id === 'world');
+      expect(fromWorld.length === 1 && !urdfParent.has(fromWorld[0].child_frame_id), `world → ${fromWorld.map((t) => t.child_frame_id)}, not the URDF root alone`);
+      const wrong = m.transforms.filter((t) => t.parent_frame_id !== 'world' && urdfParent.get(t.child_frame_id) !== t.parent_frame_id);
+      expect(wrong.length === 0, `parents unlike the URDF's: ${wrong.slice(0, 3).map((t) => `${t.parent_frame_id} → ${t.child_frame_id}`)}`);
       const q = m.transforms[0].rotation;
       expect(Math.abs(Math.hypot(q.x, q.y, q.z, q.w) - 1) < 1e-9, 'a rotation is not a unit quaternion');
       console.log(`      ${m.transforms.length} transforms for ${links.length} URDF links`);

@@ -387,7 +387,7 @@ RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& sourc
   for (const auto& [link_name, pl] : order) {
     const urdf::LinkConstSharedPtr link = urdf_model->getLink(link_name);
     checkInertial(*link, source);
-    model.frames.push_back({link_name, pl.body, pl.X_BL});
+    model.frames.push_back({link_name, pl.body, pl.X_BL, -1});
     Body& b = model.bodies[pl.body];
     for (const auto& v : link->visual_array) {
       if (!v || !v->geometry) continue;
@@ -426,6 +426,9 @@ RobotModel buildRobotModel(const std::string& urdf_xml, const std::string& sourc
         X_BI.R * I * X_BI.R.transpose() + in.mass * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
   }
   for (std::size_t i = 0; i < model.bodies.size(); ++i) model.bodies[i].inertia.mass = mass[i];
+  for (Frame& f : model.frames)  // the URDF's own link tree, whatever link is the base
+    if (const urdf::JointConstSharedPtr pj = urdf_model->getLink(f.name)->parent_joint)
+      f.parent = model.frameIndex(pj->parent_link_name).value_or(-1);
 
   if (!(model.totalMass() > 0.0)) throwInputError(source, "the robot has no mass (no link with a positive <mass>)");
 

@@ -322,7 +322,10 @@ std::uint64_t simTimeNs(double t_s) {
 ChannelEncoder::ChannelEncoder(const model::RobotModel& model, ChannelRun run)
     : run_(std::move(run)), scenario_escaped_(jsonString(run_.scenario)) {
   for (const model::Jet& j : model.jets) jet_names_.push_back(jsonString(j.name));
-  for (const model::Frame& f : model.frames) link_names_.push_back(jsonString(f.name));
+  for (const model::Frame& f : model.frames) {
+    link_names_.push_back(jsonString(f.name));
+    link_parents_.push_back(f.parent);
+  }
   for (const model::Body& b : model.bodies) {
     const std::optional<int> frame = model.frameIndex(b.name);
     if (!frame) continue;  // every body is named after its URDF link (model/robot_model.hpp)
@@ -430,14 +433,23 @@ void ChannelEncoder::frameTransforms(double t_s, std::span<const SE3> link_poses
     if (i) w.out += ',';
     w.raw("{\"timestamp\":");
     w.stamp(ns);
-    w.raw(",\"parent_frame_id\":\"");
-    w.raw(kWorldFrame);
-    w.raw("\",\"child_frame_id\":");
+    const int parent = link_parents_[i];
+    const SE3 X_PL =
+        parent < 0 ? link_poses[i] : link_poses[static_cast<std::size_t>(parent)].inverse() * link_poses[i];
+    w.raw(",\"parent_frame_id\":");
+    if (parent < 0) {
+      w.out += '"';
+      w.raw(kWorldFrame);
+      w.out += '"';
+    } else {
+      w.raw(link_names_[static_cast<std::size_t>(parent)]);
+    }
+    w.raw(",\"child_frame_id\":");
     w.raw(link_names_[i]);
     w.raw(",\"translation\":");
-    w.vec3(link_poses[i].p);
+    w.vec3(X_PL.p);
     w.raw(",\"rotation\":");
-    w.quat(Eigen::Quaterniond(link_poses[i].R).normalized());
+    w.quat(Eigen::Quaterniond(X_PL.R).normalized());
     w.out += '}';
   }
   w.raw("]}");

@@ -60,7 +60,8 @@ struct Joint {
 struct Frame {
   std::string name;
   int body = -1;
-  SE3 X_BF;  // frame pose in its body frame
+  SE3 X_BF;         // frame pose in its body frame
+  int parent = -1;  // frame of the URDF parent link (the URDF's own tree, for /tf); -1 for the URDF root
 };
 
 enum class EngineClass { Arm, Back };

@@ -60,7 +60,9 @@ class ChannelEncoder {
   /// /telemetry: time, per-jet thrust, RPM measured and reference, detector status and capacity, momentum and
   /// tracking errors, CoM and attitude with their references.
   void telemetry(const TelemetryFrame& frame, std::string& out) const;
-  /// /tf: foxglove.FrameTransforms, world → every URDF link. Throws InputError when the pose count is wrong.
+  /// /tf: foxglove.FrameTransforms along the URDF's own tree (world → URDF root, then parent link → link for every
+  /// joint, fixed or moving), so a viewer's URDF layer and this channel agree on every frame's parent (docs/server.md
+  /// "Foxglove WebSocket"). Throws InputError when the pose count is wrong.
   void frameTransforms(double t_s, std::span<const SE3> link_poses, std::string& out) const;
   /// /scene: foxglove.SceneUpdate, the bodies' visual primitives and one arrow per jet plume (length ∝ thrust,
   /// colour by detector status). Throws InputError when the pose count is wrong.
@@ -89,6 +91,7 @@ class ChannelEncoder {
 
   ChannelRun run_;
   std::vector<std::string> jet_names_, link_names_;  ///< JSON-escaped
+  std::vector<int> link_parents_;                    ///< model::Frame::parent, -1 for world
   std::string scenario_escaped_;
   std::vector<Primitive> primitives_;
   std::vector<Plume> plumes_;
