@@ -23,7 +23,8 @@ jetsim_module(signals
   PUBLIC_DEPS jetsim_common)
 
 jetsim_module(sim
-  PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals jetsim_dynamics jetsim_qp PkgConfig::BULLET)
+  PUBLIC_DEPS jetsim_common jetsim_model jetsim_signals jetsim_dynamics jetsim_qp PkgConfig::BULLET
+  PRIVATE_DEPS mujoco::mujoco)
 
 jetsim_module(qp
   PUBLIC_DEPS jetsim_common)

@@ -17,12 +17,12 @@
 
 using namespace jetsim;
 using sim::BulletRobot;
-using sim::BulletWorldSettings;
+using sim::WorldSettings;
 
 namespace {
 
-BulletWorldSettings freeSpaceWithLimits() {
-  BulletWorldSettings s;
+WorldSettings freeSpaceWithLimits() {
+  WorldSettings s;
   s.gravity = 0.0;
   s.ground = false;
   s.joint_damping = false;
@@ -94,11 +94,11 @@ struct LimitRun {
   int crossed_without_rows = 0;  // a joint ended a step beyond a limit whose rows were not in the world
 };
 
-/// residual_threshold: the solver's early stop (BulletWorldSettings::solver_residual_threshold); 0 runs
+/// residual_threshold: the solver's early stop (WorldSettings::solver_residual_threshold); 0 runs
 /// every iteration.
 LimitRun gatedAgainstAlways(int solver_iterations, int steps, double residual_threshold) {
   const model::RobotModel& m = test::defaultRobot();
-  BulletWorldSettings gated = freeSpaceWithLimits(), always = freeSpaceWithLimits();
+  WorldSettings gated = freeSpaceWithLimits(), always = freeSpaceWithLimits();
   always.joint_limit_gating = false;
   gated.solver_iterations = always.solver_iterations = solver_iterations;
   gated.solver_residual_threshold = always.solver_residual_threshold = residual_threshold;
@@ -163,8 +163,8 @@ TEST(BulletLimitGating, SameMotionAsEveryLimitAlwaysInTheWorld) {
 }
 
 TEST(BulletLimitGating, LimitsHoldAsWellAsWithEveryLimitInTheWorld) {
-  const LimitRun r = gatedAgainstAlways(BulletWorldSettings{}.solver_iterations, 3000,
-                                        BulletWorldSettings{}.solver_residual_threshold);
+  const LimitRun r = gatedAgainstAlways(WorldSettings{}.solver_iterations, 3000,
+                                        WorldSettings{}.solver_residual_threshold);
   EXPECT_GT(r.max_active, 0);
   EXPECT_LT(r.overshoot[0], r.overshoot[1] + 0.01);  // Bullet's limits are soft under 50 N m either way
   EXPECT_LT(r.overshoot[0], 0.1);

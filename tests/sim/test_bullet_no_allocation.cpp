@@ -14,7 +14,7 @@
 
 using namespace jetsim;
 using sim::BulletRobot;
-using sim::BulletWorldSettings;
+using sim::WorldSettings;
 
 namespace {
 
@@ -59,7 +59,7 @@ TEST(BulletNoAllocation, CounterSeesMallocAndNew) {
 
 TEST(BulletNoAllocation, FreeFlightSteps) {
   const model::RobotModel& m = test::defaultRobot();
-  BulletWorldSettings s;
+  WorldSettings s;
   s.ground = false;
   BulletRobot bullet(m, s);
   Configuration q = Configuration::zero(m.dofs());
@@ -71,7 +71,7 @@ TEST(BulletNoAllocation, FreeFlightSteps) {
 
 TEST(BulletNoAllocation, FreeFlightJointsDrivenIntoTheirLimits) {
   const model::RobotModel& m = test::defaultRobot();
-  BulletWorldSettings s;
+  WorldSettings s;
   s.ground = false;
   s.gravity = 0.0;
   BulletRobot bullet(m, s);

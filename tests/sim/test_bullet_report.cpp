@@ -16,7 +16,7 @@
 using namespace jetsim;
 using dynamics::FloatingBaseDynamics;
 using sim::BulletRobot;
-using sim::BulletWorldSettings;
+using sim::WorldSettings;
 
 namespace {
 
@@ -27,7 +27,7 @@ struct Drift {
 
 Drift momentumDrift(bool rk4, double dt, double duration_s, bool joint_limits = true) {
   const model::RobotModel& m = test::defaultRobot();
-  BulletWorldSettings s;
+  WorldSettings s;
   s.gravity = 0.0;
   s.ground = false;
   s.rk4 = rk4;
@@ -73,7 +73,7 @@ Drift momentumDrift(bool rk4, double dt, double duration_s, bool joint_limits = 
 /// Free fall from rest for 1 s; returns the error of the base height against −½ g t².
 double freeFallError(bool leapfrog) {
   const model::RobotModel& m = test::defaultRobot();
-  BulletWorldSettings s;
+  WorldSettings s;
   s.ground = false;
   BulletRobot bullet(m, s);
   Configuration q = Configuration::zero(m.dofs());

@@ -16,13 +16,13 @@
 using namespace jetsim;
 using dynamics::FloatingBaseDynamics;
 using sim::BulletRobot;
-using sim::BulletWorldSettings;
+using sim::WorldSettings;
 
 namespace {
 
 /// Free space: no gravity, no ground, no damping, no limits (random states may lie outside the limits).
-BulletWorldSettings freeSpace() {
-  BulletWorldSettings s;
+WorldSettings freeSpace() {
+  WorldSettings s;
   s.gravity = 0.0;
   s.ground = false;
   s.joint_damping = false;
@@ -58,9 +58,9 @@ void checkMassMatrix(const model::RobotModel& m, unsigned seed) {
 }  // namespace
 
 TEST(BulletSettings, ValidateNamesTheBadField) {
-  BulletWorldSettings s;
+  WorldSettings s;
   EXPECT_NO_THROW(s.validate());
-  auto expectField = [](BulletWorldSettings bad, const std::string& field) {
+  auto expectField = [](WorldSettings bad, const std::string& field) {
     try {
       bad.validate();
       ADD_FAILURE() << "no error for " << field;
@@ -68,7 +68,7 @@ TEST(BulletSettings, ValidateNamesTheBadField) {
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
     }
   };
-  BulletWorldSettings bad = s;
+  WorldSettings bad = s;
   bad.dt = 0.0;
   expectField(bad, "dt");
   bad = s;
@@ -168,7 +168,7 @@ TEST(BulletState, RoundTripIsExact) {
 
 TEST(BulletAcceleration, MatchesOurForwardDynamicsWithTorquesAndFrameForce) {
   const model::RobotModel& m = test::defaultRobot();
-  BulletWorldSettings s;
+  WorldSettings s;
   s.ground = false;
   s.joint_limits = false;
   BulletRobot bullet(m, s);
@@ -223,7 +223,7 @@ struct OneStepChange {
 };
 
 OneStepChange oneStep(const model::RobotModel& m, double dt, const Configuration& q0, const Velocity& nu0) {
-  BulletWorldSettings s = freeSpace();
+  WorldSettings s = freeSpace();
   s.dt = dt;
   BulletRobot bullet(m, s);
   FloatingBaseDynamics dyn(m);
@@ -376,7 +376,7 @@ TEST(BulletJointLimits, HoldUnderLargeTorquesWithAndWithoutColliders) {
   for (model::Body& b : bare.bodies) b.collisions.clear();
   for (const model::RobotModel* m : {&test::defaultRobot(), static_cast<const model::RobotModel*>(&bare)}) {
     for (bool limits : {true, false}) {
-      BulletWorldSettings s;
+      WorldSettings s;
       s.gravity = 0.0;
       s.ground = false;
       s.joint_limits = limits;

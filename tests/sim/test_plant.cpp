@@ -10,6 +10,7 @@
 #include "allocation_counter.hpp"
 #include "jetsim/common/error.hpp"
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
+#include "jetsim/sim/bullet_robot.hpp"
 #include "jetsim/sim/plant.hpp"
 #include "servoed_plant.hpp"
 #include "test_support.hpp"
@@ -460,7 +461,7 @@ TEST(Plant, ServoRunsAt100HzInTheAirAnd1kHzOnTheGround) {
     plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
     plant.apply(zeroCommand(m));
     plant.step(300);  // standing, feet in contact
-    ASSERT_GE(plant.bullet().contact(m.frames[*m.frameIndex("l_sole")].body).points, 1);
+    ASSERT_GE(plant.engine().contact(m.frames[*m.frameIndex("l_sole")].body).points, 1);
     plant.apply(cmd);
     const std::vector<int> changes = torqueChangeSteps(plant, 50);
     EXPECT_GE(changes.size(), 45u);
@@ -498,7 +499,8 @@ std::vector<double> dropTrace(bool predict_motion, double residual_threshold, bo
     for (int f = 0; f < 2; ++f)
       for (int i = 0; i < 6; ++i) out.push_back(r.wrench_feet_W[f][i]);
   }
-  if (detections_skipped) *detections_skipped = plant.bullet().collisionDetectionsSkipped();
+  if (detections_skipped)
+    *detections_skipped = dynamic_cast<sim::BulletRobot&>(plant.engine()).collisionDetectionsSkipped();
   return out;
 }
 
@@ -539,14 +541,14 @@ TEST(Plant, CollisionDetectionIsSkippedOnlyFarFromTheGround) {
   // 5 cm above the ground: every step detects
   q0.p_WB.z() = -lowest + 0.05;
   plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
-  const long before = plant.bullet().collisionDetectionsSkipped();
+  const long before = dynamic_cast<sim::BulletRobot&>(plant.engine()).collisionDetectionsSkipped();
   plant.step(20);
-  EXPECT_EQ(plant.bullet().collisionDetectionsSkipped(), before);
+  EXPECT_EQ(dynamic_cast<sim::BulletRobot&>(plant.engine()).collisionDetectionsSkipped(), before);
   // 2 m above: every step skips
   q0.p_WB.z() = -lowest + 2.0;
   plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
   plant.step(20);
-  EXPECT_EQ(plant.bullet().collisionDetectionsSkipped(), before + 20);
+  EXPECT_EQ(dynamic_cast<sim::BulletRobot&>(plant.engine()).collisionDetectionsSkipped(), before + 20);
 }
 
 std::vector<double> trace(std::uint64_t seed) {

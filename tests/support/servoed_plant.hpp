@@ -36,7 +36,7 @@ class ServoedPlant {
   long stepCount() const { return plant_.stepCount(); }
   const sim::PlantSettings& settings() const { return plant_.settings(); }
   const model::RobotModel& model() const { return plant_.model(); }
-  sim::BulletRobot& bullet() { return plant_.bullet(); }
+  sim::PhysicsEngine& engine() { return plant_.engine(); }
   const sim::FaultInjector& faults() const { return plant_.faults(); }
   const Eigen::VectorXd& jointTorques() const { return plant_.jointTorques(); }
   int nonFootGroundContact() const { return plant_.nonFootGroundContact(); }

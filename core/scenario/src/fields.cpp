@@ -49,6 +49,21 @@ std::string turbineModelName(const Scenario& s) {
   return s.plant.turbine.model == sim::TurbineModel::Engine ? "engine" : "ideal";
 }
 
+bool choosePhysicsEngine(Scenario& s, const std::string& name) {
+  if (name == "bullet") {
+    s.plant.world.engine = sim::Engine::Bullet;
+  } else if (name == "mujoco") {
+    s.plant.world.engine = sim::Engine::Mujoco;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string physicsEngineName(const Scenario& s) {
+  return sim::engineName(s.plant.world.engine);
+}
+
 bool chooseAutoOnOff(std::string& out, const std::string& name, const char* on, const char* off) {
   if (name != "auto" && name != on && name != off) return false;
   out = name;
@@ -107,7 +122,8 @@ void readValue(const Reader& r, const Field& f, const json& j, const std::string
     case Type::Vector: {
       const json& a = r.array(j, path, false);
       Eigen::VectorXd v(static_cast<Eigen::Index>(a.size()));
-      for (std::size_t i = 0; i < a.size(); ++i) v[static_cast<Eigen::Index>(i)] = readNumber(r, f, a[i], Reader::element(path, i));
+      for (std::size_t i = 0; i < a.size(); ++i)
+        v[static_cast<Eigen::Index>(i)] = readNumber(r, f, a[i], Reader::element(path, i));
       f.vector(sc) = v;
       break;
     }
@@ -210,6 +226,8 @@ const std::vector<Field>& fields() {
     {.path = "survival.com_drop_m", .type = Type::Number, .bound = Bound::Positive, .unit = "m", .doc = "fall of the CoM below its initial height",
      .number = [](Scenario& s) -> double& { return s.survival.com_drop_m; }},
     {.path = "world", .type = Type::Object, .doc = "the physics world and the joint servo (sim::PlantSettings)"},
+    {.path = "world.engine", .type = Type::Choice, .doc = "the physics engine behind the plant: bullet (Featherstone multibody, impulse contacts) or mujoco (MuJoCo 2.2, soft contacts); docs/architecture.md \"Physics engines\"", .choose = choosePhysicsEngine, .chosen = physicsEngineName,
+     .choices = "bullet, mujoco", .noun = "physics engine"},
     {.path = "world.ground", .type = Type::Boolean, .doc = "ground contact (off: flight)", .boolean = [](Scenario& s) -> bool& { return s.plant.world.ground; }},
     {.path = "world.gravity_mps2", .type = Type::Number, .bound = Bound::Interval, .lo = 0.0, .hi = 100.0, .unit = "m/s²", .doc = "gravity",
      .number = [](Scenario& s) -> double& { return s.plant.world.gravity; }},

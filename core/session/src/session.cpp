@@ -375,6 +375,7 @@ Summary Session::summary() const {
   Summary s;
   s.scenario = scenario_.name;
   s.seed = scenario_.seed;
+  s.engine = sim::engineName(scenario_.plant.world.engine);
   s.sim_duration_s = static_cast<double>(steps_) / scenario_.rates.control_hz;
   s.wall_time_s = wall_s_;
   s.realtime_factor = wall_s_ > 0.0 ? s.sim_duration_s / wall_s_ : 0.0;

@@ -24,13 +24,6 @@ constexpr double kUnlimitedCoordinateVelocity = 1e12;  // replaces Bullet's 100 
 constexpr double kMaxCollisionMargin = 0.001;          // [m]
 constexpr double kPlaceholderRadius = 0.01;            // [m] non-colliding base placeholder
 
-std::string num(double x) {
-  std::ostringstream os;
-  os.precision(17);
-  os << x;
-  return os.str();
-}
-
 /// Principal frame of a body: I_com = R diag(d) Rᵀ with det R = +1, moments floored (see header).
 void principalFrame(const Mat3& I_com, Mat3& R, Vec3& d) {
   const Mat3 I_sym = 0.5 * (I_com + I_com.transpose());
@@ -43,24 +36,7 @@ void principalFrame(const Mat3& I_com, Mat3& R, Vec3& d) {
 
 }  // namespace
 
-void BulletWorldSettings::validate() const {
-  const std::string where = "BulletWorldSettings";
-  if (!std::isfinite(gravity) || gravity < 0.0)
-    throwInputError(where + ".gravity", "must be a finite magnitude >= 0 m/s^2 (acts along -z), got " + num(gravity));
-  if (!std::isfinite(dt) || dt <= 0.0 || dt > 0.1)
-    throwInputError(where + ".dt", "must be a finite step in (0, 0.1] s, got " + num(dt));
-  if (!std::isfinite(ground_friction) || ground_friction < 0.0)
-    throwInputError(where + ".ground_friction", "must be a finite coefficient >= 0, got " + num(ground_friction));
-  if (!std::isfinite(ground_restitution) || ground_restitution < 0.0 || ground_restitution > 1.0)
-    throwInputError(where + ".ground_restitution", "must be in [0, 1], got " + num(ground_restitution));
-  if (!std::isfinite(solver_residual_threshold) || solver_residual_threshold < 0.0)
-    throwInputError(where + ".solver_residual_threshold",
-                    "must be a finite squared residual >= 0, got " + num(solver_residual_threshold));
-  if (solver_iterations < 1)
-    throwInputError(where + ".solver_iterations", "must be >= 1, got " + std::to_string(solver_iterations));
-}
-
-BulletRobot::BulletRobot(const model::RobotModel& model, const BulletWorldSettings& settings)
+BulletRobot::BulletRobot(const model::RobotModel& model, const WorldSettings& settings)
     : model_(model), settings_(settings), impl_(std::make_unique<Impl>()) {
   settings_.validate();
   nb_ = static_cast<int>(model.bodies.size());

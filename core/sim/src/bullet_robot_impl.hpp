@@ -66,7 +66,7 @@ class ReservingMultiBodySolver : public btMultiBodyConstraintSolver {
 };
 
 /// The multibody world, optionally without its unconstrained-motion prediction (see
-/// BulletWorldSettings::predict_motion): Bullet predicts every multibody's positions and the colliders'
+/// WorldSettings::predict_motion): Bullet predicts every multibody's positions and the colliders'
 /// interpolation transforms each step for continuous collision detection of rigid bodies, which this
 /// world has none of; discrete collision detection and the multibody integration do not read them.
 class PlantWorld : public btMultiBodyDynamicsWorld {

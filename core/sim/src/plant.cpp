@@ -39,7 +39,9 @@ void PlantSettings::validate() const {
 }
 
 namespace {
-std::uint64_t servoNoiseSeed(std::uint64_t seed) { return seed * 0x9E3779B97F4A7C15ull + 29; }  // its own stream
+std::uint64_t servoNoiseSeed(std::uint64_t seed) {
+  return seed * 0x9E3779B97F4A7C15ull + 29;
+}  // its own stream
 
 PlantSettings checked(PlantSettings s) {
   s.validate();
@@ -51,7 +53,7 @@ PlantSettings checked(PlantSettings s) {
 Plant::Plant(const model::RobotModel& model, const PlantSettings& settings)
     : model_(model),
       settings_(checked(settings)),
-      robot_(model, settings_.world),
+      robot_(makePhysicsEngine(model, settings_.world)),
       dyn_(model, settings_.world.gravity),
       turbines_(settings_.turbine, model.jets),
       rpm_(settings_.rpm, model.jets),
@@ -72,7 +74,7 @@ Plant::Plant(const model::RobotModel& model, const PlantSettings& settings)
   jet_point_W_.assign(model.jets.size(), Vec3::Zero());
   q_start_ = q_mid_ = q_;
   for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
-    if (robot_.hasColliders(b)) contact_bodies_.push_back(b);
+    if (robot_->hasColliders(b)) contact_bodies_.push_back(b);
   truth_.resize(static_cast<int>(model.jets.size()));
   reset(q_, nu_, T_);
 }
@@ -92,9 +94,9 @@ void Plant::reset(const Configuration& q, const Velocity& nu, const Eigen::Vecto
   turbines_.reset(T0_N);
   turbines_.setThrustRateCommand(Eigen::VectorXd::Zero(T0_N.size()));
   tau_.setZero();
-  robot_.setJointTorques(tau_);
-  robot_.resetLimitRows();
-  robot_.setState(q, nu);
+  robot_->setJointTorques(tau_);
+  robot_->resetHistory();
+  robot_->setState(q, nu);
   start_pending_ = true;
 }
 
@@ -102,10 +104,10 @@ void Plant::startIntegration() {
   if (!start_pending_) return;
   start_pending_ = false;
   if (!settings_.leapfrog_start || k_ != 0) return;
-  robot_.getState(q_, nu_);
+  robot_->getState(q_, nu_);
   applyJetForces();
-  robot_.generalizedAcceleration(nu_dot_);
-  robot_.setState(q_, nu_ - 0.5 * settings_.world.dt * nu_dot_);
+  robot_->generalizedAcceleration(nu_dot_);
+  robot_->setState(q_, nu_ - 0.5 * settings_.world.dt * nu_dot_);
 }
 
 void Plant::apply(const signals::ActuatorCommand& command) {
@@ -114,11 +116,11 @@ void Plant::apply(const signals::ActuatorCommand& command) {
 
 void Plant::applyJointTorque(const Eigen::VectorXd& tau) {
   if (tau.size() != model_.dofs())
-    throwInputError("plant", "expected " + std::to_string(model_.dofs()) + " joint torques, got " +
-                                 std::to_string(tau.size()));
+    throwInputError("plant",
+                    "expected " + std::to_string(model_.dofs()) + " joint torques, got " + std::to_string(tau.size()));
   const double tau_max = settings_.drive.torque_limit_Nm;  // the drives' own limit (spec §4.10)
   tau_ = tau.cwiseMax(-tau_max).cwiseMin(tau_max);
-  robot_.setJointTorques(tau_);
+  robot_->setJointTorques(tau_);
 }
 
 void Plant::applyJetForces() {
@@ -126,19 +128,19 @@ void Plant::applyJetForces() {
   for (std::size_t k = 0; k < model_.jets.size(); ++k) {
     const model::Jet& jet = model_.jets[k];
     const model::Frame& f = model_.frames[jet.frame];
-    const SE3& X_WB = robot_.bodyPose(f.body);
+    const SE3& X_WB = robot_->bodyPose(f.body);
     const Mat3 R_WJ = X_WB.R * f.X_BF.R;
     jet_force_W_[k] = T_[static_cast<int>(k)] * (R_WJ * jet.axis_F);
     if (settings_.perturbation.jet_thrust_gain.size() != 0)  // a jet that pushes less than it reports
       jet_force_W_[k] *= settings_.perturbation.jet_thrust_gain[static_cast<Eigen::Index>(k)];
     jet_point_W_[k] = X_WB.act(f.X_BF.p);
-    robot_.addForceAtFrame(jet.frame, jet_force_W_[k]);
+    robot_->addForceAtFrame(jet.frame, jet_force_W_[k]);
   }
 }
 
 bool Plant::touchingGround() const {
   for (int b : contact_bodies_)
-    if (robot_.contact(b).points > 0) return true;
+    if (robot_->contact(b).points > 0) return true;
   return false;
 }
 
@@ -148,18 +150,18 @@ void Plant::step() {
   turbines_.step(settings_.world.dt);
   applyJetForces();
   if (settings_.momentum_projection) beginMomentumStep();
-  robot_.step();
+  robot_->step();
   ++k_;
   if (settings_.momentum_projection) projectMomentum();
 }
 
 void Plant::beginMomentumStep() {
-  robot_.getState(q_start_, nu_);
+  robot_->getState(q_start_, nu_);
   const double m = dyn_.totalMass();
   Vec3 c = Vec3::Zero();  // CoM at q_n from Bullet's body poses
   for (int b = 0; b < static_cast<int>(model_.bodies.size()); ++b) {
     const model::Inertia& I = model_.bodies[b].inertia;
-    c += I.mass * robot_.bodyPose(b).act(I.com);
+    c += I.mass * robot_->bodyPose(b).act(I.com);
   }
   c /= m;
   const Vec3 weight(0.0, 0.0, -m * settings_.world.gravity);
@@ -176,7 +178,7 @@ void Plant::projectMomentum() {
     have_h_ = false;
     return;
   }
-  robot_.getState(q_, nu_);
+  robot_->getState(q_, nu_);
   // q_{n+1/2}: the configuration the half-step velocities belong to
   q_mid_.p_WB = 0.5 * (q_start_.p_WB + q_.p_WB);
   q_mid_.R_WB = expSO3(0.5 * logSO3(q_.R_WB * q_start_.R_WB.transpose())) * q_start_.R_WB;
@@ -208,7 +210,7 @@ void Plant::projectMomentum() {
   // the base pose moves by dt·Δν_b (rotation about the base origin), and the whole robot with it
   SE3 X_delta{expSO3(dt * d_nu.tail<3>()), Vec3::Zero()};
   X_delta.p = q_.p_WB + dt * d_nu.head<3>() - X_delta.R * q_.p_WB;
-  robot_.moveBase(X_delta, nu_.segment<3>(0), nu_.segment<3>(3));
+  robot_->moveBase(X_delta, nu_.segment<3>(0), nu_.segment<3>(3));
   h_O_ = h_target;
 }
 
@@ -220,7 +222,7 @@ bool Plant::isFootBody(int body) const {
 
 int Plant::nonFootGroundContact() const {
   for (int b : contact_bodies_)
-    if (robot_.contact(b).points > 0 && !isFootBody(b)) return b;
+    if (robot_->contact(b).points > 0 && !isFootBody(b)) return b;
   return -1;
 }
 
@@ -228,18 +230,22 @@ Vec6 Plant::footWrench(int frame) const {
   Vec6 w = Vec6::Zero();
   if (frame < 0) return w;
   const model::Frame& f = model_.frames[frame];
-  const BodyContact& c = robot_.contact(f.body);
+  const BodyContact& c = robot_->contact(f.body);
   if (c.points == 0) return w;
-  const SE3 X_WB = robot_.bodyPose(f.body);
+  const SE3 X_WB = robot_->bodyPose(f.body);
   const Vec3 p_sole = X_WB.act(f.X_BF.p);
   w.head<3>() = c.force_W;
   w.tail<3>() = c.torque_W - (p_sole - X_WB.p).cross(c.force_W);
   return w;
 }
 
-void Plant::sense(signals::SensorReadings& out) { sense(out, noise_, true); }
+void Plant::sense(signals::SensorReadings& out) {
+  sense(out, noise_, true);
+}
 
-void Plant::senseForServo(signals::SensorReadings& out) { sense(out, servo_noise_, false); }
+void Plant::senseForServo(signals::SensorReadings& out) {
+  sense(out, servo_noise_, false);
+}
 
 void Plant::senseFeetForServo(std::array<Vec6, 2>& wrench_W) {
   for (int foot = 0; foot < 2; ++foot) wrench_W[foot] = noisyFootWrench(foot, servo_noise_);
@@ -257,7 +263,7 @@ void Plant::sense(signals::SensorReadings& out, GaussianNoise& noise, bool with_
   const SensorNoiseSettings& n = settings_.noise;
   if (out.nJoints() != model_.dofs() || out.nJets() != static_cast<int>(model_.jets.size()))
     out.resize(model_.dofs(), static_cast<int>(model_.jets.size()));
-  robot_.getState(q_, nu_);
+  robot_->getState(q_, nu_);
   out.t = time();
   auto noisy3 = [&](const Vec3& v, double sd) {
     return sd > 0.0 ? Vec3(v + sd * Vec3(noise.next(), noise.next(), noise.next())) : v;

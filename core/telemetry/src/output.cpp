@@ -131,6 +131,7 @@ std::string summaryJson(const Summary& s) {
   nlohmann::ordered_json j;
   j["scenario"] = s.scenario;
   j["seed"] = s.seed;
+  j["engine"] = s.engine;
   j["sim_duration_s"] = s.sim_duration_s;
   j["wall_time_s"] = s.wall_time_s;
   j["realtime_factor"] = s.realtime_factor;

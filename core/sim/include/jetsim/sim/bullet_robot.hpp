@@ -94,47 +94,14 @@
 
 #include "jetsim/common/configuration.hpp"
 #include "jetsim/model/robot_model.hpp"
+#include "jetsim/sim/physics_engine.hpp"
 
 class btMultiBody;
 class btMultiBodyDynamicsWorld;
 
 namespace jetsim::sim {
 
-/// Settings of the Bullet world. Units in brackets.
-struct BulletWorldSettings {
-  double gravity = 9.81;            // g [m/s²], finite, ≥ 0; gravity acts along −z of the world
-  double dt = 0.001;                // physics step [s], in (0, 0.1]
-  bool ground = true;               // static ground plane z = 0
-  double ground_friction = 1.0;     // Coulomb coefficient μ [-], ≥ 0 (robot colliders have 1; Bullet multiplies)
-  double ground_restitution = 0.0;  // restitution [-], in [0, 1] (robot colliders have 1; Bullet multiplies)
-  bool joint_limits = true;         // finite model limits as btMultiBodyJointLimitConstraint
-  bool joint_limit_gating = true;   // limit rows only near a limit (see "Joint limits"); false = always
-  bool joint_damping = true;             // apply −d·ṡ with d = model.joints[i].damping [N m s/rad]
-  bool rk4 = false;                      // btMultiBody::useRK4Integration instead of semi-implicit Euler (see top)
-  int solver_iterations = 50;            // sequential-impulse iterations for contacts and limits [-], ≥ 1
-  // The solver stops early once an iteration changes no row by more than √threshold (Bullet's squared
-  // residual, in the rows' velocity units: 1e-16 → 1e-8 m/s or rad/s); 0 = always solver_iterations.
-  double solver_residual_threshold = 1e-16;
-  // Bullet's per-step prediction of the multibody's positions and collider interpolation transforms, which
-  // only continuous collision detection of rigid bodies reads; this world has none, so it is skipped
-  // (true restores it; runs are bit-identical either way, tests/sim/test_bullet_robot.cpp).
-  bool predict_motion = false;
-  // Skip a step's collision detection while no contact point persists and every collider is more than
-  // BulletRobot::kFarCollisionClearance above the ground (see "Contact"); false detects every step.
-  bool skip_far_collision = true;
-
-  /// Throws InputError naming the bad field and its value.
-  void validate() const;
-};
-
-/// Contact of one body during the last step (world axes).
-struct BodyContact {
-  Vec3 force_W = Vec3::Zero();   // total contact force on the body [N]
-  Vec3 torque_W = Vec3::Zero();  // total contact torque about the body-frame origin [N m]
-  int points = 0;                // contact points that carried a positive normal impulse
-};
-
-class BulletRobot {
+class BulletRobot final : public PhysicsEngine {
  public:
   static constexpr double kMinMass = 1e-6;               // [kg]    floor for link masses handed to Bullet
   static constexpr double kMinInertia = 1e-10;           // [kg m²] floor for principal moments handed to Bullet
@@ -145,41 +112,42 @@ class BulletRobot {
 
   /// Builds the world and the multibody; the robot starts at q = (0, I, 0), ν = 0. `model` must outlive
   /// this object. Throws InputError for invalid settings or a model Bullet cannot represent.
-  explicit BulletRobot(const model::RobotModel& model, const BulletWorldSettings& settings = {});
-  ~BulletRobot();
+  explicit BulletRobot(const model::RobotModel& model, const WorldSettings& settings = {});
+  ~BulletRobot() override;
   BulletRobot(const BulletRobot&) = delete;
   BulletRobot& operator=(const BulletRobot&) = delete;
 
-  const model::RobotModel& model() const { return model_; }
-  const BulletWorldSettings& settings() const { return settings_; }
+  Engine kind() const override { return Engine::Bullet; }
+  const model::RobotModel& model() const override { return model_; }
+  const WorldSettings& settings() const override { return settings_; }
   double time() const { return time_; }  // [s], advanced by dt per step()
 
   // ---- State (mixed representation, controller-spec §1.2); allocation-free -----------------------
   /// q = (p_WB, R_WB, s) of the base-link frame and ν = (v_B, ω_B, ṡ). R_WB must be a rotation.
   /// Discards pending addForceAtFrame forces (their lever arms belong to the old state); the held joint
   /// torques stay. Throws InputError on wrong sizes or non-finite values.
-  void setState(const Configuration& q, const Velocity& nu);
+  void setState(const Configuration& q, const Velocity& nu) override;
   /// Moves the whole robot rigidly: every body pose X becomes X_delta · X (joint positions unchanged), and
   /// sets the base twist (v_B, ω_B) (joint rates unchanged). Equivalent to setState with the moved base pose
   /// and that twist, without a forward-kinematics pass: the cached body poses and the colliders are moved
   /// by X_delta instead. Same pending-force rule as setState.
-  void moveBase(const SE3& X_delta, const Vec3& v_B, const Vec3& omega_B);
+  void moveBase(const SE3& X_delta, const Vec3& v_B, const Vec3& omega_B) override;
   /// Reads the state back. q.s and ν are resized only if their sizes are wrong (then they allocate).
-  void getState(Configuration& q, Velocity& nu) const;
+  void getState(Configuration& q, Velocity& nu) const override;
 
   // ---- Inputs for the next step -----------------------------------------------------------------
   /// Joint torques [N m] in the model's joint order; held until set again.
-  void setJointTorques(const Eigen::VectorXd& tau);
+  void setJointTorques(const Eigen::VectorXd& tau) override;
   /// A world force [N] at the origin of model frame `frame`; the lever arm is taken at the current
   /// state. Accumulates until the next step() and is cleared by it (or by setState).
-  void addForceAtFrame(int frame, const Vec3& force_W);
+  void addForceAtFrame(int frame, const Vec3& force_W) override;
   /// One physics step of settings().dt.
-  void step();
+  void step() override;
 
   // ---- Contact of the last step -----------------------------------------------------------------
-  bool hasColliders(int body) const;
+  bool hasColliders(int body) const override;
   bool inContact(int body) const { return contact(body).points > 0; }
-  const BodyContact& contact(int body) const;
+  const BodyContact& contact(int body) const override;
   /// Joint-limit constraints in the world during the last step (see "Joint limits" above).
   int activeLimitConstraints() const { return active_limits_; }
   /// Steps since construction whose collision detection was skipped (settings.skip_far_collision).
@@ -188,20 +156,21 @@ class BulletRobot {
   bool limitRowsInWorld(int joint) const;
   /// Takes every limit out of the world and forgets the rate history (see "Joint limits").
   void resetLimitRows();
+  void resetHistory() override { resetLimitRows(); }
 
   // ---- Reference quantities computed by Bullet ---------------------------------------------------
   /// Pose of a body frame as Bullet has it (for checking the model mapping). Cached: after setState()
   /// from the collider update's forward-kinematics pass, after step() from the link frames the step
   /// placed the colliders with (no extra pass), so this is a lookup.
-  const SE3& bodyPose(int body) const;
+  const SE3& bodyPose(int body) const override;
   /// M(q) in the mixed representation from Bullet's own articulated-body pass: columns of M⁻¹ from
   /// calcAccelerationDeltasMultiDof with unit generalized forces, inverted, then Tᵀ M_bullet T.
   /// A reference for tests and diagnostics: it allocates its result and costs ~nv articulated passes.
-  Eigen::MatrixXd massMatrixMixed();
+  Eigen::MatrixXd massMatrixMixed() override;
   /// ν̇ (mixed) of the unconstrained forward dynamics at the current state with gravity, the held
   /// torques, joint damping and the pending frame forces (contacts and limits excluded), without
   /// stepping. v̇_B = v̇_C − ω̇ × r − ω × (ω × r). Allocation-free.
-  void generalizedAcceleration(Velocity& nu_dot_mixed);
+  void generalizedAcceleration(Velocity& nu_dot_mixed) override;
 
   /// Escape hatches for rendering or debugging; do not change the structure through them.
   btMultiBody* multiBody();
@@ -219,10 +188,10 @@ class BulletRobot {
   void updatePoseCacheAfterStep();
   template <typename Rotations, typename Origins>
   void posesFromLinkFrames(const Rotations& world_to_local, const Origins& local_origin);
-  bool collisionDetectionNeeded() const;  // see BulletWorldSettings::skip_far_collision
+  bool collisionDetectionNeeded() const;  // see WorldSettings::skip_far_collision
 
   const model::RobotModel& model_;
-  BulletWorldSettings settings_;
+  WorldSettings settings_;
   int nb_ = 0, nj_ = 0, nv_ = 0;
   double time_ = 0.0;
   int active_limits_ = 0;

@@ -1,7 +1,7 @@
 // The plant: what the controller flies and what users break (architecture.md "One control step").
-// A Bullet multibody robot (bullet_robot.hpp) with ground contact, one turbine model per jet
-// (turbine.hpp, controller-spec §2.1/§2.3), joint drives that apply the controller's joint torques, RPM and
-// state sensors with optional seeded noise (rpm_sensor.hpp, §2.4, §3.1) and fault injection
+// A multibody robot in a physics engine (physics_engine.hpp: Bullet by default, or MuJoCo) with ground contact, one
+// turbine model per jet (turbine.hpp, controller-spec §2.1/§2.3), joint drives that apply the controller's joint
+// torques, RPM and state sensors with optional seeded noise (rpm_sensor.hpp, §2.4, §3.1) and fault injection
 // (fault_injector.hpp). The plant never reads scenario files: faults arrive as signals::FaultEvent values.
 //
 // One physics step (dt, default 1 ms) starting at t_k = k·dt:
@@ -11,12 +11,12 @@
 //      the drives' limit; control/joint_servo.hpp computes it from readings only: architecture.md "Joint
 //      control");
 //   4. each jet's force T_k a_k acts at its frame origin (a_k = R_WJ · axis, spec §1.3);
-//   5. Bullet advances the multibody one step (semi-implicit Euler);
+//   5. the engine advances the multibody one step (semi-implicit Euler on both engines);
 //   6. in the air, the momentum projection (below) corrects the base twist and pose of that step.
 //
-// Momentum projection (settings.momentum_projection, on by default). Bullet's semi-implicit Euler in
-// joint coordinates conserves neither linear nor angular momentum: with gravity off and the joints moving
-// the centroidal momentum drifts by ~3e-4 (linear) and ~3e-3 (angular) of itself over 5 s at dt = 1 ms,
+// Momentum projection (settings.momentum_projection, on by default; the same on both engines). Bullet's
+// semi-implicit Euler in joint coordinates conserves neither linear nor angular momentum: with gravity off and the
+// joints moving the centroidal momentum drifts by ~3e-4 (linear) and ~3e-3 (angular) of itself over 5 s at dt = 1 ms,
 // first order in dt (tests/sim). Newton-Euler gives the momentum about the fixed world origin O exactly:
 // h_O = (P, L_O), dP/dt = sum of external forces, dL_O/dt = sum of their moments about O. Joint torques,
 // joint damping and joint-limit impulses are internal and drop out. So after each step without contact,
@@ -30,12 +30,12 @@
 // is second order in dt; the test compares the corrected trajectory with a fine-step reference. Steps
 // with contact are left as Bullet made them (the contact impulses are the solver's, and momentum is not
 // conserved there anyway); the momentum record restarts after the last contact. Forces added directly
-// through bullet() between steps are not in W_O and would be undone: use the plant's inputs.
+// through engine() between steps are not in W_O and would be undone: use the plant's inputs.
 // Bullet's RK4 option is refused with the projection on (it assumes the leapfrog half-step velocities).
 //
-// Integration start (leapfrog): Bullet's semi-implicit Euler is the leapfrog scheme when its velocities
+// Integration start (leapfrog): the engines' semi-implicit Euler is the leapfrog scheme when its velocities
 // are read as half-step values. startIntegration() (called by the first step() if nobody did) therefore stores
-// ν0 − ½·ν̇0·dt (ν̇0 from Bullet's forward dynamics with the initial inputs: thrusts and the joint torques
+// ν0 − ½·ν̇0·dt (ν̇0 from the engine's forward dynamics with the initial inputs: thrusts and the joint torques
 // applied since reset), so positions are second-order accurate from the first step (a free fall
 // follows ½gt² to round-off instead of being off by g·t·dt/2). Reported velocities are the half-step ones.
 //
@@ -54,8 +54,8 @@
 #include "jetsim/signals/fault_event.hpp"
 #include "jetsim/signals/plant_truth.hpp"
 #include "jetsim/signals/sensor_readings.hpp"
-#include "jetsim/sim/bullet_robot.hpp"
 #include "jetsim/sim/fault_injector.hpp"
+#include "jetsim/sim/physics_engine.hpp"
 #include "jetsim/sim/rpm_sensor.hpp"
 #include "jetsim/sim/turbine.hpp"
 
@@ -78,11 +78,11 @@ struct SensorNoiseSettings {
 /// nothing. perturbedModel() applies the mass, CoM and inertia terms and the nozzle tilts; the plant scales each
 /// jet's force by its thrust gain (the thrust sensor still reports the turbine's thrust).
 struct PlantPerturbation {
-  double mass_scale = 1.0;               ///< every body's mass (and rotational inertia)
-  Vec3 com_offset_m = Vec3::Zero();      ///< [m] the base body's CoM moved, base frame (a shifted payload)
-  double inertia_scale = 1.0;            ///< every body's rotational inertia about its CoM, on top of mass_scale
-  Eigen::VectorXd jet_thrust_gain;       ///< per jet (empty: 1): force = gain · T, the sensor reads T
-  Eigen::VectorXd jet_axis_tilt_deg;     ///< [deg] per jet (empty: 0): thrust axis turned about the jet frame's x
+  double mass_scale = 1.0;            ///< every body's mass (and rotational inertia)
+  Vec3 com_offset_m = Vec3::Zero();   ///< [m] the base body's CoM moved, base frame (a shifted payload)
+  double inertia_scale = 1.0;         ///< every body's rotational inertia about its CoM, on top of mass_scale
+  Eigen::VectorXd jet_thrust_gain;    ///< per jet (empty: 1): force = gain · T, the sensor reads T
+  Eigen::VectorXd jet_axis_tilt_deg;  ///< [deg] per jet (empty: 0): thrust axis turned about the jet frame's x
   PlantPerturbation() : jet_thrust_gain(0), jet_axis_tilt_deg(0) {}  // sized 0 (GCC 12 warns on the implicit init)
   bool changesModel() const;
   void validate(int jets) const;  ///< sizes are per jet (or empty), values in range
@@ -98,8 +98,8 @@ struct JointDriveSettings {
 };
 
 struct PlantSettings {
-  BulletWorldSettings world;  // dt, gravity, ground, joint limits, damping
-  TurbineSettings turbine;    // ideal | engine
+  WorldSettings world;      // dt, gravity, ground, joint limits, damping
+  TurbineSettings turbine;  // ideal | engine
   JointDriveSettings drive;
   RpmSensorSettings rpm;  // map, quantization, RPM noise (its seed is derived from `seed`)
   SensorNoiseSettings noise;
@@ -109,7 +109,7 @@ struct PlantSettings {
   bool leapfrog_start = true;
   bool momentum_projection = true;  // Newton-Euler momentum update in the air (see the header comment)
   std::string left_foot_frame = "l_sole", right_foot_frame = "r_sole";  // frames of the feet wrenches
-  void validate() const;  // sub-settings
+  void validate() const;                                                // sub-settings
 };
 
 class Plant {
@@ -146,13 +146,16 @@ class Plant {
   /// Ground truth of the jets at the current time.
   const signals::PlantTruth& truth();
   /// Exact state (half-step velocity, see the header comment).
-  void state(Configuration& q, Velocity& nu) const { robot_.getState(q, nu); }
+  void state(Configuration& q, Velocity& nu) const { robot_->getState(q, nu); }
 
   double time() const { return static_cast<double>(k_) * settings_.world.dt; }
   long stepCount() const { return k_; }
   const PlantSettings& settings() const { return settings_; }
   const model::RobotModel& model() const { return model_; }
-  BulletRobot& bullet() { return robot_; }
+  /// The physics engine (settings.world.engine). Forces added through it between steps are not in the momentum
+  /// projection's W_O and would be undone: use the plant's inputs.
+  PhysicsEngine& engine() { return *robot_; }
+  const PhysicsEngine& engine() const { return *robot_; }
   const FaultInjector& faults() const { return injector_; }
   /// The torques the drives apply (the last command, clamped).
   const Eigen::VectorXd& jointTorques() const { return tau_; }
@@ -172,7 +175,7 @@ class Plant {
 
   const model::RobotModel& model_;
   PlantSettings settings_;
-  BulletRobot robot_;
+  std::unique_ptr<PhysicsEngine> robot_;
   dynamics::FloatingBaseDynamics dyn_;
   TurbineBank turbines_;
   RpmSensor rpm_;

@@ -51,6 +51,7 @@ struct SurvivalLimits {
 struct Summary {
   std::string scenario;
   std::uint64_t seed = 0;
+  std::string engine = "bullet";  ///< the physics engine behind the plant (world.engine)
   double sim_duration_s = 0.0;
   double wall_time_s = 0.0;
   double realtime_factor = 0.0;
