@@ -195,6 +195,31 @@ TEST_P(EachEngine, FreeFallMovesNoJointAndFollowsTheIntegrator) {
   EXPECT_LT((q1.R_WB - q.R_WB).norm(), 1e-9);
 }
 
+// Semi-implicit Euler moves the base's integrated point C with its new velocity: X_end·C − X_start·C =
+// dt (v_B + ω × R_WB C) at the step's end, to round-off; any other base point misses by dt |ω × R (C' − C)|.
+TEST_P(EachEngine, TheIntegratedBasePointMovesWithItsEndOfStepVelocity) {
+  const model::RobotModel& m = test::defaultRobot();
+  const auto engine = sim::makePhysicsEngine(m, freeSpace(GetParam()));
+  const Vec3 C = engine->integratedBasePoint();
+  std::mt19937 rng(29);
+  Configuration q0, q1;
+  Velocity nu1;
+  for (int trial = 0; trial < 5; ++trial) {
+    q0 = test::randomConfiguration(m, rng);
+    engine->setState(q0, test::randomVelocity(m, rng));
+    engine->step();
+    engine->getState(q1, nu1);
+    const Vec3 moved = (q1.R_WB * C + q1.p_WB) - (q0.R_WB * C + q0.p_WB);
+    const Vec3 predicted = engine->settings().dt * (nu1.head<3>() + nu1.segment<3>(3).cross(q1.R_WB * C));
+    EXPECT_LT((moved - predicted).norm(), 1e-12) << "trial " << trial;
+    // the other engine's point would not do: the check tells them apart
+    const Vec3 other = C.isZero() ? m.bodies[0].inertia.com : Vec3::Zero();
+    const Vec3 moved_other = (q1.R_WB * other + q1.p_WB) - (q0.R_WB * other + q0.p_WB);
+    const Vec3 predicted_other = engine->settings().dt * (nu1.head<3>() + nu1.segment<3>(3).cross(q1.R_WB * other));
+    EXPECT_GT((moved_other - predicted_other).norm(), 1e-8) << "trial " << trial;
+  }
+}
+
 namespace {
 
 struct Standing {

@@ -19,8 +19,9 @@ using namespace jetsim;
 
 namespace {
 
-sim::PlantSettings airSettings(double gravity) {
+sim::PlantSettings airSettings(double gravity, sim::Engine engine = sim::Engine::Bullet) {
   sim::PlantSettings s;
+  s.world.engine = engine;
   s.world.gravity = gravity;
   s.world.ground = false;
   return s;
@@ -43,13 +44,12 @@ Configuration midpoint(const Configuration& a, const Configuration& b) {
   return q;
 }
 
-/// The plant's ν read after a step (q_end) holds Bullet's half-step velocity, with v_B taken from the base
-/// CoM velocity with the END orientation: v_B = v_C − ω × R_end c_0. At the half step (q_mid) the base
-/// origin velocity is v_C − ω × R_mid c_0.
-Velocity midpointVelocity(const model::RobotModel& m, const Velocity& nu, const Configuration& q_end,
-                          const Configuration& q_mid) {
+/// The plant's ν read after a step (q_end) holds the engine's half-step velocity, with v_B taken from the
+/// velocity of the point C the engine integrates (Bullet: the base CoM, MuJoCo: the base origin) with the END
+/// orientation: v_B = v_C − ω × R_end c_0. At the half step (q_mid) the base origin velocity is v_C − ω × R_mid c_0.
+Velocity midpointVelocity(const Vec3& c0, const Velocity& nu, const Configuration& q_end, const Configuration& q_mid) {
   Velocity v = nu;
-  v.segment<3>(0) += nu.segment<3>(3).cross((q_end.R_WB - q_mid.R_WB) * m.bodies[0].inertia.com);
+  v.segment<3>(0) += nu.segment<3>(3).cross((q_end.R_WB - q_mid.R_WB) * c0);
   return v;
 }
 
@@ -104,9 +104,9 @@ struct Drift {
 /// 5 s without gravity or thrust, joints driven by sinusoidal velocity commands through the servo (at
 /// 1 kHz whatever the physics step): worst relative drift of the centroidal momentum (our dynamics, from
 /// the plant's state, leapfrog-consistent) for a physics step dt, with or without the projection.
-Drift momentumDrift(double dt, bool projection) {
+Drift momentumDrift(double dt, bool projection, sim::Engine engine = sim::Engine::Bullet) {
   const model::RobotModel& m = test::defaultRobot();
-  sim::PlantSettings s = airSettings(0.0);
+  sim::PlantSettings s = airSettings(0.0, engine);
   s.world.dt = dt;
   control::JointServoSettings servo;
   servo.period_s = 1e-3;
@@ -127,7 +127,7 @@ Drift momentumDrift(double dt, bool projection) {
     dyn.setConfiguration(q_mid);
     q_prev = q;
     dyn.computeCentroidal();
-    return Vec6(dyn.centroidalMomentumMatrix() * midpointVelocity(m, nu, q, q_mid));
+    return Vec6(dyn.centroidalMomentumMatrix() * midpointVelocity(plant.engine().integratedBasePoint(), nu, q, q_mid));
   };
   const Vec6 L0 = stepAndMeasure();
   Drift d;
@@ -206,9 +206,9 @@ struct RateErrors {
 
 /// 5 s of random thrust commands in the air: RMS of (momentum rate from the states − (A T − m g e3)),
 /// relative to the wrench, with or without the momentum projection.
-RateErrors momentumRateErrors(bool projection) {
+RateErrors momentumRateErrors(bool projection, sim::Engine engine = sim::Engine::Bullet) {
   const model::RobotModel& m = test::defaultRobot();
-  sim::PlantSettings settings = airSettings(9.81);
+  sim::PlantSettings settings = airSettings(9.81, engine);
   settings.momentum_projection = projection;
   test::ServoedPlant plant(m, settings);
   plant.reset(hoverPosture(m, 50.0), Velocity::Zero(m.nv()), 1.3 * Eigen::Vector4d(102.9, 102.4, 125.5, 125.2));
@@ -247,8 +247,9 @@ RateErrors momentumRateErrors(bool projection) {
     const Configuration q_mid = midpoint(q_start, q);
     dyn.setConfiguration(q_mid);
     dyn.computeCentroidal();
-    const Vec6 L = dyn.centroidalMomentumMatrix() * midpointVelocity(m, nu, q, q_mid);  // L_{n+½}
-    const Vec6 L_dot = (L - L_prev) / dt;                                               // rate at t_n, the step's start
+    const Vec6 L = dyn.centroidalMomentumMatrix() *
+                   midpointVelocity(plant.engine().integratedBasePoint(), nu, q, q_mid);  // L_{n+½}
+    const Vec6 L_dot = (L - L_prev) / dt;  // rate at t_n, the step's start
     L_prev = L;
     if (!have_prev) {
       have_prev = true;
@@ -280,6 +281,43 @@ TEST(Plant, MomentumRateIsJetWrenchMinusWeight) {
   EXPECT_LT(projected.rms_linear, 1e-8);
   RecordProperty("rms_relative_error", std::to_string(plain.rms));
   RecordProperty("rms_relative_error_projected", std::to_string(projected.rms));
+}
+
+// The plant's physics checks on each engine behind it (docs/architecture.md "Physics engines"): the momentum
+// projection conserves the momentum and imposes the jet wrench on MuJoCo as on Bullet.
+class PlantOnEachEngine : public ::testing::TestWithParam<sim::Engine> {};
+INSTANTIATE_TEST_SUITE_P(Engines, PlantOnEachEngine, ::testing::Values(sim::Engine::Bullet, sim::Engine::Mujoco),
+                         [](const ::testing::TestParamInfo<sim::Engine>& i) { return sim::engineName(i.param); });
+
+TEST_P(PlantOnEachEngine, FreeFallFollowsHalfGTSquared) {
+  const model::RobotModel& m = test::defaultRobot();
+  test::ServoedPlant plant(m, airSettings(9.81, GetParam()));
+  const Configuration q0 = hoverPosture(m, 10.0);
+  plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
+  plant.apply(zeroCommand(m));
+  dynamics::FloatingBaseDynamics dyn(m);
+  dyn.setConfiguration(q0);
+  const Vec3 com0 = dyn.com();
+  plant.step(1000);
+  Configuration q;
+  Velocity nu;
+  plant.state(q, nu);
+  dyn.setConfiguration(q);
+  EXPECT_NEAR(dyn.com().z() - com0.z(), -0.5 * 9.81 * plant.time() * plant.time(), 1e-4);
+  EXPECT_LT((dyn.com() - com0).head<2>().norm(), 1e-6);
+}
+
+TEST_P(PlantOnEachEngine, MomentumConservedAndItsRateIsTheJetWrench) {
+  const Drift projected = momentumDrift(1e-3, true, GetParam()), plain = momentumDrift(1e-3, false, GetParam());
+  const RateErrors rate = momentumRateErrors(true, GetParam());
+  std::printf("[%s] momentum drift over 5 s: projected %.2e / %.2e, engine alone %.2e / %.2e; rate RMS %.2e\n",
+              sim::engineName(GetParam()), projected.linear, projected.angular, plain.linear, plain.angular, rate.rms);
+  EXPECT_GT(projected.joint_travel, 0.2);
+  EXPECT_GT(plain.angular, 1e-5);  // the engine alone drifts: the projection has work to do
+  EXPECT_LT(projected.linear, 1e-6);
+  EXPECT_LT(projected.angular, 1e-6);
+  EXPECT_GT(rate.final_rate, 0.2);
+  EXPECT_LT(rate.rms, 3e-7);
 }
 
 TEST(Plant, StandsOnTheGroundWithJetsOff) {

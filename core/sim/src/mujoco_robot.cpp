@@ -308,11 +308,12 @@ void MujocoRobot::writeInputs() {
 void MujocoRobot::step() {
   writeInputs();
   for (int b = 0; b < nb_; ++b) origin_W_[b] = X_WB_[b].p;
+  const double t_end = d_->time + settings_.dt;  // MuJoCo resets its time with its state on a bad step
   mj_step(m_, d_);
   solver_iterations_ += d_->solver_iter;
   if (d_->warning[mjWARN_BADQACC].number != bad_qacc_) {
     bad_qacc_ = d_->warning[mjWARN_BADQACC].number;
-    throw std::runtime_error("MuJoCo: non-finite accelerations at t = " + num(d_->time) +
+    throw std::runtime_error("MuJoCo: non-finite accelerations in the step to t = " + num(t_end) +
                              " s (the simulation diverged; MuJoCo reset its state)");
   }
   collectContacts();

@@ -187,9 +187,9 @@ void Plant::projectMomentum() {
   dyn_.computeCentroidal();
   const dynamics::Jacobian& A = dyn_.centroidalMomentumMatrix();  // rows: linear, angular about p_G
   const Vec3 c = dyn_.com();
-  // ν reads v_B = v_C − ω × R_WB c_0 with the step's END orientation; at the half step it is
-  // v_C − ω × R_mid c_0 (Bullet's base velocity is that of the base CoM C)
-  const Vec3 c0 = model_.bodies[0].inertia.com;
+  // the engine moves the base with the velocity of its integrated point C (Bullet: the base CoM): ν reads
+  // v_B = v_C − ω × R_WB c_0 with the step's END orientation; at the half step it is v_C − ω × R_mid c_0
+  const Vec3 c0 = robot_->integratedBasePoint();
   nu_mid_ = nu_;
   nu_mid_.segment<3>(0) += nu_.segment<3>(3).cross((q_.R_WB - q_mid_.R_WB) * c0);
   const Vec6 h_G = A * nu_mid_;

@@ -162,6 +162,7 @@ class BulletRobot final : public PhysicsEngine {
   /// Pose of a body frame as Bullet has it (for checking the model mapping). Cached: after setState()
   /// from the collider update's forward-kinematics pass, after step() from the link frames the step
   /// placed the colliders with (no extra pass), so this is a lookup.
+  Vec3 integratedBasePoint() const override { return model_.bodies[0].inertia.com; }
   const SE3& bodyPose(int body) const override;
   /// M(q) in the mixed representation from Bullet's own articulated-body pass: columns of M⁻¹ from
   /// calcAccelerationDeltasMultiDof with unit generalized forces, inverted, then Tᵀ M_bullet T.

@@ -64,6 +64,7 @@ class MujocoRobot final : public PhysicsEngine {
   void addForceAtFrame(int frame, const Vec3& force_W) override;
   void step() override;
 
+  Vec3 integratedBasePoint() const override { return Vec3::Zero(); }
   const SE3& bodyPose(int body) const override;
   bool hasColliders(int body) const override;
   const BodyContact& contact(int body) const override;

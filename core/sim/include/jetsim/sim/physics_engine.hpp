@@ -84,6 +84,10 @@ class PhysicsEngine {
   /// One physics step of settings().dt.
   virtual void step() = 0;
 
+  /// The base-frame point whose world velocity the engine's integrator moves the base with (Bullet: the base
+  /// CoM; MuJoCo's free joint: the base-link origin). The plant's momentum projection reads the half-step base
+  /// velocity at this point (plant.hpp).
+  virtual Vec3 integratedBasePoint() const = 0;
   /// Body-frame pose at the current state.
   virtual const SE3& bodyPose(int body) const = 0;
   /// Whether the body has collision geometry the engine uses (boxes, spheres, cylinders).
