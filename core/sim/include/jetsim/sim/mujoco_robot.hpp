@@ -39,7 +39,7 @@ struct mjData_;
 
 namespace jetsim::sim {
 
-/// The MJCF text MujocoRobot loads for `model` under `settings` (for inspection and `jetsim mjcf`).
+/// The MJCF text MujocoRobot loads for `model` under `settings` (for inspection and tests).
 std::string mujocoXml(const model::RobotModel& model, const WorldSettings& settings);
 
 class MujocoRobot final : public PhysicsEngine {
