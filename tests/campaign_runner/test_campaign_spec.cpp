@@ -130,7 +130,8 @@ TEST(CampaignSpec, BadInputNamesTheKeyPath) {
 }
 
 TEST(CampaignSpec, EnvelopeAxesAreDeclaredAndEveryPointOnOneIsChecked) {
-  const std::string axes = R"("axes": [{"name": "mass", "unit": "x", "nominal": 1}, {"name": "when", "categorical": true}])";
+  const std::string axes =
+      R"("axes": [{"name": "mass", "unit": "x", "nominal": 1}, {"name": "when", "categorical": true}])";
   auto withPoints = [&](const std::string& points, const std::string& env_axes) {
     return extended(R"(, "sweeps": [{"name": "p", "points": [)" + points + R"(]}], "report": {"envelope": {)" +
                     env_axes + "}}");
@@ -151,14 +152,18 @@ TEST(CampaignSpec, EnvelopeAxesAreDeclaredAndEveryPointOnOneIsChecked) {
   const std::string heavy = R"({"label": "heavy", "axis": "mass", "set": {"plant.mass_scale": 1.05}})";
   EXPECT_THAT(parseError(withPoints(heavy, axes)),
               HasSubstr("sweeps[0].points[0].value: a point on the numeric axis 'mass' needs a value"));
-  EXPECT_THAT(parseError(withPoints(R"({"label": "x", "axis": "size", "value": 1, "set": {"plant.mass_scale": 1}})", axes)),
-              HasSubstr("sweeps[0].points[0].axis: 'size' is not in report.envelope.axes"));
-  EXPECT_THAT(parseError(withPoints(R"({"label": "x", "axis": "when", "value": 1, "set": {"plant.mass_scale": 1}})", axes)),
-              HasSubstr("the axis 'when' is categorical: no value"));
+  EXPECT_THAT(
+      parseError(withPoints(R"({"label": "x", "axis": "size", "value": 1, "set": {"plant.mass_scale": 1}})", axes)),
+      HasSubstr("sweeps[0].points[0].axis: 'size' is not in report.envelope.axes"));
+  EXPECT_THAT(
+      parseError(withPoints(R"({"label": "x", "axis": "when", "value": 1, "set": {"plant.mass_scale": 1}})", axes)),
+      HasSubstr("the axis 'when' is categorical: no value"));
   EXPECT_THAT(parseError(withPoints(R"({"label": "x", "value": 1, "set": {"plant.mass_scale": 1}})", axes)),
               HasSubstr("sweeps[0].points[0].value: a value needs an \"axis\""));
-  EXPECT_THAT(parseError(withPoints(R"({"label": "x", "nominal": true, "axis": "mass", "value": 1, "set": {"plant.mass_scale": 1}})", axes)),
-              HasSubstr("sweeps[0].points[0].nominal: a nominal point sits on every axis"));
+  EXPECT_THAT(
+      parseError(withPoints(
+          R"({"label": "x", "nominal": true, "axis": "mass", "value": 1, "set": {"plant.mass_scale": 1}})", axes)),
+      HasSubstr("sweeps[0].points[0].nominal: a nominal point sits on every axis"));
   EXPECT_THAT(parseError(withPoints(heavy, R"("axes": [{"name": "mass"}])")),
               HasSubstr("report.envelope.axes[0]: expected \"nominal\""));
   EXPECT_THAT(parseError(withPoints(heavy, R"("promise": 1.5, "axes": [{"name": "mass", "nominal": 1}])")),

@@ -297,8 +297,8 @@ Report writeReport(const std::string& dir, const ReportOptions& options) {
   // gnuplot.
   const std::string script = (fs::path(report.dir) / "figures.gp").string();
   writeFileAtomically(script, gp.str());
-  if (options.figures && !report.groups.empty() && (campaign.report.group_figures || !report.envelope_figures.empty() ||
-                                                    !report.roc_figures.empty())) {
+  if (options.figures && !report.groups.empty() &&
+      (campaign.report.group_figures || !report.envelope_figures.empty() || !report.roc_figures.empty())) {
     std::string program = options.gnuplot;
     if (program.empty()) program = std::getenv("JETSIM_GNUPLOT") ? std::getenv("JETSIM_GNUPLOT") : "gnuplot";
     const std::string log = (fs::path(report.dir) / "gnuplot.log").string();

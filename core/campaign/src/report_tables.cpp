@@ -61,7 +61,8 @@ void writeAggregate(const Campaign& campaign, const Report& report) {
               {"post_fault_window_s", rs.post_fault_window_s},
               {"groups", json::array()}};
   std::ostringstream csv;
-  csv << "group,variant,runs,complete,survived,errors,survival_rate,survival_wilson95_lo,survival_wilson95_hi,detection_mean_s,detection_min_s,detection_max_s,"
+  csv << "group,variant,runs,complete,survived,errors,survival_rate,survival_wilson95_lo,survival_wilson95_hi,"
+         "detection_mean_s,detection_min_s,detection_max_s,"
          "detection_within,shutdown_mean_s,shutdown_min_s,shutdown_max_s,shutdown_within,momentum_error_mean,"
          "momentum_error_mean_min,momentum_error_mean_max,momentum_error_max,joint_error_mean_rad,joint_error_max_rad,"
          "false_alarms,qp_failures,qp_solves,realtime_factor_mean,realtime_factor_min,realtime_factor_max\n";
@@ -78,28 +79,29 @@ void writeAggregate(const Campaign& campaign, const Report& report) {
       // every run counts in the denominator: one that threw or did not finish did not survive
       const Rate survival = wilson(v.survived, v.runs);
       const double rate = v.runs > 0 ? survival.p : kNaN;
-      jg["variants"].push_back({{"variant", v.variant},
-                                {"title", v.title},
-                                {"runs", v.runs},
-                                {"complete", v.complete},
-                                {"survived", v.survived},
-                                {"errors", v.errors},
-                                {"survival_rate", std::isfinite(rate) ? json(rate) : json(nullptr)},
-                                {"survival_wilson95", v.runs > 0 ? json::array({survival.lo, survival.hi}) : json(nullptr)},
-                                {"failures", v.failures},
-                                {"detection_latency_s", statJson(v.detection_latency_s)},
-                                {"detection_within_tolerance", v.detection_within},
-                                {"detected", v.detected},
-                                {"shutdown_s", statJson(v.shutdown_s)},
-                                {"shutdown_within_tolerance", v.shutdown_within},
-                                {"momentum_error_mean_after_fault", statJson(v.momentum_error_mean)},
-                                {"momentum_error_max_after_fault", statJson(v.momentum_error_max)},
-                                {"joint_error_mean_after_fault_rad", statJson(v.joint_error_mean)},
-                                {"joint_error_max_after_fault_rad", statJson(v.joint_error_max)},
-                                {"false_alarms", v.false_alarms},
-                                {"qp_failures", v.qp_failures},
-                                {"qp_solves", v.qp_solves},
-                                {"realtime_factor", statJson(v.realtime_factor)}});
+      jg["variants"].push_back(
+          {{"variant", v.variant},
+           {"title", v.title},
+           {"runs", v.runs},
+           {"complete", v.complete},
+           {"survived", v.survived},
+           {"errors", v.errors},
+           {"survival_rate", std::isfinite(rate) ? json(rate) : json(nullptr)},
+           {"survival_wilson95", v.runs > 0 ? json::array({survival.lo, survival.hi}) : json(nullptr)},
+           {"failures", v.failures},
+           {"detection_latency_s", statJson(v.detection_latency_s)},
+           {"detection_within_tolerance", v.detection_within},
+           {"detected", v.detected},
+           {"shutdown_s", statJson(v.shutdown_s)},
+           {"shutdown_within_tolerance", v.shutdown_within},
+           {"momentum_error_mean_after_fault", statJson(v.momentum_error_mean)},
+           {"momentum_error_max_after_fault", statJson(v.momentum_error_max)},
+           {"joint_error_mean_after_fault_rad", statJson(v.joint_error_mean)},
+           {"joint_error_max_after_fault_rad", statJson(v.joint_error_max)},
+           {"false_alarms", v.false_alarms},
+           {"qp_failures", v.qp_failures},
+           {"qp_solves", v.qp_solves},
+           {"realtime_factor", statJson(v.realtime_factor)}});
       auto s3 = [&](const Stat& s) {
         return s.n ? fmt(s.mean, 6) + "," + fmt(s.min, 6) + "," + fmt(s.max, 6) : std::string(",,");
       };
@@ -116,9 +118,8 @@ void writeAggregate(const Campaign& campaign, const Report& report) {
   }
   if (!report.envelope.empty()) agg["envelope"] = envelopeJson(campaign, report);
   if (!campaign.report.roc.sweep.empty()) {
-    agg["roc_settings"] = {{"sweep", rs.roc.sweep},
-                           {"healthy_cases", rs.roc.healthy_cases},
-                           {"detect_within_s", rs.roc.detect_within_s}};
+    agg["roc_settings"] = {
+        {"sweep", rs.roc.sweep}, {"healthy_cases", rs.roc.healthy_cases}, {"detect_within_s", rs.roc.detect_within_s}};
     agg["roc"] = rocJson(report);
   }
   agg["detection_latency"] = detectionLatencyJson(report);

@@ -75,12 +75,12 @@ struct RocPoint {
 /// One report section and variant with a fault: how the detector met its first fault (docs/campaign.md "Detection").
 struct DetectionLatencyRow {
   std::string group, case_name, variant;
-  std::string fault;                 ///< kind(s) of the first fault, a partial loss with its fraction
-  int runs = 0;                      ///< every run, with or without summary.json
-  int detected = 0;                  ///< runs whose first detection entry has a latency_s
+  std::string fault;  ///< kind(s) of the first fault, a partial loss with its fraction
+  int runs = 0;       ///< every run, with or without summary.json
+  int detected = 0;   ///< runs whose first detection entry has a latency_s
   std::optional<double> latency_median_s, latency_p90_s, latency_max_s;  ///< over the detected runs
-  int first_status[5] = {0, 0, 0, 0, 0};  ///< runs whose first status is 1 … 5
-  Stat capacity_fraction;            ///< estimated_capacity_fraction over the runs that have one
+  int first_status[5] = {0, 0, 0, 0, 0};                                 ///< runs whose first status is 1 … 5
+  Stat capacity_fraction;  ///< estimated_capacity_fraction over the runs that have one
 };
 
 /// One report section and variant whose runs touched down (docs/campaign.md "Landing"): issue 30's landing
@@ -105,10 +105,10 @@ struct LandingRow {
 struct Throughput {
   int invocations = 0, max_jobs = 0;
   long executed = 0;
-  double wall_s = 0.0;       ///< Σ invocation wall time
-  double core_s = 0.0;       ///< Σ jobs × invocation wall time
-  double run_wall_s = 0.0;   ///< Σ run wall time
-  double run_cpu_s = 0.0;    ///< Σ run CPU time (the worker thread's)
+  double wall_s = 0.0;      ///< Σ invocation wall time
+  double core_s = 0.0;      ///< Σ jobs × invocation wall time
+  double run_wall_s = 0.0;  ///< Σ run wall time
+  double run_cpu_s = 0.0;   ///< Σ run CPU time (the worker thread's)
   double runsPerCoreMinute() const { return core_s > 0.0 ? 60.0 * static_cast<double>(executed) / core_s : 0.0; }
   /// Σ run CPU ÷ (jobs × wall): the --jobs scaling efficiency against a serial run taking its CPU time.
   double scalingEfficiency() const { return core_s > 0.0 ? run_cpu_s / core_s : 0.0; }
