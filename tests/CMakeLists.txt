@@ -121,6 +121,7 @@ gtest_discover_tests(test_ground_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS
 jetsim_test(test_campaign_runner
   SOURCES campaign_runner/test_campaign_spec.cpp campaign_runner/test_campaign_runner.cpp campaign_runner/test_rates.cpp
           campaign_runner/test_report_detection.cpp campaign_runner/test_report_landing.cpp
+          campaign_runner/test_report_engines.cpp
   LIBS jetsim_campaign GTest::gmock)
 add_dependencies(test_campaign_runner jetsim)  # the CLI test runs the built program
 add_executable(test_smoke_campaign campaign_runner/test_smoke_campaign.cpp)

@@ -291,6 +291,7 @@ Report writeReport(const std::string& dir, const ReportOptions& options) {
   detail::writeEnvelopeFigures(gp, campaign, report);
   detail::detectionStats(dir, campaign, state.runs, report);
   detail::landingStats(dir, state.runs, report);
+  detail::engineStats(dir, state.runs, report);
   detail::writeRocFiles(gp, campaign, report);
   report.throughput = detail::readThroughput(dir, report.warnings);
 

@@ -87,6 +87,15 @@ nlohmann::json landingJson(const Report& report);
 std::string landingMarkdown(const Report& report);
 std::string landingHtml(const Report& report);
 
+// report_engines.cpp
+/// The engine rows (report.engines), only when some run's summary names an engine other than Bullet; report.groups,
+/// report.detection_latency and report.landing must be filled.
+void engineStats(const std::string& campaign_dir, const std::vector<Run>& runs, Report& report);
+nlohmann::json engineJson(const Report& report);
+/// summary.md's and index.html's engine section (empty without a row).
+std::string engineMarkdown(const Campaign& campaign, const Report& report);
+std::string engineHtml(const Campaign& campaign, const Report& report);
+
 // report_tables.cpp
 /// report.dir/aggregate.json and aggregate.csv.
 void writeAggregate(const Campaign& campaign, const Report& report);

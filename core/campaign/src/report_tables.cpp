@@ -124,6 +124,7 @@ void writeAggregate(const Campaign& campaign, const Report& report) {
   }
   agg["detection_latency"] = detectionLatencyJson(report);
   agg["landing"] = landingJson(report);
+  if (!report.engines.empty()) agg["engines"] = engineJson(report);
   if (report.throughput) agg["throughput"] = throughputJson(*report.throughput);
   agg["figures_drawn"] = report.figures_drawn;
   agg["warnings"] = report.warnings;
@@ -166,6 +167,8 @@ void writeSummary(const Campaign& campaign, const Report& report) {
     md << "\n";
     html << "</ul>\n";
   }
+  md << engineMarkdown(campaign, report);
+  html << engineHtml(campaign, report);
   md << envelopeMarkdown(campaign, report);
   md << detectionMarkdown(campaign, report);
   html << detectionHtml(campaign, report);

@@ -101,6 +101,21 @@ struct LandingRow {
   Spread airborne_s;     ///< airborne_after_touchdown_s, worst: the highest
 };
 
+/// One report section and variant beside the physics engine its runs flew (docs/campaign.md "Sim-to-sim").
+struct EngineRow {
+  std::string group, case_name, variant, title;
+  std::vector<std::string> engines;  ///< summary.json `engine` of its runs, in first-seen order (none: no summary says)
+  int runs = 0;                      ///< every run, with or without summary.json: each rate's denominator
+  int survived = 0;
+  bool faulty = false;       ///< the section has a detection latency row (a fault)
+  int detected = 0;          ///< runs whose first detection entry has a latency_s
+  int detection_within = 0;  ///< runs detected within the paper's value ± tolerance
+  std::optional<double> latency_median_s, latency_max_s;
+  Stat momentum_error_mean;  ///< per run: mean ‖(l̃, k̃)‖ over the post-fault window
+  bool landing = false;      ///< some variant of the section touched down: `landed` counts
+  int landed = 0;            ///< runs whose ground block has landed true
+};
+
 /// How fast the runs went, from DIR/throughput.json (docs/campaign.md "Throughput").
 struct Throughput {
   int invocations = 0, max_jobs = 0;
@@ -128,6 +143,7 @@ struct Report {
   std::vector<std::string> roc_figures;       ///< "roc" when the ROC has a point to draw
   std::vector<DetectionLatencyRow> detection_latency;
   std::vector<LandingRow> landing;  ///< sections and variants with a touchdown, in the report's order
+  std::vector<EngineRow> engines;   ///< every section and variant, when some run flew another engine than Bullet
   std::optional<Throughput> throughput;
   bool figures_drawn = false;
   std::vector<std::string> warnings;
