@@ -66,6 +66,11 @@ add_dependencies(test_session jetsim)  # the CLI test runs the built program
 add_executable(test_paper_campaign campaign/test_paper_campaign.cpp)
 target_link_libraries(test_paper_campaign PRIVATE jetsim_session jetsim_scenario jetsim_campaign jetsim_test_support GTest::gtest_main)
 gtest_discover_tests(test_paper_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
+# Issue 32's acceptance: the paper's two faults on MuJoCo, test seeds 2001-2040 each, survival promised by the
+# lower Wilson bound (label "campaign").
+add_executable(test_sim_to_sim campaign/test_sim_to_sim.cpp)
+target_link_libraries(test_sim_to_sim PRIVATE jetsim_session jetsim_scenario jetsim_campaign jetsim_test_support GTest::gtest_main)
+gtest_discover_tests(test_sim_to_sim DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
 
 file(GLOB optim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/optim/*.cpp)
 jetsim_test(test_optim SOURCES ${optim_tests} LIBS jetsim_optim jetsim_test_support)

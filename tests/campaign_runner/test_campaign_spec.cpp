@@ -82,6 +82,20 @@ TEST(CampaignSpec, SmokeCampaignKeepsTheFault) {
   EXPECT_EQ(runs.front().overrides.front(), "duration_s=20");
 }
 
+TEST(CampaignSpec, SimToSimFliesEveryCaseOnBothEngines) {
+  const campaign::Campaign c = campaign::loadCampaign(test::sourcePath("scenarios/campaigns/sim-to-sim.json"));
+  ASSERT_EQ(c.cases.size(), 12u);  // 2 faults x {without, with references, from the ground}, 6 landings
+  for (const campaign::Case& k : c.cases) {
+    ASSERT_EQ(k.variants.size(), 2u) << k.name;
+    EXPECT_EQ(k.variants[0].name, "bullet") << k.name;
+    EXPECT_EQ(k.variants[1].name, "mujoco") << k.name;
+    EXPECT_EQ(k.variants[0].scenario, k.variants[1].scenario) << k.name;
+    EXPECT_EQ(k.variants[0].set, std::vector<std::string>{"world.engine=bullet"}) << k.name;
+    EXPECT_EQ(k.variants[1].set, std::vector<std::string>{"world.engine=mujoco"}) << k.name;
+  }
+  EXPECT_EQ(campaign::expand(c).size(), 12u * 2u * c.seeds.size());
+}
+
 TEST(CampaignSpec, SweepsAreACartesianProductInOrder) {
   const campaign::Campaign c = parse(R"({"format": "jetsim-campaign/1",
     "cases": [{"name": "arm", "variants": [{"name": "a", "scenario": "scenarios/paper-right-arm-fault.json",
