@@ -66,6 +66,11 @@ add_dependencies(test_session jetsim)  # the CLI test runs the built program
 add_executable(test_paper_campaign campaign/test_paper_campaign.cpp)
 target_link_libraries(test_paper_campaign PRIVATE jetsim_session jetsim_scenario jetsim_campaign jetsim_test_support GTest::gtest_main)
 gtest_discover_tests(test_paper_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
+# Issue 32's acceptance: the paper's two faults on MuJoCo, test seeds 2001-2040 each, survival promised by the
+# lower Wilson bound (label "campaign").
+add_executable(test_sim_to_sim campaign/test_sim_to_sim.cpp)
+target_link_libraries(test_sim_to_sim PRIVATE jetsim_session jetsim_scenario jetsim_campaign jetsim_test_support GTest::gtest_main)
+gtest_discover_tests(test_sim_to_sim DISCOVERY_TIMEOUT 60 PROPERTIES LABELS campaign)
 
 file(GLOB optim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/optim/*.cpp)
 jetsim_test(test_optim SOURCES ${optim_tests} LIBS jetsim_optim jetsim_test_support)
@@ -121,6 +126,7 @@ gtest_discover_tests(test_ground_campaign DISCOVERY_TIMEOUT 60 PROPERTIES LABELS
 jetsim_test(test_campaign_runner
   SOURCES campaign_runner/test_campaign_spec.cpp campaign_runner/test_campaign_runner.cpp campaign_runner/test_rates.cpp
           campaign_runner/test_report_detection.cpp campaign_runner/test_report_landing.cpp
+          campaign_runner/test_report_engines.cpp
   LIBS jetsim_campaign GTest::gmock)
 add_dependencies(test_campaign_runner jetsim)  # the CLI test runs the built program
 add_executable(test_smoke_campaign campaign_runner/test_smoke_campaign.cpp)
