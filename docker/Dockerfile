@@ -8,7 +8,7 @@ FROM debian:12
 
 ARG JETSIM_PACKAGES="cmake g++ pkg-config \
   clang libclang-rt-14-dev \
-  libeigen3-dev libbullet-dev libmujoco-dev libqhull-dev liburdfdom-dev nlohmann-json3-dev coinor-libipopt-dev \
+  libeigen3-dev libbullet-dev libmujoco-dev libmujoco-samples libqhull-dev liburdfdom-dev nlohmann-json3-dev coinor-libipopt-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   libboost-dev \
   libosmesa6-dev libpng-dev libjpeg-dev ffmpeg libavcodec-dev libavformat-dev libavutil-dev libswscale-dev \

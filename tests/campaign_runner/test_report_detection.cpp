@@ -16,6 +16,7 @@
 #include "jetsim/campaign/rates.hpp"
 #include "jetsim/campaign/report.hpp"
 #include "jetsim/common/error.hpp"
+#include "planned_campaign.hpp"
 #include "test_support.hpp"
 
 using namespace jetsim;
@@ -56,12 +57,9 @@ const char* kPoints[] = {"2000", "3750", "6000"};
 const int kFalseAlarms[3][4] = {{3, 0, 1, kMissing}, {0, 0, 2, 0}, {0, 0, 0, 0}};
 // the arm runs: [point][variant off, half][seed]
 const Fault kFaults[3][2][4] = {
-    {{{0.1, 1}, {0.2, 1}, {0.3, 2}, {0.4, 1}},
-     {{0.5, 4, 0.5}, {0.6, 4, 0.7}, {kNull, 0}, {kNull, kMissing}}},
-    {{{0.2, 1}, {0.3, 5}, {kNull, 0}, {0.45, 1}},
-     {{0.35, 4, 0.4}, {0.7, 3}, {0.9, 1}, {1.1, 4, 0.45}}},
-    {{{kNull, 0}, {kNull, 0}, {0.8, 1}, {kNull, kMissing}},
-     {{0.95, 4, 0.3}, {kNull, 0}, {kNull, 0}, {kNull, 0}}}};
+    {{{0.1, 1}, {0.2, 1}, {0.3, 2}, {0.4, 1}}, {{0.5, 4, 0.5}, {0.6, 4, 0.7}, {kNull, 0}, {kNull, kMissing}}},
+    {{{0.2, 1}, {0.3, 5}, {kNull, 0}, {0.45, 1}}, {{0.35, 4, 0.4}, {0.7, 3}, {0.9, 1}, {1.1, 4, 0.45}}},
+    {{{kNull, 0}, {kNull, 0}, {0.8, 1}, {kNull, kMissing}}, {{0.95, 4, 0.3}, {kNull, 0}, {kNull, 0}, {kNull, 0}}}};
 
 json optionalNumber(double v) {
   return std::isnan(v) ? json(nullptr) : json(v);
@@ -103,13 +101,7 @@ void writeSummary(const std::string& out, const std::string& run, const json& s)
 
 /// A campaign directory of `text` with the summaries of the tables above.
 std::string fakeCampaign(const std::string& name, const std::string& text) {
-  const std::string out = test::binaryPath(name);
-  fs::remove_all(out);
-  campaign::RunnerOptions o;
-  o.jobs = 1;
-  o.progress = false;
-  o.max_runs = 0;  // campaign.json with every run pending; the results come from here
-  campaign::runCampaign(campaign::parseCampaign(text, "det.json", test::sourcePath("")), out, o);
+  const std::string out = test::plannedCampaign(text.c_str(), "det.json", name);
   for (int p = 0; p < 3; ++p)
     for (int seed = 1; seed <= 4; ++seed) {
       const std::string sfx = std::string("thr=") + kPoints[p];
@@ -190,11 +182,11 @@ TEST(CampaignDetectionSpec, RocBlockIsParsedWithItsDefault) {
   EXPECT_EQ(c.report.roc.sweep, "thr");
   EXPECT_EQ(c.report.roc.healthy_cases, (std::vector<std::string>{"calm"}));
   EXPECT_DOUBLE_EQ(c.report.roc.detect_within_s, 1.0);
-  const campaign::Campaign d = campaign::parseCampaign(std::string(kCampaignHead) + kRoc, "c.json",
-                                                       test::sourcePath(""), {}, false);
+  const campaign::Campaign d =
+      campaign::parseCampaign(std::string(kCampaignHead) + kRoc, "c.json", test::sourcePath(""), {}, false);
   EXPECT_DOUBLE_EQ(d.report.roc.detect_within_s, 0.5);
-  const campaign::Campaign none = campaign::parseCampaign(std::string(kCampaignHead) + kNoRoc, "c.json",
-                                                          test::sourcePath(""), {}, false);
+  const campaign::Campaign none =
+      campaign::parseCampaign(std::string(kCampaignHead) + kNoRoc, "c.json", test::sourcePath(""), {}, false);
   EXPECT_TRUE(none.report.roc.sweep.empty());
 }
 
@@ -267,9 +259,9 @@ TEST(CampaignDetection, RocCountsEveryRunAtEachPoint) {
 
   const auto csv = readCsv(fs::path(out) / "report/roc.csv");
   ASSERT_EQ(csv.size(), 4u);
-  EXPECT_EQ(csv[0], (std::vector<std::string>{"label", "value", "healthy_runs", "false_alarm_runs", "false_alarm_rate",
-                                              "fa_lo", "fa_hi", "fault_runs", "detected", "detection_rate", "det_lo",
-                                              "det_hi"}));
+  EXPECT_EQ(csv[0],
+            (std::vector<std::string>{"label", "value", "healthy_runs", "false_alarm_runs", "false_alarm_rate", "fa_lo",
+                                      "fa_hi", "fault_runs", "detected", "detection_rate", "det_lo", "det_hi"}));
   for (std::size_t p = 0; p < 3; ++p) {
     const auto& row = csv[p + 1];
     ASSERT_EQ(row.size(), 12u) << p;
@@ -364,7 +356,8 @@ TEST(CampaignDetection, LatencyTableGivesTheQuantilesOfTheDetectedRuns) {
   }
   const std::string md = readText(fs::path(out) / "report/summary.md");
   EXPECT_THAT(md, HasSubstr("## Detection latency"));
-  EXPECT_THAT(md, HasSubstr("| arm--thr=2000 | off | shutdown | 4 | 4 | 0.250 | 0.370 | 0.400 | 3 | 1 | 0 | 0 | 0 | – |"));
+  EXPECT_THAT(md,
+              HasSubstr("| arm--thr=2000 | off | shutdown | 4 | 4 | 0.250 | 0.370 | 0.400 | 3 | 1 | 0 | 0 | 0 | – |"));
   EXPECT_THAT(md, HasSubstr("| arm--thr=3750 | half | partial (fraction 0.4) | 4 | 4 | 0.800 | 1.040 | 1.100 | 1 | 0 | "
                             "1 | 2 | 0 | 0.425 (2) |"));
   EXPECT_THAT(md, Not(HasSubstr("| calm--thr=")));

@@ -13,6 +13,7 @@
 #include "jetsim/campaign/campaign.hpp"
 #include "jetsim/campaign/rates.hpp"
 #include "jetsim/campaign/report.hpp"
+#include "planned_campaign.hpp"
 #include "test_support.hpp"
 
 using namespace jetsim;
@@ -84,16 +85,8 @@ void writeRun(const std::string& out, const std::string& run, const json& s) {
   }
 }
 
-/// The campaign's directory at `name` with its runs planned and none run (the tests write their summaries).
 std::string plannedCampaign(const std::string& name) {
-  const std::string out = test::binaryPath(name);
-  fs::remove_all(out);
-  campaign::RunnerOptions o;
-  o.jobs = 1;
-  o.progress = false;
-  o.max_runs = 0;
-  campaign::runCampaign(campaign::parseCampaign(kCampaign, "landing.json", test::sourcePath("")), out, o);
-  return out;
+  return test::plannedCampaign(kCampaign, "landing.json", name);
 }
 
 std::string fakeCampaign(const std::string& name) {

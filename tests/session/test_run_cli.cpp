@@ -68,6 +68,7 @@ TEST(RunCli, WritesTheLogAndTheSummary) {
   for (const auto& [k, v] : j.items()) keys.insert(k);
   const std::set<std::string> expected = {"scenario",
                                           "seed",
+                                          "engine",
                                           "sim_duration_s",
                                           "wall_time_s",
                                           "realtime_factor",

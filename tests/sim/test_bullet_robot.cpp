@@ -1,10 +1,10 @@
-// BulletRobot against the project's own rigid-body dynamics: the model mapping (body poses and link
-// velocities), the mass matrix, the state conversion, the forward-dynamics acceleration, one-step
-// conservation laws, settings validation and standing on the ground.
+// BulletRobot against the project's own rigid-body dynamics, where Bullet's internals are read: the model mapping
+// (body poses and link velocities), the state conversion, one-step conservation laws, settings validation and
+// standing on the ground. The mass matrix and the forward dynamics are checked on both engines in
+// test_physics_engines.cpp.
 #include <gtest/gtest.h>
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
-#include <Eigen/Cholesky>
 #include <cmath>
 #include <cstdio>
 
@@ -28,31 +28,6 @@ WorldSettings freeSpace() {
   s.joint_damping = false;
   s.joint_limits = false;
   return s;
-}
-
-double relFrobenius(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
-  return (A - B).norm() / B.norm();
-}
-
-void checkMassMatrix(const model::RobotModel& m, unsigned seed) {
-  BulletRobot bullet(m, freeSpace());
-  FloatingBaseDynamics dyn(m);
-  std::mt19937 rng(seed);
-  double worst = 0.0;
-  for (int trial = 0; trial < 6; ++trial) {
-    const Configuration q = test::randomConfiguration(m, rng);
-    bullet.setState(q, test::randomVelocity(m, rng));  // ν must not matter
-    const Eigen::MatrixXd M_bullet = bullet.massMatrixMixed();
-    dyn.setConfiguration(q);
-    const Eigen::MatrixXd& M = dyn.computeMassMatrix();
-    ASSERT_EQ(M_bullet.rows(), m.nv());
-    const double rel = relFrobenius(M_bullet, M);
-    worst = std::max(worst, rel);
-    EXPECT_LT(rel, 1e-6) << "trial " << trial;
-    // non-trivial: the joint block is not negligible in the norm
-    EXPECT_GT(M.bottomRightCorner(m.dofs(), m.dofs()).norm(), 1e-3 * M.norm());
-  }
-  std::printf("[%s] mass matrix: worst relative Frobenius difference Bullet vs CRBA = %.3e\n", m.name.c_str(), worst);
 }
 
 }  // namespace
@@ -132,16 +107,6 @@ TEST(BulletModelMapping, BodyPosesAndLinkVelocitiesMatchOurKinematics) {
   }
 }
 
-TEST(BulletMassMatrix, EqualsCompositeRigidBodyDefaultRobot) {
-  checkMassMatrix(test::defaultRobot(), 11);
-}
-
-TEST(BulletMassMatrix, EqualsCompositeRigidBodyRealRobot) {
-  const model::RobotModel* real = test::realRobot();
-  if (!real) GTEST_SKIP() << "real robot not available: ../shared/models/iRonCub-Mk1_1/model.urdf is missing";
-  checkMassMatrix(*real, 12);
-}
-
 TEST(BulletState, RoundTripIsExact) {
   const model::RobotModel& m = test::defaultRobot();
   BulletRobot bullet(m, freeSpace());
@@ -163,41 +128,6 @@ TEST(BulletState, RoundTripIsExact) {
     const Vec3 r = q.R_WB * m.bodies[0].inertia.com;
     EXPECT_LT((Vec3(v_C.x(), v_C.y(), v_C.z()) - (nu.head<3>() + nu.segment<3>(3).cross(r))).norm(), 1e-12);
     EXPECT_GT(nu.segment<3>(3).cross(r).norm(), 1e-4);
-  }
-}
-
-TEST(BulletAcceleration, MatchesOurForwardDynamicsWithTorquesAndFrameForce) {
-  const model::RobotModel& m = test::defaultRobot();
-  WorldSettings s;
-  s.ground = false;
-  s.joint_limits = false;
-  BulletRobot bullet(m, s);
-  FloatingBaseDynamics dyn(m, s.gravity);
-  std::mt19937 rng(17);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const int frame = m.jets.empty() ? static_cast<int>(m.frames.size()) - 1 : m.jets[0].frame;
-  dynamics::Jacobian J(6, m.nv());
-  Velocity nu_dot(m.nv());
-  for (int trial = 0; trial < 5; ++trial) {
-    const Configuration q = test::randomConfiguration(m, rng);
-    const Velocity nu = test::randomVelocity(m, rng);
-    Eigen::VectorXd tau(m.dofs());
-    for (int i = 0; i < m.dofs(); ++i) tau[i] = 5.0 * u(rng);
-    const Vec3 f(30.0 * u(rng), 30.0 * u(rng), 100.0);
-    bullet.setState(q, nu);
-    bullet.setJointTorques(tau);
-    bullet.addForceAtFrame(frame, f);
-    bullet.generalizedAcceleration(nu_dot);
-    // reference: M ν̇ = Sᵀτ − d∘ṡ + J_Fᵀ f − h
-    dyn.setConfiguration(q);
-    const Eigen::MatrixXd M = dyn.computeMassMatrix();
-    Eigen::VectorXd rhs = -dyn.computeBiasForces(nu);
-    for (int i = 0; i < m.dofs(); ++i) rhs[6 + i] += tau[i] - m.joints[i].damping * nu[6 + i];
-    dyn.frameJacobian(frame, J);
-    rhs += J.topRows<3>().transpose() * f;
-    const Eigen::VectorXd ref = M.ldlt().solve(rhs);
-    EXPECT_LT((nu_dot - ref).norm(), 1e-6 * ref.norm()) << "trial " << trial;
-    EXPECT_GT(ref.norm(), 1.0);
   }
 }
 

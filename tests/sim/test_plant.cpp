@@ -75,27 +75,6 @@ signals::ActuatorCommand zeroCommand(const model::RobotModel& m) {
   return signals::ActuatorCommand(m.dofs(), static_cast<int>(m.jets.size()));
 }
 
-TEST(Plant, FreeFallFollowsHalfGTSquared) {
-  const model::RobotModel& m = test::defaultRobot();
-  test::ServoedPlant plant(m, airSettings(9.81));
-  const Configuration q0 = hoverPosture(m, 10.0);
-  plant.reset(q0, Velocity::Zero(m.nv()), Eigen::VectorXd::Zero(4));
-  plant.apply(zeroCommand(m));
-  dynamics::FloatingBaseDynamics dyn(m);
-  dyn.setConfiguration(q0);
-  const Vec3 com0 = dyn.com();
-  plant.step(1000);
-  Configuration q;
-  Velocity nu;
-  plant.state(q, nu);
-  dyn.setConfiguration(q);
-  const double t = plant.time();
-  EXPECT_NEAR(t, 1.0, 1e-12);
-  EXPECT_NEAR(dyn.com().z() - com0.z(), -0.5 * 9.81 * t * t, 1e-4);
-  EXPECT_LT((dyn.com() - com0).head<2>().norm(), 1e-6);
-  EXPECT_LT((q.s - q0.s).norm(), 1e-3);  // the servo holds the posture in free fall
-}
-
 struct Drift {
   double linear = 0, angular = 0, joint_travel = 0, L0_lin = 0, L0_ang = 0;
   Configuration q_end;
@@ -303,8 +282,10 @@ TEST_P(PlantOnEachEngine, FreeFallFollowsHalfGTSquared) {
   Velocity nu;
   plant.state(q, nu);
   dyn.setConfiguration(q);
+  EXPECT_NEAR(plant.time(), 1.0, 1e-12);
   EXPECT_NEAR(dyn.com().z() - com0.z(), -0.5 * 9.81 * plant.time() * plant.time(), 1e-4);
   EXPECT_LT((dyn.com() - com0).head<2>().norm(), 1e-6);
+  EXPECT_LT((q.s - q0.s).norm(), 1e-3);  // the servo holds the posture in free fall
 }
 
 TEST_P(PlantOnEachEngine, MomentumConservedAndItsRateIsTheJetWrench) {
