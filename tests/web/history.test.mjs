@@ -8,18 +8,16 @@
 //
 //   node tests/web/history.test.mjs --jetsim build/jetsim [--root .] [--chromium /usr/bin/chromium]
 
-import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
-import { check, expect, finish, options, sleep, startJetsim, stopJetsim } from './support/harness.mjs';
+import { check, expect, finish, options, sleep, startJetsim, stopJetsim, scratchDir } from './support/harness.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const opts = options({ jetsim: '', root: path.resolve(here, '../..'), chromium: process.env.CHROMIUM || '/usr/bin/chromium' });
 
 function startServer(extra) {
-  const runsDir = fs.mkdtempSync(path.join(os.tmpdir(), 'jetsim-history-test-'));
+  const runsDir = scratchDir('jetsim-history-test-');
   return startJetsim(opts.jetsim, ['--runs-dir', runsDir, '--web-root', path.join(opts.root, 'web'), '--scenarios-dir',
     path.join(opts.root, 'scenarios'), '--no-render', ...extra]);
 }

@@ -10,13 +10,12 @@
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import { createRequire } from 'node:module';
-import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 import { McapIndexedReader } from '@mcap/core';
 
-import { check, expect, FileReadable, finish, options, sleep, startJetsim, stopJetsim, validate } from './support/harness.mjs';
+import { check, expect, FileReadable, finish, options, sleep, startJetsim, stopJetsim, validate, scratchDir } from './support/harness.mjs';
 
 const require = createRequire(import.meta.url);
 const schemas = require('@foxglove/schemas/jsonschema');
@@ -24,7 +23,7 @@ const schemas = require('@foxglove/schemas/jsonschema');
 const here = path.dirname(fileURLToPath(import.meta.url));
 const opts = options({ jetsim: '', root: path.resolve(here, '../..') });
 
-const out = fs.mkdtempSync(path.join(os.tmpdir(), 'jetsim-mcap-run-'));
+const out = scratchDir('jetsim-mcap-run-');
 const scenario = path.join(opts.root, 'scenarios', 'paper-right-arm-fault.json');
 execFileSync(opts.jetsim, ['run', scenario, '--out', out], { stdio: ['ignore', 'ignore', 'inherit'] });
 
@@ -105,14 +104,14 @@ await check('/events holds the scenario\'s fault and the detector\'s declaration
 await handle.close();
 
 await check('--no-mcap writes no run.mcap', async () => {
-  const none = fs.mkdtempSync(path.join(os.tmpdir(), 'jetsim-mcap-none-'));
+  const none = scratchDir('jetsim-mcap-none-');
   const hover = path.join(opts.root, 'scenarios', 'hover.json');
   execFileSync(opts.jetsim, ['run', hover, '--out', none, '--no-mcap', '--set', 'duration_s=1'], { stdio: 'ignore' });
   expect(fs.existsSync(path.join(none, 'log.csv')) && !fs.existsSync(path.join(none, 'run.mcap')), 'run.mcap written');
 });
 
 await check('a service run records run.mcap too, with the service\'s events', async () => {
-  const runs = fs.mkdtempSync(path.join(os.tmpdir(), 'jetsim-mcap-serve-'));
+  const runs = scratchDir('jetsim-mcap-serve-');
   const server = await startJetsim(opts.jetsim, ['--scenario', path.join(opts.root, 'scenarios', 'hover.json'),
     '--set', 'duration_s=3', '--speed', 'max', '--runs-dir', runs, '--no-render']);
   try {

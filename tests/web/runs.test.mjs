@@ -8,12 +8,10 @@
 //
 //   node tests/web/runs.test.mjs --jetsim build/jetsim [--root .] [--chromium /usr/bin/chromium]
 
-import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
-import { check, expect, finish, options, sleep, startJetsim, stopJetsim } from './support/harness.mjs';
+import { check, expect, finish, options, sleep, startJetsim, stopJetsim, scratchDir } from './support/harness.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const opts = options({ jetsim: '', root: path.resolve(here, '../..'), chromium: process.env.CHROMIUM || '/usr/bin/chromium' });
@@ -21,7 +19,7 @@ const opts = options({ jetsim: '', root: path.resolve(here, '../..'), chromium: 
 const getJson = async (url) => (await fetch(url)).json();
 
 async function main() {
-  const runsDir = fs.mkdtempSync(path.join(os.tmpdir(), 'jetsim-runs-test-'));
+  const runsDir = scratchDir('jetsim-runs-test-');
   const server = await startJetsim(opts.jetsim, ['--scenario', path.join(opts.root, 'scenarios', 'paper-right-arm-fault.json'),
     '--set', 'duration_s=20', '--set', 'faults[0].t_s=8', '--speed', 'max', '--runs-dir', runsDir,
     '--web-root', path.join(opts.root, 'web')]);

@@ -2,6 +2,9 @@
 // `jetsim serve` child, the file reader that @mcap/core's indexed reader wants, and a JSON-schema validator for
 // the subset @foxglove/schemas uses.
 import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
 import net from 'node:net';
 
 /** The tests' command line (--jetsim, --root, --chromium, --sample …) over `defaults`; an unknown option throws. */
@@ -34,7 +37,17 @@ export function expect(condition, message) {
 }
 
 /** Prints "N passed, N failed" and exits with 1 when a check failed (or none ran). */
+const scratchDirs = [];
+
+/// A fresh directory under the system's temporary directory, removed by finish() (kept with KEEP_SCRATCH=1).
+export function scratchDir(prefix) {
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), prefix));
+  scratchDirs.push(dir);
+  return dir;
+}
+
 export function finish() {
+  if (!process.env.KEEP_SCRATCH) for (const dir of scratchDirs) fs.rmSync(dir, { recursive: true, force: true });
   const failed = results.filter((r) => !r).length;
   console.log(`${results.length - failed} passed, ${failed} failed`);
   process.exit(failed || results.length === 0 ? 1 : 0);
