@@ -32,12 +32,15 @@ def scenarios():
 def record(out, jetsim, jobs, seeds):
     os.makedirs(out, exist_ok=True)
     runs = [(s, seed) for s in scenarios() for seed in seeds]
+    # run.mcap is not compared; a build that writes it is told not to (about 16 MB a run)
+    helptext = subprocess.run([jetsim, "help"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True).stdout
+    no_mcap = ["--no-mcap"] if "--no-mcap" in helptext else []
 
     def one(run):
         name, seed = run
         target = os.path.join(out, f"{name}-seed{seed}")
         path = os.path.join(ROOT, "scenarios", name + ".json")
-        cmd = [jetsim, "run", path, "--seed", str(seed), "--out", target]
+        cmd = [jetsim, "run", path, "--seed", str(seed), "--out", target] + no_mcap
         with open(path) as f:
             if json.load(f).get("duration_s") is None:  # open-ended (the service's default): 30 s of it
                 cmd += ["--set", "duration_s=30"]
