@@ -10,6 +10,7 @@
 #include "jetsim/dynamics/floating_base_dynamics.hpp"
 #include "jetsim/model/loader.hpp"
 #include "jetsim/model/urdf_writer.hpp"
+#include "jetsim/sim/mujoco_robot.hpp"
 
 namespace jetsim::cli {
 
@@ -32,7 +33,7 @@ const char* engineName(model::EngineClass e) {
 }  // namespace
 
 int cmdModel(const std::vector<std::string>& args) {
-  std::string urdf, jets_path, controlled_path, posture_path, export_path;
+  std::string urdf, jets_path, controlled_path, posture_path, export_path, mjcf_path;
   bool as_json = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -48,6 +49,8 @@ int cmdModel(const std::vector<std::string>& args) {
       posture_path = value("--posture");
     else if (a == "--export-urdf")
       export_path = value("--export-urdf");
+    else if (a == "--export-mjcf")
+      mjcf_path = value("--export-mjcf");
     else if (a == "--json")
       as_json = true;
     else if (!a.empty() && a[0] == '-')
@@ -75,6 +78,11 @@ int cmdModel(const std::vector<std::string>& args) {
     std::ofstream out(export_path);
     if (!out) throwInputError(export_path, "cannot write the exported URDF");
     model::writeLumpedUrdf(robot, out);
+  }
+  if (!mjcf_path.empty()) {  // what world.engine = mujoco loads (docs/architecture.md "Physics engines")
+    std::ofstream out(mjcf_path);
+    if (!out) throwInputError(mjcf_path, "cannot write the exported MJCF");
+    out << sim::mujocoXml(robot, sim::WorldSettings{});
   }
 
   if (as_json) {
@@ -157,8 +165,9 @@ namespace {
 const CommandRegistration kRegistration{
     {"model",
      "  model URDF [--jets JETS.json] [--controlled JOINTS.json] [--posture POSTURE.json] [--json]\n"
-     "        [--export-urdf OUT.urdf]\n"
-     "      load a robot, lump it, print its summary (or JSON), optionally write the lumped URDF\n",
+     "        [--export-urdf OUT.urdf] [--export-mjcf OUT.xml]\n"
+     "      load a robot, lump it, print its summary (or JSON), optionally write the lumped URDF and the MJCF\n"
+     "      the MuJoCo engine loads (its base at the world origin: set the free joint's qpos to place it)\n",
      cmdModel, 10}};
 }  // namespace
 

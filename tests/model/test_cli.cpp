@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 
 #include "test_support.hpp"
@@ -13,7 +14,9 @@ namespace {
 
 using test::CliRun;
 
-CliRun run(const std::string& args) { return test::runJetsim(args); }
+CliRun run(const std::string& args) {
+  return test::runJetsim(args);
+}
 
 std::string robotArgs(const std::string& urdf, const std::string& dir) {
   return urdf + " --jets " + dir + "/jets.json --controlled " + dir + "/joints.json";
@@ -85,6 +88,24 @@ TEST(Cli, ExportedUrdfRoundTrips) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c)
       EXPECT_NEAR(ja["centroidal_inertia"][r][c].get<double>(), jb["centroidal_inertia"][r][c].get<double>(), 1e-12);
+}
+
+// The exported MJCF is what world.engine = mujoco loads; MuJoCo's own compiler (mujoco-compile, Debian's
+// libmujoco-samples) must accept it.
+TEST(Cli, ExportedMjcfCompilesWithMujocosOwnTool) {
+  const std::string dir = test::sourcePath("scenarios/robots/jet-humanoid");
+  const std::string xml = test::binaryPath("exported_robot.xml"), mjb = test::binaryPath("exported_robot.mjb");
+  std::remove(mjb.c_str());
+  const CliRun a = run("model " + robotArgs(dir + "/model.urdf", dir) + " --export-mjcf " + xml);
+  ASSERT_EQ(a.status, 0) << a.out;
+  const int rc = std::system(("mujoco-compile " + xml + " " + mjb + " > /dev/null 2>&1").c_str());
+  EXPECT_EQ(rc, 0) << "mujoco-compile refused " << xml;
+  std::FILE* f = std::fopen(mjb.c_str(), "rb");
+  EXPECT_NE(f, nullptr) << "no compiled model written";
+  if (f) std::fclose(f);
+  const CliRun bad = run("model " + robotArgs(dir + "/model.urdf", dir) + " --export-mjcf /nonexistent/dir/robot.xml");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("cannot write the exported MJCF"), std::string::npos) << bad.out;
 }
 
 }  // namespace
