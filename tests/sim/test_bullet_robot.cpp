@@ -1,6 +1,6 @@
 // BulletRobot against the project's own rigid-body dynamics, where Bullet's internals are read: the model mapping
 // (body poses and link velocities), the state conversion, one-step conservation laws, settings validation and
-// standing on the ground. The mass matrix and the forward dynamics are checked on both engines in
+// joint limits. The mass matrix, the forward dynamics and standing on the soles are checked on both engines in
 // test_physics_engines.cpp.
 #include <gtest/gtest.h>
 
@@ -219,83 +219,6 @@ TEST(BulletConservation, OneStepKeepsKineticEnergyAndLinearMomentum) {
       "one Bullet step, dt = 1 ms, |nu_i| <= 1: worst relative change of kinetic energy %.3e, of linear "
       "momentum %.3e (ratio dt/(dt/2) in [%.2f, %.2f]); ours vs Bullet's own momentum %.1e\n",
       worst_K, worst_P, min_ratio_P, max_ratio_P, worst_conv);
-}
-
-TEST(BulletContact, DefaultRobotDroppedFrom5cmStandsOnItsSoles) {
-  const model::RobotModel& m = test::defaultRobot();
-  BulletRobot bullet(m);  // default settings: gravity, ground, limits, damping
-  FloatingBaseDynamics dyn(m);
-  const Eigen::VectorXd s_ref = test::initialPosture(m);
-  Configuration q = Configuration::zero(m.dofs());
-  q.s = s_ref;
-  // lowest collision-box corner at the posture, base at the origin
-  dyn.setConfiguration(q);
-  double z_min = 1e9;
-  std::vector<int> soles;
-  for (int b = 0; b < static_cast<int>(m.bodies.size()); ++b) {
-    EXPECT_EQ(bullet.hasColliders(b), !m.bodies[b].collisions.empty()) << m.bodies[b].name;
-    if (m.bodies[b].collisions.empty()) continue;
-    soles.push_back(b);
-    for (const model::Geometry& g : m.bodies[b].collisions) {
-      ASSERT_EQ(g.type, model::Geometry::Type::Box);
-      for (int c = 0; c < 8; ++c) {
-        const Vec3 corner(c & 1 ? 0.5 : -0.5, c & 2 ? 0.5 : -0.5, c & 4 ? 0.5 : -0.5);
-        z_min = std::min(z_min, (dyn.bodyPose(b) * g.X_BG).act(corner.cwiseProduct(g.box_size)).z());
-      }
-    }
-  }
-  ASSERT_EQ(soles.size(), 2u);
-  const double z_stand = -z_min;  // base height with the soles flat on the ground
-  q.p_WB.z() = z_stand + 0.05;
-  bullet.setState(q, Velocity::Zero(m.nv()));
-  // joint PD; the gains keep explicit integration stable (effective joint inertias ≥ 8e-3 kg m²)
-  const double Kp = 1000.0, Kd = 5.0, mg = m.totalMass() * 9.81;
-  Velocity nu;
-  double max_dz = 0.0, max_vz = 0.0, max_tilt = 0.0;
-  Vec3 f_mean = Vec3::Zero(), n_G_mean = Vec3::Zero();
-  int samples = 0, min_points = 1000;
-  bool touched_down_in_time = false;
-  for (int k = 0; k < 1500; ++k) {
-    bullet.getState(q, nu);
-    ASSERT_TRUE(q.p_WB.allFinite() && q.R_WB.allFinite() && q.s.allFinite() && nu.allFinite()) << "step " << k;
-    bullet.setJointTorques(Kp * (s_ref - q.s) - Kd * nu.tail(m.dofs()));
-    bullet.step();
-    if (k == 300) touched_down_in_time = bullet.inContact(soles[0]) && bullet.inContact(soles[1]);
-    if (bullet.time() > 1.0 - 1e-9) {  // settled from 1 s on
-      bullet.getState(q, nu);
-      dyn.setConfiguration(q);
-      max_dz = std::max(max_dz, std::abs(q.p_WB.z() - z_stand));
-      max_vz = std::max(max_vz, std::abs(nu[2]));
-      max_tilt = std::max(max_tilt, std::acos(std::min(1.0, q.R_WB(2, 2))));
-      // flat soles: both in contact (how the sequential-impulse solver spreads the load over the 4 corner
-      // points of a sole is not unique, so the number of loaded points is not asserted)
-      EXPECT_TRUE(bullet.inContact(soles[0]) && bullet.inContact(soles[1])) << "t = " << bullet.time();
-      EXPECT_FALSE(bullet.inContact(0));
-      min_points = std::min(min_points, bullet.contact(soles[0]).points + bullet.contact(soles[1]).points);
-      for (int b : soles) {
-        const sim::BodyContact& c = bullet.contact(b);
-        f_mean += c.force_W;
-        // moment about the CoM: torque about the body origin moved to G
-        n_G_mean += c.torque_W + (dyn.bodyPose(b).p - dyn.com()).cross(c.force_W);
-      }
-      ++samples;
-    }
-  }
-  f_mean /= samples;
-  n_G_mean /= samples;
-  std::printf(
-      "standing 1..1.5 s: max |z - z_stand| %.2e m (z_stand %.4f m), max |v_z| %.2e m/s, max tilt %.2f deg, "
-      "mean sole force (%.2f, %.2f, %.2f) N vs m g = %.2f N, mean moment about G (%.2f, %.2f, %.2f) N m, >= %d loaded "
-      "contact points\n",
-      max_dz, z_stand, max_vz, max_tilt * 180.0 / M_PI, f_mean.x(), f_mean.y(), f_mean.z(), mg, n_G_mean.x(),
-      n_G_mean.y(), n_G_mean.z(), min_points);
-  EXPECT_TRUE(touched_down_in_time);
-  EXPECT_LT(max_dz, 0.005);
-  EXPECT_LT(max_vz, 0.02);
-  EXPECT_LT(max_tilt, 3.0 * M_PI / 180.0);
-  EXPECT_NEAR(f_mean.z(), mg, 0.01 * mg);  // at rest the soles carry the weight …
-  EXPECT_LT(f_mean.head<2>().norm(), 0.01 * mg);
-  EXPECT_LT(n_G_mean.norm(), 0.02 * mg * 0.1);  // … through the CoM (torque signs and lever arms)
 }
 
 // Joint limits hold (also for a model without any collision geometry, where only the base placeholder

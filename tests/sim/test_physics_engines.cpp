@@ -41,6 +41,14 @@ WorldSettings freeSpace(Engine e) {
   return s;
 }
 
+/// Gravity and damping, no ground and no limits: the unconstrained dynamics.
+WorldSettings gravityOnly(Engine e) {
+  WorldSettings s = on(e);
+  s.ground = false;
+  s.joint_limits = false;
+  return s;
+}
+
 class EachEngine : public ::testing::TestWithParam<Engine> {};
 
 std::string engineParamName(const ::testing::TestParamInfo<Engine>& info) {
@@ -104,9 +112,7 @@ TEST_P(EachEngine, MassMatrixEqualsCompositeRigidBody) {
 
 TEST_P(EachEngine, AccelerationMatchesOurForwardDynamicsWithTorquesDampingAndFrameForce) {
   const model::RobotModel& m = test::defaultRobot();
-  WorldSettings s = on(GetParam());
-  s.ground = false;
-  s.joint_limits = false;
+  const WorldSettings s = gravityOnly(GetParam());
   const auto engine = sim::makePhysicsEngine(m, s);
   FloatingBaseDynamics dyn(m, s.gravity);
   std::mt19937 rng(17);
@@ -140,9 +146,7 @@ TEST_P(EachEngine, AccelerationMatchesOurForwardDynamicsWithTorquesDampingAndFra
 // ḣ_G = (Σ f_k − m g e3, Σ (p_k − p_G) × f_k), with ḣ_G = J_CMM ν̇ + J̇_CMM ν from each engine's ν̇.
 TEST_P(EachEngine, MomentumRateEqualsTheJetWrenchMinusTheWeight) {
   const model::RobotModel& m = test::defaultRobot();
-  WorldSettings s = on(GetParam());
-  s.ground = false;
-  s.joint_limits = false;
+  const WorldSettings s = gravityOnly(GetParam());
   const auto engine = sim::makePhysicsEngine(m, s);
   FloatingBaseDynamics dyn(m, s.gravity);
   std::mt19937 rng(23);
@@ -225,6 +229,8 @@ namespace {
 struct Standing {
   double dz_max = 0.0, vz_max = 0.0, tilt_max_deg = 0.0;  // over the settled second
   Vec3 force_mean = Vec3::Zero();                         // on the soles
+  Vec3 moment_G_mean = Vec3::Zero();                      // of the sole forces about the CoM
+  bool colliders_match = true, both_soles_always = true;
   double z_mean = 0.0, z_stand = 0.0;
   bool touched_down = false, other_contact = false;
 };
@@ -241,7 +247,9 @@ Standing dropOnSoles(Engine e) {
   dyn.setConfiguration(q);
   double z_min = 1e9;
   std::vector<int> soles;
+  Standing r;
   for (int b = 0; b < static_cast<int>(m.bodies.size()); ++b) {
+    if (engine->hasColliders(b) != !m.bodies[b].collisions.empty()) r.colliders_match = false;
     if (m.bodies[b].collisions.empty()) continue;
     soles.push_back(b);
     for (const model::Geometry& g : m.bodies[b].collisions)
@@ -250,7 +258,6 @@ Standing dropOnSoles(Engine e) {
         z_min = std::min(z_min, (dyn.bodyPose(b) * g.X_BG).act(corner.cwiseProduct(g.box_size)).z());
       }
   }
-  Standing r;
   r.z_stand = -z_min;
   q.p_WB.z() = r.z_stand + 0.05;
   engine->setState(q, Velocity::Zero(m.nv()));
@@ -267,13 +274,20 @@ Standing dropOnSoles(Engine e) {
     r.vz_max = std::max(r.vz_max, std::abs(nu[2]));
     r.tilt_max_deg = std::max(r.tilt_max_deg, std::acos(std::min(1.0, q.R_WB(2, 2))) * 180.0 / M_PI);
     r.z_mean += q.p_WB.z();
-    for (int b : soles) r.force_mean += engine->contact(b).force_W;
+    dyn.setConfiguration(q);
+    if (engine->contact(soles[0]).points == 0 || engine->contact(soles[1]).points == 0) r.both_soles_always = false;
+    for (int b : soles) {
+      const sim::BodyContact& c = engine->contact(b);
+      r.force_mean += c.force_W;
+      r.moment_G_mean += c.torque_W + (dyn.bodyPose(b).p - dyn.com()).cross(c.force_W);  // moved to G
+    }
     for (int b = 0; b < static_cast<int>(m.bodies.size()); ++b)
       if (std::find(soles.begin(), soles.end(), b) == soles.end() && engine->contact(b).points > 0)
         r.other_contact = true;
     ++samples;
   }
   r.force_mean /= samples;
+  r.moment_G_mean /= samples;
   r.z_mean /= samples;
   return r;
 }
@@ -287,16 +301,19 @@ TEST(CrossEngine, DropOntoTheGroundComesToRestOnTheSolesOnBoth) {
     SCOPED_TRACE(name);
     std::printf(
         "[%s] standing 1..2 s: base %.2f mm from the rigid-contact height, max |v_z| %.1e m/s, tilt %.2f deg, sole "
-        "force (%.2f, %.2f, %.2f) N vs m g %.2f N\n",
+        "force (%.2f, %.2f, %.2f) N vs m g %.2f N, its moment about G %.3f N m\n",
         name, 1e3 * (r.z_mean - r.z_stand), r.vz_max, r.tilt_max_deg, r.force_mean.x(), r.force_mean.y(),
-        r.force_mean.z(), mg);
+        r.force_mean.z(), mg, r.moment_G_mean.norm());
+    EXPECT_TRUE(r.colliders_match);
     EXPECT_TRUE(r.touched_down);
+    EXPECT_TRUE(r.both_soles_always);
     EXPECT_FALSE(r.other_contact);
     EXPECT_LT(r.dz_max, 0.005);
     EXPECT_LT(r.vz_max, 0.02);
     EXPECT_LT(r.tilt_max_deg, 3.0);
     EXPECT_NEAR(r.force_mean.z(), mg, 0.01 * mg);
     EXPECT_LT(r.force_mean.head<2>().norm(), 0.01 * mg);
+    EXPECT_LT(r.moment_G_mean.norm(), 0.02 * mg * 0.1);  // through the CoM: torque signs and lever arms
   }
   // MuJoCo's soft contact lets the soles sink where Bullet's impulses do not (docs/decisions/028-second-engine.md)
   std::printf("resting height, mujoco − bullet: %.2f mm\n", 1e3 * (j.z_mean - b.z_mean));
