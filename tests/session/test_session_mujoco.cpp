@@ -45,8 +45,12 @@ TEST(SessionMujoco, BulletIsTheDefaultAndIsNamed) {
 
 TEST(SessionMujoco, TickOnTheGroundAllocatesNothing) {
   session::Session s(load("takeoff-hover-land.json", {}));
-  for (int i = 0; i < 50; ++i) ASSERT_TRUE(s.tick());
+  const model::RobotModel& m = s.robot();
+  const int sole = m.frames[static_cast<std::size_t>(*m.frameIndex("l_sole"))].body;
+  for (int i = 0; i < 30; ++i) ASSERT_TRUE(s.tick());
+  ASSERT_GT(s.plant().engine().contact(sole).points, 0) << "not standing";
   const long before = test::heapAllocations();
-  for (int i = 0; i < 150; ++i) ASSERT_TRUE(s.tick());
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(s.tick());  // 0.3-0.8 s: standing, before the take-off at 1 s
   EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_GT(s.plant().engine().contact(sole).points, 0) << "not standing any more";
 }

@@ -210,7 +210,7 @@ TEST_P(EachEngine, TheIntegratedBasePointMovesWithItsEndOfStepVelocity) {
   Velocity nu1;
   for (int trial = 0; trial < 5; ++trial) {
     q0 = test::randomConfiguration(m, rng);
-    engine->setState(q0, test::randomVelocity(m, rng));
+    engine->setState(q0, 3.0 * test::randomVelocity(m, rng));  // |ω| of a few rad/s: the other point misses by ~1e-7
     engine->step();
     engine->getState(q1, nu1);
     const Vec3 moved = (q1.R_WB * C + q1.p_WB) - (q0.R_WB * C + q0.p_WB);
@@ -408,10 +408,8 @@ TEST(Mujoco, BadSettingsAndInputsAreNamedErrors) {
   }
 }
 
-TEST(Mujoco, StepsAllocateNothingAndWriteNoLogFile) {
+TEST(Mujoco, StepsAllocateNothing) {
   const model::RobotModel& m = test::defaultRobot();
-  const std::filesystem::path log = std::filesystem::current_path() / "MUJOCO_LOG.TXT";
-  const bool log_before = std::filesystem::exists(log);
   sim::MujocoRobot robot(m);
   Configuration q = Configuration::zero(m.dofs());
   q.s = test::initialPosture(m);
@@ -433,5 +431,35 @@ TEST(Mujoco, StepsAllocateNothingAndWriteNoLogFile) {
   robot.setState(q, nu);
   EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_GT(robot.contactCount(), 0);
+}
+
+// A step MuJoCo cannot take (here a finite force too large for its arithmetic: non-finite accelerations, after
+// which MuJoCo resets its whole state) throws PhysicsError every time, leaves the state as it was before the step,
+// and writes no log file; the next sound step goes on from there.
+TEST(Mujoco, ADivergedStepIsUndoneAndThrowsEveryTime) {
+  const model::RobotModel& m = test::defaultRobot();
+  const std::filesystem::path log = std::filesystem::current_path() / "MUJOCO_LOG.TXT";
+  const bool log_before = std::filesystem::exists(log);
+  sim::MujocoRobot robot(m);
+  Configuration q = Configuration::zero(m.dofs()), q_after;
+  q.s = test::initialPosture(m);
+  q.p_WB.z() = 3.0;
+  robot.setState(q, Velocity::Zero(m.nv()));
+  robot.step();
+  Velocity nu, nu_after;
+  robot.getState(q, nu);
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    robot.addForceAtFrame(m.jets[0].frame, Vec3(0.0, 0.0, 1e300));
+    EXPECT_THROW(robot.step(), sim::PhysicsError) << "attempt " << attempt;
+    robot.getState(q_after, nu_after);
+    EXPECT_EQ(q_after.p_WB, q.p_WB) << "attempt " << attempt;  // not MuJoCo's reset pose at the origin
+    EXPECT_EQ(q_after.s, q.s);
+    EXPECT_EQ(nu_after, nu);
+    EXPECT_EQ(robot.bodyPose(0).p, q.p_WB);
+  }
+  EXPECT_NO_THROW(robot.step());
+  robot.getState(q_after, nu_after);
+  EXPECT_LT(q_after.p_WB.z(), q.p_WB.z());  // falling again from where it was
+  EXPECT_GT(q_after.p_WB.z(), 2.9);
   EXPECT_EQ(std::filesystem::exists(log), log_before);
 }

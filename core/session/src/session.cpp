@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "jetsim/common/error.hpp"
@@ -320,7 +321,13 @@ void Session::runController(double t) {
 
 void Session::actuate() {
   plant_->apply(command_);
-  servo_loop_->step(command_, n_physics_);
+  try {
+    servo_loop_->step(command_, n_physics_);
+  } catch (const sim::PhysicsError& e) {  // the engine cannot go on: the run ends as failed (physics_engine.hpp)
+    char at[48];
+    std::snprintf(at, sizeof at, " at t = %.3f s", plant_->time());
+    fail(std::string("physics engine: ") + e.what() + at);
+  }
   ++steps_;
 }
 

@@ -84,7 +84,8 @@ std::string collisionGeom(const model::Geometry& g, double mu) {
       return {};
   }
   return "<geom type=\"" + type + "\" size=\"" + size + "\" " + pose(g.X_BG) +
-         " contype=\"1\" conaffinity=\"0\" condim=\"3\" friction=\"" + num(mu) + " 0 0\"/>";
+         " contype=\"1\" conaffinity=\"0\" condim=\"" + (mu > 0.0 ? "3" : "1") + "\" friction=\"" + num(mu) +
+         " 0 0\"/>";  // frictionless: normal force only
 }
 
 Mat3 rotation(const mjtNum* xmat) {  // MuJoCo's row-major 3×3
@@ -102,16 +103,24 @@ std::string mujocoXml(const model::RobotModel& model, const WorldSettings& setti
   for (int b = 1; b < nb; ++b) children[static_cast<std::size_t>(model.bodies[b].parent)].push_back(b);
   std::string x;
   x += "<mujoco model=\"jetsim\">\n";
-  x += "  <compiler angle=\"radian\" inertiafromgeom=\"false\" boundmass=\"0\" boundinertia=\"0\"/>\n";
+  // balanceinertia: MuJoCo refuses principal moments that break A + B >= C even by round-off, which Bullet takes
+  x += "  <compiler angle=\"radian\" inertiafromgeom=\"false\" boundmass=\"0\" boundinertia=\"0\" "
+       "balanceinertia=\"true\"/>\n";
   x += "  <option timestep=\"" + num(settings.dt) + "\" gravity=\"0 0 " + num(-settings.gravity) +
        "\" integrator=\"Euler\">\n";
   x += std::string("    <flag warmstart=\"disable\" limit=\"") + (settings.joint_limits ? "enable" : "disable") +
        "\"/>\n  </option>\n";
+  int colliders = 0;
+  for (const model::Body& b : model.bodies)
+    for (const model::Geometry& g : b.collisions) colliders += collides(g);
+  const int contacts = std::max(100, 8 * colliders);  // a box on a plane makes up to 4 (mujoco_robot.hpp)
+  x += "  <size nconmax=\"" + std::to_string(contacts) + "\" njmax=\"" +
+       std::to_string(std::max(500, 6 * contacts + 2 * model.dofs())) + "\"/>\n";
   x += "  <worldbody>\n";
   if (settings.ground)
-    x += "    <geom name=\"ground\" type=\"plane\" size=\"0 0 1\" contype=\"0\" conaffinity=\"1\" condim=\"3\" "
-         "friction=\"" +
-         num(settings.ground_friction) + " 0 0\"/>\n";
+    x += std::string(
+             "    <geom name=\"ground\" type=\"plane\" size=\"0 0 1\" contype=\"0\" conaffinity=\"1\" condim=\"") +
+         (settings.ground_friction > 0.0 ? "3" : "1") + "\" friction=\"" + num(settings.ground_friction) + " 0 0\"/>\n";
   // depth-first, so a body's children are written inside it
   std::vector<std::pair<int, bool>> stack{{0, true}};  // (body, opening)
   std::string indent = "    ";
@@ -159,21 +168,23 @@ MujocoRobot::MujocoRobot(const model::RobotModel& model, const WorldSettings& se
   if (nb_ < 1) throwInputError(where, "the model has no bodies");
   if (nj_ != nb_ - 1) throwInputError(where, "every non-base body needs exactly one controlled joint");
   const std::string xml = mujocoXml(model, settings_);
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  if (mj_makeEmptyFileVFS(vfs.get(), kXmlName, static_cast<int>(xml.size())) != 0)
-    throwInputError(where, "MuJoCo's virtual file system refused the model");
-  const int file = mj_findFileVFS(vfs.get(), kXmlName);
-  std::memcpy(vfs->filedata[file], xml.data(), xml.size());
-  char error[1024] = "";
-  m_ = mj_loadXML(kXmlName, vfs.get(), error, sizeof error);
-  mj_deleteVFS(vfs.get());
-  if (!m_) throwInputError(where, std::string("MuJoCo refused the generated model: ") + error);
-  d_ = mj_makeData(m_);
-  if (!d_) {
-    mj_deleteModel(m_);
-    throwInputError(where, "MuJoCo could not allocate its data");
+  {
+    struct Vfs {  // the file system's buffers are freed by mj_deleteVFS, whatever throws
+      mjVFS fs;
+      Vfs() { mj_defaultVFS(&fs); }
+      ~Vfs() { mj_deleteVFS(&fs); }
+    };
+    const auto vfs = std::make_unique<Vfs>();  // about 2 MB: not on the stack
+    if (mj_makeEmptyFileVFS(&vfs->fs, kXmlName, static_cast<int>(xml.size())) != 0)
+      throwInputError(where, "MuJoCo's virtual file system refused the model");
+    std::memcpy(vfs->fs.filedata[mj_findFileVFS(&vfs->fs, kXmlName)], xml.data(), xml.size());
+    char error[1024] = "";
+    model_mj_.reset(mj_loadXML(kXmlName, &vfs->fs, error, sizeof error));
+    if (!model_mj_) throwInputError(where, std::string("MuJoCo refused the generated model: ") + error);
   }
+  m_ = model_mj_.get();
+  data_.reset(mj_makeData(m_));  // MuJoCo's handler throws if it cannot allocate
+  d_ = data_.get();
   qpos_of_joint_.assign(static_cast<std::size_t>(nj_), -1);
   dof_of_joint_.assign(static_cast<std::size_t>(nj_), -1);
   for (int j = 0; j < nj_; ++j) {
@@ -186,26 +197,26 @@ MujocoRobot::MujocoRobot(const model::RobotModel& model, const WorldSettings& se
     if (m_->geom_bodyid[g] > 0) has_colliders_[m_->geom_bodyid[g] - 1] = 1;
   // body b is MuJoCo body b+1: bodies are written depth-first, so check rather than assume the order
   for (int b = 0; b < nb_; ++b)
-    if (mj_name2id(m_, mjOBJ_BODY, ("b" + std::to_string(b)).c_str()) != b + 1) {
-      // a depth-first order differs from the model's topological order: not supported (the loader's walk is
-      // depth-first, so models loaded from URDF always match)
-      mj_deleteData(d_);
-      mj_deleteModel(m_);
+    if (mj_name2id(m_, mjOBJ_BODY, ("b" + std::to_string(b)).c_str()) != b + 1)  // the loader's walk is depth-first
       throwInputError(where, "the model's bodies are not in depth-first order");
-    }
   tau_ = Eigen::VectorXd::Zero(nj_);
   force_W_.assign(static_cast<std::size_t>(nb_), Vec3::Zero());
   moment_W_.assign(static_cast<std::size_t>(nb_), Vec3::Zero());
   X_WB_.assign(static_cast<std::size_t>(nb_), SE3::Identity());
   origin_W_.assign(static_cast<std::size_t>(nb_), Vec3::Zero());
   contacts_.assign(static_cast<std::size_t>(nb_), BodyContact{});
+  qpos_saved_.assign(static_cast<std::size_t>(m_->nq), 0.0);
+  qvel_saved_.assign(static_cast<std::size_t>(m_->nv), 0.0);
   mj_kinematics(m_, d_);
   updatePoses();
 }
 
-MujocoRobot::~MujocoRobot() {
-  mj_deleteData(d_);
-  mj_deleteModel(m_);
+MujocoRobot::~MujocoRobot() = default;
+void MujocoRobot::ModelDeleter::operator()(mjModel_* m) const {
+  mj_deleteModel(m);
+}
+void MujocoRobot::DataDeleter::operator()(mjData_* d) const {
+  mj_deleteData(d);
 }
 
 void MujocoRobot::setState(const Configuration& q, const Velocity& nu) {
@@ -308,13 +319,26 @@ void MujocoRobot::writeInputs() {
 void MujocoRobot::step() {
   writeInputs();
   for (int b = 0; b < nb_; ++b) origin_W_[b] = X_WB_[b].p;
-  const double t_end = d_->time + settings_.dt;  // MuJoCo resets its time with its state on a bad step
-  mj_step(m_, d_);
+  const double t0 = d_->time;
+  std::copy(d_->qpos, d_->qpos + m_->nq, qpos_saved_.begin());
+  std::copy(d_->qvel, d_->qvel + m_->nv, qvel_saved_.begin());
+  constexpr int kFatal[] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL};
+  for (int w : kFatal) d_->warning[w].number = 0;
+  try {
+    mj_step(m_, d_);
+  } catch (const std::exception& e) {  // MuJoCo's error handler (installHandlers) left its stack raised
+    undoStep(t0);
+    throw PhysicsError(e.what());
+  }
   solver_iterations_ += d_->solver_iter;
-  if (d_->warning[mjWARN_BADQACC].number != bad_qacc_) {
-    bad_qacc_ = d_->warning[mjWARN_BADQACC].number;
-    throw std::runtime_error("MuJoCo: non-finite accelerations in the step to t = " + num(t_end) +
-                             " s (the simulation diverged; MuJoCo reset its state)");
+  const char* what = nullptr;
+  if (d_->warning[mjWARN_BADQPOS].number || d_->warning[mjWARN_BADQVEL].number || d_->warning[mjWARN_BADQACC].number)
+    what = "non-finite positions, velocities or accelerations (the simulation diverged)";
+  else if (d_->warning[mjWARN_CONTACTFULL].number || d_->warning[mjWARN_CNSTRFULL].number)
+    what = "more contacts or constraint rows than the model's <size> holds";
+  if (what) {
+    undoStep(t0);
+    throw PhysicsError(std::string("MuJoCo: ") + what);
   }
   collectContacts();
   for (int b = 0; b < nb_; ++b) {
@@ -322,6 +346,22 @@ void MujocoRobot::step() {
     moment_W_[b].setZero();
   }
   mj_kinematics(m_, d_);  // mj_step leaves the poses of the step's start
+  updatePoses();
+}
+
+void MujocoRobot::undoStep(double time) {
+  d_->pstack = 0;  // an error thrown out of MuJoCo leaves its stack raised
+  for (int w = 0; w < mjNWARNING; ++w) d_->warning[w].number = 0;
+  std::copy(qpos_saved_.begin(), qpos_saved_.end(), d_->qpos);
+  std::copy(qvel_saved_.begin(), qvel_saved_.end(), d_->qvel);
+  d_->time = time;
+  d_->ncon = 0;
+  for (BodyContact& c : contacts_) c = BodyContact{};
+  for (int b = 0; b < nb_; ++b) {  // the failed step used them up, as a step does
+    force_W_[b].setZero();
+    moment_W_[b].setZero();
+  }
+  mj_kinematics(m_, d_);
   updatePoses();
 }
 

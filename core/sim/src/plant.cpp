@@ -32,7 +32,7 @@ void PlantSettings::validate() const {
   drive.validate();
   rpm.validate();
   noise.validate();
-  if (momentum_projection && world.rk4)
+  if (momentum_projection && world.rk4 && world.engine == Engine::Bullet)
     throwInputError("plant",
                     "momentum_projection assumes Bullet's semi-implicit (leapfrog) integrator: turn it "
                     "off to use world.rk4");
@@ -158,7 +158,7 @@ void Plant::step() {
 void Plant::beginMomentumStep() {
   robot_->getState(q_start_, nu_);
   const double m = dyn_.totalMass();
-  Vec3 c = Vec3::Zero();  // CoM at q_n from Bullet's body poses
+  Vec3 c = Vec3::Zero();  // CoM at q_n from the engine's body poses
   for (int b = 0; b < static_cast<int>(model_.bodies.size()); ++b) {
     const model::Inertia& I = model_.bodies[b].inertia;
     c += I.mass * robot_->bodyPose(b).act(I.com);

@@ -24,8 +24,9 @@
 //   P the joint permutation, ω̇_W = R_WB ω̇_B (ω × ω = 0), and M_mixed = Tᵀ M_mj T.
 //
 // Integration: MuJoCo's Euler is semi-implicit like Bullet's (velocity first, positions with the new velocity),
-// so the plant's leapfrog start and momentum projection (plant.hpp) apply unchanged. A step whose
-// accelerations MuJoCo finds non-finite (its "bad qacc" warning, after which it resets its state) throws.
+// so the plant's leapfrog start and momentum projection (plant.hpp) apply unchanged. A step in which MuJoCo
+// finds a non-finite position, velocity or acceleration (it then resets its whole state) or runs out of contact
+// or constraint slots is undone and throws PhysicsError; so does an error MuJoCo raises inside the step.
 #pragma once
 
 #include <memory>
@@ -76,16 +77,26 @@ class MujocoRobot final : public PhysicsEngine {
   long solverIterations() const { return solver_iterations_; }
 
  private:
-  void writeInputs();      // held torques and pending forces into qfrc_applied / xfrc_applied
-  void updatePoses();      // X_WB_ from MuJoCo's xpos / xmat (after mj_kinematics)
-  void collectContacts();  // contacts_ from the last step's contact list and forces
-  void checkState(const char* where) const;
+  void writeInputs();          // held torques and pending forces into qfrc_applied / xfrc_applied
+  void updatePoses();          // X_WB_ from MuJoCo's xpos / xmat (after mj_kinematics)
+  void collectContacts();      // contacts_ from the last step's contact list and forces
+  void undoStep(double time);  // back to the state saved before the step
+
+  struct ModelDeleter {
+    void operator()(mjModel_* m) const;
+  };
+  struct DataDeleter {
+    void operator()(mjData_* d) const;
+  };
 
   const model::RobotModel& model_;
   WorldSettings settings_;
   int nb_ = 0, nj_ = 0;
-  mjModel_* m_ = nullptr;
+  std::unique_ptr<mjModel_, ModelDeleter> model_mj_;
+  std::unique_ptr<mjData_, DataDeleter> data_;
+  mjModel_* m_ = nullptr;  // model_mj_.get(), data_.get()
   mjData_* d_ = nullptr;
+  std::vector<double> qpos_saved_, qvel_saved_;
   std::vector<int> qpos_of_joint_, dof_of_joint_;  // model joint → MuJoCo qpos / dof address
   std::vector<char> has_colliders_;
   Eigen::VectorXd tau_;
@@ -94,7 +105,6 @@ class MujocoRobot final : public PhysicsEngine {
   std::vector<Vec3> origin_W_;  // body origins at the start of the last step (contact torques)
   std::vector<BodyContact> contacts_;
   long solver_iterations_ = 0;
-  int bad_qacc_ = 0;
 };
 
 }  // namespace jetsim::sim

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "jetsim/common/configuration.hpp"
@@ -16,6 +17,12 @@ namespace jetsim::sim {
 
 enum class Engine { Bullet, Mujoco };
 const char* engineName(Engine engine);  // "bullet", "mujoco"
+
+/// The engine could not take a step (its state diverged, or it ran out of contact slots): the run cannot go on.
+/// The engine's state is left as it was before the step. The session ends the run as failed (session.cpp).
+struct PhysicsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 /// Settings of the physics world. Units in brackets. The first group means the same on both engines; the rest
 /// tune one engine and are ignored by the other.
@@ -81,7 +88,7 @@ class PhysicsEngine {
   /// A world force [N] at the origin of model frame `frame`, lever arm at the current state; accumulates until
   /// the next step() and is cleared by it (or by setState).
   virtual void addForceAtFrame(int frame, const Vec3& force_W) = 0;
-  /// One physics step of settings().dt.
+  /// One physics step of settings().dt. Throws PhysicsError when the engine cannot take it.
   virtual void step() = 0;
 
   /// The base-frame point whose world velocity the engine's integrator moves the base with (Bullet: the base

@@ -20,15 +20,15 @@
 // first order in dt (tests/sim). Newton-Euler gives the momentum about the fixed world origin O exactly:
 // h_O = (P, L_O), dP/dt = sum of external forces, dL_O/dt = sum of their moments about O. Joint torques,
 // joint damping and joint-limit impulses are internal and drop out. So after each step without contact,
-// with h_O measured leapfrog-consistently (Bullet's half-step velocities ν_{n+1/2} expressed at the
+// with h_O measured leapfrog-consistently (the engine's half-step velocities ν_{n+1/2} expressed at the
 // midpoint configuration q_{n+1/2}, and the centroidal momentum matrix there), the plant imposes
 //     h_O(n+1/2) = h_O(n-1/2) + dt · W_O(q_n),  W_O = (Σ f_k − m g e3,  Σ p_k × f_k + p_G × (−m g e3))
 // (jet forces f_k at their frame origins p_k and the weight at the CoM p_G, all at the step's start
-// q_n, as Bullet applied them) by changing only the base twist: Δν_b = B⁻¹ (h_target − h_O) with B the
+// q_n, as the engine applied them) by changing only the base twist: Δν_b = B⁻¹ (h_target − h_O) with B the
 // 6×6 base block of the momentum matrix about O (the locked composite inertia, invertible), and moves
-// the base pose of q_{n+1} by dt·Δν_b to match. The joints' motion is Bullet's. One step's correction
+// the base pose of q_{n+1} by dt·Δν_b to match. The joints' motion is the engine's. One step's correction
 // is second order in dt; the test compares the corrected trajectory with a fine-step reference. Steps
-// with contact are left as Bullet made them (the contact impulses are the solver's, and momentum is not
+// with contact are left as the engine made them (the contact impulses are the solver's, and momentum is not
 // conserved there anyway); the momentum record restarts after the last contact. Forces added directly
 // through engine() between steps are not in W_O and would be undone: use the plant's inputs.
 // Bullet's RK4 option is refused with the projection on (it assumes the leapfrog half-step velocities).
