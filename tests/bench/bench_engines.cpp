@@ -64,11 +64,13 @@ double timeEngine(sim::Engine e, bool ground) {
   return std::chrono::duration<double>(t1 - t0).count() / kSteps;
 }
 
-/// Seconds per step of the plant with its joint servo, on engine `e`, from the same start state.
-double timePlant(sim::Engine e, bool ground) {
+/// Seconds per step of the plant with its joint servo, on engine `e`, from the same start state; `projection`
+/// off shows the momentum projection's share of the plant's own work.
+double timePlant(sim::Engine e, bool ground, bool projection = true) {
   const model::RobotModel& m = test::defaultRobot();
   sim::PlantSettings s;
   s.world = world(e, ground);
+  s.momentum_projection = projection;
   test::ServoedPlant plant(m, s);
   const double share = ground ? 0.0 : m.totalMass() * 9.81 / static_cast<double>(m.jets.size());
   plant.reset(startConfiguration(ground), Velocity::Zero(m.nv()),
@@ -90,16 +92,19 @@ double median(std::vector<double> v) {
 // Arg 0: in the air; 1: standing on the ground. Counters in µs per 1 ms step, and the ratios.
 void BM_EnginesSideBySide(benchmark::State& state) {
   const bool ground = state.range(0) == 1;
-  std::vector<double> eb, ej, pb, pj;
+  std::vector<double> eb, ej, pb, pj, nb, nj;
   for (auto _ : state) {
     for (int r = 0; r < kRounds; ++r) {  // interleaved, so a change of the machine's speed hits all four alike
       eb.push_back(timeEngine(sim::Engine::Bullet, ground));
       ej.push_back(timeEngine(sim::Engine::Mujoco, ground));
       pb.push_back(timePlant(sim::Engine::Bullet, ground));
       pj.push_back(timePlant(sim::Engine::Mujoco, ground));
+      nb.push_back(timePlant(sim::Engine::Bullet, ground, false));
+      nj.push_back(timePlant(sim::Engine::Mujoco, ground, false));
     }
   }
   const double b = median(eb), j = median(ej), plant_b = median(pb), plant_j = median(pj);
+  const double bare_b = median(nb), bare_j = median(nj);  // the plant without the momentum projection
   state.counters["bullet_engine_us"] = 1e6 * b;
   state.counters["mujoco_engine_us"] = 1e6 * j;
   state.counters["bullet_plant_us"] = 1e6 * plant_b;
@@ -108,6 +113,8 @@ void BM_EnginesSideBySide(benchmark::State& state) {
   state.counters["plant_ratio_mujoco_over_bullet"] = plant_j / plant_b;
   state.counters["bullet_plant_overhead"] = (plant_b - b) / b;  // the plant's share outside the engine
   state.counters["mujoco_plant_overhead"] = (plant_j - j) / j;
+  state.counters["bullet_overhead_without_projection"] = (bare_b - b) / b;
+  state.counters["mujoco_overhead_without_projection"] = (bare_j - j) / j;
   state.SetLabel(ground ? "standing on the ground" : "in the air");
 }
 BENCHMARK(BM_EnginesSideBySide)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond);
