@@ -25,6 +25,7 @@
 #include "jetsim/campaign/rates.hpp"
 #include "jetsim/scenario/scenario.hpp"
 #include "jetsim/session/session.hpp"
+#include "paper_run_checks.hpp"
 #include "test_support.hpp"
 
 using namespace jetsim;
@@ -51,9 +52,8 @@ std::map<std::pair<std::string, int>, Outcome>& outcomes() {
 
 struct RunResult {
   telemetry::Summary summary;
-  double mean_error = 0.0;  // over [kWindowStart, kWindowEnd)
-  double T_at_fault = -1.0, first_zero_t = -1.0;
-  int nonzero_after_off = 0, out_of_limits = 0;
+  double mean_error = 0.0;               // over [kWindowStart, kWindowEnd)
+  test::FaultyJetTrace jet;              // its jets pointer is the session's, used only while it flies
   Vec3 rpy_ref = Vec3::Zero();           // smoothed attitude reference at kCheckT [rad]
   Eigen::VectorXd s_ref;                 // smoothed postural reference at kCheckT [rad]
   std::vector<std::string> joint_names;  // of the robot, controlled-joint order
@@ -63,24 +63,13 @@ RunResult runScenario(const std::string& scenario, int seed) {
   const scenario::Scenario sc =
       scenario::loadScenario(test::sourcePath("scenarios/" + scenario), {"seed=" + std::to_string(seed)});
   session::Session s(sc);
-  const auto& jets = s.robot().jets;
-  const int K = static_cast<int>(jets.size());
   const bool has_fault = !sc.faults.empty();
-  const int faulty = has_fault ? sc.faults[0].jet : -1;
-  const double t_fault = has_fault ? sc.faults[0].t : 1e9;
   RunResult r;
+  r.jet = {&s.robot().jets, has_fault ? sc.faults[0].jet : -1, has_fault ? sc.faults[0].t : 1e9};
   double sum = 0.0;
   long n = 0;
   s.run([&](const telemetry::TelemetryFrame& f) {
-    for (int k = 0; k < K; ++k) {
-      const double T = f.thrust_true_N[k];
-      if (T < -1e-12 || T > jets[static_cast<std::size_t>(k)].max_thrust_N + 1e-9) ++r.out_of_limits;
-    }
-    if (has_fault) {
-      if (r.T_at_fault < 0.0 && f.t >= t_fault - 1e-9) r.T_at_fault = f.thrust_true_N[faulty];
-      if (f.t >= t_fault && r.first_zero_t < 0.0 && f.thrust_true_N[faulty] <= 0.0) r.first_zero_t = f.t;
-      if (r.first_zero_t >= 0.0 && f.thrust_true_N[faulty] != 0.0) ++r.nonzero_after_off;
-    }
+    r.jet.observe(f);
     if (f.t >= kWindowStart && f.t < kWindowEnd) {
       sum += std::hypot(f.linear_momentum_error, f.angular_momentum_error);
       ++n;
@@ -121,14 +110,14 @@ void checkRun(const Case& c) {
   if (!sum.detection.empty())
     std::printf(", status 1 after %.2f s, status 2 after %.2f s (T/150 = %.2f s)",
                 sum.detection[0].status1_t_s.value_or(-1.0) - t_fault,
-                sum.detection[0].status2_t_s.value_or(-1.0) - t_fault, r.T_at_fault / 150.0);
+                sum.detection[0].status2_t_s.value_or(-1.0) - t_fault, r.jet.T_at_fault / 150.0);
   std::printf(", momentum error mean %.0f-%.0f s %.3f, roll/pitch ref at %.1f s %.1f/%.1f deg\n", kWindowStart,
               kWindowEnd, r.mean_error, kCheckT, r.rpy_ref[0] * 180.0 / M_PI, r.rpy_ref[1] * 180.0 / M_PI);
 
   if (!sum.survived)
     std::printf("[%s seed %d] not survived: %s\n", c.scenario.c_str(), c.seed, sum.failure_reason.value_or("").c_str());
   EXPECT_EQ(sum.false_alarms, 0);
-  EXPECT_EQ(r.out_of_limits, 0) << "true thrust left [0, T_max]";
+  EXPECT_EQ(r.jet.out_of_limits, 0) << "true thrust left [0, T_max]";
   ASSERT_FALSE(sc.faults.empty());
   ASSERT_EQ(sc.post_fault_references.size(), 1u) << "the scenario should name one references file";
   ASSERT_EQ(sum.detection.size(), 1u);
@@ -136,10 +125,10 @@ void checkRun(const Case& c) {
   ASSERT_TRUE(d.status1_t_s.has_value());
   ASSERT_TRUE(d.status2_t_s.has_value());
   EXPECT_NEAR(*d.status1_t_s - t_fault, 0.30, 0.06);
-  ASSERT_GT(r.T_at_fault, 0.0);
-  EXPECT_NEAR(*d.status2_t_s - t_fault, r.T_at_fault / 150.0, Ts + 1e-9);
-  EXPECT_GE(r.first_zero_t, 0.0);
-  EXPECT_EQ(r.nonzero_after_off, 0) << "the faulty jet's thrust came back after it reached 0";
+  ASSERT_GT(r.jet.T_at_fault, 0.0);
+  EXPECT_NEAR(*d.status2_t_s - t_fault, r.jet.T_at_fault / 150.0, Ts + 1e-9);
+  EXPECT_GE(r.jet.first_zero_t, 0.0);
+  EXPECT_EQ(r.jet.nonzero_after_off, 0) << "the faulty jet's thrust came back after it reached 0";
   // The file's roll/pitch and posture are the (smoothed, settled) references after the detection.
   if (sum.sim_duration_s < kCheckT) return;  // fell before: counted in the survival rate
   const scenario::PostFaultReferenceFile& f = sc.post_fault_references[0];
