@@ -8,9 +8,9 @@
 //     `axis`, with the model's limits (when settings.joint_limits) and viscous damping (settings.joint_damping;
 //     MuJoCo's Euler integrator treats damping implicitly, Bullet's path applies it explicitly).
 //   * Mass properties are given explicitly (<inertial>, full inertia about the lumped CoM), never from
-//     geometry. A body lighter than BulletRobot::kMinMass gets that mass, and its inertia is raised so its
-//     smallest principal moment is at least BulletRobot::kMinInertia (Bullet floors each moment; one shift keeps A + B
-//     ≥ C).
+//     geometry. A body lighter than BulletRobot::kMinMass gets that mass, and every principal moment is raised
+//     by one amount so the smallest is at least BulletRobot::kMinInertia (Bullet floors each moment on its own;
+//     one shift for all keeps A + B >= C).
 //   * Box, sphere and cylinder collision geometry becomes geoms that meet only the ground plane (robot
 //     contype 1 / conaffinity 0, ground 0 / 1), condim 3 with the ground's Coulomb μ on both (MuJoCo takes the
 //     larger of the pair). Meshes and visuals are left out. MuJoCo's contacts are soft (default solref 0.02 s,
