@@ -39,9 +39,10 @@ void PlantSettings::validate() const {
 }
 
 namespace {
+// the servo's samples get a noise stream of their own
 std::uint64_t servoNoiseSeed(std::uint64_t seed) {
   return seed * 0x9E3779B97F4A7C15ull + 29;
-}  // its own stream
+}
 
 PlantSettings checked(PlantSettings s) {
   s.validate();
